@@ -1,0 +1,7 @@
+"""``python -m parallelgrasp``."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

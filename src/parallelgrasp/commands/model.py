@@ -1,0 +1,53 @@
+"""``parallelgrasp model``: generate a hand variant's URDF from xacro parameters."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+from pathlib import Path
+
+from ..cli import add_model_arguments, parse_settings
+from ..errors import ModelError
+from ..model import default_model_path, generate_urdf, load_urdf, load_with_yourdfpy
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser(
+        "model",
+        help="write the URDF of a hand variant",
+        description="Expand a xacro model with parameters into URDF; the "
+        "result is checked by loading it in Pinocchio and yourdfpy.",
+    )
+    add_model_arguments(parser)
+    parser.add_argument("-o", "--output", metavar="FILE", help="write here instead of stdout")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Generate, check, write."""
+    source = Path(args.model) if args.model else default_model_path()
+    if not source.is_file():
+        raise ModelError(str(source), "file not found")
+    if not source.name.endswith(".xacro"):
+        raise ModelError(str(source), "the model command expands xacro files (*.urdf.xacro)")
+    urdf = generate_urdf(source, parse_settings(args.settings))
+    hand = load_urdf(urdf, str(source))
+    try:
+        load_with_yourdfpy(urdf)
+    except Exception as e:  # yourdfpy raises many types; any is a broken model
+        raise ModelError(str(source), f"yourdfpy cannot load the result: {e}") from e
+    if args.output is None:
+        print(urdf, end="")
+        return 0
+    target = Path(args.output)
+    try:
+        handle, temporary = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.")
+        with os.fdopen(handle, "w") as stream:
+            stream.write(urdf)
+        os.replace(temporary, target)
+    except OSError as e:
+        raise ModelError(str(target), f"cannot write: {e.strerror}") from e
+    print(f"wrote {target}: {hand.finger_count} fingers, {hand.joint_count} joints")
+    return 0

@@ -1,0 +1,80 @@
+"""``parallelgrasp screws``: the screw Jacobian of one grasp, Pinocchio beside the closed form."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..cli import (
+    add_model_arguments,
+    add_pose_arguments,
+    format_matrix,
+    hand_from_args,
+    pose_from_args,
+    print_json,
+)
+from ..errors import UnreachablePose
+from ..kinematics import has_closed_form, inverse_kinematics
+from ..model import HandModel
+from ..screws import screw_jacobian
+
+ROWS = ("fx", "fy", "fz", "mx", "my", "mz")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser("screws", help="screw Jacobian J^T of a grasp (eq. 3, 12)")
+    add_model_arguments(parser)
+    add_pose_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def solve_pose(
+    hand: HandModel, position: np.ndarray, rotation: np.ndarray, joint_limits: bool = True
+):
+    """IK of one pose (closed form where available), raising for an unreachable pose."""
+    method = "closed_form" if has_closed_form(hand) else "numeric"
+    ik = inverse_kinematics(hand, position, rotation, method=method, joint_limits=joint_limits)
+    if not ik.reachable[0]:
+        names = tuple(f.name for f in hand.fingers)
+        failing = [names[k] for k in np.flatnonzero(ik.finger_status[0])]
+        raise UnreachablePose(failing, "; ".join(ik.failures(0, names)))
+    return ik
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compute and print."""
+    hand = hand_from_args(args)
+    position, rotation = pose_from_args(args)
+    ik = solve_pose(hand, position, rotation)
+    pinocchio, _ = screw_jacobian(hand, ik.joint_angles, "pinocchio")
+    closed = (
+        screw_jacobian(hand, ik.joint_angles, "closed_form")[0] if has_closed_form(hand) else None
+    )
+    difference = float(np.nanmax(np.abs(pinocchio - closed))) if closed is not None else None
+    if args.json:
+        print_json(
+            {
+                "joint_names": hand.joint_names,
+                "joint_angles": ik.joint_angles[0].reshape(hand.finger_count, -1),
+                "contact_points": ik.contact_points[0],
+                "screws_pinocchio": pinocchio[0],
+                "screws_closed_form": closed[0] if closed is not None else None,
+                "max_abs_difference": difference,
+            }
+        )
+        return 0
+    columns = [name.replace("finger", "f").replace("_joint", "j") for name in hand.joint_names]
+    print(
+        "joint angles [rad]: "
+        + "  ".join(f"{c}={v:.6f}" for c, v in zip(columns, ik.joint_angles[0], strict=True))
+    )
+    print("\nJ^T from Pinocchio frame Jacobians (rows: force, moment about the palm origin)")
+    print(format_matrix(pinocchio[0], ROWS, columns))
+    if closed is not None:
+        print("\nJ^T in closed form, eq. (12)")
+        print(format_matrix(closed[0], ROWS, columns))
+        print(f"\nmax |Pinocchio - closed form| = {difference:.3e}")
+    return 0

@@ -1,0 +1,107 @@
+"""``parallelgrasp workspace``: kinematic and feasible workspace of a slice (Sec. III.A)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..cli import (
+    add_model_arguments,
+    add_slice_arguments,
+    add_statics_arguments,
+    design_from_args,
+    hand_from_args,
+    load_from_args,
+    method_from_args,
+    print_json,
+    slice_from_args,
+)
+from ..errors import InvalidInput
+from ..workspace import WorkspaceResult, map_workspace
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser("workspace", help="kinematic and feasible workspace of a slice")
+    add_slice_arguments(parser)
+    add_model_arguments(parser)
+    add_statics_arguments(parser)
+    parser.add_argument("--plot", metavar="FILE.png", help="draw the slice (Figs. 5 and 6)")
+    parser.add_argument("--save", metavar="FILE.npz", help="save the per-pose arrays")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def save_result(result: WorkspaceResult, path: str) -> None:
+    """Write the per-pose arrays to an npz file (temporary name, then rename)."""
+    target = Path(path)
+    if target.suffix != ".npz":
+        raise InvalidInput("--save", f"expected a .npz file name, got {path!r}")
+    try:
+        handle, temporary = tempfile.mkstemp(dir=target.parent or ".", suffix=".npz")
+        with os.fdopen(handle, "wb") as stream:
+            np.savez_compressed(
+                stream,
+                poses=result.slice.poses,
+                grid_shape=np.array(result.slice.grid_shape),
+                kinematic=result.kinematic,
+                feasible=result.feasible,
+                singular=result.singular,
+                max_actuation_torque=result.max_actuation_torque,
+                joint_angles=result.grasps.joint_angles,
+                grasp_indices=result.grasps.indices,
+                actuation_torques=result.statics.actuation_torques,
+            )
+        os.replace(temporary, target)
+    except OSError as e:
+        raise InvalidInput("--save", f"cannot write {path}: {e.strerror}") from e
+
+
+def run(args: argparse.Namespace) -> int:
+    """Map and print."""
+    hand = hand_from_args(args)
+    design = design_from_args(hand, args)
+    load = load_from_args(args)
+    workspace_slice = slice_from_args(hand, args)
+    result = map_workspace(
+        hand,
+        workspace_slice,
+        design,
+        load,
+        method_from_args(hand, args),
+        joint_limits=args.joint_limits == "model",
+    )
+    summary = result.summary()
+    if args.save:
+        save_result(result, args.save)
+    if args.plot:
+        from ..plots import plot_workspace
+
+        plot_workspace(result, args.plot)
+    if args.json:
+        print_json(summary)
+        return 0
+    torque = summary["max_actuation_torque"]
+    print(
+        f"{summary['slice']} slice, grid {'x'.join(map(str, summary['grid_shape']))}: "
+        f"{summary['kinematic_count']} of {summary['sample_count']} poses reachable, "
+        f"{summary['feasible_count']} feasible = {summary['feasible_percent']:.2f} % "
+        f"({summary['singular_count']} singular)"
+    )
+    if torque["min"] is not None:
+        print(
+            "max actuation torque over the feasible set: "
+            f"{torque['min']:.4f} .. {torque['max']:.4f}"
+        )
+    print(
+        f"{load.describe()}; {summary['parameters']['joint_limits']} joint limits; "
+        f"{result.method}; {result.seconds:.2f} s"
+    )
+    for name in ("plot", "save"):
+        if getattr(args, name):
+            print(f"wrote {getattr(args, name)}")
+    return 0

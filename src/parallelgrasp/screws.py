@@ -1,0 +1,96 @@
+"""The screw Jacobian J^T of eq. (3): one wrench column per finger joint.
+
+Column ``$_kj = (f_kj, c_k x f_kj)`` is the wrench finger k applies to the object for a unit
+torque at its joint j, moments about the palm origin. ``f_kj`` is the j-th column of
+``J_k^-T`` with ``J_k`` the 3x3 fingertip linear-velocity Jacobian in palm axes, so that
+``J_k^T f_kj = e_j`` (reciprocity with every other joint's twist, eq. 12).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InvalidInput
+from .kinematics import as_batch, fingertip_jacobians, urs_fingertips, urs_geometry
+from .model import HandModel
+
+SINGULAR_CONDITION = 1e10  # cond(J_k) above this: the finger is singular (theta_3 = 0, w = 0)
+
+
+def _assemble(forces: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Stack forces ``(N, n, s, 3)`` applied at ``(N, n, 3)`` into J^T ``(N, 6, n*s)``."""
+    moments = np.cross(points[:, :, None, :], forces)
+    batch = len(forces)
+    screws = np.concatenate([forces, moments], axis=-1)  # (N, n, s, 6)
+    return screws.reshape(batch, -1, 6).transpose(0, 2, 1)
+
+
+def screws_from_jacobians(
+    jacobians: np.ndarray, points: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """J^T from fingertip Jacobians ``(N, n, 3, 3)`` and contact points ``(N, n, 3)``.
+
+    Returns:
+        J^T ``(N, 6, m)`` (NaN columns for a singular finger) and a singular mask ``(N,)``.
+    """
+    if jacobians.shape[-1] != 3:
+        raise InvalidInput(
+            "jacobians",
+            f"a square fingertip Jacobian needs 3 joints per finger, got {jacobians.shape[-1]}",
+        )
+    singular = np.linalg.cond(jacobians) > SINGULAR_CONDITION  # (N, n)
+    safe = np.where(singular[..., None, None], np.eye(3), jacobians)
+    forces = np.linalg.inv(safe)  # row j of J^-1 is column j of J^-T: f_kj
+    forces = np.where(singular[..., None, None], np.nan, forces)
+    return _assemble(forces, points), singular.any(axis=1)
+
+
+def screw_jacobian(
+    hand: HandModel, joint_angles: object, method: str = "pinocchio"
+) -> tuple[np.ndarray, np.ndarray]:
+    """The screw Jacobian J^T of eq. (3), finger-major columns.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` joint angles of grasps (IK solutions) [rad].
+        method: ``"pinocchio"`` (frame Jacobians, any hand with three joints a finger) or
+            ``"closed_form"`` (eq. 12, the paper's U-R-S fingers).
+
+    Returns:
+        J^T ``(N, 6, m)``, rows force then moment, palm frame, moments about the palm origin,
+        NaN in the columns of a singular finger; and a singular mask ``(N,)``.
+    """
+    joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
+    if method == "pinocchio":
+        jacobians, tips = fingertip_jacobians(hand, joint_angles)
+        return screws_from_jacobians(jacobians, tips)
+    if method == "closed_form":
+        return closed_form_screws(hand, joint_angles)
+    raise InvalidInput("method", f"expected 'pinocchio' or 'closed_form', got {method!r}")
+
+
+def closed_form_screws(hand: HandModel, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (12) with the axes and signs of eqs. (10)-(11).
+
+    ``$_k1 = -1/w_k (z_k, c_k x z_k)``,
+    ``$_k2 = 1/(l d sin theta_3) (c_k - b_k, c_k x (c_k - b_k))``,
+    ``$_k3 = -1/(l d sin theta_3) (c_k - a_k, c_k x (c_k - a_k))``,
+    ``z_k = (sin theta_1, -cos theta_1, 0)``.
+    """
+    geometry = urs_geometry(hand)
+    theta = joint_angles.reshape(len(joint_angles), -1, 3)
+    tip, knuckle = urs_fingertips(geometry, joint_angles)
+    t1, t2, t3 = theta[..., 0], theta[..., 1], theta[..., 2]
+    l, d = geometry.proximal, geometry.distal
+    w = l * np.cos(t2) + d * np.cos(t2 + t3)
+    scale = l * d * np.sin(t3)
+    lever = np.abs(w) / (l + d)
+    singular = (np.abs(np.sin(t3)) < 1e-9) | (lever < 1e-9)  # (N, n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        axis = np.stack([np.sin(t1), -np.cos(t1), np.zeros_like(t1)], axis=-1)
+        f1 = -axis / w[..., None]
+        f2 = (tip - knuckle) / scale[..., None]
+        f3 = -(tip - geometry.bases) / scale[..., None]
+    forces = np.stack([f1, f2, f3], axis=2)  # (N, n, 3, 3): joint j along axis 2
+    forces = np.where(singular[..., None, None], np.nan, forces)
+    return _assemble(forces, tip), singular.any(axis=1)

@@ -1,0 +1,330 @@
+"""Workspace slices (Sec. III.A): pose grids, the kinematic workspace and the feasible one."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InvalidInput
+from .kinematics import IKSolution, inverse_kinematics, poses_to_transforms
+from .model import HandModel
+from .screws import screw_jacobian
+from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design, solve_statics
+
+SLICES = ("orientation", "position")
+# Samples per swept axis at which the feasible percentage has converged to within 0.3 points
+# (benchmarks/convergence.py prints the study).
+DEFAULT_RESOLUTION = {"orientation": 181, "position": 61}
+PAPER_Z = 1.15
+HALF_PI = 0.5 * np.pi
+
+
+@dataclass(frozen=True)
+class WorkspaceSlice:
+    """A grid of object poses.
+
+    Attributes:
+        name: ``"orientation"`` or ``"position"``.
+        poses: ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
+        grid_shape: samples per swept axis; ``N = prod(grid_shape)``.
+        axes: the swept values per axis name, in ``grid_shape`` order.
+    """
+
+    name: str
+    poses: np.ndarray
+    grid_shape: tuple[int, ...]
+    axes: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def sample_count(self) -> int:
+        """Number of poses N."""
+        return len(self.poses)
+
+
+def _check_resolution(resolution: int) -> int:
+    if int(resolution) != resolution or resolution < 2:
+        raise InvalidInput("resolution", f"need an integer >= 2 samples per axis, got {resolution}")
+    return int(resolution)
+
+
+def _check_range(name: str, bounds: Sequence[float]) -> tuple[float, float]:
+    values = np.asarray(bounds, dtype=float)
+    if values.shape != (2,) or not np.all(np.isfinite(values)):
+        raise InvalidInput(name, f"expected two finite numbers LO HI, got {bounds}")
+    if not values[0] < values[1]:
+        raise InvalidInput(name, f"empty range [{values[0]:g}, {values[1]:g}]")
+    return float(values[0]), float(values[1])
+
+
+def orientation_slice(
+    resolution: int = DEFAULT_RESOLUTION["orientation"],
+    z: float = PAPER_Z,
+    pitch_range: Sequence[float] = (-HALF_PI, HALF_PI),
+    roll_range: Sequence[float] = (-HALF_PI, HALF_PI),
+) -> WorkspaceSlice:
+    """The orientation slice: p = (0, 0, z), yaw 0, pitch and roll swept, ends included."""
+    resolution = _check_resolution(resolution)
+    if not np.isfinite(z):
+        raise InvalidInput("z", "not finite")
+    pitch = np.linspace(*_check_range("pitch range", pitch_range), resolution)
+    roll = np.linspace(*_check_range("roll range", roll_range), resolution)
+    pp, rr = np.meshgrid(pitch, roll, indexing="ij")
+    poses = np.zeros((resolution * resolution, 6))
+    poses[:, 2] = z
+    poses[:, 4] = pp.reshape(-1)
+    poses[:, 5] = rr.reshape(-1)
+    return WorkspaceSlice(
+        "orientation", poses, (resolution, resolution), {"pitch": pitch, "roll": roll}
+    )
+
+
+def default_position_box(hand: HandModel) -> tuple[float, ...]:
+    """A box ``(xlo, xhi, ylo, yhi, zlo, zhi)`` holding every reachable position at R = I.
+
+    Each contact must lie within the finger's reach (the sum of its link lengths) of the
+    finger's base, so p lies in the ball of that radius about ``a_k - c~_k``; the box is the
+    intersection of those balls' bounding boxes, cut at the palm plane.
+    """
+    import pinocchio as pin
+
+    model, data = hand.model, hand.model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    reach = []
+    for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
+        base = data.oMi[model.getJointId(finger.joint_names[0])].translation
+        links = [data.oMi[model.getJointId(j)].translation for j in finger.joint_names[1:]]
+        points = [base, *links, data.oMf[int(tip)].translation]
+        reach.append(sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:], strict=False)))
+    reach = np.array(reach)[:, None]
+    centres = hand.base_points - hand.contact_points
+    lower = (centres - reach).max(axis=0)
+    upper = (centres + reach).min(axis=0)
+    lower[2] = max(lower[2], -hand.contact_points[:, 2].min())
+    return (lower[0], upper[0], lower[1], upper[1], lower[2], upper[2])
+
+
+def position_slice(
+    hand: HandModel,
+    resolution: int = DEFAULT_RESOLUTION["position"],
+    box: Sequence[float] | None = None,
+) -> WorkspaceSlice:
+    """The position slice: R = I, p on a ``resolution^3`` grid over ``box``."""
+    resolution = _check_resolution(resolution)
+    box = default_position_box(hand) if box is None else box
+    if len(box) != 6:
+        raise InvalidInput("box", f"expected XLO XHI YLO YHI ZLO ZHI, got {len(box)} values")
+    axes = {
+        name: np.linspace(*_check_range(f"box {name}", box[2 * i : 2 * i + 2]), resolution)
+        for i, name in enumerate("xyz")
+    }
+    grid = np.stack(np.meshgrid(axes["x"], axes["y"], axes["z"], indexing="ij"), axis=-1)
+    poses = np.zeros((resolution**3, 6))
+    poses[:, :3] = grid.reshape(-1, 3)
+    return WorkspaceSlice("position", poses, (resolution,) * 3, axes)
+
+
+def make_slice(
+    hand: HandModel, name: str, resolution: int | None = None, **options
+) -> WorkspaceSlice:
+    """Build the named slice with its default resolution unless one is given."""
+    if name not in SLICES:
+        raise InvalidInput("slice", f"expected one of {', '.join(SLICES)}, got {name!r}")
+    resolution = DEFAULT_RESOLUTION[name] if resolution is None else resolution
+    if name == "orientation":
+        return orientation_slice(resolution, **options)
+    return position_slice(hand, resolution, **options)
+
+
+@dataclass(frozen=True)
+class Grasps:
+    """Reachable grasps of a slice with their screws (the input of statics and design search).
+
+    Attributes:
+        indices: ``(N,)`` indices into the slice's poses of the kinematic workspace.
+        positions: ``(N, 3)``, rotations ``(N, 3, 3)``: object poses, palm frame.
+        joint_angles: ``(N, m)`` [rad].
+        contact_points: ``(N, n, 3)``, palm frame.
+        screws: ``(N, 6, m)`` J^T, moments about the palm origin.
+    """
+
+    indices: np.ndarray
+    positions: np.ndarray
+    rotations: np.ndarray
+    joint_angles: np.ndarray
+    contact_points: np.ndarray
+    screws: np.ndarray
+
+
+def method_names(method: str) -> tuple[str, str]:
+    """IK and screw methods of a path: ``closed_form`` or ``pinocchio``."""
+    if method == "closed_form":
+        return "closed_form", "closed_form"
+    if method == "pinocchio":
+        return "numeric", "pinocchio"
+    raise InvalidInput("method", f"expected 'closed_form' or 'pinocchio', got {method!r}")
+
+
+def reachable_grasps(
+    hand: HandModel, poses: np.ndarray, method: str = "closed_form", joint_limits: bool = True
+) -> tuple[IKSolution, Grasps]:
+    """IK over every pose, then the screws of the reachable ones.
+
+    Args:
+        hand: the hand.
+        poses: ``(N, 6)`` object poses.
+        method: ``"closed_form"`` or ``"pinocchio"``.
+        joint_limits: see :func:`parallelgrasp.kinematics.inverse_kinematics`.
+    """
+    ik_method, screw_method = method_names(method)
+    positions, rotations = poses_to_transforms(poses)
+    ik = inverse_kinematics(hand, positions, rotations, method=ik_method, joint_limits=joint_limits)
+    indices = np.flatnonzero(ik.reachable)
+    screws, _ = (
+        screw_jacobian(hand, ik.joint_angles[indices], method=screw_method)
+        if indices.size
+        else (np.zeros((0, 6, hand.joint_count)), None)
+    )
+    return ik, Grasps(
+        indices,
+        positions[indices],
+        rotations[indices],
+        ik.joint_angles[indices],
+        ik.contact_points[indices],
+        screws,
+    )
+
+
+@dataclass(frozen=True)
+class WorkspaceResult:
+    """Kinematic and feasible workspace of a slice.
+
+    Attributes:
+        slice: the pose grid.
+        kinematic: ``(N,)`` the IK has a solution (kinematic workspace).
+        feasible: ``(N,)`` a grasp in static equilibrium with pulling cables and every force in
+            its friction cone (feasible workspace).
+        singular: ``(N,)`` reachable but singular (det J_a^T ~ 0).
+        max_actuation_torque: ``(N,)`` max |actuation torque|; NaN outside the kinematic set.
+        grasps: the reachable grasps; ``statics`` their solution (rows follow ``grasps.indices``).
+        design, load, method, joint_limits: what was used.
+        seconds: wall time of the computation.
+    """
+
+    slice: WorkspaceSlice
+    kinematic: np.ndarray
+    feasible: np.ndarray
+    singular: np.ndarray
+    max_actuation_torque: np.ndarray
+    grasps: Grasps
+    statics: StaticsResult
+    design: Design
+    load: Load
+    method: str
+    joint_limits: bool
+    seconds: float
+
+    @property
+    def kinematic_count(self) -> int:
+        """Poses in the kinematic workspace."""
+        return int(self.kinematic.sum())
+
+    @property
+    def feasible_count(self) -> int:
+        """Poses in the feasible workspace."""
+        return int(self.feasible.sum())
+
+    @property
+    def feasible_percent(self) -> float:
+        """Feasible / kinematic x 100 (0 when the kinematic workspace is empty)."""
+        return 100.0 * self.feasible_count / self.kinematic_count if self.kinematic_count else 0.0
+
+    def parameters(self) -> dict[str, object]:
+        """Every value the map used."""
+        return {
+            **self.design.describe(),
+            "load": [float(v) for v in self.load.wrench],
+            "load_point": self.load.point,
+            "method": self.method,
+            "joint_limits": "model" if self.joint_limits else "ignored (paper: real IK only)",
+        }
+
+    def summary(self) -> dict[str, object]:
+        """The JSON summary of ``parallelgrasp workspace``."""
+        torque = self.max_actuation_torque[self.feasible]
+        return {
+            "slice": self.slice.name,
+            "grid_shape": list(self.slice.grid_shape),
+            "sample_count": self.slice.sample_count,
+            "kinematic_count": self.kinematic_count,
+            "feasible_count": self.feasible_count,
+            "feasible_percent": self.feasible_percent,
+            "singular_count": int(self.singular.sum()),
+            "max_actuation_torque": {
+                "min": float(torque.min()) if torque.size else None,
+                "max": float(torque.max()) if torque.size else None,
+            },
+            "parameters": self.parameters(),
+            "seconds": self.seconds,
+        }
+
+
+def map_workspace(
+    hand: HandModel,
+    workspace_slice: WorkspaceSlice,
+    design: Design | None = None,
+    load: Load = PAPER_LOAD,
+    method: str = "closed_form",
+    grasps: Grasps | None = None,
+    joint_limits: bool = True,
+) -> WorkspaceResult:
+    """Kinematic and feasible workspace of a slice.
+
+    Args:
+        hand: the hand.
+        workspace_slice: the pose grid.
+        design: springs, ratio, mu (the model's when omitted).
+        load: external wrench.
+        method: ``"closed_form"`` (eqs. 9-12) or ``"pinocchio"`` (numeric IK, frame Jacobians).
+        grasps: reachable grasps of this slice computed before (re-used, e.g. across designs).
+        joint_limits: the kinematic workspace respects the model's joint limits; ``False`` is
+            the paper's definition (every real IK solution in the assembly mode).
+    """
+    started = time.perf_counter()
+    design = design or hand_design(hand)
+    if grasps is None:
+        _, grasps = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)
+    statics = solve_statics(
+        hand,
+        grasps.joint_angles,
+        grasps.screws,
+        grasps.positions,
+        grasps.contact_points,
+        design,
+        load,
+    )
+    count = workspace_slice.sample_count
+    kinematic = np.zeros(count, dtype=bool)
+    kinematic[grasps.indices] = True
+    feasible = np.zeros(count, dtype=bool)
+    feasible[grasps.indices] = statics.feasible
+    singular = np.zeros(count, dtype=bool)
+    singular[grasps.indices] = statics.singular
+    torque = np.full(count, np.nan)
+    torque[grasps.indices] = statics.max_actuation_torque
+    return WorkspaceResult(
+        workspace_slice,
+        kinematic,
+        feasible,
+        singular,
+        torque,
+        grasps,
+        statics,
+        design,
+        load,
+        method,
+        joint_limits,
+        time.perf_counter() - started,
+    )
