@@ -1,0 +1,33 @@
+"""``parallelgrasp reproduce``: regenerate Section III (the job behind ``make run``)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..cli import add_model_arguments, hand_from_args
+from ..report import reproduce
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser("reproduce", help="regenerate Section III: report, results, figures")
+    add_model_arguments(parser)
+    parser.add_argument("--out", default="out", metavar="DIR", help="output folder (default: out)")
+    parser.add_argument("--quick", action="store_true", help="coarse grids, for tests")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run and say where the report is."""
+    hand = hand_from_args(args)
+    results = reproduce(hand, args.out, quick=args.quick)
+    for row in results["comparison"]:
+        paper = "" if row["paper"] is None else f"paper {row['paper']:.2f}, "
+        diff = "" if row["difference"] is None else f" ({row['difference']:+.2f})"
+        print(
+            f"{row['quantity']}: {paper}ours {row['ours']:.2f}{diff}  "
+            f"[{row['kinematic_workspace']}; {row['load']}]"
+        )
+    print(f"report: {Path(args.out) / 'report.md'}  results: {Path(args.out) / 'results.json'}")
+    return 0

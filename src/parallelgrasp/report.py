@@ -1,0 +1,238 @@
+"""The ``reproduce`` job: Section III regenerated, our numbers beside the paper's.
+
+Every number in the "ours" column is computed in the run; the paper's values are quoted from
+the paper (Sec. III) and only ever appear beside ours with the difference.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InvalidInput
+from .model import HandModel
+from .statics import Load, hand_design
+from .workspace import WorkspaceResult, make_slice, map_workspace, reachable_grasps
+
+# Quoted from the paper, Sec. III.A-B (percentages of the kinematic workspace, and gains).
+PAPER = {
+    "orientation_percent_eq14": 27.67,
+    "position_percent_eq14": 21.38,
+    "orientation_gain_eq15": 87.20,
+    "position_gain_eq16": 47.75,
+}
+PAPER_DESIGNS = {
+    "eq14": {"K2": 0.5, "K3": 2.0, "delta2": 0.0, "delta3": 0.0, "r": 1.0},
+    "eq15": {"K2": 0.45, "K3": 2.38, "delta2": 0.11, "delta3": 0.0, "r": 0.63},
+    "eq16": {"K2": 0.02, "K3": 2.56, "delta2": 1.33, "delta3": 0.0, "r": 2.57},
+}
+QUICK_RESOLUTION = {"orientation": 61, "position": 25}
+LOAD_READINGS = ("object", "palm")
+KINEMATIC_DEFINITIONS = {"limits": True, "real": False}  # name -> joint_limits
+DEFINITION_TEXT = {
+    "limits": "real IK within the joint limits",
+    "real": "real IK (paper's definition)",
+}
+LOAD_TEXT = {"object": "force at the object centre", "palm": "moment about the palm origin"}
+
+
+@dataclass
+class Progress:
+    """Step lines on stderr: ``[2/7] position workspace ... 1.2 s``."""
+
+    total: int
+    stream: object = field(default_factory=lambda: sys.stderr)
+    done: int = 0
+
+    def step(self, label: str, work: Callable[[], object]) -> object:
+        """Run one step, announcing it and its duration."""
+        self.done += 1
+        print(f"[{self.done}/{self.total}] {label} ...", end="", file=self.stream, flush=True)
+        started = time.perf_counter()
+        value = work()
+        print(f" {time.perf_counter() - started:.1f} s", file=self.stream, flush=True)
+        return value
+
+
+def _row(
+    quantity: str, paper: float | None, ours: float, kinematic: str, load: str
+) -> dict[str, object]:
+    return {
+        "quantity": quantity,
+        "paper": paper,
+        "ours": ours,
+        "difference": None if paper is None else ours - paper,
+        "kinematic_workspace": kinematic,
+        "load": load,
+    }
+
+
+def workspace_tables(
+    hand: HandModel, resolution: dict[str, int], progress: Progress
+) -> tuple[dict, list[dict], dict[str, WorkspaceResult]]:
+    """Feasible share of both slices with eq. (14), for each load reading and kinematic definition.
+
+    Returns:
+        The summaries (``[slice][definition][load]``), comparison rows, and the maps used for
+        figures (model joint limits, load at the object centre).
+    """
+    design = hand_design(hand, PAPER_DESIGNS["eq14"])
+    summaries: dict[str, dict] = {}
+    rows: list[dict] = []
+    figures: dict[str, WorkspaceResult] = {}
+    for name in ("orientation", "position"):
+        workspace_slice = make_slice(hand, name, resolution[name])
+        summaries[name] = {}
+        for definition, limits in KINEMATIC_DEFINITIONS.items():
+            _, grasps = progress.step(
+                f"{name} slice {'x'.join(map(str, workspace_slice.grid_shape))}: grasps and screws "
+                f"({DEFINITION_TEXT[definition]})",
+                lambda s=workspace_slice, j=limits: reachable_grasps(hand, s.poses, joint_limits=j),
+            )
+            summaries[name][definition] = {}
+            for point in LOAD_READINGS:
+                load = Load(np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), point)
+                result = map_workspace(
+                    hand, workspace_slice, design, load, grasps=grasps, joint_limits=limits
+                )
+                summaries[name][definition][point] = result.summary()
+                rows.append(
+                    _row(
+                        f"feasible {name} workspace, eq. (14) [%]",
+                        PAPER[f"{name}_percent_eq14"],
+                        result.feasible_percent,
+                        DEFINITION_TEXT[definition],
+                        LOAD_TEXT[point],
+                    )
+                )
+                if definition == "limits" and point == "object":
+                    figures[name] = result
+    return summaries, rows, figures
+
+
+def _markdown_table(rows: list[dict]) -> str:
+    lines = [
+        "| quantity | kinematic workspace | load (0, 0, -1, 0, 0, 0) | paper | ours | ours - paper"
+        " |",
+        "|---|---|---|---:|---:|---:|",
+    ]
+    for row in rows:
+        paper = "" if row["paper"] is None else f"{row['paper']:.2f}"
+        diff = "" if row["difference"] is None else f"{row['difference']:+.2f}"
+        lines.append(
+            f"| {row['quantity']} | {row['kinematic_workspace']} | {row['load']} | {paper} | "
+            f"{row['ours']:.2f} | {diff} |"
+        )
+    return "\n".join(lines)
+
+
+def render_markdown(results: dict) -> str:
+    """report.md from results.json's content (the two never disagree)."""
+    res = results["resolution"]
+    parts = [
+        "# Section III reproduced",
+        "",
+        f"Model: `{results['model']}`. Grids: orientation {res['orientation']}^2 (pitch, roll in "
+        f"[-pi/2, pi/2], p = (0, 0, 1.15), yaw 0), position {res['position']}^3 (R = I). "
+        f"{'Quick run (coarse grids).' if results['quick'] else ''}",
+        "",
+        "The paper's numbers are quoted from its Sec. III; every number under *ours* was computed "
+        "in this run.",
+        "",
+        _markdown_table(results["comparison"]),
+        "",
+    ]
+    for extra in results.get("sections", []):
+        parts += [f"## {extra['title']}", "", extra["markdown"], ""]
+    if results.get("figures"):
+        parts += ["## Figures", ""]
+        parts += [f"![{name}]({name})" for name in results["figures"]]
+        parts.append("")
+    parts.append(f"Computed in {results['seconds']:.1f} s.")
+    return "\n".join(parts) + "\n"
+
+
+def _prepare_output(out_dir: Path) -> Path:
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out_dir))
+    except OSError as e:
+        raise InvalidInput("--out", f"cannot write to {out_dir}: {e.strerror}") from e
+    return staging
+
+
+def reproduce(
+    hand: HandModel,
+    out_dir: str | os.PathLike[str] = "out",
+    quick: bool = False,
+    stream: object = None,
+) -> dict:
+    """Run the whole job and write DIR/report.md, DIR/results.json and the figures.
+
+    Files are written to a staging folder and moved into place only when all are complete, so
+    an interrupted run leaves the previous report intact.
+
+    Args:
+        hand: the hand (the paper's for the comparison to mean anything).
+        out_dir: output folder.
+        quick: coarse grids (for tests).
+        stream: where progress goes (stderr by default).
+
+    Returns:
+        The content of results.json.
+    """
+    started = time.perf_counter()
+    out = Path(out_dir)
+    staging = _prepare_output(out)
+    try:
+        resolution = (
+            QUICK_RESOLUTION
+            if quick
+            else {
+                name: make_slice(hand, name).grid_shape[0] for name in ("orientation", "position")
+            }
+        )
+        progress = Progress(total=4, stream=stream or sys.stderr)
+        summaries, rows, _ = workspace_tables(hand, resolution, progress)
+        results = {
+            "model": hand.source,
+            "quick": quick,
+            "resolution": resolution,
+            "paper": PAPER,
+            "paper_designs": PAPER_DESIGNS,
+            "workspace": summaries,
+            "comparison": rows,
+            "figures": [],
+            "sections": [],
+        }
+        results["seconds"] = time.perf_counter() - started
+        (staging / "results.json").write_text(json.dumps(_clean(results), indent=2))
+        (staging / "report.md").write_text(render_markdown(results))
+        for item in sorted(staging.iterdir(), key=lambda p: p.name == "report.md"):
+            os.replace(item, out / item.name)
+    except OSError as e:
+        raise InvalidInput("--out", f"cannot write to {out}: {e.strerror}") from e
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return results
+
+
+def _clean(value: object) -> object:
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, np.generic):
+        return _clean(value.item())
+    return value
