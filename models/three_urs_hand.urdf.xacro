@@ -14,6 +14,9 @@
   <xacro:arg name="object_diameter" default="0.75"/>
   <xacro:arg name="proximal_length" default="1"/>
   <xacro:arg name="distal_length" default="0.667"/>
+  <!-- Per-finger link lengths, "l_1 l_2 ... l_n"; empty: every finger uses the value above -->
+  <xacro:arg name="proximal_lengths" default=""/>
+  <xacro:arg name="distal_lengths" default=""/>
   <!-- Joint limits [rad]: joint 1 a full turn either way, joints 2 and 3 in [0, pi] -->
   <xacro:arg name="joint1_lower" default="${-2*pi}"/>
   <xacro:arg name="joint1_upper" default="${2*pi}"/>
@@ -43,6 +46,8 @@
   <xacro:property name="object_radius" value="${0.5 * $(arg object_diameter)}"/>
   <xacro:property name="proximal_length" value="$(arg proximal_length)"/>
   <xacro:property name="distal_length" value="$(arg distal_length)"/>
+  <xacro:property name="proximal_lengths" value="$(arg proximal_lengths)"/>
+  <xacro:property name="distal_lengths" value="$(arg distal_lengths)"/>
 
   <xacro:include filename="include/materials.xacro"/>
   <xacro:include filename="include/urs_finger.xacro"/>

@@ -30,6 +30,8 @@
 
   <xacro:macro name="urs_finger" params="k n palm_radius object_radius proximal distal">
     <xacro:property name="azimuth" value="${2 * pi * (k - 1) / n}"/>
+    <xacro:property name="l_k" value="${float(str(proximal_lengths).split()[k - 1]) if str(proximal_lengths).strip() else proximal}"/>
+    <xacro:property name="d_k" value="${float(str(distal_lengths).split()[k - 1]) if str(distal_lengths).strip() else distal}"/>
 
     <joint name="finger${k}_joint1" type="revolute">
       <parent link="palm"/>
@@ -57,21 +59,21 @@
       <axis xyz="0 -1 0"/>
       <limit lower="$(arg joint2_lower)" upper="$(arg joint2_upper)" effort="100" velocity="10"/>
     </joint>
-    <xacro:finger_link name="finger${k}_proximal" length="${proximal}"/>
+    <xacro:finger_link name="finger${k}_proximal" length="${l_k}"/>
 
     <joint name="finger${k}_joint3" type="revolute">
       <parent link="finger${k}_proximal"/>
       <child link="finger${k}_distal"/>
-      <origin xyz="${proximal} 0 0" rpy="0 0 0"/>
+      <origin xyz="${l_k} 0 0" rpy="0 0 0"/>
       <axis xyz="0 -1 0"/>
       <limit lower="$(arg joint3_lower)" upper="$(arg joint3_upper)" effort="100" velocity="10"/>
     </joint>
-    <xacro:finger_link name="finger${k}_distal" length="${distal}"/>
+    <xacro:finger_link name="finger${k}_distal" length="${d_k}"/>
 
     <joint name="finger${k}_tip_joint" type="fixed">
       <parent link="finger${k}_distal"/>
       <child link="finger${k}_tip"/>
-      <origin xyz="${distal} 0 0" rpy="0 0 0"/>
+      <origin xyz="${d_k} 0 0" rpy="0 0 0"/>
     </joint>
     <link name="finger${k}_tip"/>
 

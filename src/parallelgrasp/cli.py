@@ -135,6 +135,19 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
         "auto: closed form where the model has one",
     )
     parser.add_argument(
+        "--actuation",
+        choices=("cable", "full"),
+        default="cable",
+        help="cable: the model's transmissions (default); full: a motor a joint, the "
+        "redundant actuation that minimises the largest |torque|",
+    )
+    parser.add_argument(
+        "--torque-limit",
+        type=float,
+        metavar="T",
+        help="per-actuator limit on |actuation torque| (default: none)",
+    )
+    parser.add_argument(
         "--joint-limits",
         choices=("model", "ignore"),
         default="model",

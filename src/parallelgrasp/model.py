@@ -88,6 +88,19 @@ def _check_color(name: str, value: str) -> None:
             raise InvalidParameter(name, value, 'expected four numbers "r g b a" in [0, 1]')
 
 
+def _check_lengths(name: str, value: str, finger_count: str) -> None:
+    """A per-finger list "l_1 ... l_n" of positive lengths, one per finger (or empty)."""
+    parts = value.split()
+    if not parts:
+        return
+    count = int(_number("finger_count", finger_count))
+    if len(parts) != count:
+        raise InvalidParameter(name, value, f"need {count} lengths, one per finger")
+    for part in parts:
+        if _number(name, part) <= 0:
+            raise InvalidParameter(name, value, "a length must be positive")
+
+
 def validate_parameters(values: Mapping[str, str], declared: Mapping[str, str]) -> None:
     """Check xacro parameter values for type and physical sense.
 
@@ -114,6 +127,8 @@ def validate_parameters(values: Mapping[str, str], declared: Mapping[str, str]) 
     for name, text in values.items():
         if name.endswith("_color"):
             _check_color(name, text)
+        elif name.endswith("_lengths"):
+            _check_lengths(name, text, merged.get("finger_count", "3"))
         else:
             _number(name, text)
 
@@ -123,7 +138,7 @@ def validate_parameters(values: Mapping[str, str], declared: Mapping[str, str]) 
     if count is not None and count > 12:
         raise InvalidParameter("finger_count", merged["finger_count"], "at most 12 fingers")
     for name in merged:
-        value = numeric(name) if not name.endswith("_color") else None
+        value = numeric(name) if not name.endswith(("_color", "_lengths")) else None
         if value is None:
             continue
         if (name.endswith(("_length", "_diameter"))) and value <= 0:

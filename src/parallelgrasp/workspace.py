@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .actuation import solve_actuated
 from .errors import InvalidInput
 from .kinematics import IKSolution, inverse_kinematics, poses_to_transforms
 from .model import HandModel
 from .screws import screw_jacobian
-from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design, solve_statics
+from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design
 
 SLICES = ("orientation", "position")
 # Samples per swept axis at which the feasible percentage has converged to within 0.3 points
@@ -209,7 +210,7 @@ class WorkspaceResult:
         singular: ``(N,)`` reachable but singular (det J_a^T ~ 0).
         max_actuation_torque: ``(N,)`` max |actuation torque|; NaN outside the kinematic set.
         grasps: the reachable grasps; ``statics`` their solution (rows follow ``grasps.indices``).
-        design, load, method, joint_limits: what was used.
+        design, load, method, joint_limits, actuation, torque_limit: what was used.
         seconds: wall time of the computation.
     """
 
@@ -225,6 +226,8 @@ class WorkspaceResult:
     method: str
     joint_limits: bool
     seconds: float
+    actuation: str = "cable"
+    torque_limit: float | None = None
 
     @property
     def kinematic_count(self) -> int:
@@ -249,6 +252,8 @@ class WorkspaceResult:
             "load_point": self.load.point,
             "method": self.method,
             "joint_limits": "model" if self.joint_limits else "ignored (paper: real IK only)",
+            "actuation": self.actuation,
+            "torque_limit": self.torque_limit,
         }
 
     def summary(self) -> dict[str, object]:
@@ -279,6 +284,9 @@ def map_workspace(
     method: str = "closed_form",
     grasps: Grasps | None = None,
     joint_limits: bool = True,
+    actuation: str = "cable",
+    torque_limit: float | None = None,
+    progress: bool = False,
 ) -> WorkspaceResult:
     """Kinematic and feasible workspace of a slice.
 
@@ -291,19 +299,17 @@ def map_workspace(
         grasps: reachable grasps of this slice computed before (re-used, e.g. across designs).
         joint_limits: the kinematic workspace respects the model's joint limits; ``False`` is
             the paper's definition (every real IK solution in the assembly mode).
+        actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
+        torque_limit: per-actuator limit on |actuation torque| [torque]; None for none.
+        progress: a progress bar on stderr for long redundant-actuation solves.
     """
     started = time.perf_counter()
     design = design or hand_design(hand)
     if grasps is None:
         _, grasps = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)
-    statics = solve_statics(
-        hand,
-        grasps.joint_angles,
-        grasps.screws,
-        grasps.positions,
-        grasps.contact_points,
-        design,
-        load,
+    statics = solve_actuated(
+        hand, grasps.joint_angles, grasps.screws, grasps.positions, grasps.contact_points,
+        design, load, actuation, torque_limit, progress,
     )
     count = workspace_slice.sample_count
     kinematic = np.zeros(count, dtype=bool)
@@ -327,4 +333,6 @@ def map_workspace(
         method,
         joint_limits,
         time.perf_counter() - started,
+        actuation,
+        torque_limit,
     )

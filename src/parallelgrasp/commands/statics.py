@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from ..actuation import hand_actuation, solve_actuated
 from ..cli import (
     add_model_arguments,
     add_pose_arguments,
@@ -18,7 +19,6 @@ from ..cli import (
     print_json,
 )
 from ..screws import screw_jacobian
-from ..statics import solve_statics
 from .screws import solve_pose
 
 
@@ -41,12 +41,23 @@ def run(args: argparse.Namespace) -> int:
     ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
     method = method_from_args(hand, args)
     screws, _ = screw_jacobian(hand, ik.joint_angles, method)
-    result = solve_statics(hand, ik.joint_angles, screws, position, ik.contact_points, design, load)
+    result = solve_actuated(
+        hand,
+        ik.joint_angles,
+        screws,
+        position,
+        ik.contact_points,
+        design,
+        load,
+        args.actuation,
+        args.torque_limit,
+    )
+    actuation = hand_actuation(hand, args.actuation, design.ratio)
     n = hand.finger_count
     out = {
         "joint_names": hand.joint_names,
         "joint_angles": ik.joint_angles[0],
-        "actuator_names": [a.name for a in hand.actuators],
+        "actuator_names": actuation.names,
         "actuation_torques": result.actuation_torques[0].reshape(n, -1),
         "joint_torques": result.joint_torques[0],
         "fingertip_forces": result.fingertip_forces[0],
@@ -63,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
             "load": list(load.wrench),
             "load_point": load.point,
             "method": method,
+            "actuation": args.actuation,
+            "torque_limit": args.torque_limit,
         },
         "load": load.describe(),
     }
@@ -74,6 +87,12 @@ def run(args: argparse.Namespace) -> int:
     if result.singular[0]:
         print("singular configuration: det(J_a^T) ~ 0, no unique actuation")
         return 0
+    if np.isnan(result.actuation_torques[0]).all():
+        print(
+            "no actuation holds the object: equilibrium, friction cones, pull-only cables and "
+            "the torque limit cannot all be met"
+        )
+        return 0
     for k, finger in enumerate(hand.fingers):
         torques = result.actuation_torques[0].reshape(n, -1)[k]
         force = result.fingertip_forces[0, k]
@@ -81,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
             f"{finger.name}: actuation {np.array2string(torques, precision=4)}  "
             f"F = {np.array2string(force, precision=4)}  F_n = {result.normal_forces[0, k]:.4f}  "
             f"|F_t| = {result.tangential_forces[0, k]:.4f}  "
-            f"cable {'pulls' if result.cable_positive[0, k] else 'PUSHES'}  "
+            f"{'cables pull' if result.cable_positive[0, k] else 'a cable PUSHES'}  "
             f"{'in cone' if result.in_friction_cone[0, k] else 'OUTSIDE cone'}"
         )
     print(

@@ -74,6 +74,9 @@ def run(args: argparse.Namespace) -> int:
         load,
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
+        actuation=args.actuation,
+        torque_limit=args.torque_limit,
+        progress=not args.json,
     )
     summary = result.summary()
     if args.save:
