@@ -36,6 +36,9 @@ PAPER_DESIGNS = {
     "eq16": {"K2": 0.02, "K3": 2.56, "delta2": 1.33, "delta3": 0.0, "r": 2.57},
 }
 QUICK_RESOLUTION = {"orientation": 61, "position": 25}
+# Full actuation solves a conic program per grasp (~1 ms): its comparison runs on these grids.
+ACTUATION_RESOLUTION = {"orientation": 91, "position": 31}
+QUICK_ACTUATION_RESOLUTION = {"orientation": 31, "position": 15}
 LOAD_READINGS = ("object", "palm")
 KINEMATIC_DEFINITIONS = {"limits": True, "real": False}  # name -> joint_limits
 DEFINITION_TEXT = {
@@ -117,6 +120,74 @@ def workspace_tables(
                 if definition == "limits" and point == "object":
                     figures[name] = result
     return summaries, rows, figures
+
+
+def actuation_comparison(
+    hand: HandModel, resolution: dict[str, int], progress: Progress
+) -> dict[str, object]:
+    """The paper's underactuated hand beside the same hand fully actuated, eq. (14) springs.
+
+    "Same motors": every actuator limited to the largest |actuation torque| the underactuated
+    hand uses over its feasible set of that slice.
+    """
+    design = hand_design(hand, PAPER_DESIGNS["eq14"])
+    rows = []
+    for name in ("orientation", "position"):
+        workspace_slice = make_slice(hand, name, resolution[name])
+        _, grasps = reachable_grasps(hand, workspace_slice.poses)
+
+        def run(actuation: str, limit: float | None, s=workspace_slice, g=grasps):
+            return map_workspace(hand, s, design, grasps=g, actuation=actuation, torque_limit=limit)
+
+        cable = run("cable", None)
+        motors = float(np.nanmax(cable.max_actuation_torque[cable.feasible]))
+        grid = "x".join(map(str, workspace_slice.grid_shape))
+        full = progress.step(f"{name} slice {grid}: fully actuated", lambda r=run: r("full", None))
+        limited = progress.step(
+            f"{name} slice {grid}: fully actuated, torque limit {motors:.3f}",
+            lambda r=run, t=motors: r("full", t),
+        )
+        rows.append(
+            {
+                "slice": name,
+                "grid_shape": list(workspace_slice.grid_shape),
+                "kinematic_count": cable.kinematic_count,
+                "underactuated_percent": cable.feasible_percent,
+                "full_percent": full.feasible_percent,
+                "full_same_motors_percent": limited.feasible_percent,
+                "torque_limit": motors,
+                "ratio_to_full": cable.feasible_count / max(full.feasible_count, 1),
+                "ratio_to_full_same_motors": cable.feasible_count / max(limited.feasible_count, 1),
+            }
+        )
+    lines = [
+        "Feasible share of the kinematic workspace [%], springs and ratio of eq. (14), load "
+        "(0, 0, -1) at the object centre, model joint limits. Full actuation: one motor a "
+        "joint, the actuation that minimises the largest |torque| subject to equilibrium, the "
+        "exact friction cones and the limit.",
+        "",
+        "| slice | grid | underactuated (cables) | fully actuated | fully actuated, same motors "
+        "| torque limit | under / full | under / full, same motors |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for row in rows:
+        lines.append(
+            f"| {row['slice']} | {'x'.join(map(str, row['grid_shape']))} | "
+            f"{row['underactuated_percent']:.2f} | {row['full_percent']:.2f} | "
+            f"{row['full_same_motors_percent']:.2f} | {row['torque_limit']:.3f} | "
+            f"{row['ratio_to_full']:.2f} | {row['ratio_to_full_same_motors']:.2f} |"
+        )
+    lines += [
+        "",
+        "The follow-up literature reports that a well-designed underactuated hand reaches up to "
+        "about half of the fully actuated workspace; the last two columns are our ratios for "
+        "the paper's hand with eq. (14).",
+    ]
+    return {
+        "title": "Underactuated versus fully actuated",
+        "rows": rows,
+        "markdown": "\n".join(lines),
+    }
 
 
 def _markdown_table(rows: list[dict]) -> str:
@@ -201,8 +272,11 @@ def reproduce(
                 name: make_slice(hand, name).grid_shape[0] for name in ("orientation", "position")
             }
         )
-        progress = Progress(total=4, stream=stream or sys.stderr)
+        progress = Progress(total=8, stream=stream or sys.stderr)
         summaries, rows, _ = workspace_tables(hand, resolution, progress)
+        comparison = actuation_comparison(
+            hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress
+        )
         results = {
             "model": hand.source,
             "quick": quick,
@@ -211,8 +285,9 @@ def reproduce(
             "paper_designs": PAPER_DESIGNS,
             "workspace": summaries,
             "comparison": rows,
+            "actuation_comparison": comparison["rows"],
             "figures": [],
-            "sections": [],
+            "sections": [comparison],
         }
         results["seconds"] = time.perf_counter() - started
         (staging / "results.json").write_text(json.dumps(_clean(results), indent=2))
