@@ -251,9 +251,10 @@ def print_json(value: object) -> None:
 
 
 def format_matrix(matrix: np.ndarray, row_names: Sequence[str], column_names: Sequence[str]) -> str:
-    """A fixed-width table."""
+    """A fixed-width table, four decimals (values that round to zero print as 0.0000)."""
     width = max(9, *(len(c) for c in column_names)) + 1
     lines = [" " * 4 + "".join(c.rjust(width) for c in column_names)]
+    matrix = np.where(np.abs(matrix) < 5e-5, 0.0, matrix)
     for name, row in zip(row_names, matrix, strict=True):
         lines.append(name.ljust(4) + "".join(f"{v:{width}.4f}" for v in row))
     return "\n".join(lines)
