@@ -271,33 +271,25 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
     return jacobians, tips
 
 
-def _numeric_ik(
+def _newton(
     hand: HandModel,
     contacts: np.ndarray,
+    current: np.ndarray,
+    active: np.ndarray,
+    box: tuple[np.ndarray, np.ndarray],
     tolerance: float,
     max_iterations: int,
-    joint_limits: bool = True,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Damped Newton on each fingertip position, projected on the assembly-mode box.
+) -> np.ndarray:
+    """Projected damped Newton on the active fingers; updates ``current`` ``(N, n, s)``.
 
-    All poses iterate together from the model's ``ik_seed``; a finger stops when its error is
-    below ``tolerance`` (converged) or has not shrunk for six steps (no solution in the box).
+    A finger stops when its error is below ``tolerance`` (returned True) or has not shrunk by
+    10 % for six steps (no solution from this start inside the box).
     """
-    n, s = hand.finger_count, hand.joints_per_finger
-    seed = np.array([f.ik_seed for f in hand.fingers])  # (n, s)
-    # The assembly mode is a box of the model's; the joint limits narrow it when asked.
-    box_lower = np.array([f.ik_lower for f in hand.fingers])
-    box_upper = np.array([f.ik_upper for f in hand.fingers])
-    if joint_limits:
-        box_lower = np.maximum(box_lower, hand.lower.reshape(n, s))
-        box_upper = np.minimum(box_upper, hand.upper.reshape(n, s))
-    seed = np.clip(seed, box_lower, box_upper)
-    batch = len(contacts)
-    current = np.broadcast_to(seed, (batch, n, s)).copy()
-    done = np.zeros((batch, n), dtype=bool)
-    active = np.ones((batch, n), dtype=bool)
-    best = np.full((batch, n), np.inf)
-    stalled = np.zeros((batch, n), dtype=int)
+    s = hand.joints_per_finger
+    done = np.zeros(active.shape, dtype=bool)
+    active = active.copy()
+    best = np.full(active.shape, np.inf)
+    stalled = np.zeros(active.shape, dtype=int)
     damping = 1e-12 * np.eye(s)
     for _ in range(max_iterations):
         rows = np.flatnonzero(active.any(axis=1))
@@ -306,17 +298,99 @@ def _numeric_ik(
         jac, tips = fingertip_jacobians(hand, current[rows].reshape(rows.size, -1))
         error = contacts[rows] - tips
         size = np.einsum("nki,nki->nk", error, error)
-        done[rows] = size < tolerance * tolerance
+        live = active[rows]
+        done[rows] |= live & (size < tolerance * tolerance)
         improved = size < 0.81 * best[rows]
         stalled[rows] = np.where(improved, 0, stalled[rows] + 1)
         best[rows] = np.minimum(best[rows], size)
-        active[rows] = ~done[rows] & (stalled[rows] < 6)
+        active[rows] = live & ~done[rows] & (stalled[rows] < 6)
         jt = np.swapaxes(jac, -1, -2)
         step = np.linalg.solve(jt @ jac + damping, jt @ error[..., None])[..., 0]
         norm = np.linalg.norm(step, axis=-1, keepdims=True)
         step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))
-        moved = np.clip(current[rows] + step, box_lower, box_upper)
+        moved = np.clip(current[rows] + step, *box)
         current[rows] = np.where(active[rows][..., None], moved, current[rows])
+    return done
+
+
+def finger_reach(hand: HandModel) -> np.ndarray:
+    """``(n,)`` an upper bound on each fingertip's distance from its first joint."""
+    import pinocchio as pin
+
+    model, data = hand.model, hand.model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    reach = []
+    for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
+        points = [data.oMi[model.getJointId(j)].translation for j in finger.joint_names]
+        points.append(data.oMf[int(tip)].translation)
+        reach.append(sum(np.linalg.norm(q - p) for p, q in zip(points, points[1:], strict=False)))
+    return np.array(reach)
+
+
+SEED_TABLE_STEPS = 14  # samples per joint of the assembly-mode box in the seed table
+SEED_CANDIDATES = 8  # nearest grid configurations tried, in order, for a finger
+
+
+@functools.lru_cache(maxsize=16)
+def _seed_table(hand: HandModel, joint_limits: bool):
+    """Fingertip positions over a grid of each finger's assembly-mode box, for IK seeds.
+
+    Returns:
+        The box ``(lower, upper)`` each ``(n, s)``, the grid configurations ``(G, n, s)`` and
+        one KD-tree per finger over its fingertip positions ``(G, 3)``.
+    """
+    from scipy.spatial import cKDTree
+
+    n, s = hand.finger_count, hand.joints_per_finger
+    lower = np.array([f.ik_lower for f in hand.fingers])
+    upper = np.array([f.ik_upper for f in hand.fingers])
+    if joint_limits:
+        lower = np.maximum(lower, hand.lower.reshape(n, s))
+        upper = np.minimum(upper, hand.upper.reshape(n, s))
+    finite_lower = np.where(np.isfinite(lower), lower, -np.pi)  # an unbounded joint turns once
+    finite_upper = np.where(np.isfinite(upper), upper, np.pi)
+    centres = (np.arange(SEED_TABLE_STEPS) + 0.5) / SEED_TABLE_STEPS
+    unit = np.stack(np.meshgrid(*[centres] * s, indexing="ij"), axis=-1).reshape(-1, s)
+    grid = finite_lower + unit[:, None, :] * (finite_upper - finite_lower)  # (G, n, s)
+    _, tips = fingertip_jacobians(hand, grid.reshape(len(grid), -1))
+    trees = tuple(cKDTree(tips[:, k]) for k in range(n))
+    return (lower, upper), grid, trees
+
+
+def _numeric_ik(
+    hand: HandModel,
+    contacts: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+    joint_limits: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Numeric IK of every finger inside its assembly-mode box.
+
+    Each finger starts from the configuration of a grid over its box whose fingertip is
+    nearest its contact. Two branches of a finger can bring the fingertip close to the same
+    point, so a finger that fails although its contact is within its reach starts again from
+    the next nearest grid configurations, then from the model's ``ik_seed``.
+    """
+    n = hand.finger_count
+    box, grid, trees = _seed_table(hand, joint_limits)
+    batch = len(contacts)
+    starts = np.empty((SEED_CANDIDATES, batch, n, hand.joints_per_finger))
+    for k in range(n):
+        _, nearest = trees[k].query(contacts[:, k], k=SEED_CANDIDATES)
+        starts[:, :, k] = np.moveaxis(grid[nearest, k], 1, 0)
+    current = starts[0].copy()
+    done = _newton(
+        hand, contacts, current, np.ones((batch, n), dtype=bool), box, tolerance, max_iterations
+    )
+    distance = np.linalg.norm(contacts - hand.base_points, axis=2)
+    within = distance <= finger_reach(hand) * (1 + 1e-9)
+    seed = np.clip(np.array([f.ik_seed for f in hand.fingers]), *box)
+    for start in [*starts[1:], np.broadcast_to(seed, current.shape)]:
+        retry = ~done & within
+        if not retry.any():
+            break
+        current[retry] = start[retry]
+        done |= _newton(hand, contacts, current, retry, box, tolerance, max_iterations)
     return current.reshape(batch, -1), done
 
 
