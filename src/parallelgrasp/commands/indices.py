@@ -1,0 +1,106 @@
+"""``parallelgrasp indices``: performance indices over a slice's feasible workspace (Sec. III.C)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from ..cli import (
+    add_model_arguments,
+    add_slice_arguments,
+    add_statics_arguments,
+    design_from_args,
+    hand_from_args,
+    load_from_args,
+    method_from_args,
+    print_json,
+    slice_from_args,
+)
+from ..indices import INDEX_LABELS, INDEX_NAMES, REFERENCE_INDEX, workspace_indices
+from ..workspace import map_workspace
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser(
+        "indices",
+        help="performance indices (det, condition, torques, friction margin) of a slice",
+        description="Per-grasp indices over the feasible workspace of a slice, their summaries "
+        "and their Spearman correlation with the mean |actuation torque| (Sec. III.C).",
+    )
+    add_slice_arguments(parser)
+    add_model_arguments(parser)
+    add_statics_arguments(parser)
+    parser.add_argument(
+        "--plot", metavar="FILE.png", help="draw Fig. 8: mean |actuation torque| vs det(J_a^T)"
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Map the slice, compute the indices, print."""
+    started = time.perf_counter()
+    if args.plot:
+        from ..plots import check_output_path
+
+        check_output_path(args.plot)  # fail before the map, not after it
+    hand = hand_from_args(args)
+    design = design_from_args(hand, args)
+    load = load_from_args(args)
+    result = map_workspace(
+        hand,
+        slice_from_args(hand, args),
+        design,
+        load,
+        method_from_args(hand, args),
+        joint_limits=args.joint_limits == "model",
+    )
+    summary = workspace_indices(hand, result).summary()
+    if args.plot:
+        from ..plots import plot_torque_determinant
+
+        plot_torque_determinant(result, args.plot)
+    workspace = result.summary()
+    out = {
+        key: workspace[key]
+        for key in (
+            "slice",
+            "grid_shape",
+            "sample_count",
+            "kinematic_count",
+            "feasible_count",
+            "feasible_percent",
+            "singular_count",
+        )
+    }
+    out.update(summary)
+    out["parameters"] = workspace["parameters"]
+    out["load"] = load.describe()
+    out["plot"] = args.plot
+    out["seconds"] = time.perf_counter() - started
+    if args.json:
+        print_json(out)
+        return 0
+    print(
+        f"{out['slice']} slice, grid {'x'.join(map(str, out['grid_shape']))}: "
+        f"{out['feasible_count']} feasible of {out['kinematic_count']} reachable "
+        f"({out['feasible_percent']:.2f} %); {load.describe()}"
+    )
+    print("design: " + ", ".join(f"{k}={v:g}" for k, v in design.describe().items()))
+    print(
+        f"{'index over the feasible set':<26}{'min':>11}{'max':>11}{'mean':>11}{'median':>11}"
+        f"  Spearman rho with {INDEX_LABELS[REFERENCE_INDEX]}"
+    )
+    for name in INDEX_NAMES:
+        stats = out["indices"][name]
+        rho = out["spearman"].get(name, {}).get("rho") if name != REFERENCE_INDEX else None
+        cells = "".join(
+            f"{stats[key]:>11.4g}" if stats[key] is not None else f"{'-':>11}"
+            for key in ("min", "max", "mean", "median")
+        )
+        correlation = f"{rho:+.3f}" if rho is not None else "-"
+        print(f"{INDEX_LABELS[name]:<26}{cells}  {correlation}")
+    if args.plot:
+        print(f"wrote {args.plot}")
+    return 0
