@@ -1,102 +1,31 @@
-"""Figures of Sec. III as PNG (the paper's Figs. 5-8), drawn off-screen with matplotlib's Agg.
+"""The paper's Figs. 5-8 from mapped workspace slices.
 
-Figures are built on :class:`matplotlib.figure.Figure` objects, not through pyplot, so that
-nothing is shown and no global state is kept; :func:`save_figure` writes them atomically.
 Every figure names its slice, design parameters and load reading in its titles and caption.
+Functions ``*_figure`` return a :class:`matplotlib.figure.Figure`; ``draw_*`` fill one axes.
 """
 
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import InvalidInput, ParallelGraspError
-from .workspace import WorkspaceResult
+from ..errors import InvalidInput
+from ..workspace import WorkspaceResult
+from .output import check_output_path, new_figure, save_figure
 
-DPI = 110
-PANEL_SIZE = (6.0, 6.4)  # [in] one panel with its colour bar and caption room
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.collections import PathCollection
+    from matplotlib.figure import Figure
+
 TORQUE_COLORMAP = "viridis_r"  # light (yellow) = low torque, dark (purple) = high
 HEIGHT_COLORMAP = "viridis"  # dark = low object z, as the paper's Fig. 8
 CONTEXT_GREY = (0.55, 0.55, 0.55)
 KINEMATIC_BLUE = (0.12, 0.33, 0.62)
-
-
-class MissingDependency(ParallelGraspError):
-    """An optional package the figures need is not installed."""
-
-    def __init__(self, package: str, hint: str) -> None:
-        self.package = package
-        self.hint = hint
-        super().__init__(f"{package} is not installed; {hint}")
-
-
-def _matplotlib():
-    try:
-        import matplotlib
-    except ImportError as e:
-        raise MissingDependency(
-            "matplotlib", "install it with: pip install 'matplotlib>=3.7'"
-        ) from e
-    matplotlib.use("Agg", force=False)  # off-screen; keeps a backend an embedding app chose
-    from matplotlib.figure import Figure
-
-    return Figure
-
-
-def new_figure(columns: int, rows: int = 1):
-    """An empty Agg figure sized for ``columns x rows`` panels."""
-    figure_class = _matplotlib()
-    width, height = PANEL_SIZE
-    return figure_class(figsize=(width * columns, height * rows), dpi=DPI)
-
-
-# ---------------------------------------------------------------------------------------------
-# output
-
-
-def check_output_path(path: str | os.PathLike) -> Path:
-    """The PNG target, checked before any work: a ``.png`` name in a writable directory.
-
-    Raises:
-        InvalidInput: another suffix, a missing or read-only directory.
-    """
-    target = Path(path)
-    if target.suffix.lower() != ".png":
-        raise InvalidInput("plot", f"expected a .png file name, got {str(path)!r}")
-    directory = target.parent if str(target.parent) else Path(".")
-    if not directory.is_dir():
-        raise InvalidInput("plot", f"cannot write {path}: directory {directory} does not exist")
-    if not os.access(directory, os.W_OK | os.X_OK):
-        raise InvalidInput("plot", f"cannot write {path}: directory {directory} is not writable")
-    if target.is_dir():
-        raise InvalidInput("plot", f"cannot write {path}: it is a directory")
-    return target
-
-
-def save_figure(figure, path: str | os.PathLike) -> Path:
-    """Write ``figure`` as PNG under a temporary name in the target directory, then rename.
-
-    Returns:
-        The path written. A failed write leaves any earlier file at ``path`` untouched.
-    """
-    target = check_output_path(path)
-    handle, temporary = tempfile.mkstemp(
-        dir=target.parent if str(target.parent) else ".", prefix=f".{target.name}.", suffix=".png"
-    )
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            figure.savefig(stream, format="png", dpi=DPI)
-        os.replace(temporary, target)
-    except OSError as e:
-        raise InvalidInput("plot", f"cannot write {path}: {e.strerror}") from e
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-    return target
 
 
 # ---------------------------------------------------------------------------------------------
@@ -151,16 +80,17 @@ def describe_design(result: WorkspaceResult) -> str:
     return f"{design}\n{result.load.describe()}; {limits}; {result.method.replace('_', ' ')}"
 
 
-def _finish(figure, heading: str, caption: Sequence[str], columns: int, **margins) -> None:
+def _finish(figure: Figure, heading: str, caption: Sequence[str], columns: int, **margins) -> None:
     """Wrapped heading and caption sized to the figure's width, and margins that keep clear."""
     import textwrap
 
-    width = 92 * columns  # characters of 8.5 pt text across a panel [rough, measured by eye]
-    figure.suptitle(textwrap.fill(heading, int(0.8 * width)), fontsize=12)
+    width = 92 * columns  # characters of 8.5 pt text across a panel (checked on the renders)
+    heading = textwrap.fill(heading, int(0.8 * width))  # 12 pt
+    figure.suptitle(heading, fontsize=12)
     lines = [textwrap.fill(line, width) for text in caption for line in text.splitlines()]
     figure.text(0.5, 0.01, "\n".join(lines), ha="center", va="bottom", fontsize=8.5)
     count = sum(line.count("\n") + 1 for line in lines)
-    top = 0.88 if "\n" not in textwrap.fill(heading, int(0.8 * width)) else 0.84
+    top = 0.84 if "\n" in heading else 0.88
     figure.subplots_adjust(top=top, bottom=0.06 + 0.03 * count, **margins)
 
 
@@ -175,7 +105,7 @@ def _results(results: WorkspaceResult | Sequence[WorkspaceResult]) -> list[Works
 # panels
 
 
-def _setup_3d(ax, result: WorkspaceResult, points: np.ndarray) -> None:
+def _setup_3d(ax: Axes, result: WorkspaceResult, points: np.ndarray) -> None:
     _tidy_3d(ax)
     if result.slice.name == "orientation":
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 37), np.linspace(0, np.pi, 19))
@@ -216,7 +146,7 @@ def _marker_size(count: int) -> float:
     return float(np.clip(30000.0 / max(count, 1), 0.8, 12.0))
 
 
-def _tidy_3d(ax) -> None:
+def _tidy_3d(ax: Axes) -> None:
     from matplotlib.ticker import MaxNLocator
 
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
@@ -225,7 +155,7 @@ def _tidy_3d(ax) -> None:
     ax.tick_params(labelsize=7, pad=0)
 
 
-def draw_kinematic(ax, result: WorkspaceResult) -> None:
+def draw_kinematic(ax: Axes, result: WorkspaceResult) -> None:
     """Fig. 5 panel: contact-plane normals on the unit sphere, or object centres in 3-D."""
     points = _points(result)
     _setup_3d(ax, result, points)
@@ -257,7 +187,7 @@ def draw_kinematic(ax, result: WorkspaceResult) -> None:
     ax.text2D(0.02, 0.95, "shade: darker = higher z", transform=ax.transAxes, fontsize=8)
 
 
-def draw_feasible(ax, result: WorkspaceResult, figure):
+def draw_feasible(ax: Axes, result: WorkspaceResult, figure: Figure) -> PathCollection | None:
     """Fig. 6/7 panel: feasible grasps coloured by max |actuation torque|, the rest grey.
 
     Returns:
@@ -317,7 +247,9 @@ def _symlog_ticks(values: np.ndarray, linear: float) -> list[float]:
     return sorted(ticks)
 
 
-def draw_torque_determinant(ax, result: WorkspaceResult, figure):
+def draw_torque_determinant(
+    ax: Axes, result: WorkspaceResult, figure: Figure
+) -> PathCollection | None:
     """Fig. 8 panel: mean |actuation torque| against det(J_a^T), coloured by the object's z.
 
     Returns:
@@ -379,7 +311,7 @@ def draw_torque_determinant(ax, result: WorkspaceResult, figure):
 # figures
 
 
-def _slice_figure(results, draw, heading: str, three_d: bool = True):
+def _slice_figure(results, draw, heading: str, three_d: bool = True) -> Figure:
     listed = _results(results)
     figure = new_figure(len(listed))
     lines = []
@@ -393,7 +325,7 @@ def _slice_figure(results, draw, heading: str, three_d: bool = True):
     return figure
 
 
-def kinematic_figure(results: WorkspaceResult | Sequence[WorkspaceResult]):
+def kinematic_figure(results: WorkspaceResult | Sequence[WorkspaceResult]) -> Figure:
     """Fig. 5: the kinematic workspace of each slice, one panel per result."""
     return _slice_figure(
         results,
@@ -403,7 +335,9 @@ def kinematic_figure(results: WorkspaceResult | Sequence[WorkspaceResult]):
     )
 
 
-def feasible_figure(results: WorkspaceResult | Sequence[WorkspaceResult], label: str = "Fig. 6"):
+def feasible_figure(
+    results: WorkspaceResult | Sequence[WorkspaceResult], label: str = "Fig. 6"
+) -> Figure:
     """Figs. 6 and 7: the feasible workspace of each slice coloured by max |actuation torque|."""
     return _slice_figure(
         results,
@@ -413,7 +347,9 @@ def feasible_figure(results: WorkspaceResult | Sequence[WorkspaceResult], label:
     )
 
 
-def torque_determinant_figure(results: WorkspaceResult | Sequence[WorkspaceResult]):
+def torque_determinant_figure(
+    results: WorkspaceResult | Sequence[WorkspaceResult],
+) -> Figure:
     """Fig. 8: mean |actuation torque| against det(J_a^T) over each slice's feasible grasps."""
     return _slice_figure(
         results,
@@ -423,7 +359,7 @@ def torque_determinant_figure(results: WorkspaceResult | Sequence[WorkspaceResul
     )
 
 
-def workspace_figure(result: WorkspaceResult):
+def workspace_figure(result: WorkspaceResult) -> Figure:
     """One slice: its kinematic workspace (Fig. 5) beside its feasible one (Fig. 6)."""
     figure = new_figure(2)
     draw_kinematic(figure.add_subplot(1, 2, 1, projection="3d"), result)
