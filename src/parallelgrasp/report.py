@@ -79,21 +79,29 @@ def _row(
     }
 
 
+SLICE_DESIGN = {"orientation": "eq15", "position": "eq16"}  # the paper's set for each slice
+
+
 def workspace_tables(
     hand: HandModel, resolution: dict[str, int], progress: Progress
 ) -> tuple[dict, list[dict], dict[str, WorkspaceResult]]:
-    """Feasible share of both slices with eq. (14), for each load reading and kinematic definition.
+    """Both slices under eq. (14) and under the paper's set for the slice (15 or 16).
+
+    Every load reading and kinematic definition is evaluated, the grasps (IK and screws)
+    computed once per slice and definition.
 
     Returns:
-        The summaries (``[slice][definition][load]``), comparison rows, and the maps used for
-        figures (model joint limits, load at the object centre).
+        The summaries (``[slice][definition][load][design]``), comparison rows, and the maps
+        used for figures (model joint limits, load at the object centre), keyed
+        ``"<slice>/<design>"``.
     """
-    design = hand_design(hand, PAPER_DESIGNS["eq14"])
     summaries: dict[str, dict] = {}
     rows: list[dict] = []
     figures: dict[str, WorkspaceResult] = {}
     for name in ("orientation", "position"):
         workspace_slice = make_slice(hand, name, resolution[name])
+        chosen = SLICE_DESIGN[name]
+        designs = {key: hand_design(hand, PAPER_DESIGNS[key]) for key in ("eq14", chosen)}
         summaries[name] = {}
         for definition, limits in KINEMATIC_DEFINITIONS.items():
             _, grasps = progress.step(
@@ -104,22 +112,57 @@ def workspace_tables(
             summaries[name][definition] = {}
             for point in LOAD_READINGS:
                 load = Load(np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), point)
-                result = map_workspace(
-                    hand, workspace_slice, design, load, grasps=grasps, joint_limits=limits
-                )
-                summaries[name][definition][point] = result.summary()
+                results = {
+                    key: map_workspace(
+                        hand, workspace_slice, design, load, grasps=grasps, joint_limits=limits
+                    )
+                    for key, design in designs.items()
+                }
+                summaries[name][definition][point] = {k: r.summary() for k, r in results.items()}
+                base, better = results["eq14"].feasible_percent, results[chosen].feasible_percent
+                where = (DEFINITION_TEXT[definition], LOAD_TEXT[point])
                 rows.append(
                     _row(
                         f"feasible {name} workspace, eq. (14) [%]",
                         PAPER[f"{name}_percent_eq14"],
-                        result.feasible_percent,
-                        DEFINITION_TEXT[definition],
-                        LOAD_TEXT[point],
+                        base,
+                        *where,
+                    )
+                )
+                rows.append(
+                    _row(f"feasible {name} workspace, eq. ({chosen[2:]}) [%]", None, better, *where)
+                )
+                gain_key = f"{name}_gain_{chosen}"
+                rows.append(
+                    _row(
+                        f"gain of eq. ({chosen[2:]}) over eq. (14), {name} [%]",
+                        PAPER[gain_key],
+                        100.0 * (better / base - 1.0),
+                        *where,
                     )
                 )
                 if definition == "limits" and point == "object":
-                    figures[name] = result
+                    for key, result in results.items():
+                        figures[f"{name}/{key}"] = result
+    rows.sort(key=lambda row: row["quantity"].startswith("gain"))
     return summaries, rows, figures
+
+
+def write_figures(figures: dict[str, WorkspaceResult], folder: Path) -> list[str]:
+    """Figs. 5-8 of the paper as PNG files in ``folder``; returns their names."""
+    from . import plots
+
+    eq14 = [figures["orientation/eq14"], figures["position/eq14"]]
+    chosen = [figures["orientation/eq15"], figures["position/eq16"]]
+    drawn = {
+        "fig5_kinematic_workspaces.png": plots.kinematic_figure(eq14),
+        "fig6_feasible_eq14.png": plots.feasible_figure(eq14, "Fig. 6"),
+        "fig7_feasible_eq15_eq16.png": plots.feasible_figure(chosen, "Fig. 7"),
+        "fig8_torque_vs_determinant.png": plots.torque_determinant_figure(chosen),
+    }
+    for name, figure in drawn.items():
+        plots.save_figure(figure, folder / name)
+    return list(drawn)
 
 
 def actuation_comparison(
@@ -190,6 +233,21 @@ def actuation_comparison(
     }
 
 
+def collapse_rows(rows: list[dict]) -> list[dict]:
+    """Merge rows of one quantity whose value does not depend on a reading ("either")."""
+    merged: list[dict] = []
+    for row in rows:
+        for other in merged:
+            if other["quantity"] == row["quantity"] and abs(other["ours"] - row["ours"]) < 1e-9:
+                for key in ("kinematic_workspace", "load"):
+                    if other[key] != row[key]:
+                        other[key] = "either"
+                break
+        else:
+            merged.append(dict(row))
+    return merged
+
+
 def _markdown_table(rows: list[dict]) -> str:
     lines = [
         "| quantity | kinematic workspace | load (0, 0, -1, 0, 0, 0) | paper | ours | ours - paper"
@@ -219,7 +277,7 @@ def render_markdown(results: dict) -> str:
         "The paper's numbers are quoted from its Sec. III; every number under *ours* was computed "
         "in this run.",
         "",
-        _markdown_table(results["comparison"]),
+        _markdown_table(collapse_rows(results["comparison"])),
         "",
     ]
     for extra in results.get("sections", []):
@@ -272,8 +330,8 @@ def reproduce(
                 name: make_slice(hand, name).grid_shape[0] for name in ("orientation", "position")
             }
         )
-        progress = Progress(total=8, stream=stream or sys.stderr)
-        summaries, rows, _ = workspace_tables(hand, resolution, progress)
+        progress = Progress(total=9, stream=stream or sys.stderr)
+        summaries, rows, maps = workspace_tables(hand, resolution, progress)
         comparison = actuation_comparison(
             hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress
         )
@@ -286,7 +344,7 @@ def reproduce(
             "workspace": summaries,
             "comparison": rows,
             "actuation_comparison": comparison["rows"],
-            "figures": [],
+            "figures": progress.step("Figs. 5-8", lambda: write_figures(maps, staging)),
             "sections": [comparison],
         }
         results["seconds"] = time.perf_counter() - started

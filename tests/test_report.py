@@ -1,0 +1,90 @@
+"""The reproduce job: every number computed in the run, report and results agree."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from parallelgrasp import Load, hand_design, make_slice, map_workspace
+from parallelgrasp.cli import main
+from parallelgrasp.report import PAPER, PAPER_DESIGNS, collapse_rows
+
+from .builders import paper_hand
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    assert main(["reproduce", "--out", str(out), "--quick"]) == 0
+    return out
+
+
+def test_report_and_results_agree(quick_run):
+    results = json.loads((quick_run / "results.json").read_text())
+    report = (quick_run / "report.md").read_text()
+    rows = collapse_rows(results["comparison"])
+    assert len(rows) >= 8
+    for row in rows:
+        line = next(line for line in report.splitlines()
+                    if line.startswith(f"| {row['quantity']} | {row['kinematic_workspace']} "
+                                       f"| {row['load']} |"))
+        assert f"| {row['ours']:.2f} |" in line
+        if row["paper"] is not None:
+            assert f"| {row['paper']:.2f} |" in line
+            assert f"{row['ours'] - row['paper']:+.2f}" in line
+    for row in results["actuation_comparison"]:
+        assert f"| {row['underactuated_percent']:.2f} | {row['full_percent']:.2f} |" in report
+
+
+def test_our_numbers_match_an_independent_map(quick_run):
+    results = json.loads((quick_run / "results.json").read_text())
+    hand = paper_hand()
+    design = hand_design(hand, PAPER_DESIGNS["eq16"])
+    load = Load(np.array([0, 0, -1.0, 0, 0, 0]), "palm")
+    workspace_slice = make_slice(hand, "position", results["resolution"]["position"])
+    again = map_workspace(hand, workspace_slice, design, load, joint_limits=False)
+    summary = results["workspace"]["position"]["real"]["palm"]["eq16"]
+    assert summary["feasible_count"] == again.feasible_count
+    assert summary["kinematic_count"] == again.kinematic_count
+    gain = next(row for row in results["comparison"]
+                if row["quantity"].startswith("gain of eq. (16)")
+                and row["kinematic_workspace"].startswith("real IK (")
+                and row["load"].startswith("moment"))
+    base = results["workspace"]["position"]["real"]["palm"]["eq14"]["feasible_count"]
+    assert gain["ours"] == pytest.approx(100 * (again.feasible_count / base - 1))
+    assert gain["paper"] == PAPER["position_gain_eq16"]
+
+
+def test_figures_are_valid_pngs(quick_run):
+    results = json.loads((quick_run / "results.json").read_text())
+    assert len(results["figures"]) == 4
+    for name in results["figures"]:
+        data = (quick_run / name).read_bytes()
+        assert data.startswith(PNG_SIGNATURE) and len(data) > 20_000
+        width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+        assert width > 600 and height > 300
+        assert f"![{name}]({name})" in (quick_run / "report.md").read_text()
+
+
+def test_unwritable_output_is_one_line_and_exit_2(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["reproduce", "--out", str(blocker / "out"), "--quick"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and re.search(r"cannot write", err[0])
+
+
+def test_existing_report_survives_a_failed_run(tmp_path, monkeypatch, capsys):
+    (tmp_path / "report.md").write_text("previous report\n")
+    from parallelgrasp import report
+
+    def broken(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(report, "write_figures", broken)
+    assert main(["reproduce", "--out", str(tmp_path), "--quick"]) == 2
+    assert (tmp_path / "report.md").read_text() == "previous report\n"
+    assert not any(p.name.startswith(".reproduce-") for p in tmp_path.iterdir())
