@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..cli import add_model_arguments, hand_from_args
-from ..report import reproduce
+from ..report import collapse_rows, reproduce
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,7 +22,7 @@ def run(args: argparse.Namespace) -> int:
     """Run and say where the report is."""
     hand = hand_from_args(args)
     results = reproduce(hand, args.out, quick=args.quick)
-    for row in results["comparison"]:
+    for row in collapse_rows(results["comparison"]):
         paper = "" if row["paper"] is None else f"paper {row['paper']:.2f}, "
         diff = "" if row["difference"] is None else f" ({row['difference']:+.2f})"
         print(
