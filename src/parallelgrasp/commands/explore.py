@@ -1,0 +1,142 @@
+"""``parallelgrasp explore``: search springs and cable ratio for a larger workspace (Sec. III.B)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..cli import (
+    add_model_arguments,
+    add_slice_arguments,
+    hand_from_args,
+    load_from_args,
+    method_from_args,
+    print_json,
+    slice_from_args,
+)
+from ..design import design_grid, explore, parse_ranges, parse_steps
+from ..design.sample import DEFAULT_STRIDE, SAMPLES
+from ..statics import LOAD_POINTS
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser(
+        "explore", help="search springs and transmission ratio for the largest feasible workspace"
+    )
+    add_slice_arguments(parser)
+    add_model_arguments(parser)
+    parser.add_argument(
+        "--steps",
+        metavar="K2=13,K3=13,delta2=7,delta3=7,r=30",
+        help="values per parameter (default: the paper's grid, 248,430 sets)",
+    )
+    parser.add_argument(
+        "--ranges",
+        metavar="K2=0:3,K3=0:3,delta2=0:1.5708,delta3=0:1.5708,r=0.1:3",
+        help="LO:HI per parameter, ends included",
+    )
+    parser.add_argument(
+        "--sample",
+        choices=SAMPLES,
+        default="whole",
+        help="third: finger 1's 120-degree sector only (exact for the position slice)",
+    )
+    parser.add_argument(
+        "--sample-stride",
+        type=int,
+        default=DEFAULT_STRIDE,
+        metavar="S",
+        help=f"sample every S-th pose along each axis of the slice (default {DEFAULT_STRIDE})",
+    )
+    parser.add_argument("--mu", type=float, help="friction coefficient (default: the model's)")
+    parser.add_argument(
+        "--load",
+        nargs=6,
+        type=float,
+        default=[0.0, 0.0, -1.0, 0.0, 0.0, 0.0],
+        metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
+        help="external wrench on the object (default: the paper's 0 0 -1 0 0 0)",
+    )
+    parser.add_argument(
+        "--load-point",
+        choices=LOAD_POINTS,
+        default="object",
+        help="object: force at the object centre (default); palm: moment about the palm origin",
+    )
+    parser.add_argument("--method", choices=("auto", "closed_form", "pinocchio"), default="auto")
+    parser.add_argument(
+        "--joint-limits",
+        choices=("model", "ignore"),
+        default="model",
+        help="ignore: the paper's kinematic workspace, every real IK solution",
+    )
+    parser.add_argument(
+        "--refine", action="store_true", help="refine the grid winner (bounded Nelder-Mead)"
+    )
+    parser.add_argument("--save", metavar="FILE.npz", help="checkpoint after every ratio, and save")
+    parser.add_argument("--resume", metavar="FILE.npz", help="continue a checkpointed run")
+    parser.add_argument("--json", action="store_true", help="print one JSON object, nothing else")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Search and print."""
+    grid = design_grid(
+        parse_steps(args.steps) if args.steps else None,
+        parse_ranges(args.ranges) if args.ranges else None,
+    )
+    hand = hand_from_args(args)
+    load = load_from_args(args)
+    result = explore(
+        hand,
+        args.slice,
+        workspace_slice=slice_from_args(hand, args),
+        grid=grid,
+        sample=args.sample,
+        stride=args.sample_stride,
+        friction=args.mu,
+        load=load,
+        method=method_from_args(hand, args),
+        joint_limits=args.joint_limits == "model",
+        refine=args.refine,
+        save=args.save,
+        resume=args.resume,
+        progress=not args.json and sys.stderr.isatty(),
+    )
+    summary = result.summary()
+    if args.json:
+        print_json(summary)
+        return 0
+    best = summary["best"]
+    paper = summary["paper_parameter_percents"]
+    print(
+        f"{summary['slice']} slice: {summary['parameter_sets']:,} parameter sets x "
+        f"{summary['sample_count']:,} sampled grasps ({summary['sample']}, stride "
+        f"{summary['sample_stride']}) = {summary['evaluations']:,} evaluations in "
+        f"{summary['seconds']:.2f} s ({summary['evaluations_per_second']:.3g} /s)"
+    )
+    print(
+        "best: "
+        + ", ".join(f"{k}={best[k]:.4g}" for k in ("K2", "K3", "delta2", "delta3", "r"))
+        + f"; {best['feasible_count']} feasible sampled grasps, "
+        f"overall torque {best['total_torque']:.6g}"
+    )
+    print(
+        f"whole slice ({summary['kinematic_count']:,} kinematic grasps): best "
+        f"{summary['best_percent']:.2f} %, eq. (14) {paper['eq14']:.2f} %, gain "
+        f"{summary['gain_percent']:+.2f} %; eq. (15) {paper['eq15']:.2f} %, "
+        f"eq. (16) {paper['eq16']:.2f} %"
+    )
+    if "refined" in summary:
+        refined = summary["refined"]
+        values = ", ".join(f"{k}={v:.4g}" for k, v in refined["parameters"].items())
+        print(
+            f"refined: {values}; {refined['feasible_count']} feasible sampled grasps "
+            f"({refined['sample_gain']:+d}); whole slice {refined['best_percent']:.2f} % "
+            f"({refined['gain_points']:+.2f} points)"
+        )
+    print(f"{load.describe()}; mu {summary['mu']:g}; {summary['joint_limits']} joint limits")
+    if args.save or args.resume:
+        print(f"wrote {args.save or args.resume}")
+    return 0

@@ -1,0 +1,194 @@
+"""Statics at a fixed ratio r as affine functions of the spring parameters.
+
+With ``c_tau = -K (theta - delta)`` the spring torques of joints 2 and 3 are linear in
+``x = (1, K2, K2 delta2, K3, K3 delta3)``; the actuation ``e = J_a^-T (-F_ext - J^T c_tau)``
+(eq. 6, with eq. 13's ``J_a^T``), the joint torques ``tau = C e + c_tau`` and the fingertip
+forces are then linear in ``x`` too. One 6 x 6 solve with five right-hand sides per
+configuration and r gives every quantity the feasibility test needs, for any springs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..model import HandModel
+from ..statics import (
+    SINGULAR_CONDITION,
+    Design,
+    Load,
+    cable_columns,
+)
+
+BASIS = ("1", "K2", "K2*delta2", "K3", "K3*delta3")
+SPRING_JOINTS = (1, 2)  # joints 2 and 3 of each finger (0-based within the finger)
+
+
+@dataclass(frozen=True)
+class AffineStatics:
+    """Feasibility quantities of N grasps at one ratio, affine in :data:`BASIS`.
+
+    Row layout of ``coefficients`` (``Q = c + a + 3 n`` rows):
+    ``[0, c)`` the efforts of the ``c`` cable actuators (feasible: all > 0);
+    ``[c, c + a)`` the ``a`` actuation torques (their |.| sum is the overall torque);
+    ``[c + a, c + a + n)`` the normal forces n_k . F_k (> 0);
+    then per finger k two tangential components (t1_k . F_k, t2_k . F_k) of F_k, with
+    ``(t1_k, t2_k, n_k)`` orthonormal (feasible: their norm <= mu times the normal force).
+
+    Attributes:
+        coefficients: ``(N, Q, 5)``, columns in :data:`BASIS` order.
+        valid: ``(N,)`` the grasp is not singular (finite screws, cond(J_a^T) below
+            ``statics.SINGULAR_CONDITION``); invalid grasps are never feasible.
+        cable_count, actuator_count, finger_count: ``c``, ``a``, ``n``.
+        ratio: the transmission ratio r.
+        friction: mu.
+    """
+
+    coefficients: np.ndarray
+    valid: np.ndarray
+    cable_count: int
+    actuator_count: int
+    finger_count: int
+    ratio: float
+    friction: float
+
+    @property
+    def normal_start(self) -> int:
+        """First row of the normal forces."""
+        return self.cable_count + self.actuator_count
+
+    def evaluate(self, parameter_sets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Feasibility and torques of every grasp under every parameter set.
+
+        Args:
+            parameter_sets: ``(P, 4)`` rows ``(K2, delta2, K3, delta3)``.
+
+        Returns:
+            ``feasible (N, P)``, ``actuation_torques (N, P, a)`` and ``overall_torque (N, P)``,
+            the sum of |actuation torques|.
+        """
+        sets = np.atleast_2d(np.asarray(parameter_sets, dtype=float))
+        k2, d2, k3, d3 = sets.T
+        x = np.stack([np.ones_like(k2), k2, k2 * d2, k3, k3 * d3], axis=1)  # (P, 5)
+        values = np.einsum("nqb,pb->npq", self.coefficients, x)
+        c, a, n = self.cable_count, self.actuator_count, self.finger_count
+        start = self.normal_start
+        efforts = values[..., :c]
+        actuation = values[..., c : c + a]
+        normal = values[..., start : start + n]
+        tangential = values[..., start + n :].reshape(*values.shape[:2], n, 2)
+        in_cone = (normal > 0) & (
+            np.einsum("npkt,npkt->npk", tangential, tangential) <= self.friction**2 * normal**2
+        )
+        feasible = self.valid[:, None] & (efforts > 0).all(axis=2) & in_cone.all(axis=2)
+        return feasible, actuation, np.abs(actuation).sum(axis=2)
+
+
+def _tangent_bases(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors ``(..., 3)`` completing each unit normal to an orthonormal frame."""
+    helper = np.zeros_like(normals)
+    use_x = np.abs(normals[..., 0]) < 0.9
+    helper[..., 0] = use_x
+    helper[..., 1] = ~use_x
+    first = np.cross(normals, helper)
+    first /= np.linalg.norm(first, axis=-1, keepdims=True)
+    return first, np.cross(normals, first)
+
+
+def _solve_nonsingular(ja: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solve ``ja x = rhs`` ``(N, 6, 6)``, ``(N, 6, b)`` and flag cond_2(ja) <= SINGULAR_CONDITION.
+
+    The flag is exactly ``statics.solve_statics``'s test; the 2-norm condition number (an SVD)
+    is computed only where the cheap bound cond_2 <= |ja|_F |ja^-1|_F does not settle it.
+    """
+    size = ja.shape[1]
+    identity = np.broadcast_to(np.eye(size), ja.shape)
+    try:
+        both = np.linalg.solve(ja, np.concatenate([rhs, identity], axis=2))
+        bound = np.linalg.norm(ja, axis=(1, 2)) * np.linalg.norm(both[:, :, -size:], axis=(1, 2))
+        # 1e-6: room for the rounding of the computed inverse, far above its size here
+        unsure = ~(bound <= SINGULAR_CONDITION * (1.0 - 1e-6))
+    except np.linalg.LinAlgError:  # an exactly singular matrix: decide every row by SVD
+        both, unsure = None, np.ones(len(ja), dtype=bool)
+    valid = np.ones(len(ja), dtype=bool)
+    if unsure.any():
+        valid[unsure] = np.linalg.cond(ja[unsure]) <= SINGULAR_CONDITION
+    if both is None or not valid.all():
+        safe = np.where(valid[:, None, None], ja, identity)
+        return np.linalg.solve(safe, rhs), valid
+    return both[:, :, :-size], valid
+
+
+def affine_statics(
+    hand: HandModel,
+    joint_angles: np.ndarray,
+    screws: np.ndarray,
+    positions: np.ndarray,
+    contact_points: np.ndarray,
+    ratio: float,
+    load: Load,
+    fixed: Design,
+) -> AffineStatics:
+    """The affine statics of N grasps at ratio r.
+
+    Args:
+        hand: the hand (three or more joints per finger; one actuator per object DoF).
+        joint_angles: ``(N, m)`` [rad].
+        screws: ``(N, 6, m)`` J^T, moments about the palm origin.
+        positions: ``(N, 3)`` object positions, palm frame.
+        contact_points: ``(N, n, 3)`` palm frame.
+        ratio: the cable ratio r.
+        load: the external wrench.
+        fixed: the springs of the joints other than 2 and 3 (usually the model's), and mu.
+    """
+    batch, m = joint_angles.shape
+    n, s = hand.finger_count, hand.joints_per_finger
+    if s < 3:
+        raise InvalidInput("hand", f"the design grid needs 3 joints per finger, the model has {s}")
+    coupling = hand.coupling_matrix(ratio)
+    a = coupling.shape[1]
+    if a != 6:
+        raise InvalidInput("actuation", f"{a} actuators: the square solve of eq. (6) needs 6")
+    finite = np.all(np.isfinite(screws), axis=(1, 2))
+    screws = np.where(np.isfinite(screws), screws, 0.0)
+    ja = np.where(finite[:, None, None], screws @ coupling, np.eye(a))
+    spring = np.zeros((len(BASIS), batch, m))
+    free = np.ones(m, dtype=bool)
+    for joint, (k_col, kd_col) in zip(SPRING_JOINTS, ((1, 2), (3, 4)), strict=True):
+        columns = np.arange(n) * s + joint
+        free[columns] = False
+        spring[k_col][:, columns] = -joint_angles[:, columns]
+        spring[kd_col][:, columns] = 1.0
+    spring[0][:, free] = (-fixed.stiffness * (joint_angles - fixed.rest_angles))[:, free]
+
+    rhs = -np.einsum("nij,bnj->nib", screws, spring)  # (N, 6, 5)
+    rhs[:, :, 0] -= load.about_palm(positions)
+    effort, valid = _solve_nonsingular(ja, rhs)
+    valid &= finite
+    joint_torques = np.einsum("ja,nab->njb", coupling, effort) + spring.transpose(1, 2, 0)
+    first_reduction = np.array([act.reductions[0] for act in hand.actuators])
+    actuation = effort * first_reduction[None, :, None]
+
+    force_columns = screws[:, :3, :].reshape(batch, 3, n, s)
+    forces = np.einsum("nikj,nkjb->nkib", force_columns, joint_torques.reshape(batch, n, s, -1))
+    inward = positions[:, None, :] - contact_points
+    normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
+    first, second = _tangent_bases(normals)
+    normal_force = np.einsum("nki,nkib->nkb", normals, forces)
+    tangential = np.stack(
+        [np.einsum("nki,nkib->nkb", t, forces) for t in (first, second)], axis=2
+    ).reshape(batch, 2 * n, -1)
+
+    cables = cable_columns(hand)
+    coefficients = np.concatenate([effort[:, cables], actuation, normal_force, tangential], axis=1)
+    return AffineStatics(
+        np.ascontiguousarray(coefficients),
+        valid,
+        int(cables.sum()),
+        a,
+        n,
+        float(ratio),
+        float(fixed.friction),
+    )

@@ -1,0 +1,193 @@
+"""Counting feasible grasps over a spring grid at one ratio: the compiled inner loop.
+
+The spring grid splits into pairs ``(K2, delta2)`` (index i) and ``(K3, delta3)`` (index j)
+whose contributions add: quantity ``q`` of grasp ``g`` under set ``(i, j)`` is
+``shifted[i, q] + second[q, j]`` with ``shifted`` the constant plus the (K2, delta2) part and
+``second`` the (K3, delta3) part, both tabulated per grasp (they stay in the L1 cache). For
+each grasp and i the loop over j is branch-free and vectorised by the compiler. Fixed chunks
+of grasps run on threads (the compiled loop releases the GIL) and are summed in a fixed
+order, so the result does not depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numba
+import numpy as np
+
+from .affine import AffineStatics
+
+CHUNKS = 16  # fixed partition of the grasps: the torque sums do not depend on the thread count
+PAPER_LAYOUT = (3, 6, 3)  # cables, actuators, fingers of the 3-URS hand: the fused loop
+
+
+@numba.njit(cache=True, nogil=True)
+def _tables(coefficients, g, k2, kd2, k3, kd3, shifted, second):  # noqa: D103
+    for q in range(coefficients.shape[1]):
+        constant, c_k2, c_kd2, c_k3, c_kd3 = coefficients[g, q]
+        for i in range(len(k2)):
+            shifted[i, q] = constant + (c_k2 * k2[i] + c_kd2 * kd2[i])
+        for j in range(len(k3)):
+            second[q, j] = c_k3 * k3[j] + c_kd3 * kd3[j]
+
+
+@numba.njit(cache=True, nogil=True)
+def _accumulate(shift, second, ok, first_torque, last_torque, counts_row, torques_row):  # noqa: D103
+    for j in range(len(ok)):
+        total = 0.0
+        for q in range(first_torque, last_torque):
+            total += abs(shift[q] + second[q, j])
+        counts_row[j] += ok[j]
+        torques_row[j] += total if ok[j] else 0.0
+
+
+@numba.njit(cache=True, nogil=True)
+def _chunk_paper(coefficients, k2, kd2, k3, kd3, valid, start, stop, mu2, counts, torques):  # noqa: D103
+    # Rows: 0-2 cable efforts, 3-8 actuation torques, 9-11 normal forces, 12-17 tangential.
+    inner = len(k3)
+    shifted = np.empty((len(k2), coefficients.shape[1]))
+    second = np.empty((coefficients.shape[1], inner))
+    ok = np.empty(inner, dtype=np.uint8)
+    for g in range(start, stop):
+        if not valid[g]:
+            continue
+        _tables(coefficients, g, k2, kd2, k3, kd3, shifted, second)
+        b = second
+        for i in range(len(k2)):
+            s = shifted[i]
+            alive = 0
+            for j in range(inner):
+                n0 = s[9] + b[9, j]
+                n1 = s[10] + b[10, j]
+                n2 = s[11] + b[11, j]
+                t0 = s[12] + b[12, j]
+                t1 = s[13] + b[13, j]
+                t2 = s[14] + b[14, j]
+                t3 = s[15] + b[15, j]
+                t4 = s[16] + b[16, j]
+                t5 = s[17] + b[17, j]
+                good = (
+                    (s[0] + b[0, j] > 0.0)
+                    & (s[1] + b[1, j] > 0.0)
+                    & (s[2] + b[2, j] > 0.0)
+                    & (n0 > 0.0)
+                    & (n1 > 0.0)
+                    & (n2 > 0.0)
+                    & (t0 * t0 + t1 * t1 <= mu2 * n0 * n0)
+                    & (t2 * t2 + t3 * t3 <= mu2 * n1 * n1)
+                    & (t4 * t4 + t5 * t5 <= mu2 * n2 * n2)
+                )
+                ok[j] = np.uint8(good)
+                alive += ok[j]
+            if alive:
+                _accumulate(s, b, ok, 3, 9, counts[i], torques[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def _chunk_generic(  # noqa: D103
+    coefficients,
+    k2,
+    kd2,
+    k3,
+    kd3,
+    valid,
+    start,
+    stop,
+    cables,
+    actuators,
+    fingers,
+    mu2,
+    counts,
+    torques,
+):
+    inner = len(k3)
+    normal_start = cables + actuators
+    shifted = np.empty((len(k2), coefficients.shape[1]))
+    second = np.empty((coefficients.shape[1], inner))
+    ok = np.empty(inner, dtype=np.uint8)
+    for g in range(start, stop):
+        if not valid[g]:
+            continue
+        _tables(coefficients, g, k2, kd2, k3, kd3, shifted, second)
+        for i in range(len(k2)):
+            shift = shifted[i]
+            for j in range(inner):
+                ok[j] = 1
+            for q in range(cables):
+                for j in range(inner):
+                    ok[j] &= np.uint8(shift[q] + second[q, j] > 0.0)
+            for k in range(fingers):
+                qn = normal_start + k
+                qt = normal_start + fingers + 2 * k
+                for j in range(inner):
+                    fn = shift[qn] + second[qn, j]
+                    f1 = shift[qt] + second[qt, j]
+                    f2 = shift[qt + 1] + second[qt + 1, j]
+                    ok[j] &= np.uint8(fn > 0.0) & np.uint8(f1 * f1 + f2 * f2 <= mu2 * fn * fn)
+            _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i])
+
+
+def worker_count() -> int:
+    """Threads for the compiled loop: the CPUs this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def count_feasible(
+    affine: AffineStatics,
+    k2: np.ndarray,
+    delta2: np.ndarray,
+    k3: np.ndarray,
+    delta3: np.ndarray,
+    workers: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Feasible grasps and overall torque for every spring set of a grid at one ratio.
+
+    Args:
+        affine: the grasps' statics at this ratio.
+        k2: ``(n_K2,)`` grid values of K2.
+        delta2: ``(n_d2,)`` grid values of delta2 [rad].
+        k3: ``(n_K3,)`` grid values of K3.
+        delta3: ``(n_d3,)`` grid values of delta3 [rad].
+        workers: threads (default: one per usable CPU); the result does not depend on it.
+
+    Returns:
+        ``counts (n_K2, n_d2, n_K3, n_d3)`` int64, the number of feasible grasps, and
+        ``torques`` of the same shape, the sum over the feasible grasps of sum |actuation|.
+    """
+    coefficients = np.ascontiguousarray(affine.coefficients, dtype=float)
+    k2g, d2g = (a.reshape(-1).astype(float) for a in np.meshgrid(k2, delta2, indexing="ij"))
+    k3g, d3g = (a.reshape(-1).astype(float) for a in np.meshgrid(k3, delta3, indexing="ij"))
+    kd2, kd3 = k2g * d2g, k3g * d3g
+    valid = np.ascontiguousarray(affine.valid)
+    grasps = len(coefficients)
+    chunks = min(CHUNKS, max(1, grasps))
+    counts = np.zeros((chunks, len(k2g), len(k3g)), dtype=np.int64)
+    torques = np.zeros((chunks, len(k2g), len(k3g)))
+    layout = (affine.cable_count, affine.actuator_count, affine.finger_count)
+    mu2 = affine.friction**2
+
+    def run(chunk: int) -> None:
+        start, stop = chunk * grasps // chunks, (chunk + 1) * grasps // chunks
+        common = (coefficients, k2g, kd2, k3g, kd3, valid, start, stop)
+        if layout == PAPER_LAYOUT:
+            _chunk_paper(*common, mu2, counts[chunk], torques[chunk])
+        else:
+            _chunk_generic(*common, *layout, mu2, counts[chunk], torques[chunk])
+
+    workers = worker_count() if workers is None else max(1, int(workers))
+    if workers == 1 or chunks == 1:
+        for chunk in range(chunks):
+            run(chunk)
+    else:
+        with ThreadPoolExecutor(min(workers, chunks)) as pool:
+            list(pool.map(run, range(chunks)))
+    shape = (len(k2), len(delta2), len(k3), len(delta3))
+    total_torque = torques[0].copy()
+    for chunk in range(1, chunks):  # a fixed order of summation
+        total_torque += torques[chunk]
+    return counts.sum(axis=0).reshape(shape), total_torque.reshape(shape)

@@ -1,0 +1,127 @@
+"""Continuous refinement of the grid winner (``--refine``).
+
+A bounded Nelder-Mead search (scipy) over the parameters whose range is not a single value,
+started from the grid winner with a simplex one grid step wide. The objective ranks like the
+grid search: more feasible grasps of the sample first, then less overall torque
+(``-count + 0.5 t / (t + t0)``, whose torque term stays below one grasp).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..model import HandModel
+from ..statics import Load, hand_design
+from ..workspace import Grasps
+from .affine import affine_statics
+from .grid import PARAMETERS, DesignGrid
+
+MAX_EVALUATIONS = 300
+
+
+def sample_score(
+    hand: HandModel, sample: Grasps, parameters: dict[str, float], friction: float, load: Load
+) -> tuple[int, float]:
+    """Feasible grasps of the sample and their overall torque under one parameter set."""
+    fixed = hand_design(hand, {"mu": friction})
+    affine = affine_statics(
+        hand,
+        sample.joint_angles,
+        sample.screws,
+        sample.positions,
+        sample.contact_points,
+        parameters["r"],
+        load,
+        fixed,
+    )
+    sets = np.array([[parameters[k] for k in ("K2", "delta2", "K3", "delta3")]])
+    feasible, _, torque = affine.evaluate(sets)
+    feasible = feasible[:, 0]
+    return int(feasible.sum()), float(torque[feasible, 0].sum())
+
+
+def refine_design(
+    hand: HandModel,
+    sample: Grasps,
+    grid: DesignGrid,
+    best: dict[str, float],
+    friction: float,
+    load: Load,
+    whole_percent: Callable[[dict[str, float]], float],
+    grid_percent: float,
+    max_evaluations: int = MAX_EVALUATIONS,
+) -> dict[str, object]:
+    """Refine ``best`` inside the grid's ranges; return the refined set and what it gained.
+
+    Args:
+        hand: the hand.
+        sample: the sampled grasps the grid search counted.
+        grid: the grid searched (its ranges bound the refinement).
+        best: the grid winner (``K2 K3 delta2 delta3 r`` and its ``feasible_count``).
+        whole_percent: maps a parameter set to its feasible percentage on the whole slice.
+        friction: mu.
+        load: the external wrench.
+        grid_percent: the grid winner's percentage on the whole slice.
+        max_evaluations: objective evaluations allowed.
+    """
+    from scipy.optimize import minimize
+
+    bounds = grid.bounds()
+    free = [name for name in PARAMETERS if bounds[name][0] < bounds[name][1]]
+    start = {name: float(best[name]) for name in PARAMETERS}
+    reference = max(float(best["total_torque"]), 1e-12)
+
+    def parameters_of(x: np.ndarray) -> dict[str, float]:
+        out = dict(start)
+        for name, value in zip(free, x, strict=True):
+            lo, hi = bounds[name]
+            out[name] = float(np.clip(value, lo, hi))
+        return out
+
+    def objective(x: np.ndarray) -> float:
+        count, torque = sample_score(hand, sample, parameters_of(x), friction, load)
+        return -count + 0.5 * torque / (torque + reference)
+
+    if not free:
+        return {
+            "parameters": start,
+            "feasible_count": int(best["feasible_count"]),
+            "total_torque": float(best["total_torque"]),
+            "sample_gain": 0,
+            "best_percent": grid_percent,
+            "gain_points": 0.0,
+            "evaluations": 0,
+        }
+    x0 = np.array([start[name] for name in free])
+    simplex = [x0]
+    for axis, name in enumerate(free):
+        values = grid.values[name]
+        step = (values[-1] - values[0]) / max(len(values) - 1, 1)
+        vertex = x0.copy()
+        lo, hi = bounds[name]
+        vertex[axis] = x0[axis] + step if x0[axis] + step <= hi else x0[axis] - step
+        vertex[axis] = np.clip(vertex[axis], lo, hi)
+        simplex.append(vertex)
+    found = minimize(
+        objective,
+        x0,
+        method="Nelder-Mead",
+        bounds=[bounds[name] for name in free],
+        options={"initial_simplex": np.array(simplex), "maxfev": int(max_evaluations)},
+    )
+    refined = parameters_of(found.x)
+    count, torque = sample_score(hand, sample, refined, friction, load)
+    if (count, -torque) < (int(best["feasible_count"]), -float(best["total_torque"])):
+        refined, count, torque = start, int(best["feasible_count"]), float(best["total_torque"])
+    percent = whole_percent(refined)
+    return {
+        "parameters": refined,
+        "feasible_count": count,
+        "total_torque": torque,
+        "sample_gain": count - int(best["feasible_count"]),
+        "best_percent": percent,
+        "gain_points": percent - grid_percent,
+        "evaluations": int(found.nfev),
+    }
