@@ -1,0 +1,572 @@
+import contextlib
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import parallelgrasp
+from parallelgrasp import PAPER_LOAD, Load, hand_design, make_slice, map_workspace, solve_statics
+from parallelgrasp.cli import main
+from parallelgrasp.design import (
+    PAPER_DESIGNS,
+    ResumeMismatch,
+    design_grid,
+    explore,
+    parse_ranges,
+    parse_steps,
+)
+from parallelgrasp.design import kernel as kernel_module
+from parallelgrasp.design.affine import affine_statics
+from parallelgrasp.design.checkpoint import read_checkpoint
+from parallelgrasp.design.kernel import count_feasible
+from parallelgrasp.design.sample import lattice_mask, sample_grasps, sector_mask
+from parallelgrasp.design.search import pick_best
+from parallelgrasp.errors import InvalidInput, InvalidParameter, UnknownParameter
+from parallelgrasp.kinematics import inverse_kinematics, rotation_matrices
+from parallelgrasp.screws import screw_jacobian
+from parallelgrasp.workspace import WorkspaceSlice, reachable_grasps
+
+from .builders import paper_hand, variant_hand
+
+PALM_LOAD = Load(PAPER_LOAD.wrench, "palm")
+SUMMARY_KEYS = {
+    "slice",
+    "grid",
+    "parameter_sets",
+    "sample_count",
+    "evaluations",
+    "seconds",
+    "evaluations_per_second",
+    "best",
+    "baseline_percent",
+    "best_percent",
+    "gain_percent",
+    "paper_parameter_percents",
+}
+
+
+def slice_grasps(hand, name, resolution):
+    workspace_slice = make_slice(hand, name, resolution)
+    _, grasps = reachable_grasps(hand, workspace_slice.poses)
+    return workspace_slice, grasps
+
+
+def statics_of(hand, grasps, rows, parameters, load):
+    design = hand_design(hand, parameters)
+    return solve_statics(
+        hand,
+        grasps.joint_angles[rows],
+        grasps.screws[rows],
+        grasps.positions[rows],
+        grasps.contact_points[rows],
+        design,
+        load,
+    )
+
+
+def random_sets(rng, count):
+    """Random parameter sets inside the paper's ranges, plus eqs. (14)-(16)."""
+    sets = [dict(v) for v in PAPER_DESIGNS.values()]
+    for _ in range(count):
+        k2, k3 = rng.uniform(0, 3, 2)
+        d2, d3 = rng.uniform(0, np.pi / 2, 2)
+        sets.append({"K2": k2, "K3": k3, "delta2": d2, "delta3": d3, "r": rng.uniform(0.1, 3)})
+    return sets
+
+
+# --- the fast path against solve_statics ---------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("hand_name", "slice_name", "resolution", "load"),
+    [
+        ("paper", "orientation", 41, PAPER_LOAD),
+        ("paper", "position", 15, PAPER_LOAD),
+        ("paper", "position", 15, PALM_LOAD),
+        ("springy_joint1", "position", 15, PAPER_LOAD),
+    ],
+)
+def test_kernel_agrees_with_solve_statics_pair_by_pair(hand_name, slice_name, resolution, load):
+    hand = (
+        paper_hand()
+        if hand_name == "paper"
+        else variant_hand(joint1_stiffness="0.4", joint1_rest_angle="0.3")
+    )
+    rng = np.random.default_rng(11)
+    _, grasps = slice_grasps(hand, slice_name, resolution)
+    rows = rng.choice(len(grasps.indices), 40, replace=False)
+    fixed = hand_design(hand)
+    feasible_pairs = infeasible_pairs = 0
+    for parameters in random_sets(rng, 12):
+        # a 2 x 2 x 2 x 2 spring grid around the random set, at its ratio
+        k2 = np.array([parameters["K2"], rng.uniform(0, 3)])
+        d2 = np.array([parameters["delta2"], rng.uniform(0, np.pi / 2)])
+        k3 = np.array([parameters["K3"], rng.uniform(0, 3)])
+        d3 = np.array([parameters["delta3"], rng.uniform(0, np.pi / 2)])
+        affine = affine_statics(
+            hand,
+            grasps.joint_angles[rows],
+            grasps.screws[rows],
+            grasps.positions[rows],
+            grasps.contact_points[rows],
+            parameters["r"],
+            load,
+            fixed,
+        )
+        # one grasp at a time: the kernel's counts are then the feasibility of each pair
+        single = [
+            count_feasible(
+                affine_statics(
+                    hand,
+                    grasps.joint_angles[[row]],
+                    grasps.screws[[row]],
+                    grasps.positions[[row]],
+                    grasps.contact_points[[row]],
+                    parameters["r"],
+                    load,
+                    fixed,
+                ),
+                k2,
+                d2,
+                k3,
+                d3,
+            )
+            for row in rows
+        ]
+        for index in np.ndindex(2, 2, 2, 2):
+            chosen = {
+                "K2": k2[index[0]],
+                "delta2": d2[index[1]],
+                "K3": k3[index[2]],
+                "delta3": d3[index[3]],
+                "r": parameters["r"],
+            }
+            reference = statics_of(hand, grasps, rows, chosen, load)
+            kernel_feasible = np.array([counts[index] for counts, _ in single])
+            assert np.array_equal(kernel_feasible == 1, reference.feasible)
+            overall = np.abs(reference.actuation_torques).sum(axis=1)
+            kernel_torque = np.array([torques[index] for _, torques in single])
+            ok = reference.feasible
+            # 1e-9 relative to the torque (>= 1): the two paths differ only by the rounding of
+            # the superposed right-hand sides, ~1e-14 relative here
+            assert np.all(
+                np.abs(kernel_torque[ok] - overall[ok]) <= 1e-9 * np.maximum(1, overall[ok])
+            )
+            assert np.all(kernel_torque[~ok] == 0)
+            sets = np.array([[chosen[k] for k in ("K2", "delta2", "K3", "delta3")]])
+            feasible, actuation, _ = affine.evaluate(sets)
+            assert np.array_equal(feasible[:, 0], reference.feasible)
+            good = ~reference.singular
+            assert np.abs(
+                actuation[good, 0] - reference.actuation_torques[good]
+            ).max() <= 1e-9 * max(1.0, np.abs(reference.actuation_torques[good]).max())
+            feasible_pairs += int(ok.sum())
+            infeasible_pairs += int((~ok).sum())
+    # the sample must exercise both outcomes
+    assert feasible_pairs > 20 and infeasible_pairs > 20
+
+
+def test_counts_over_many_grasps_match_and_do_not_depend_on_threads(monkeypatch):
+    hand = paper_hand()
+    _, grasps = slice_grasps(hand, "orientation", 31)
+    grid = design_grid({"K2": 3, "K3": 4, "delta2": 2, "delta3": 3, "r": 1})
+    values = grid.values
+    ratio = 0.8
+    affine = affine_statics(
+        hand,
+        grasps.joint_angles,
+        grasps.screws,
+        grasps.positions,
+        grasps.contact_points,
+        ratio,
+        PAPER_LOAD,
+        hand_design(hand),
+    )
+    counts, torques = count_feasible(
+        affine, values["K2"], values["delta2"], values["K3"], values["delta3"], workers=2
+    )
+    serial = count_feasible(
+        affine, values["K2"], values["delta2"], values["K3"], values["delta3"], workers=1
+    )
+    assert np.array_equal(serial[0], counts) and np.array_equal(serial[1], torques)
+    every = np.arange(len(grasps.indices))
+    for index in np.ndindex(counts.shape):
+        parameters = {
+            "K2": values["K2"][index[0]],
+            "delta2": values["delta2"][index[1]],
+            "K3": values["K3"][index[2]],
+            "delta3": values["delta3"][index[3]],
+            "r": ratio,
+        }
+        reference = statics_of(hand, grasps, every, parameters, PAPER_LOAD)
+        assert counts[index] == reference.feasible.sum()
+        overall = np.abs(reference.actuation_torques[reference.feasible]).sum()
+        assert abs(torques[index] - overall) <= 1e-9 * max(1.0, overall)
+    assert counts.max() > 0
+    # the generic loop (any actuator layout) gives the same counts as the fused one
+    monkeypatch.setattr(kernel_module, "PAPER_LAYOUT", None)
+    generic = count_feasible(affine, values["K2"], values["delta2"], values["K3"], values["delta3"])
+    assert np.array_equal(generic[0], counts)
+    assert np.allclose(generic[1], torques, rtol=1e-12, atol=0)
+
+
+def test_singular_grasps_are_never_counted():
+    hand = paper_hand()
+    _, grasps = slice_grasps(hand, "orientation", 21)
+    rows = np.arange(5)
+    screws = grasps.screws[rows].copy()
+    screws[0] = np.nan  # a singular finger
+    screws[1][:, 1] = screws[1][:, 2] = 0.0  # finger 1's cable column vanishes: J_a^T singular
+    affine = affine_statics(
+        hand,
+        grasps.joint_angles[rows],
+        screws,
+        grasps.positions[rows],
+        grasps.contact_points[rows],
+        1.0,
+        PAPER_LOAD,
+        hand_design(hand),
+    )
+    assert not affine.valid[0] and not affine.valid[1]
+    counts, _ = count_feasible(affine, [0.5, 1], [0.0], [2.0], [0.0, 0.3])
+    reference = solve_statics(
+        hand,
+        grasps.joint_angles[rows],
+        screws,
+        grasps.positions[rows],
+        grasps.contact_points[rows],
+        hand_design(hand, {"K2": 0.5, "K3": 2, "r": 1}),
+    )
+    assert reference.singular[0] and reference.singular[1]
+    assert counts[0, 0, 0, 0] == reference.feasible.sum()
+
+
+# --- grid, selection, sample --------------------------------------------------------------------
+
+
+def test_default_grid_is_the_papers():
+    grid = design_grid()
+    assert grid.shape == (13, 13, 7, 7, 30)
+    assert grid.parameter_sets == 248_430
+    assert grid.values["delta2"][-1] == pytest.approx(np.pi / 2)
+    assert grid.values["r"][0] == pytest.approx(0.1) and grid.values["r"][-1] == pytest.approx(3)
+    small = design_grid(parse_steps("K2=3,r=1"), parse_ranges("K2=1:2"))
+    assert list(small.values["K2"]) == [1.0, 1.5, 2.0]
+    assert list(small.values["r"]) == [0.1]
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "match"),
+    [
+        (lambda: parse_steps("K4=3"), UnknownParameter, "unknown parameter 'K4'"),
+        (lambda: parse_ranges("mu=0:1"), UnknownParameter, "unknown parameter 'mu'"),
+        (lambda: parse_steps("K2=0"), InvalidParameter, "must be >= 1"),
+        (lambda: parse_steps("K2=two"), InvalidInput, "expected an integer"),
+        (lambda: parse_steps("K2"), InvalidInput, "NAME=VALUE"),
+        (lambda: parse_ranges("K2=3:1"), InvalidParameter, "inverted"),
+        (lambda: parse_ranges("K2=1"), InvalidInput, "LO:HI"),
+        (lambda: design_grid({"r": 0}), InvalidParameter, "must be >= 1"),
+        (lambda: design_grid(ranges={"K3": (2, 1)}), InvalidParameter, "inverted"),
+        (lambda: design_grid({"K2": 3}, {"K2": (1, 1)}), InvalidParameter, "one value"),
+        (lambda: design_grid({"Kx": 3}), UnknownParameter, "known parameters"),
+    ],
+)
+def test_bad_grid_input_raises(call, error, match):
+    with pytest.raises(error, match=match):
+        call()
+
+
+def test_winner_is_most_feasible_then_least_torque():
+    counts = np.array([[3, 5], [5, 1]])
+    torques = np.array([[0.1, 9.0], [2.0, 0.0]])
+    assert pick_best(counts, torques) == (1, 0)
+    assert pick_best(np.array([4, 4, 4]), np.array([1.0, 1.0, 2.0])) == (0,)
+
+
+def test_lattice_sample_is_a_spread_subset():
+    hand = paper_hand()
+    workspace_slice, grasps = slice_grasps(hand, "orientation", 61)
+    mask = lattice_mask(workspace_slice, 3)
+    assert mask.sum() == 21 * 21
+    pitch = workspace_slice.poses[mask, 4]
+    assert pitch.min() == workspace_slice.poses[:, 4].min()  # both ends kept
+    assert pitch.max() == workspace_slice.poses[:, 4].max()
+    whole = sample_grasps(hand, workspace_slice, grasps, "whole", 3)
+    third = sample_grasps(hand, workspace_slice, grasps, "third", 3)
+    assert set(third.indices) <= set(whole.indices) <= set(grasps.indices)
+    assert np.all(mask[whole.indices]) and len(whole.indices) == np.sum(mask[grasps.indices])
+    assert 0.25 < len(third.indices) / len(whole.indices) < 0.45
+    with pytest.raises(InvalidInput, match="sample stride"):
+        lattice_mask(workspace_slice, 0)
+    with pytest.raises(InvalidInput, match="expected one of whole, third"):
+        sample_grasps(hand, workspace_slice, grasps, "half")
+
+
+def _rotate_grasp(hand, positions, rotations, turns):
+    """The same grasps turned by ``turns`` x 120 degrees about the palm normal."""
+    angle = 2 * np.pi * turns / hand.finger_count
+    turn = rotation_matrices(np.array([angle]), np.zeros(1), np.zeros(1))[0]
+    return positions @ turn.T, turn @ rotations @ turn.T
+
+
+def test_third_is_exact_on_the_position_slice_and_not_on_the_orientation_slice():
+    hand = paper_hand()
+    rng = np.random.default_rng(5)
+    workspace_slice, grasps = slice_grasps(hand, "position", 15)
+    in_sector = sector_mask(hand, workspace_slice)[grasps.indices]
+    rows = np.flatnonzero(in_sector)
+    parameters = random_sets(rng, 4)
+    base = [statics_of(hand, grasps, rows, p, PAPER_LOAD) for p in parameters]
+    assert sum(b.feasible.sum() for b in base) > 0
+    for turns in (1, 2):
+        positions, rotations = _rotate_grasp(
+            hand, grasps.positions[rows], grasps.rotations[rows], turns
+        )
+        # the turned grasp is again on the R = I slice, and off the axis outside the sector
+        assert np.allclose(rotations, np.eye(3))
+        turned_slice = WorkspaceSlice(
+            "position", np.c_[positions, np.zeros((len(rows), 3))], (len(rows),)
+        )
+        off_axis = np.hypot(positions[:, 0], positions[:, 1]) > 1e-9
+        assert not sector_mask(hand, turned_slice)[off_axis].any()
+        ik = inverse_kinematics(hand, positions, rotations)
+        assert ik.reachable.all()
+        screws, _ = screw_jacobian(hand, ik.joint_angles)
+        for parameters_set, reference in zip(parameters, base, strict=True):
+            turned = solve_statics(
+                hand,
+                ik.joint_angles,
+                screws,
+                positions,
+                ik.contact_points,
+                hand_design(hand, parameters_set),
+                PAPER_LOAD,
+            )
+            assert np.array_equal(turned.feasible, reference.feasible)
+            total = np.abs(turned.actuation_torques).sum(axis=1)
+            expected = np.abs(reference.actuation_torques).sum(axis=1)
+            good = ~reference.singular
+            assert np.allclose(total[good], expected[good], rtol=1e-9, atol=1e-9)
+    # the orientation slice: a turned grasp has yaw != 0, off the slice
+    orientation, _ = slice_grasps(hand, "orientation", 15)
+    pose = orientation.poses[np.argmax(np.abs(orientation.poses[:, 4]) > 0.3)]
+    rotation = rotation_matrices(pose[3:4], pose[4:5], pose[5:6])
+    _, turned = _rotate_grasp(hand, pose[None, :3], rotation, 1)
+    yaw = np.arctan2(turned[0, 1, 0], turned[0, 0, 0])
+    assert abs(yaw) > 0.1
+
+
+# --- explore end to end ---------------------------------------------------------------------------
+
+
+SMALL_STEPS = {"K2": 4, "K3": 4, "delta2": 3, "delta3": 2, "r": 3}
+
+
+def test_explore_reports_the_winner_and_the_paper_sets_on_the_whole_slice():
+    hand = paper_hand()
+    workspace_slice = make_slice(hand, "orientation", 31)
+    grid = design_grid(SMALL_STEPS)
+    result = explore(hand, workspace_slice=workspace_slice, grid=grid, stride=2)
+    summary = result.summary()
+    assert SUMMARY_KEYS <= set(summary)
+    assert set(summary["best"]) == {
+        "K2",
+        "K3",
+        "delta2",
+        "delta3",
+        "r",
+        "feasible_count",
+        "total_torque",
+    }
+    assert set(summary["paper_parameter_percents"]) == {"eq14", "eq15", "eq16"}
+    assert summary["load_point"] == "object"
+    assert result.best["feasible_count"] == result.feasible_counts.max()
+    assert result.evaluations == grid.parameter_sets * result.sample_count
+    # the whole-slice figures, computed again independently
+    _, grasps = reachable_grasps(hand, workspace_slice.poses)
+
+    def percent(parameters):
+        design = hand_design(hand, parameters)
+        return map_workspace(hand, workspace_slice, design, grasps=grasps).feasible_percent
+
+    best = {k: result.best[k] for k in ("K2", "K3", "delta2", "delta3", "r")}
+    assert result.best_percent == percent(best)
+    for name, parameters in PAPER_DESIGNS.items():
+        assert result.paper_parameter_percents[name] == percent(parameters)
+    assert result.gain_percent == pytest.approx(
+        100 * (result.best_percent / result.baseline_percent - 1)
+    )
+    # the per-set counts are the sample's feasible counts
+    index = np.unravel_index(np.argmin(result.total_torques), grid.shape)
+    sampled = sample_grasps(hand, workspace_slice, grasps, "whole", 2)
+    reference = statics_of(
+        hand, sampled, np.arange(len(sampled.indices)), grid.point(index), PAPER_LOAD
+    )
+    assert result.feasible_counts[index] == reference.feasible.sum()
+
+
+def test_explore_rejects_grid_values_the_model_forbids():
+    hand = paper_hand()
+    with pytest.raises(InvalidParameter, match="ratio must be positive"):
+        explore(hand, "orientation", grid=design_grid(ranges={"r": (0, 1)}))
+    with pytest.raises(InvalidParameter, match="joint limits"):
+        explore(hand, "orientation", grid=design_grid(ranges={"delta3": (-1, 1)}))
+
+
+def test_refine_never_loses_to_the_grid_winner():
+    hand = paper_hand()
+    workspace_slice = make_slice(hand, "orientation", 31)
+    result = explore(
+        hand,
+        workspace_slice=workspace_slice,
+        grid=design_grid(SMALL_STEPS),
+        stride=2,
+        refine=True,
+    )
+    refined = result.refined
+    assert refined["feasible_count"] >= result.best["feasible_count"]
+    bounds = result.grid.bounds()
+    for name, value in refined["parameters"].items():
+        assert bounds[name][0] <= value <= bounds[name][1]
+    assert refined["gain_points"] == pytest.approx(refined["best_percent"] - result.best_percent)
+
+
+# --- command line, save and resume ---------------------------------------------------------------
+
+
+SMALL_CLI = ["orientation", "--resolution", "31", "--sample-stride", "2"]
+SMALL_STEPS_TEXT = "K2=4,K3=4,delta2=3,delta3=2,r=3"
+
+
+def test_cli_json_is_the_only_output(capsys):
+    assert main(["explore", *SMALL_CLI, "--steps", SMALL_STEPS_TEXT, "--json"]) == 0
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
+    assert captured.err == ""
+    assert SUMMARY_KEYS <= set(summary)
+    assert summary["parameter_sets"] == 4 * 4 * 3 * 2 * 3
+    assert summary["grid"]["K2"] == [0.0, 1.0, 2.0, 3.0]
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (["--steps", "K5=3"], "unknown parameter 'K5'"),
+        (["--ranges", "gamma=0:1"], "unknown parameter 'gamma'"),
+        (["--steps", "r=0"], "must be >= 1"),
+        (["--ranges", "r=3:0.1"], "inverted"),
+        (["--sample-stride", "0"], "sample stride"),
+        (["--resume", "does-not-exist.npz"], "no such file"),
+    ],
+)
+def test_cli_bad_input_is_one_line_and_exit_2(capsys, extra, match):
+    assert main(["explore", *SMALL_CLI, "--steps", SMALL_STEPS_TEXT, *extra]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and match in err
+
+
+def test_resume_from_another_run_names_what_differs(tmp_path, capsys):
+    saved = tmp_path / "run.npz"
+    base = ["explore", *SMALL_CLI, "--steps", SMALL_STEPS_TEXT, "--json"]
+    assert main([*base, "--save", str(saved)]) == 0
+    capsys.readouterr()
+    cases = [
+        (["explore", "position", "--resolution", "11", "--steps", SMALL_STEPS_TEXT], "slice is"),
+        ([*base[:-1], "--set", "friction=0.5"], "model is"),
+        ([*base[:-1], "--load-point", "palm"], "load point is"),
+        (["explore", *SMALL_CLI, "--steps", "K2=5,K3=4,delta2=3,delta3=2,r=3"], "grid is"),
+        ([*base[:-1], "--sample", "third"], "sample is"),
+    ]
+    for argv, match in cases:
+        assert main([*argv, "--resume", str(saved)]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1
+        assert "different run" in err and match in err
+    other = tmp_path / "workspace.npz"
+    assert main(["workspace", "orientation", "--resolution", "11", "--save", str(other)]) == 0
+    capsys.readouterr()
+    assert main([*base, "--resume", str(other)]) == 2
+    assert "the command is not 'explore'" in capsys.readouterr().err
+    with pytest.raises(ResumeMismatch) as caught:
+        read_checkpoint(saved, {"command": "explore", "mu": 0.5})
+    assert caught.value.field == "mu" and caught.value.saved == "0.7"
+
+
+def _subprocess_env():
+    env = dict(os.environ)
+    source = str(Path(parallelgrasp.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = source + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def _stable(summary):
+    return {k: v for k, v in summary.items() if k not in ("seconds", "evaluations_per_second")}
+
+
+KILL_ARGV = [
+    "explore",
+    "orientation",
+    "--resolution",
+    "61",
+    "--sample-stride",
+    "2",
+    "--steps",
+    "r=40",
+    "--json",
+]
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The answer and saved file of the run the killed runs must reproduce."""
+    saved = tmp_path_factory.mktemp("reference") / "reference.npz"
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main([*KILL_ARGV, "--save", str(saved)]) == 0
+    return json.loads(out.getvalue()), saved
+
+
+@pytest.mark.parametrize("stop_signal", [signal.SIGKILL, signal.SIGINT], ids=["kill", "ctrl-c"])
+def test_a_killed_run_resumes_to_the_uninterrupted_answer(
+    tmp_path, capsys, uninterrupted, stop_signal
+):
+    argv = KILL_ARGV
+    reference, reference_file = uninterrupted
+    checkpoint = tmp_path / "run.npz"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "parallelgrasp", *argv, "--save", str(checkpoint)],
+        env=_subprocess_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    done = 0
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        if checkpoint.exists():
+            with np.load(checkpoint) as data:
+                done = int(data["done"].sum())
+            if done >= 1:
+                process.send_signal(stop_signal)
+                break
+        time.sleep(0.005)
+    process.communicate(timeout=60)
+    assert process.returncode != 0  # stopped, not finished
+    with np.load(checkpoint) as data:
+        stopped_at = int(data["done"].sum())
+        assert str(data["result"]) == ""  # no final result in an interrupted file
+    assert 1 <= stopped_at < 40
+    assert main([*argv, "--resume", str(checkpoint)]) == 0
+    resumed = json.loads(capsys.readouterr().out)
+    assert _stable(resumed) == _stable(reference)
+    with np.load(checkpoint) as ours, np.load(reference_file) as theirs:
+        assert np.array_equal(ours["feasible_counts"], theirs["feasible_counts"])
+        assert np.array_equal(ours["total_torques"], theirs["total_torques"])
+        assert ours["done"].all()
+        assert json.loads(str(ours["result"]))["best"] == reference["best"]
