@@ -217,6 +217,38 @@ def test_counts_over_many_grasps_match_and_do_not_depend_on_threads(monkeypatch)
     assert np.allclose(generic[1], torques, rtol=1e-12, atol=0)
 
 
+def test_full_spring_grid_counts_match_the_unpruned_numpy_evaluation():
+    hand = paper_hand()
+    rng = np.random.default_rng(3)
+    _, grasps = slice_grasps(hand, "orientation", 41)
+    rows = rng.choice(len(grasps.indices), 60, replace=False)
+    values = design_grid().values
+    for ratio in (0.3, 0.6, 2.5):
+        affine = affine_statics(
+            hand,
+            grasps.joint_angles[rows],
+            grasps.screws[rows],
+            grasps.positions[rows],
+            grasps.contact_points[rows],
+            ratio,
+            PAPER_LOAD,
+            hand_design(hand),
+        )
+        counts, torques = count_feasible(
+            affine, values["K2"], values["delta2"], values["K3"], values["delta3"]
+        )
+        sets = np.array(
+            list(np.ndindex(13, 7, 13, 7)), dtype=float
+        )  # (K2, delta2, K3, delta3) indices
+        for column, name in enumerate(("K2", "delta2", "K3", "delta3")):
+            sets[:, column] = values[name][sets[:, column].astype(int)]
+        feasible, _, overall = affine.evaluate(sets)
+        assert np.array_equal(counts.reshape(-1), feasible.sum(axis=0))
+        expected = np.where(feasible, overall, 0.0).sum(axis=0)
+        assert np.allclose(torques.reshape(-1), expected, rtol=1e-9, atol=1e-9)
+        assert 0 < counts.max() and counts.min() < counts.max()
+
+
 def test_singular_grasps_are_never_counted():
     hand = paper_hand()
     _, grasps = slice_grasps(hand, "orientation", 21)

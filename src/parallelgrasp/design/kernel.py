@@ -44,19 +44,50 @@ def _accumulate(shift, second, ok, first_torque, last_torque, counts_row, torque
 
 
 @numba.njit(cache=True, nogil=True)
+def _smallest_magnitude(low, high):  # noqa: D103
+    if low <= 0.0 <= high:
+        return 0.0
+    return min(abs(low), abs(high))
+
+
+@numba.njit(cache=True, nogil=True)
+def _row_is_dead(s, low, high, mu2):  # noqa: D103
+    # True only if no j can be feasible: with x in [s + low, s + high] and rounding monotone,
+    # the bounds below never exceed (or undercut) what the loop over j computes.
+    for q in (0, 1, 2, 9, 10, 11):
+        if s[q] + high[q] <= 0.0:
+            return True
+    for k in range(3):
+        normal = s[9 + k] + high[9 + k]
+        m0 = _smallest_magnitude(s[12 + 2 * k] + low[12 + 2 * k], s[12 + 2 * k] + high[12 + 2 * k])
+        m1 = _smallest_magnitude(s[13 + 2 * k] + low[13 + 2 * k], s[13 + 2 * k] + high[13 + 2 * k])
+        if m0 * m0 + m1 * m1 > mu2 * normal * normal:
+            return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
 def _chunk_paper(coefficients, k2, kd2, k3, kd3, valid, start, stop, mu2, counts, torques):  # noqa: D103
     # Rows: 0-2 cable efforts, 3-8 actuation torques, 9-11 normal forces, 12-17 tangential.
     inner = len(k3)
-    shifted = np.empty((len(k2), coefficients.shape[1]))
-    second = np.empty((coefficients.shape[1], inner))
+    quantities = coefficients.shape[1]
+    shifted = np.empty((len(k2), quantities))
+    second = np.empty((quantities, inner))
+    low = np.empty(quantities)
+    high = np.empty(quantities)
     ok = np.empty(inner, dtype=np.uint8)
     for g in range(start, stop):
         if not valid[g]:
             continue
         _tables(coefficients, g, k2, kd2, k3, kd3, shifted, second)
         b = second
+        for q in range(quantities):
+            low[q] = b[q].min()
+            high[q] = b[q].max()
         for i in range(len(k2)):
             s = shifted[i]
+            if _row_is_dead(s, low, high, mu2):
+                continue
             alive = 0
             for j in range(inner):
                 n0 = s[9] + b[9, j]
