@@ -6,8 +6,9 @@ The fast path is the grid search of ``parallelgrasp explore``: the default grid 
 over the default sample of the slice, once from a fresh process state (including loading
 the compiled loop) and once warm. The baseline solves the 6 x 6 system once per
 (configuration, parameter set), chunked, on a random subset of the sets; it must agree with
-the fast path on every count of that subset. Peak memory is what tracemalloc sees (numpy
-arrays) during each part; the process's peak resident size is printed at the end.
+the fast path on every count of that subset. Peak memory is the process's resident size,
+sampled every 5 ms during each part (it includes the interpreter, Pinocchio and the slice's
+grasps, about 0.3 GiB before any search).
 """
 
 from __future__ import annotations
@@ -15,8 +16,8 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import threading
 import time
-import tracemalloc
 
 import numpy as np
 
@@ -29,15 +30,31 @@ from parallelgrasp.statics import SINGULAR_CONDITION, cable_columns
 from parallelgrasp.workspace import reachable_grasps
 
 
+def resident_bytes() -> int:
+    """The process's resident set size now (Linux)."""
+    with open("/proc/self/statm") as stream:
+        return int(stream.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
 def measured(function):
-    tracemalloc.start()
-    tracemalloc.reset_peak()
+    """Run ``function``; return its value, wall and CPU seconds and peak resident size."""
+    peak = [resident_bytes()]
+    running = threading.Event()
+    running.set()
+
+    def watch():
+        while running.is_set():
+            peak[0] = max(peak[0], resident_bytes())
+            time.sleep(0.005)
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
     wall, cpu = time.perf_counter(), time.process_time()
     out = function()
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return out, wall, cpu, peak
+    running.clear()
+    watcher.join()
+    return out, wall, cpu, max(peak[0], resident_bytes())
 
 
 def plain_counts(hand, sample, sets, load, friction, chunk_pairs=200_000):
@@ -132,12 +149,12 @@ def main() -> None:
 
     print(
         f"{'':50s} {'evaluations':>13s} {'seconds':>8s} {'cpu s':>7s} {'eval/s':>10s} "
-        f"{'peak MiB':>9s}"
+        f"{'peak RSS MiB':>13s}"
     )
     for label, count, wall, cpu, peak in rows:
         print(
             f"{label:50s} {count:13,d} {wall:8.2f} {cpu:7.2f} {count / wall:10.3g} "
-            f"{peak / 2**20:9.1f}"
+            f"{peak / 2**20:13.0f}"
         )
     print(
         f"speed-up of the warm fast path over the plain path: "
