@@ -496,6 +496,8 @@ def test_cli_json_is_the_only_output(capsys):
         (["--ranges", "r=3:0.1"], "inverted"),
         (["--sample-stride", "0"], "sample stride"),
         (["--resume", "does-not-exist.npz"], "no such file"),
+        (["--save", "result.txt"], "expected a .npz file name"),
+        (["--save", "no/such/folder/run.npz"], "no folder"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(capsys, extra, match):

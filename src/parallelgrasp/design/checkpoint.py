@@ -69,12 +69,20 @@ class Checkpoint:
     result: dict[str, object] | None = None
 
 
-def write_checkpoint(path: str | os.PathLike[str], state: Checkpoint) -> None:
-    """Write ``state`` to ``path`` atomically (a temporary file in the same folder, renamed)."""
+def check_checkpoint_path(path: str | os.PathLike[str]) -> Path:
+    """The checkpoint path, checked before any work: a ``.npz`` name in an existing folder."""
     target = Path(path)
     if target.suffix != ".npz":
         raise InvalidInput("--save", f"expected a .npz file name, got {str(path)!r}")
-    folder = target.parent if str(target.parent) else Path(".")
+    if not target.parent.is_dir():
+        raise InvalidInput("--save", f"no folder {str(target.parent)!r} for {str(path)!r}")
+    return target
+
+
+def write_checkpoint(path: str | os.PathLike[str], state: Checkpoint) -> None:
+    """Write ``state`` to ``path`` atomically (a temporary file in the same folder, renamed)."""
+    target = check_checkpoint_path(path)
+    folder = target.parent
     try:
         handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
         try:

@@ -20,7 +20,13 @@ from ..model import HandModel
 from ..statics import PAPER_LOAD, Load, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
 from .affine import affine_statics
-from .checkpoint import Checkpoint, digest, read_checkpoint, write_checkpoint
+from .checkpoint import (
+    Checkpoint,
+    check_checkpoint_path,
+    digest,
+    read_checkpoint,
+    write_checkpoint,
+)
 from .grid import PAPER_DESIGNS, PARAMETERS, DesignGrid, design_grid
 from .kernel import count_feasible
 from .sample import DEFAULT_STRIDE, sample_grasps
@@ -260,6 +266,8 @@ def explore(
         hand, workspace_slice, grid, sample, stride, friction, load, method, joint_limits
     )
     ratios = len(grid.values["r"])
+    if save is not None:
+        check_checkpoint_path(save)
     if resume is not None:
         state = read_checkpoint(resume, identity)
         save = resume if save is None else save
