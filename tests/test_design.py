@@ -154,19 +154,16 @@ def test_kernel_agrees_with_solve_statics_pair_by_pair(hand_name, slice_name, re
             overall = np.abs(reference.actuation_torques).sum(axis=1)
             kernel_torque = np.array([torques[index] for _, torques in single])
             ok = reference.feasible
-            # 1e-9 relative to the torque (>= 1): the two paths differ only by the rounding of
-            # the superposed right-hand sides, ~1e-14 relative here
-            assert np.all(
-                np.abs(kernel_torque[ok] - overall[ok]) <= 1e-9 * np.maximum(1, overall[ok])
-            )
+            # 1e-9 absolute: the two paths differ only by the rounding of the superposed
+            # right-hand sides (below 1e-11 on these grasps)
+            assert np.all(np.abs(kernel_torque[ok] - overall[ok]) <= 1e-9)
             assert np.all(kernel_torque[~ok] == 0)
             sets = np.array([[chosen[k] for k in ("K2", "delta2", "K3", "delta3")]])
             feasible, actuation, _ = affine.evaluate(sets)
             assert np.array_equal(feasible[:, 0], reference.feasible)
             good = ~reference.singular
-            assert np.abs(
-                actuation[good, 0] - reference.actuation_torques[good]
-            ).max() <= 1e-9 * max(1.0, np.abs(reference.actuation_torques[good]).max())
+            error = np.abs(actuation[good, 0] - reference.actuation_torques[good]).max()
+            assert error <= 1e-9
             feasible_pairs += int(ok.sum())
             infeasible_pairs += int((~ok).sum())
     # the sample must exercise both outcomes
