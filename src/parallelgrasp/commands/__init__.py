@@ -1,5 +1,5 @@
 """Sub-commands of ``parallelgrasp``; each module has ``register(subparsers)``."""
 
-from . import indices, info, model, reproduce, screws, statics, workspace
+from . import explore, indices, info, model, reproduce, screws, statics, workspace
 
-COMMANDS = (info, model, screws, statics, workspace, indices, reproduce)
+COMMANDS = (info, model, screws, statics, workspace, explore, indices, reproduce)
