@@ -1,0 +1,156 @@
+"""``parallelgrasp view``: browse the grasps of a workspace slice in a meshcat web page."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+from ..cli import (
+    add_model_arguments,
+    add_slice_arguments,
+    add_statics_arguments,
+    design_from_args,
+    hand_from_args,
+    load_from_args,
+    method_from_args,
+    slice_from_args,
+)
+from ..errors import InvalidInput
+from ..workspace import map_workspace
+
+# Samples per swept axis when --resolution is not given: the orientation slice at the
+# workspace default; the position slice coarser (41^3 = 68921 poses keeps the page ~2.5 MB).
+VIEW_RESOLUTION = {"orientation": 181, "position": 41}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    from ..viewer.grasp_viewer import DEFAULT_MAX_FRAMES
+    from ..viewer.server import DEFAULT_PORT
+
+    parser = sub.add_parser(
+        "view",
+        help="browse grasps in a meshcat web page (served on 127.0.0.1 only)",
+        description="Map a workspace slice and browse its grasps in a meshcat page: the hand, "
+        "the object, friction cones, fingertip forces and the slice as a point cloud. "
+        "Serves http://127.0.0.1:PORT/static/ until Ctrl-C, or writes a page / screenshot.",
+    )
+    add_slice_arguments(parser, optional=True)
+    for action in parser._actions:  # the shared help names the workspace command's default
+        if action.dest == "resolution":
+            action.help = (
+                "samples per swept axis, ends included (default: "
+                + ", ".join(f"{k} {v}" for k, v in VIEW_RESOLUTION.items())
+                + ")"
+            )
+    add_model_arguments(parser)
+    add_statics_arguments(parser)
+    parser.add_argument(
+        "--port",
+        type=int,
+        default=DEFAULT_PORT,
+        help=f"web port (default {DEFAULT_PORT}); when busy, the next free one is used",
+    )
+    parser.add_argument(
+        "--export",
+        metavar="FILE.html",
+        help="write a self-contained page (works with no server, no network) and exit",
+    )
+    parser.add_argument(
+        "--screenshot",
+        metavar="FILE.png",
+        help="render the page in headless Chromium to a PNG and exit",
+    )
+    parser.add_argument(
+        "--frames",
+        type=int,
+        default=DEFAULT_MAX_FRAMES,
+        help=f"most configurations to browse (default {DEFAULT_MAX_FRAMES})",
+    )
+    parser.add_argument(
+        "--start",
+        type=int,
+        help="index (from 0) of the configuration the page opens at "
+        "(default: the feasible one nearest the slice's centre)",
+    )
+    parser.add_argument(
+        "--pose",
+        nargs=6,
+        type=float,
+        metavar=("PX", "PY", "PZ", "YAW", "PITCH", "ROLL"),
+        help="show this grasp instead of browsing the slice (the slice's cloud stays)",
+    )
+    parser.set_defaults(run=run)
+
+
+def wait_for_stop() -> None:
+    """Block until Ctrl-C (SIGINT), SIGTERM or SIGHUP."""
+    stop = threading.Event()
+    handled = [signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
+    previous = {s: signal.signal(s, lambda *_: stop.set()) for s in handled}
+    try:
+        while not stop.wait(0.5):
+            pass
+    except KeyboardInterrupt:
+        pass
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Map the slice, then serve, export or screenshot the page."""
+    from ..viewer import GraspViewer
+    from ..viewer.chromium import screenshot
+
+    if args.export and Path(args.export).suffix.lower() not in (".html", ".htm"):
+        raise InvalidInput("--export", f"expected a .html file name, got {args.export!r}")
+    if args.screenshot and Path(args.screenshot).suffix.lower() != ".png":
+        raise InvalidInput("--screenshot", f"expected a .png file name, got {args.screenshot!r}")
+    hand = hand_from_args(args)
+    design = design_from_args(hand, args)
+    load = load_from_args(args)
+    if args.resolution is None:
+        args.resolution = VIEW_RESOLUTION[args.slice]
+    method = method_from_args(hand, args)
+    joint_limits = args.joint_limits == "model"
+    result = map_workspace(
+        hand, slice_from_args(hand, args), design, load, method, joint_limits=joint_limits
+    )
+    serve = not (args.export or args.screenshot)
+    with GraspViewer(
+        hand,
+        design,
+        load,
+        method=method,
+        joint_limits=joint_limits,
+        serve=serve,
+        port=args.port,
+        max_frames=args.frames,
+    ) as viewer:
+        frames = viewer.show_workspace(result, start=args.start)
+        # an unreachable pose: a message, and the slice stays browsable
+        shown = viewer.show(args.pose) if args.pose is not None else None
+        if args.export:
+            print(f"wrote {viewer.export(args.export)}")
+        if args.screenshot:
+            with tempfile.TemporaryDirectory(prefix="parallelgrasp-view-") as folder:
+                page = viewer.export(Path(folder) / "page.html")
+                print(f"wrote {screenshot(page, args.screenshot)}")
+        if not serve:
+            return 0
+        busy = f" (port {args.port} was busy)" if viewer.server.port != args.port else ""
+        what = "the grasp at --pose" if shown else f"{frames.count} configurations to browse"
+        print(
+            f"{result.slice.name} slice ({result.feasible_percent:.2f} % of the reachable poses "
+            f"feasible): {what}"
+        )
+        print(f"open {viewer.url}{busy}")
+        print("serving on 127.0.0.1 only; Ctrl-C stops", flush=True)
+        wait_for_stop()
+    print(f"stopped the viewer server (pid {viewer.server.pid})", file=sys.stderr)
+    return 0

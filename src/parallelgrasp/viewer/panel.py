@@ -1,0 +1,208 @@
+"""The page's browser panel: per-configuration text, legend, and the stepping control.
+
+The text of each configuration (pose, actuation torques, fingertip forces, feasibility) is
+rendered here; ``browse.js`` shows it beside meshcat's scene and steps through the animation.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..model import HandModel
+from ..statics import Design, Load, StaticsResult, actuator_fingers
+from ..workspace import WorkspaceResult
+from .frames import GraspFrames
+from .meshes import (
+    ARROW_COLOR,
+    ARROW_OUT_COLOR,
+    CONE_PULL_COLOR,
+    CONE_PUSH_COLOR,
+    INFEASIBLE_GREY,
+    MARKER_COLOR,
+    colormap_css,
+    hex_color,
+)
+from .window import SetControl
+
+CONTROL_NAME = "configuration"
+
+
+def _number(value: float, digits: int = 4) -> str:
+    if not math.isfinite(value):
+        return "&ndash;"
+    text = f"{value:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text  # no "-0.0000"
+
+
+def _flag(good: bool, yes: str, no: str) -> str:
+    return f'<td class="pg-ok">{yes}</td>' if good else f'<td class="pg-bad">{no}</td>'
+
+
+def _degrees(value: float) -> str:
+    return f"{math.degrees(value):+.1f}&deg;"
+
+
+def actuator_columns(hand: HandModel) -> tuple[list[list[int]], list[str]]:
+    """Actuator indices per finger and the column label of each (from the first finger)."""
+    owner = actuator_fingers(hand)
+    per_finger = [list(np.flatnonzero(owner == k)) for k in range(hand.finger_count)]
+    prefix = hand.fingers[0].name
+    labels = []
+    for index in per_finger[0]:
+        name = hand.actuators[index].name
+        name = name[len(prefix) :] if name.startswith(prefix) else name
+        name = name.strip("_").removesuffix("_motor") or name
+        labels.append(f"{name} torque")
+    return per_finger, labels
+
+
+def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[str]:
+    """Why configuration ``row`` is not feasible (empty when it is)."""
+    if statics.singular[row]:
+        return ["singular configuration: det(J_a^T) ~ 0, no unique actuation"]
+    reasons = []
+    for k, finger in enumerate(hand.fingers):
+        if not statics.cable_positive[row, k]:
+            reasons.append(f"{finger.name}: the cable would have to push")
+        if not statics.in_friction_cone[row, k]:
+            reasons.append(f"{finger.name}: force outside its friction cone")
+    return reasons
+
+
+def slice_title(result: WorkspaceResult) -> str:
+    """The panel's first line for a workspace slice."""
+    grid = " &times; ".join(map(str, result.slice.grid_shape))
+    return (
+        f"{result.slice.name} slice, {grid}: {result.kinematic_count} reachable, "
+        f"{result.feasible_count} feasible ({result.feasible_percent:.2f} %)"
+    )
+
+
+def frame_html(hand: HandModel, frames: GraspFrames, row: int) -> str:
+    """The panel text of configuration ``row``: pose, feasibility, torques and forces."""
+    statics, p = frames.statics, frames.poses[row]
+    index = int(frames.slice_indices[row])
+    origin = f"slice sample {index}" if index >= 0 else "pose"
+    lines = [
+        f"<div>{origin}: p = ({p[0]:+.3f}, {p[1]:+.3f}, {p[2]:+.3f}) &middot; "
+        f"yaw {_degrees(p[3])} &middot; pitch {_degrees(p[4])} &middot; roll {_degrees(p[5])}</div>"
+    ]
+    reasons = failure_reasons(hand, statics, row)
+    if statics.feasible[row]:
+        lines.append(
+            f'<div><span class="pg-ok">feasible</span> &middot; max |actuation torque| '
+            f"{_number(statics.max_actuation_torque[row])} &middot; friction margin "
+            f"{_number(statics.friction_margin[row], 3)}</div>"
+        )
+    else:
+        text = "; ".join(html.escape(r) for r in reasons)
+        lines.append(f'<div><span class="pg-bad">not feasible</span>: {text}</div>')
+    if not statics.singular[row]:
+        per_finger, labels = actuator_columns(hand)
+        header = "".join(f"<th>{html.escape(label)}</th>" for label in labels)
+        rows = [
+            f"<tr><th></th>{header}<th>F<sub>n</sub></th><th>|F<sub>t</sub>|/F<sub>n</sub></th>"
+            "<th>cable</th><th>cone</th></tr>"
+        ]
+        for k, finger in enumerate(hand.fingers):
+            torques = "".join(
+                f"<td>{_number(statics.actuation_torques[row, a])}</td>" for a in per_finger[k]
+            )
+            normal = statics.normal_forces[row, k]
+            ratio = statics.tangential_forces[row, k] / normal if normal > 0 else math.inf
+            cable = _flag(statics.cable_positive[row, k], "pulls", "pushes")
+            cone = _flag(statics.in_friction_cone[row, k], "inside", "outside")
+            rows.append(
+                f"<tr><td>{html.escape(finger.name)}</td>{torques}<td>{_number(normal)}</td>"
+                f"<td>{_number(ratio, 3) if math.isfinite(ratio) else '&ndash;'}</td>"
+                f"{cable}{cone}</tr>"
+            )
+        lines.append("<table>" + "".join(rows) + "</table>")
+    return "".join(lines)
+
+
+def legend_html(
+    design: Design,
+    load: Load,
+    slice_name: str | None,
+    torque_range: tuple[float, float] | None,
+    force_per_length: float,
+    max_length: float,
+) -> str:
+    """The legend: the cloud's colours, cones, the arrow scale, the design and the load.
+
+    Args:
+        design: the design of the grasps.
+        load: their load.
+        slice_name: the shown slice, ``None`` without one.
+        torque_range: the colour map's range, ``None`` without feasible poses.
+        force_per_length: force drawn by an arrow of unit length.
+        max_length: arrows are clipped at this length.
+    """
+    swatch = '<span class="pg-swatch" style="background: {}"></span>'
+    parts = []
+    if slice_name is not None:
+        where = (
+            "contact-plane normal R e<sub>z</sub> of each reachable pose, on the sphere"
+            if slice_name == "orientation"
+            else "object centre of each reachable pose"
+        )
+        parts.append(f"points: {where}")
+        parts.append(swatch.format(hex_color(MARKER_COLOR)) + "this configuration<br>")
+        if torque_range is not None:
+            bar = f'<span class="pg-bar" style="background: {colormap_css()}"></span>'
+            parts.append(
+                f"feasible, by max |actuation torque|: {torque_range[0]:.3g}{bar}"
+                f"{torque_range[1]:.3g}"
+            )
+        grey = hex_color(int(round(255 * INFEASIBLE_GREY)) * 0x010101)
+        parts.append(swatch.format(grey) + "reachable, not feasible<br>")
+    parts.append(
+        swatch.format(hex_color(CONE_PULL_COLOR))
+        + f"friction cone (atan &mu; = {math.degrees(math.atan(design.friction)):.1f}&deg;)"
+        + swatch.format(hex_color(CONE_PUSH_COLOR))
+        + "cable would push"
+        + swatch.format(hex_color(ARROW_COLOR))
+        + f"fingertip force (length 1 = |F| {force_per_length:.3g}, clipped at {max_length:.2g})"
+        + swatch.format(hex_color(ARROW_OUT_COLOR))
+        + "outside its cone"
+    )
+    values = ", ".join(f"{k} = {v:g}" for k, v in design.describe().items())
+    parts.append(
+        f'<br><span class="pg-dim">{html.escape(values)}; {html.escape(load.describe())}</span>'
+    )
+    return " ".join(parts)
+
+
+def browse_control(
+    title: str, frames: list[str], legend: str, fps: float, start: int, target_x: float
+) -> SetControl:
+    """The page control: a slider over the configurations, with its panel script.
+
+    Args:
+        title: the panel's first line.
+        frames: the panel text of each configuration.
+        legend: the legend below it.
+        fps: keyframes per second of the animation.
+        start: configuration shown first.
+        target_x: the camera orbits the point ``(target_x, 0, 0)`` of the palm frame.
+    """
+    data = {
+        "target": target_x,
+        "title": title,
+        "frames": [{"html": text} for text in frames],
+        "legend": legend,
+        "fps": fps,
+        "start": int(start),
+        "control": CONTROL_NAME,
+    }
+    script = (Path(__file__).with_name("browse.js")).read_text(encoding="utf-8")
+    # "</" must not appear inside the page's <script> element
+    payload = json.dumps(data, allow_nan=False).replace("</", "<\\/")
+    callback = script.replace("__DATA__", payload)
+    return SetControl(CONTROL_NAME, callback, int(start), 0, max(len(frames) - 1, 0), 1)
