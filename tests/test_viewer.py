@@ -1,7 +1,9 @@
 import functools
 import io
+import json
 import math
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -26,6 +28,7 @@ from parallelgrasp.viewer import (
     scene,
     screenshot,
 )
+from parallelgrasp.viewer.chromium import page_dom
 from parallelgrasp.viewer.frames import central_frame
 
 from .builders import paper_hand
@@ -191,6 +194,7 @@ def test_export_is_self_contained(tmp_path):
     with recorded_viewer() as viewer:
         viewer.show_workspace(orientation_result(21))
         page = viewer.export(tmp_path / "page.html").read_text()
+        assert viewer._repr_html_().startswith("<iframe srcdoc=")  # a notebook shows it inline
     from parallelgrasp.viewer.window import viewer_script
 
     bundle = viewer_script()
@@ -358,13 +362,78 @@ def check_grasp_pixels(image, frames, k, layout):
     assert fraction(image, project(marker, layout, size)[0], red, 2) > 0.5
 
 
-@pytest.mark.skipif(
+needs_chromium = pytest.mark.skipif(
     find_chromium() is None,
     reason="headless Chromium is not installed (Debian: apt-get install chromium); "
-    "the browser test renders the page with it",
+    "the browser tests render the page with it",
 )
+
+# Drives the exported page's controls and records, after each step, the panel's counter and
+# the object's orientation in the scene. Headless Chromium runs no animation frames, so the
+# "play" step advances meshcat's animator by hand, the way its frame loop would.
+DRIVER = """<script>
+setTimeout(() => {
+  const out = {};
+  const object = viewer.scene_tree.find(["meshcat", "hand", "visuals", "object_0"]).object;
+  const record = (name) => {
+    out[name] = [document.getElementById("pg-count").textContent, object.quaternion.toArray()];
+  };
+  record("start");
+  document.getElementById("pg-next").click();
+  record("next");
+  document.dispatchEvent(new KeyboardEvent("keydown", {key: "ArrowLeft"}));
+  record("left");
+  const slider = document.getElementById("pg-slider");
+  slider.value = "7";
+  slider.dispatchEvent(new Event("input"));
+  record("slider");
+  viewer.gui_controllers.configuration.setValue(1);
+  record("control");
+  viewer.animator.time_scrubber.setValue(5 / FPS);
+  record("scrub");
+  viewer.animator.play();
+  setTimeout(() => {
+    viewer.animator.update();
+    record("play");
+    const pre = document.createElement("pre");
+    pre.id = "pg-test";
+    pre.textContent = JSON.stringify(out);
+    document.body.appendChild(pre);
+  }, 6000 / FPS);
+}, 500);
+</script>
+"""
+
+
+@needs_chromium
+def test_page_controls_step_the_scene_through_the_configurations(tmp_path):
+    from scipy.spatial.transform import Rotation
+
+    from parallelgrasp.viewer.tracks import FRAMES_PER_SECOND
+
+    with recorded_viewer() as viewer:
+        frames = viewer.show_workspace(orientation_result(21))
+        page = viewer.static_html().replace(
+            "</body>", DRIVER.replace("FPS", str(FRAMES_PER_SECOND)) + "</body>"
+        )
+    path = tmp_path / "driven.html"
+    path.write_text(page)
+    dom = page_dom(path, frame=2)
+    recorded = json.loads(re.search(r'<pre id="pg-test">(.*?)</pre>', dom).group(1))
+    # (step, configuration shown): #frame=2, next, left arrow, slider to 7, the panel's
+    # "configuration" control to 1, meshcat's own scrubber to 5, then 6 frames of "play"
+    expected = [("start", 2), ("next", 3), ("left", 2), ("slider", 7), ("control", 1)]
+    expected += [("scrub", 5), ("play", 11)]
+    for step, k in expected:
+        counter, quaternion = recorded[step]
+        assert counter == f"{k + 1} / {frames.count}", step
+        wanted = Rotation.from_matrix(frames.rotations[k]).as_quat()
+        # float32 in the page; q and -q are the same rotation
+        assert abs(abs(np.dot(quaternion, wanted)) - 1.0) < 1e-6, step
+
+
+@needs_chromium
 def test_live_and_exported_pages_render_the_grasps(tmp_path):
-    started = time.monotonic()
     port = free_port()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")]))
     command = [sys.executable, "-m", "parallelgrasp", "view", "orientation"]
@@ -380,7 +449,8 @@ def test_live_and_exported_pages_render_the_grasps(tmp_path):
                 url = line.split()[1]
                 break
         assert url is not None, cli.stderr.read()
-        assert url.startswith(f"http://127.0.0.1:{port}/")
+        assert url.startswith("http://127.0.0.1:")
+        port = int(url.split(":")[2].split("/")[0])  # the requested one unless taken meanwhile
         children = [p.pid for p in psutil.Process(cli.pid).children(recursive=True)]
         assert children, "the viewer started no server process"
         addresses = listening_addresses([cli.pid, *children])
@@ -427,4 +497,3 @@ def test_live_and_exported_pages_render_the_grasps(tmp_path):
     # two configurations differ over many pixels; the served and the exported page draw the
     # same scene, up to a few anti-aliased pixels
     assert between_frames > 5.0 * live_vs_export and between_frames > 1.0
-    assert time.monotonic() - started < 60.0

@@ -111,6 +111,8 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput("--export", f"expected a .html file name, got {args.export!r}")
     if args.screenshot and Path(args.screenshot).suffix.lower() != ".png":
         raise InvalidInput("--screenshot", f"expected a .png file name, got {args.screenshot!r}")
+    if args.frames < 1:
+        raise InvalidInput("--frames", f"need at least 1 configuration, got {args.frames}")
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
     load = load_from_args(args)
@@ -132,7 +134,12 @@ def run(args: argparse.Namespace) -> int:
         port=args.port,
         max_frames=args.frames,
     ) as viewer:
-        frames = viewer.show_workspace(result, start=args.start)
+        try:
+            frames = viewer.show_workspace(result, start=args.start)
+        except InvalidInput as e:
+            if e.name == "start":
+                raise InvalidInput("--start", e.detail) from e
+            raise
         # an unreachable pose: a message, and the slice stays browsable
         shown = viewer.show(args.pose) if args.pose is not None else None
         if args.export:

@@ -34,6 +34,78 @@ def find_chromium() -> str | None:
     return None
 
 
+def _chromium_command(browser: str, profile: str, size: tuple[int, int]) -> list[str]:
+    return [
+        browser,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--enable-unsafe-swiftshader",
+        "--use-angle=swiftshader",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-extensions",
+        "--hide-scrollbars",
+        "--mute-audio",
+        f"--user-data-dir={profile}",
+        f"--window-size={size[0]},{size[1]}",
+        f"--virtual-time-budget={VIRTUAL_TIME_MS}",
+    ]
+
+
+def _run(command: list[str], timeout: float) -> tuple[int, bytes, bytes]:
+    # its own process group: Chromium's helper processes are stopped with it on a timeout
+    process = subprocess.Popen(
+        command,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    try:
+        output, errors = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+        raise BrowserError(f"Chromium took longer than {timeout:g} s") from e
+    return process.returncode, output, errors
+
+
+def _url(page: str | os.PathLike[str], frame: int | None) -> str:
+    text = str(page)
+    url = text if "://" in text else Path(text).resolve().as_uri()
+    if frame is not None:
+        url = f"{url.split('#')[0]}#frame={int(frame)}"
+    return url
+
+
+def _browser() -> str:
+    browser = find_chromium()
+    if browser is None:
+        raise BrowserError("Chromium not found (Debian: apt-get install chromium)")
+    return browser
+
+
+def page_dom(
+    page: str | os.PathLike[str],
+    frame: int | None = None,
+    size: tuple[int, int] = WINDOW_SIZE,
+    timeout: float = TIMEOUT,
+) -> str:
+    """The page's DOM as HTML after its scripts ran (headless Chromium's ``--dump-dom``)."""
+    browser = _browser()
+    with tempfile.TemporaryDirectory(prefix="parallelgrasp-chromium-") as profile:
+        command = [*_chromium_command(browser, profile, size), "--dump-dom", _url(page, frame)]
+        status, output, errors = _run(command, timeout)
+    if status != 0:
+        tail = errors.decode(errors="replace").strip().splitlines()[-3:]
+        raise BrowserError(f"Chromium failed (status {status}): {' | '.join(tail)}")
+    return output.decode(errors="replace")
+
+
 def screenshot(
     page: str | os.PathLike[str],
     png: str | os.PathLike[str],
@@ -53,54 +125,13 @@ def screenshot(
     Raises:
         BrowserError: Chromium is missing, fails, or writes no image.
     """
-    browser = find_chromium()
-    if browser is None:
-        raise BrowserError("Chromium not found (Debian: apt-get install chromium)")
-    text = str(page)
-    url = text if "://" in text else Path(text).resolve().as_uri()
-    if frame is not None:
-        url = f"{url.split('#')[0]}#frame={int(frame)}"
+    browser = _browser()
     target = Path(png).resolve()
+    target.unlink(missing_ok=True)
     with tempfile.TemporaryDirectory(prefix="parallelgrasp-chromium-") as profile:
-        command = [
-            browser,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-unsafe-swiftshader",
-            "--use-angle=swiftshader",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--disable-extensions",
-            "--hide-scrollbars",
-            "--mute-audio",
-            f"--user-data-dir={profile}",
-            f"--window-size={size[0]},{size[1]}",
-            f"--virtual-time-budget={VIRTUAL_TIME_MS}",
-            f"--screenshot={target}",
-            url,
-        ]
-        target.unlink(missing_ok=True)
-        # its own process group: Chromium's helper processes are stopped with it on a timeout
-        process = subprocess.Popen(
-            command,
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-            start_new_session=True,
-        )
-        try:
-            _, errors = process.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired as e:
-            os.killpg(process.pid, signal.SIGKILL)
-            process.wait()
-            raise BrowserError(f"Chromium took longer than {timeout:g} s") from e
+        command = [*_chromium_command(browser, profile, size), f"--screenshot={target}"]
+        status, _, errors = _run([*command, _url(page, frame)], timeout)
     if not target.is_file():
         tail = errors.decode(errors="replace").strip().splitlines()[-3:]
-        raise BrowserError(
-            f"Chromium wrote no image (status {process.returncode}): {' | '.join(tail)}"
-        )
+        raise BrowserError(f"Chromium wrote no image (status {status}): {' | '.join(tail)}")
     return target

@@ -11,7 +11,7 @@ from typing import TextIO
 
 import numpy as np
 
-from ..errors import InvalidInput
+from ..errors import InvalidInput, ParallelGraspError
 from ..kinematics import as_batch, check_rotations, has_closed_form
 from ..model import HandModel, load_hand
 from ..statics import PAPER_LOAD, Design, Load, hand_design
@@ -254,6 +254,8 @@ class GraspViewer:
         saved, self._messages = self._messages, io.StringIO()
         try:  # the home grasp when the hand reaches it, else the model's neutral pose
             home = self.show([0.0, 0.0, PAPER_Z, 0.0, 0.0, 0.0])
+        except ParallelGraspError:  # e.g. a hand whose statics the solver does not handle
+            home = None
         finally:
             self._messages = saved
         if home is None:
