@@ -62,7 +62,8 @@ def contact_tracks(
     A cone has its apex at the contact and opens along the outward normal, in the colour of
     the finger's cable (pulls / would push); an arrow ends at the contact and points along
     the fingertip force, in the colour of its cone test (inside / outside), its length
-    clipped at ``MAX_ARROW`` reference lengths. Singular grasps have no arrows.
+    clipped at ``MAX_ARROW`` reference lengths. Singular grasps have no arrows and neutral
+    cones.
     """
     statics = frames.statics
     tracks = []
@@ -86,7 +87,8 @@ def contact_tracks(
         tail = np.where(valid[:, None], -np.nan_to_num(force), outward)
         length = np.where(valid, scale * np.nan_to_num(magnitude), 0.0)
         length = np.minimum(length, MAX_ARROW * layout.force_length)
-        head = np.minimum(1.0, length / (1.5 * layout.head_length))
+        # short arrows get a smaller head; never a zero scale (no rotation can be read back)
+        head = np.clip(length / (1.5 * layout.head_length), 1e-3, 1.0)
         shaft = np.maximum(length - head * layout.head_length, 1e-4)
         inside = statics.in_friction_cone[:, k]
         tracks.append(
