@@ -12,7 +12,7 @@ SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 ARGUMENTS = {
     "generate_variants.py": lambda tmp: [str(tmp / "variants")],
     "validate_screws.py": lambda tmp: ["200"],
-    "browse_grasps.py": lambda tmp: ["--export", str(tmp / "grasps.html")],
+    "browse_grasps.py": lambda tmp: [str(tmp / "grasps.html")],
 }
 
 
