@@ -248,6 +248,76 @@ def collapse_rows(rows: list[dict]) -> list[dict]:
     return merged
 
 
+EXPLORATION_RUNS = (  # slice, load point, joint limits
+    ("orientation", "object", True),
+    ("position", "object", True),
+    ("position", "palm", False),
+)
+QUICK_STEPS = {"K2": 4, "K3": 4, "delta2": 2, "delta3": 2, "r": 4}
+
+
+def exploration_section(
+    hand: HandModel, resolution: dict[str, int], quick: bool, progress: Progress
+) -> dict[str, object]:
+    """Sec. III.B: our grid winners beside the paper's sets (15) and (16), evaluated by us."""
+    from .design import design_grid, explore
+
+    grid = design_grid(QUICK_STEPS if quick else None)
+    rows = []
+    for name, point, limits in EXPLORATION_RUNS:
+        load = Load(np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), point)
+        workspace_slice = make_slice(hand, name, resolution[name])
+        result = progress.step(
+            f"design search, {name} slice ({grid.parameter_sets:,} sets, {LOAD_TEXT[point]}, "
+            f"{DEFINITION_TEXT['limits' if limits else 'real']})",
+            lambda n=name, s=workspace_slice, w=load, j=limits: explore(
+                hand, n, workspace_slice=s, grid=grid, load=w, joint_limits=j
+            ),
+        )
+        chosen = SLICE_DESIGN[name]
+        paper_percent = result.paper_parameter_percents[chosen]
+        rows.append(
+            {
+                "slice": name,
+                "load": LOAD_TEXT[point],
+                "kinematic_workspace": DEFINITION_TEXT["limits" if limits else "real"],
+                "best": result.best,
+                "best_percent": result.best_percent,
+                "baseline_percent": result.baseline_percent,
+                "gain_percent": result.gain_percent,
+                "paper_set": chosen,
+                "paper_set_parameters": PAPER_DESIGNS[chosen],
+                "paper_set_percent": paper_percent,
+                "paper_set_gain_percent": 100.0 * (paper_percent / result.baseline_percent - 1.0),
+                "paper_reported_gain": PAPER[f"{name}_gain_{chosen}"],
+                "parameter_sets": grid.parameter_sets,
+                "sample_count": result.sample_count,
+                "evaluations_per_second": result.evaluations_per_second,
+            }
+        )
+
+    def params(values: dict) -> str:
+        return ", ".join(f"{k}={values[k]:.3g}" for k in ("K2", "K3", "delta2", "delta3", "r"))
+
+    lines = [
+        f"Grid of {grid.parameter_sets:,} parameter sets over the paper's ranges, searched on a "
+        "sample of each slice; the winner and the paper's set are then mapped on the whole "
+        "slice. Percentages of the kinematic workspace.",
+        "",
+        "| slice | load | kinematic workspace | our winner | ours [%] | gain over (14) | paper's "
+        "set | paper's set, by us [%] | its gain, by us | its gain, paper |",
+        "|---|---|---|---|---:|---:|---|---:|---:|---:|",
+    ]
+    for row in rows:
+        lines.append(
+            f"| {row['slice']} | {row['load']} | {row['kinematic_workspace']} | "
+            f"{params(row['best'])} | {row['best_percent']:.2f} | {row['gain_percent']:+.2f} % | "
+            f"eq. ({row['paper_set'][2:]}) | {row['paper_set_percent']:.2f} | "
+            f"{row['paper_set_gain_percent']:+.2f} % | {row['paper_reported_gain']:+.2f} % |"
+        )
+    return {"title": "Design exploration (Sec. III.B)", "rows": rows, "markdown": "\n".join(lines)}
+
+
 def _markdown_table(rows: list[dict]) -> str:
     lines = [
         "| quantity | kinematic workspace | load (0, 0, -1, 0, 0, 0) | paper | ours | ours - paper"
@@ -330,8 +400,9 @@ def reproduce(
                 name: make_slice(hand, name).grid_shape[0] for name in ("orientation", "position")
             }
         )
-        progress = Progress(total=9, stream=stream or sys.stderr)
+        progress = Progress(total=9 + len(EXPLORATION_RUNS), stream=stream or sys.stderr)
         summaries, rows, maps = workspace_tables(hand, resolution, progress)
+        exploration = exploration_section(hand, resolution, quick, progress)
         comparison = actuation_comparison(
             hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress
         )
@@ -345,7 +416,8 @@ def reproduce(
             "comparison": rows,
             "actuation_comparison": comparison["rows"],
             "figures": progress.step("Figs. 5-8", lambda: write_figures(maps, staging)),
-            "sections": [comparison],
+            "exploration": exploration["rows"],
+            "sections": [exploration, comparison],
         }
         results["seconds"] = time.perf_counter() - started
         (staging / "results.json").write_text(json.dumps(_clean(results), indent=2))
