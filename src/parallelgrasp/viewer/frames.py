@@ -7,9 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..actuation import solve_actuated
 from ..errors import InvalidInput
 from ..model import HandModel
-from ..statics import Design, Load, StaticsResult, solve_statics
+from ..statics import Design, Load, StaticsResult
 from ..workspace import WorkspaceResult, reachable_grasps
 
 
@@ -71,7 +72,7 @@ def pose_frames(
         names = tuple(f.name for f in hand.fingers)
         first = int(np.flatnonzero(~ik.reachable)[0])
         return None, ik.failures(first, names)
-    statics = solve_statics(
+    statics = solve_actuated(
         hand,
         grasps.joint_angles,
         grasps.screws,
