@@ -112,6 +112,25 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
         group.add_argument(f"--{name}", type=float, help=help_text)
     group.add_argument("--ratio", type=float, help="cable transmission ratio r = r3 / r2")
     group.add_argument("--mu", type=float, help="friction coefficient")
+    add_load_arguments(parser)
+    parser.add_argument(
+        "--actuation",
+        choices=("cable", "full"),
+        default="cable",
+        help="cable: the model's transmissions (default); full: a motor a joint, the "
+        "redundant actuation that minimises the largest |torque|",
+    )
+    parser.add_argument(
+        "--torque-limit",
+        type=float,
+        metavar="T",
+        help="per-actuator limit on |actuation torque| (default: none)",
+    )
+    add_solver_arguments(parser)
+
+
+def add_load_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--load`` and ``--load-point``."""
     parser.add_argument(
         "--load",
         nargs=6,
@@ -127,25 +146,16 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
         help="object: force at the object centre (gravity, default); "
         "palm: moment about the palm origin (the paper's literal reading)",
     )
+
+
+def add_solver_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--method`` and ``--joint-limits``."""
     parser.add_argument(
         "--method",
         choices=("auto", "closed_form", "pinocchio"),
         default="auto",
         help="closed form (eqs. 9-12) or Pinocchio (numeric IK, frame Jacobians); "
         "auto: closed form where the model has one",
-    )
-    parser.add_argument(
-        "--actuation",
-        choices=("cable", "full"),
-        default="cable",
-        help="cable: the model's transmissions (default); full: a motor a joint, the "
-        "redundant actuation that minimises the largest |torque|",
-    )
-    parser.add_argument(
-        "--torque-limit",
-        type=float,
-        metavar="T",
-        help="per-actuator limit on |actuation torque| (default: none)",
     )
     parser.add_argument(
         "--joint-limits",

@@ -6,8 +6,10 @@ import argparse
 import sys
 
 from ..cli import (
+    add_load_arguments,
     add_model_arguments,
     add_slice_arguments,
+    add_solver_arguments,
     hand_from_args,
     load_from_args,
     method_from_args,
@@ -16,7 +18,6 @@ from ..cli import (
 )
 from ..design import design_grid, explore, parse_ranges, parse_steps
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
-from ..statics import LOAD_POINTS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -50,27 +51,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"sample every S-th pose along each axis of the slice (default {DEFAULT_STRIDE})",
     )
     parser.add_argument("--mu", type=float, help="friction coefficient (default: the model's)")
-    parser.add_argument(
-        "--load",
-        nargs=6,
-        type=float,
-        default=[0.0, 0.0, -1.0, 0.0, 0.0, 0.0],
-        metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
-        help="external wrench on the object (default: the paper's 0 0 -1 0 0 0)",
-    )
-    parser.add_argument(
-        "--load-point",
-        choices=LOAD_POINTS,
-        default="object",
-        help="object: force at the object centre (default); palm: moment about the palm origin",
-    )
-    parser.add_argument("--method", choices=("auto", "closed_form", "pinocchio"), default="auto")
-    parser.add_argument(
-        "--joint-limits",
-        choices=("model", "ignore"),
-        default="model",
-        help="ignore: the paper's kinematic workspace, every real IK solution",
-    )
+    add_load_arguments(parser)
+    add_solver_arguments(parser)
     parser.add_argument(
         "--refine", action="store_true", help="refine the grid winner (bounded Nelder-Mead)"
     )
