@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
 from ..cli import add_model_arguments, parse_settings
 from ..errors import ModelError
+from ..files import atomic_write
 from ..model import default_model_path, generate_urdf, load_urdf, load_with_yourdfpy
 
 
@@ -43,10 +42,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     target = Path(args.output)
     try:
-        handle, temporary = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.")
-        with os.fdopen(handle, "w") as stream:
-            stream.write(urdf)
-        os.replace(temporary, target)
+        atomic_write(target, lambda stream: stream.write(urdf.encode()))
     except OSError as e:
         raise ModelError(str(target), f"cannot write: {e.strerror}") from e
     print(f"wrote {target}: {hand.finger_count} fingers, {hand.joint_count} joints")

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +19,7 @@ from ..cli import (
     slice_from_args,
 )
 from ..errors import InvalidInput
+from ..files import atomic_write
 from ..workspace import WorkspaceResult, map_workspace
 
 
@@ -42,9 +41,9 @@ def save_result(result: WorkspaceResult, path: str) -> None:
     if target.suffix != ".npz":
         raise InvalidInput("--save", f"expected a .npz file name, got {path!r}")
     try:
-        handle, temporary = tempfile.mkstemp(dir=target.parent or ".", suffix=".npz")
-        with os.fdopen(handle, "wb") as stream:
-            np.savez_compressed(
+        atomic_write(
+            target,
+            lambda stream: np.savez_compressed(
                 stream,
                 poses=result.slice.poses,
                 grid_shape=np.array(result.slice.grid_shape),
@@ -55,14 +54,20 @@ def save_result(result: WorkspaceResult, path: str) -> None:
                 joint_angles=result.grasps.joint_angles,
                 grasp_indices=result.grasps.indices,
                 actuation_torques=result.statics.actuation_torques,
-            )
-        os.replace(temporary, target)
+            ),
+        )
     except OSError as e:
         raise InvalidInput("--save", f"cannot write {path}: {e.strerror}") from e
 
 
 def run(args: argparse.Namespace) -> int:
     """Map and print."""
+    if args.plot:  # refuse a bad target before the map, not after
+        from ..plots import check_output_path
+
+        check_output_path(args.plot)
+    if args.save and Path(args.save).suffix != ".npz":
+        raise InvalidInput("--save", f"expected a .npz file name, got {args.save!r}")
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
     load = load_from_args(args)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInput, ParallelGraspError
+from ..files import atomic_write
 from .grid import PARAMETERS
 
 KIND = "parallelgrasp explore checkpoint"
@@ -82,29 +82,23 @@ def check_checkpoint_path(path: str | os.PathLike[str]) -> Path:
 def write_checkpoint(path: str | os.PathLike[str], state: Checkpoint) -> None:
     """Write ``state`` to ``path`` atomically (a temporary file in the same folder, renamed)."""
     target = check_checkpoint_path(path)
-    folder = target.parent
+
+    def write(stream) -> None:
+        np.savez(
+            stream,
+            kind=np.array(KIND),
+            version=np.array(VERSION),
+            identity=np.array(json.dumps(state.identity, sort_keys=True)),
+            parameters=np.array(PARAMETERS),
+            done=state.done,
+            feasible_counts=state.counts,
+            total_torques=state.torques,
+            seconds=np.array(state.seconds),
+            result=np.array(json.dumps(state.result) if state.result else ""),
+        )
+
     try:
-        handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(handle, "wb") as stream:
-                np.savez(
-                    stream,
-                    kind=np.array(KIND),
-                    version=np.array(VERSION),
-                    identity=np.array(json.dumps(state.identity, sort_keys=True)),
-                    parameters=np.array(PARAMETERS),
-                    done=state.done,
-                    feasible_counts=state.counts,
-                    total_torques=state.torques,
-                    seconds=np.array(state.seconds),
-                    result=np.array(json.dumps(state.result) if state.result else ""),
-                )
-                stream.flush()
-                os.fsync(stream.fileno())
-            os.replace(temporary, target)
-        except BaseException:
-            Path(temporary).unlink(missing_ok=True)
-            raise
+        atomic_write(target, write)
     except OSError as e:
         raise InvalidInput("--save", f"cannot write {path}: {e.strerror or e}") from e
 

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InvalidInput, ParallelGraspError
+from ..files import atomic_write
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -66,12 +66,6 @@ def check_output_path(path: str | os.PathLike) -> Path:
     return target
 
 
-def _umask() -> int:
-    mask = os.umask(0o022)  # reading the umask means setting it; put it straight back
-    os.umask(mask)
-    return mask
-
-
 def save_figure(figure: Figure, path: str | os.PathLike) -> Path:
     """Write ``figure`` as PNG under a temporary name in the target directory, then rename.
 
@@ -79,17 +73,8 @@ def save_figure(figure: Figure, path: str | os.PathLike) -> Path:
         The path written. A failed write leaves any earlier file at ``path`` untouched.
     """
     target = check_output_path(path)
-    handle, temporary = tempfile.mkstemp(
-        dir=target.parent, prefix=f".{target.name}.", suffix=".png"
-    )
     try:
-        with os.fdopen(handle, "wb") as stream:
-            figure.savefig(stream, format="png", dpi=DPI)
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; a figure is for sharing
-        os.replace(temporary, target)
+        atomic_write(target, lambda stream: figure.savefig(stream, format="png", dpi=DPI))
     except OSError as e:
         raise InvalidInput("plot", f"cannot write {path}: {e.strerror}") from e
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
     return target
