@@ -271,34 +271,122 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
     return jacobians, tips
 
 
-def _numeric_ik(
+TABLE_SPACING = np.pi / 16  # [rad] largest step between the numeric IK's seed samples
+SEEDS_PER_HALF_BOX = 1  # numeric IK attempts from the nearest samples of each half-box
+
+
+@dataclass(frozen=True)
+class _SeedTable:
+    """Fingertip positions sampled over each finger's assembly-mode box (numeric IK seeds).
+
+    Attributes:
+        lower, upper: ``(n, s)`` the box [rad]; joint limits included when asked.
+        periodic: ``(n, s)`` revolute joints, whose angles are equal modulo 2 pi.
+        angles: ``(G, n, s)`` cell-centre joint angles of the ``G = res^s`` samples.
+        half_box: ``(G,)`` which half-box (one bit a joint) each sample lies in.
+        trees: per finger and half-box, a KD-tree of the fingertip positions, palm frame.
+        bound: ``(n,)`` a solution in a half-box has a sample of it within this distance.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    periodic: np.ndarray
+    angles: np.ndarray
+    half_box: np.ndarray
+    trees: tuple
+    bound: np.ndarray
+
+
+def _joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray]:
+    """Per finger joint, the chain length from its origin to the fingertip, and revoluteness.
+
+    The distance from a revolute joint's axis to the fingertip never exceeds this sum of
+    joint-to-joint distances, so it bounds |d tip / d theta_j| in every configuration.
+    """
+    import pinocchio as pin
+
+    model, data = hand.model, hand.model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    reach, periodic = [], []
+    for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
+        ids = [model.getJointId(j) for j in finger.joint_names]
+        points = [data.oMi[j].translation for j in ids] + [data.oMf[int(tip)].translation]
+        segments = [np.linalg.norm(b - a) for a, b in zip(points, points[1:], strict=False)]
+        reach.append([sum(segments[j:]) for j in range(len(ids))])
+        periodic.append([model.joints[j].shortname().startswith("JointModelR") for j in ids])
+    return np.array(reach), np.array(periodic)
+
+
+@functools.lru_cache(maxsize=32)
+def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
+    from scipy.spatial import cKDTree
+
+    n, s = hand.finger_count, hand.joints_per_finger
+    seed = np.array([f.ik_seed for f in hand.fingers])
+    lower = np.array([f.ik_lower for f in hand.fingers])
+    upper = np.array([f.ik_upper for f in hand.fingers])
+    if joint_limits:
+        lower = np.maximum(lower, hand.lower.reshape(n, s))
+        upper = np.minimum(upper, hand.upper.reshape(n, s))
+    reach, periodic = _joint_reach(hand)
+    # Samples cover the box, or one full turn about the seed where the box is wider.
+    wide = ~np.isfinite(upper - lower) | (periodic & (upper - lower > 2.0 * np.pi))
+    table_lower = np.where(wide, seed - np.pi, lower)
+    table_upper = np.where(wide, seed + np.pi, upper)
+    if np.any(~np.isfinite(table_upper - table_lower)):
+        raise ModelError(hand.source, "numeric IK needs finite limits on prismatic joints")
+    span = table_upper - table_lower
+    # Samples a joint: even (they tile the half-boxes), spaced at most TABLE_SPACING apart.
+    res = 2 * np.ceil(0.5 * span.max(axis=0) / TABLE_SPACING)
+    res = np.maximum(res, 2).astype(int)
+    axes = [(np.arange(r) + 0.5) / r for r in res]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, s)
+    angles = table_lower + grid[:, None, :] * span  # (G, n, s)
+    tips = fingertip_positions(hand, angles.reshape(len(grid), -1))
+    half_box = np.sum((grid >= 0.5) * (1 << np.arange(s)), axis=1)
+    trees = tuple(
+        tuple(cKDTree(tips[half_box == b, k]) for b in range(1 << s)) for k in range(n)
+    )
+    # Every point of a half-box is within half a cell, per joint, of one of its samples;
+    # the fingertip moves at most reach_j per radian of joint j (prismatic: 1 per unit).
+    rate = np.where(periodic, reach, 1.0)
+    bound = 0.5 * np.sum(rate * span / res, axis=1)
+    return _SeedTable(lower, upper, periodic, angles, half_box, trees, bound * (1.0 + 1e-9))
+
+
+def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.ndarray]:
+    """The representative of revolute angles (mod 2 pi) inside the box, and a mask of success."""
+    lower, upper = table.lower - LIMIT_SLACK, table.upper + LIMIT_SLACK
+    with np.errstate(invalid="ignore"):
+        wrapped = np.where(
+            table.periodic & np.isfinite(lower),
+            lower + np.mod(angles - lower, 2.0 * np.pi),
+            angles,
+        )
+        inside = (wrapped >= lower) & (wrapped <= upper)
+    return wrapped, inside.all(axis=-1)
+
+
+def _newton(
     hand: HandModel,
     contacts: np.ndarray,
+    start: np.ndarray,
+    solve: np.ndarray,
     tolerance: float,
     max_iterations: int,
-    joint_limits: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Damped Newton on each fingertip position, projected on the assembly-mode box.
+    """Gauss-Newton on the fingertip positions ``(N, n, 3)`` from ``start`` ``(N, n, s)``.
 
-    All poses iterate together from the model's ``ik_seed``; a finger stops when its error is
-    below ``tolerance`` (converged) or has not shrunk for six steps (no solution in the box).
+    Unconstrained: a start near the box's edge may converge to a twin solution just outside
+    it, which the caller rejects. A finger stops when converged or when its error has not
+    shrunk by 10 % for four steps. Only the fingers of ``solve`` ``(N, n)`` are iterated.
     """
-    n, s = hand.finger_count, hand.joints_per_finger
-    seed = np.array([f.ik_seed for f in hand.fingers])  # (n, s)
-    # The assembly mode is a box of the model's; the joint limits narrow it when asked.
-    box_lower = np.array([f.ik_lower for f in hand.fingers])
-    box_upper = np.array([f.ik_upper for f in hand.fingers])
-    if joint_limits:
-        box_lower = np.maximum(box_lower, hand.lower.reshape(n, s))
-        box_upper = np.minimum(box_upper, hand.upper.reshape(n, s))
-    seed = np.clip(seed, box_lower, box_upper)
-    batch = len(contacts)
-    current = np.broadcast_to(seed, (batch, n, s)).copy()
-    done = np.zeros((batch, n), dtype=bool)
-    active = np.ones((batch, n), dtype=bool)
-    best = np.full((batch, n), np.inf)
-    stalled = np.zeros((batch, n), dtype=int)
-    damping = 1e-12 * np.eye(s)
+    current = start.copy()
+    converged = np.zeros(solve.shape, dtype=bool)
+    active = solve.copy()
+    best = np.full(solve.shape, np.inf)
+    stalled = np.zeros(solve.shape, dtype=int)
+    damping = 1e-12 * np.eye(hand.joints_per_finger)
     for _ in range(max_iterations):
         rows = np.flatnonzero(active.any(axis=1))
         if rows.size == 0:
@@ -306,18 +394,65 @@ def _numeric_ik(
         jac, tips = fingertip_jacobians(hand, current[rows].reshape(rows.size, -1))
         error = contacts[rows] - tips
         size = np.einsum("nki,nki->nk", error, error)
-        done[rows] = size < tolerance * tolerance
-        improved = size < 0.81 * best[rows]
-        stalled[rows] = np.where(improved, 0, stalled[rows] + 1)
+        now = active[rows] & (size < tolerance * tolerance)
+        converged[rows] |= now
+        stalled[rows] = np.where(size < 0.81 * best[rows], 0, stalled[rows] + 1)
         best[rows] = np.minimum(best[rows], size)
-        active[rows] = ~done[rows] & (stalled[rows] < 6)
+        active[rows] &= ~now & (stalled[rows] < 4)
         jt = np.swapaxes(jac, -1, -2)
         step = np.linalg.solve(jt @ jac + damping, jt @ error[..., None])[..., 0]
         norm = np.linalg.norm(step, axis=-1, keepdims=True)
-        step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))
-        moved = np.clip(current[rows] + step, box_lower, box_upper)
-        current[rows] = np.where(active[rows][..., None], moved, current[rows])
-    return current.reshape(batch, -1), done
+        step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))  # at most 1 rad a step
+        current[rows] = np.where(active[rows][..., None], current[rows] + step, current[rows])
+    return current, converged
+
+
+def _numeric_ik(
+    hand: HandModel,
+    contacts: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+    joint_limits: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Newton on each fingertip position, multi-started inside the assembly-mode box.
+
+    The box (the model's ``ik_lower``/``ik_upper``, narrowed by the joint limits when asked)
+    is split in half along every joint. In each half-box the sample of a precomputed table
+    whose fingertip is nearest the contact seeds one attempt, nearest first; a half-box whose
+    nearest sample is farther than the table's Lipschitz bound holds no solution and is
+    skipped. An attempt counts when it converges to a solution inside the box.
+    """
+    table = _seed_table(hand, joint_limits)
+    batch, n, s = len(contacts), hand.finger_count, hand.joints_per_finger
+    boxes, per_box = 1 << s, SEEDS_PER_HALF_BOX
+    distance = np.empty((batch, n, boxes * per_box))
+    starts = np.empty((batch, n, boxes * per_box, s))
+    for k in range(n):
+        for b in range(boxes):
+            near, nearest = table.trees[k][b].query(contacts[:, k], k=per_box)
+            columns = slice(b * per_box, (b + 1) * per_box)
+            distance[:, k, columns] = near.reshape(batch, per_box)
+            members = np.flatnonzero(table.half_box == b)[nearest.reshape(batch, per_box)]
+            starts[:, k, columns] = table.angles[members, k]
+    order = np.argsort(distance, axis=2)
+    distance = np.take_along_axis(distance, order, axis=2)
+    starts = np.take_along_axis(starts, order[..., None], axis=2)
+    plausible = distance <= table.bound[:, None]
+    solved = np.zeros((batch, n), dtype=bool)
+    angles = np.broadcast_to(starts[:, :, 0], (batch, n, s)).copy()
+    for attempt in range(boxes * per_box):
+        todo = ~solved & plausible[:, :, attempt]
+        rows = np.flatnonzero(todo.any(axis=1))
+        if rows.size == 0:
+            break
+        found, converged = _newton(
+            hand, contacts[rows], starts[rows, :, attempt], todo[rows], tolerance, max_iterations
+        )
+        found, inside = _into_box(found, table)
+        accept = todo[rows] & converged & inside
+        angles[rows] = np.where(accept[..., None], found, angles[rows])
+        solved[rows] |= accept
+    return angles.reshape(batch, -1), solved
 
 
 def inverse_kinematics(
