@@ -37,3 +37,28 @@ def random_reachable_poses(hand, count, seed=0, spread=0.35):
         positions.append(p[ok])
         rotations.append(r[ok])
     return np.concatenate(positions)[:count], np.concatenate(rotations)[:count]
+
+
+def random_poses(hand, count, seed=0):
+    """``count`` poses drawn uniformly over the hand's default position box, with yaw, pitch
+    and roll each uniform in [-pi/2, pi/2]; most fall outside the kinematic workspace."""
+    from parallelgrasp.workspace import default_position_box
+
+    rng = np.random.default_rng(seed)
+    box = np.array(default_position_box(hand)).reshape(3, 2)
+    positions = rng.uniform(box[:, 0], box[:, 1], (count, 3))
+    angles = rng.uniform(-0.5 * np.pi, 0.5 * np.pi, (count, 3))
+    return positions, rotation_matrices(angles[:, 0], angles[:, 1], angles[:, 2])
+
+
+def workspace_poses(hand, count, seed=0):
+    """``count`` poses spread over the whole kinematic workspace (closed-form IK, joint
+    limits): :func:`random_poses` kept where every finger reaches."""
+    positions, rotations = [], []
+    while sum(len(p) for p in positions) < count:
+        seed += 1
+        p, r = random_poses(hand, 8 * count, seed)
+        ok = inverse_kinematics(hand, p, r).reachable
+        positions.append(p[ok])
+        rotations.append(r[ok])
+    return np.concatenate(positions)[:count], np.concatenate(rotations)[:count]

@@ -272,7 +272,8 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
 
 
 TABLE_SPACING = np.pi / 16  # [rad] largest step between the numeric IK's seed samples
-SEEDS_PER_HALF_BOX = 1  # numeric IK attempts from the nearest samples of each half-box
+SEEDS_PER_HALF_BOX = 8  # numeric IK retries: nearest samples of each half-box
+NEAR_AXIS = 0.25  # retry when the first joint moves the tip less than this x reach per rad
 
 
 @dataclass(frozen=True)
@@ -282,10 +283,11 @@ class _SeedTable:
     Attributes:
         lower, upper: ``(n, s)`` the box [rad]; joint limits included when asked.
         periodic: ``(n, s)`` revolute joints, whose angles are equal modulo 2 pi.
-        angles: ``(G, n, s)`` cell-centre joint angles of the ``G = res^s`` samples.
+        angles: ``(G, n, s)`` cell-centre joint angles of the G samples (a grid).
         half_box: ``(G,)`` which half-box (one bit a joint) each sample lies in.
         trees: per finger and half-box, a KD-tree of the fingertip positions, palm frame.
         bound: ``(n,)`` a solution in a half-box has a sample of it within this distance.
+        reach: ``(n, s)`` chain length from each joint's origin to the fingertip.
     """
 
     lower: np.ndarray
@@ -295,6 +297,7 @@ class _SeedTable:
     half_box: np.ndarray
     trees: tuple
     bound: np.ndarray
+    reach: np.ndarray
 
 
 def _joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray]:
@@ -347,15 +350,17 @@ def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     trees = tuple(
         tuple(cKDTree(tips[half_box == b, k]) for b in range(1 << s)) for k in range(n)
     )
-    # Every point of a half-box is within half a cell, per joint, of one of its samples;
-    # the fingertip moves at most reach_j per radian of joint j (prismatic: 1 per unit).
-    rate = np.where(periodic, reach, 1.0)
-    bound = 0.5 * np.sum(rate * span / res, axis=1)
-    return _SeedTable(lower, upper, periodic, angles, half_box, trees, bound * (1.0 + 1e-9))
+    # Every point of a half-box is within half a cell, per joint, of one of its samples, and
+    # the fingertip moves at most reach_j per radian of a revolute joint j. A prismatic joint
+    # changes the reach: no bound, every half-box is tried.
+    bound = 0.5 * np.sum(reach * span / res, axis=1) * (1.0 + 1e-9)  # + tip round-off
+    bound = np.where(periodic.all(axis=1), bound, np.inf)
+    return _SeedTable(lower, upper, periodic, angles, half_box, trees, bound, reach)
 
 
 def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.ndarray]:
-    """The representative of revolute angles (mod 2 pi) inside the box, and a mask of success."""
+    """The representative of revolute angles (mod 2 pi) inside the box, and per joint whether
+    it is inside."""
     lower, upper = table.lower - LIMIT_SLACK, table.upper + LIMIT_SLACK
     with np.errstate(invalid="ignore"):
         wrapped = np.where(
@@ -364,7 +369,7 @@ def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.nda
             angles,
         )
         inside = (wrapped >= lower) & (wrapped <= upper)
-    return wrapped, inside.all(axis=-1)
+    return wrapped, inside
 
 
 def _newton(
@@ -407,6 +412,73 @@ def _newton(
     return current, converged
 
 
+def _ranked_starts(
+    table: _SeedTable, contacts: np.ndarray, per_box: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Seeds ``(N, n, A, s)`` nearest first, from the ``per_box`` nearest samples of every
+    half-box, and ``(N, n, A)`` whether each may lead to a solution (Lipschitz bound)."""
+    batch, n = contacts.shape[:2]
+    boxes, s = len(table.trees[0]), table.angles.shape[-1]
+    distance = np.empty((batch, n, boxes * per_box))
+    starts = np.empty((batch, n, boxes * per_box, s))
+    for k in range(n):
+        for b in range(boxes):
+            near, nearest = table.trees[k][b].query(contacts[:, k], k=per_box)
+            columns = slice(b * per_box, (b + 1) * per_box)
+            distance[:, k, columns] = near.reshape(batch, per_box)
+            members = np.flatnonzero(table.half_box == b)[nearest.reshape(batch, per_box)]
+            starts[:, k, columns] = table.angles[members, k]
+    order = np.argsort(distance, axis=2)
+    distance = np.take_along_axis(distance, order, axis=2)
+    starts = np.take_along_axis(starts, order[..., None], axis=2)
+    return starts, distance <= table.bound[:, None]
+
+
+def _attempts(
+    hand: HandModel,
+    table: _SeedTable,
+    contacts: np.ndarray,
+    wanted: np.ndarray,
+    per_box: int,
+    tolerance: float,
+    max_iterations: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Newton from each plausible seed in turn for the fingers of ``wanted`` ``(N, n)``.
+
+    Returns:
+        Angles ``(N, n, s)``, solved ``(N, n)`` (a solution inside the box), and twin
+        ``(N, n)``: some attempt converged to a solution outside the box in the first joint
+        only, with the contact near that joint's axis (the tip moves less than ``NEAR_AXIS``
+        times the finger's reach per radian of it): there the finger turned by a half turn
+        reaches nearly the same points, and the nearest samples may seed that twin.
+    """
+    starts, plausible = _ranked_starts(table, contacts, per_box)
+    batch, n, attempts, s = starts.shape
+    solved = np.zeros((batch, n), dtype=bool)
+    twin = np.zeros((batch, n), dtype=bool)
+    angles = starts[:, :, 0].copy()
+    for attempt in range(attempts):
+        todo = wanted & ~solved & plausible[:, :, attempt]
+        rows = np.flatnonzero(todo.any(axis=1))
+        if rows.size == 0:
+            break
+        found, converged = _newton(
+            hand, contacts[rows], starts[rows, :, attempt], todo[rows], tolerance, max_iterations
+        )
+        found, inside = _into_box(found, table)
+        accept = todo[rows] & converged & inside.all(axis=-1)
+        angles[rows] = np.where(accept[..., None], found, angles[rows])
+        solved[rows] |= accept
+        candidate = todo[rows] & converged & ~inside[..., 0] & inside[..., 1:].all(axis=-1)
+        near = np.flatnonzero(candidate.any(axis=1))
+        if near.size:
+            jac, _ = fingertip_jacobians(hand, found[near].reshape(near.size, -1))
+            lever = np.linalg.norm(jac[..., 0], axis=-1) / table.reach[:, 0]
+            candidate[near] &= lever < NEAR_AXIS
+        twin[rows] |= candidate
+    return angles, solved, twin
+
+
 def _numeric_ik(
     hand: HandModel,
     contacts: np.ndarray,
@@ -420,39 +492,23 @@ def _numeric_ik(
     is split in half along every joint. In each half-box the sample of a precomputed table
     whose fingertip is nearest the contact seeds one attempt, nearest first; a half-box whose
     nearest sample is farther than the table's Lipschitz bound holds no solution and is
-    skipped. An attempt counts when it converges to a solution inside the box.
+    skipped. An attempt counts when it converges to a solution inside the box. A finger whose
+    attempts found a twin (see :func:`_attempts`) but no solution is tried again from more
+    samples of every half-box: near the first joint's axis the nearest samples mislead.
     """
     table = _seed_table(hand, joint_limits)
-    batch, n, s = len(contacts), hand.finger_count, hand.joints_per_finger
-    boxes, per_box = 1 << s, SEEDS_PER_HALF_BOX
-    distance = np.empty((batch, n, boxes * per_box))
-    starts = np.empty((batch, n, boxes * per_box, s))
-    for k in range(n):
-        for b in range(boxes):
-            near, nearest = table.trees[k][b].query(contacts[:, k], k=per_box)
-            columns = slice(b * per_box, (b + 1) * per_box)
-            distance[:, k, columns] = near.reshape(batch, per_box)
-            members = np.flatnonzero(table.half_box == b)[nearest.reshape(batch, per_box)]
-            starts[:, k, columns] = table.angles[members, k]
-    order = np.argsort(distance, axis=2)
-    distance = np.take_along_axis(distance, order, axis=2)
-    starts = np.take_along_axis(starts, order[..., None], axis=2)
-    plausible = distance <= table.bound[:, None]
-    solved = np.zeros((batch, n), dtype=bool)
-    angles = np.broadcast_to(starts[:, :, 0], (batch, n, s)).copy()
-    for attempt in range(boxes * per_box):
-        todo = ~solved & plausible[:, :, attempt]
-        rows = np.flatnonzero(todo.any(axis=1))
-        if rows.size == 0:
-            break
-        found, converged = _newton(
-            hand, contacts[rows], starts[rows, :, attempt], todo[rows], tolerance, max_iterations
+    wanted = np.ones(contacts.shape[:2], dtype=bool)
+    angles, solved, twin = _attempts(hand, table, contacts, wanted, 1, tolerance, max_iterations)
+    again = twin & ~solved
+    if again.any():
+        rows = np.flatnonzero(again.any(axis=1))
+        more, found, _ = _attempts(
+            hand, table, contacts[rows], again[rows], SEEDS_PER_HALF_BOX, tolerance,
+            max_iterations,
         )
-        found, inside = _into_box(found, table)
-        accept = todo[rows] & converged & inside
-        angles[rows] = np.where(accept[..., None], found, angles[rows])
-        solved[rows] |= accept
-    return angles.reshape(batch, -1), solved
+        angles[rows] = np.where(found[..., None], more, angles[rows])
+        solved[rows] |= found
+    return angles.reshape(len(contacts), -1), solved
 
 
 def inverse_kinematics(
