@@ -28,9 +28,13 @@ def random_reachable_poses(hand, count, seed=0, spread=0.35):
     positions, rotations = [], []
     while sum(len(p) for p in positions) < count:
         batch = 4 * count
-        p = np.column_stack([
-            rng.uniform(-0.3, 0.3, batch), rng.uniform(-0.3, 0.3, batch), rng.uniform(0.4, 1.5, batch)
-        ])
+        p = np.column_stack(
+            [
+                rng.uniform(-0.3, 0.3, batch),
+                rng.uniform(-0.3, 0.3, batch),
+                rng.uniform(0.4, 1.5, batch),
+            ]
+        )
         angles = rng.uniform(-spread * np.pi, spread * np.pi, (batch, 3))
         r = rotation_matrices(angles[:, 0], angles[:, 1], angles[:, 2])
         ok = inverse_kinematics(hand, p, r).reachable

@@ -46,7 +46,8 @@ def test_rotation_matrices_compose_z_y_x():
     ours = rotation_matrices(yaw, pitch, roll)
     for i in range(20):
         expected = (
-            pin.utils.rotate("z", yaw[i]) @ pin.utils.rotate("y", pitch[i])
+            pin.utils.rotate("z", yaw[i])
+            @ pin.utils.rotate("y", pitch[i])
             @ pin.utils.rotate("x", roll[i])
         )
         np.testing.assert_allclose(ours[i], expected, atol=1e-15)
@@ -177,8 +178,9 @@ def test_closed_form_and_numeric_ik_find_the_same_reachable_set(joint_limits):
             hand, positions, rotations, method="numeric", joint_limits=joint_limits
         )
         assert 200 < closed.reachable.sum() < 2800
-        np.testing.assert_array_equal(numeric.finger_status == REACHED,
-                                      closed.finger_status == REACHED)
+        np.testing.assert_array_equal(
+            numeric.finger_status == REACHED, closed.finger_status == REACHED
+        )
         both = closed.reachable
         assert np.abs(numeric.joint_angles[both] - closed.joint_angles[both]).max() < 1e-9
 

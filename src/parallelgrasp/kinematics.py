@@ -347,9 +347,7 @@ def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     angles = table_lower + grid[:, None, :] * span  # (G, n, s)
     tips = fingertip_positions(hand, angles.reshape(len(grid), -1))
     half_box = np.sum((grid >= 0.5) * (1 << np.arange(s)), axis=1)
-    trees = tuple(
-        tuple(cKDTree(tips[half_box == b, k]) for b in range(1 << s)) for k in range(n)
-    )
+    trees = tuple(tuple(cKDTree(tips[half_box == b, k]) for b in range(1 << s)) for k in range(n))
     # Every point of a half-box is within half a cell, per joint, of one of its samples, and
     # the fingertip moves at most reach_j per radian of a revolute joint j. A prismatic joint
     # changes the reach: no bound, every half-box is tried.
@@ -359,8 +357,7 @@ def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
 
 
 def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.ndarray]:
-    """The representative of revolute angles (mod 2 pi) inside the box, and per joint whether
-    it is inside."""
+    """Revolute angles moved by whole turns into the box, and per joint whether that worked."""
     lower, upper = table.lower - LIMIT_SLACK, table.upper + LIMIT_SLACK
     with np.errstate(invalid="ignore"):
         wrapped = np.where(
@@ -415,8 +412,12 @@ def _newton(
 def _ranked_starts(
     table: _SeedTable, contacts: np.ndarray, per_box: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Seeds ``(N, n, A, s)`` nearest first, from the ``per_box`` nearest samples of every
-    half-box, and ``(N, n, A)`` whether each may lead to a solution (Lipschitz bound)."""
+    """Newton seeds from the ``per_box`` nearest samples of every half-box, nearest first.
+
+    Returns:
+        Seeds ``(N, n, A, s)`` and ``(N, n, A)`` whether each may lead to a solution (its
+        half-box's nearest sample is within the Lipschitz bound).
+    """
     batch, n = contacts.shape[:2]
     boxes, s = len(table.trees[0]), table.angles.shape[-1]
     distance = np.empty((batch, n, boxes * per_box))
@@ -503,7 +504,12 @@ def _numeric_ik(
     if again.any():
         rows = np.flatnonzero(again.any(axis=1))
         more, found, _ = _attempts(
-            hand, table, contacts[rows], again[rows], SEEDS_PER_HALF_BOX, tolerance,
+            hand,
+            table,
+            contacts[rows],
+            again[rows],
+            SEEDS_PER_HALF_BOX,
+            tolerance,
             max_iterations,
         )
         angles[rows] = np.where(found[..., None], more, angles[rows])
