@@ -8,9 +8,11 @@ coupling and the closed-loop constraints are read from it: springs, contacts and
 
 from __future__ import annotations
 
+import ast
 import functools
 import io
 import math
+import operator
 import os
 import tempfile
 import threading
@@ -78,6 +80,43 @@ def _number(name: str, value: str) -> float:
     return number
 
 
+_ARITHMETIC = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+    ast.USub: operator.neg,
+    ast.UAdd: operator.pos,
+}
+
+
+def _default_expression(text: str) -> float | None:
+    """The value of a default such as ``${-2*pi}``: numbers, ``pi`` and arithmetic only.
+
+    Returns None for anything else (the value is then left to xacro and not checked here).
+    """
+    text = text.strip()
+    if not (text.startswith("${") and text.endswith("}")):
+        return None
+
+    def value(node: ast.AST) -> float:
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id == "pi":
+            return math.pi
+        if isinstance(node, ast.BinOp) and type(node.op) in _ARITHMETIC:
+            return _ARITHMETIC[type(node.op)](value(node.left), value(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _ARITHMETIC:
+            return _ARITHMETIC[type(node.op)](value(node.operand))
+        raise ValueError(text)
+
+    try:
+        return value(ast.parse(text[2:-1], mode="eval").body)
+    except (SyntaxError, ValueError, ZeroDivisionError, OverflowError):
+        return None
+
+
 def _check_color(name: str, value: str) -> None:
     parts = value.split()
     if len(parts) != 4:
@@ -107,8 +146,10 @@ def validate_parameters(values: Mapping[str, str], declared: Mapping[str, str]) 
 
     def numeric(name: str) -> float | None:
         text = merged.get(name)
-        if text is None or "${" in text or "$(" in text:
+        if text is None or "$(" in text:
             return None
+        if "${" in text:
+            return _default_expression(text)
         return _number(name, text)
 
     for name, text in values.items():
@@ -487,6 +528,14 @@ def load_urdf(urdf: str, source: str = "<urdf text>", parameters=None) -> HandMo
     base_points = np.array(
         [data.oMi[model.getJointId(f.joint_names[0])].translation for f in fingers]
     )
+    lower = np.array([model.lowerPositionLimit[i] for i in q_indices])
+    upper = np.array([model.upperPositionLimit[i] for i in q_indices])
+    for i in np.flatnonzero((rest < lower) | (rest > upper)):
+        raise ModelError(
+            source,
+            f"spring rest angle {rest[i]:g} of {joint_names[i]} is outside its joint limits "
+            f"[{lower[i]:g}, {upper[i]:g}]",
+        )
     return HandModel(
         name=root.get("name", "hand"),
         source=source,
@@ -495,8 +544,8 @@ def load_urdf(urdf: str, source: str = "<urdf text>", parameters=None) -> HandMo
         fingers=tuple(fingers),
         joint_names=joint_names,
         q_indices=q_indices,
-        lower=np.array([model.lowerPositionLimit[i] for i in q_indices]),
-        upper=np.array([model.upperPositionLimit[i] for i in q_indices]),
+        lower=lower,
+        upper=upper,
         stiffness=stiffness,
         rest_angles=rest,
         actuators=tuple(actuators),
