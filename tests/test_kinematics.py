@@ -244,3 +244,23 @@ def test_wrong_shapes_are_rejected_with_the_expected_shape():
         inverse_kinematics(hand, [0.0, 0.0, 1.0], np.eye(3), method="newton")
     with pytest.raises(InvalidInput, match=r"expected shape \(N, 9\)"):
         fingertip_positions(hand, np.zeros(8))
+
+
+def test_jacobian_columns_follow_velocity_indices_when_the_object_joint_comes_first():
+    from parallelgrasp.model import generate_urdf, load_urdf
+
+    # Pinocchio orders a link's child joints by name: this puts the free joint first, so a
+    # finger joint's q index (after 7 coordinates) and v index (after 6) differ.
+    hand = load_urdf(generate_urdf().replace('"object_joint"', '"a_object_joint"'))
+    model = hand.model
+    assert hand.q_indices[0] == 7 and model.idx_vs[model.getJointId(hand.joint_names[0])] == 6
+    positions, rotations = workspace_poses(paper_hand(), 50, seed=21)
+    ik = inverse_kinematics(hand, positions, rotations)
+    jacobians, _ = fingertip_jacobians(hand, ik.joint_angles)
+    numeric = central_difference_jacobians(hand, ik.joint_angles, 1e-5)
+    assert np.abs(numeric - jacobians).max() < 1e-9  # tolerance as in the test above
+    numeric_ik = inverse_kinematics(hand, positions, rotations, method="numeric")
+    assert numeric_ik.reachable.all()
+    assert np.abs(numeric_ik.joint_angles - ik.joint_angles).max() < 1e-9
+    gaps = contact_constraint_residual(hand, ik.joint_angles, positions, rotations)
+    assert np.abs(gaps).max() < EXACT

@@ -252,8 +252,9 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
 
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
     model, data = hand.model, hand.model.createData()
-    n, s = hand.finger_count, hand.joints_per_finger
-    columns = [hand.q_indices[k * s : (k + 1) * s] for k in range(n)]  # nq == nv for revolutes
+    n = hand.finger_count
+    # Jacobian columns are velocity indices: they differ from q's after the object's free joint.
+    columns = [[model.idx_vs[model.getJointId(j)] for j in f.joint_names] for f in hand.fingers]
     frames = [int(f) for f in hand.tip_frame_ids]
     world = pin.LOCAL_WORLD_ALIGNED
     jacobians = np.empty((len(joint_angles), n, 6, model.nv))

@@ -313,7 +313,8 @@ class HandModel:
         model: the ``pinocchio.Model`` (fingers and the object's free joint).
         fingers: the fingers, in order.
         joint_names: ``(m,)`` finger joint names.
-        q_indices: ``(m,)`` index of each finger joint in Pinocchio's q (and v).
+        q_indices: ``(m,)`` index of each finger joint in Pinocchio's q (not v: the object's
+            free joint may come first, with 7 coordinates but 6 velocities).
         lower, upper: ``(m,)`` joint limits [rad].
         stiffness: ``(m,)`` spring constants K [torque/rad]; ``c_tau = -K (theta - delta)``.
         rest_angles: ``(m,)`` spring rest angles delta [rad].

@@ -20,7 +20,10 @@ from .errors import InvalidInput, InvalidParameter, UnknownParameter
 from .kinematics import as_batch
 from .model import HandModel
 
-SINGULAR_CONDITION = 1e10  # cond(J_a^T) above this: a singular configuration
+# cond(J_a^T) above this: a singular configuration. A solve in double precision leaves a
+# residual of about 1e-16 cond(J_a^T) |F_ext| (the torques grow like cond |F_ext|), so beyond
+# 1e6 the equilibrium of a unit load could no longer be promised to 1e-9.
+SINGULAR_CONDITION = 1e6
 LOAD_POINTS = ("object", "palm")
 
 
