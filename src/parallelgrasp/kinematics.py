@@ -289,6 +289,7 @@ class _SeedTable:
         trees: per finger and half-box, a KD-tree of the fingertip positions, palm frame.
         bound: ``(n,)`` a solution in a half-box has a sample of it within this distance.
         reach: ``(n, s)`` chain length from each joint's origin to the fingertip.
+        inner_reach: ``(n,)`` the tip is at least this far from the first joint's origin.
     """
 
     lower: np.ndarray
@@ -299,26 +300,32 @@ class _SeedTable:
     trees: tuple
     bound: np.ndarray
     reach: np.ndarray
+    inner_reach: np.ndarray
 
 
-def _joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray]:
-    """Per finger joint, the chain length from its origin to the fingertip, and revoluteness.
+def _joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Reach of each finger joint, whether it is revolute, and each finger's folded length.
 
-    The distance from a revolute joint's axis to the fingertip never exceeds this sum of
-    joint-to-joint distances, so it bounds |d tip / d theta_j| in every configuration.
+    Returns:
+        ``(n, s)`` the chain length from each joint's origin to the fingertip (the distance
+        from a revolute joint's axis to the tip never exceeds it, so it bounds
+        |d tip / d theta_j|); ``(n, s)`` revolute joints; ``(n,)`` the longest segment minus
+        the others (at least 0), which the tip's distance from the first joint never falls
+        below.
     """
     import pinocchio as pin
 
     model, data = hand.model, hand.model.createData()
     pin.framesForwardKinematics(model, data, pin.neutral(model))
-    reach, periodic = [], []
+    reach, periodic, inner = [], [], []
     for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
         ids = [model.getJointId(j) for j in finger.joint_names]
         points = [data.oMi[j].translation for j in ids] + [data.oMf[int(tip)].translation]
         segments = [np.linalg.norm(b - a) for a, b in zip(points, points[1:], strict=False)]
         reach.append([sum(segments[j:]) for j in range(len(ids))])
         periodic.append([model.joints[j].shortname().startswith("JointModelR") for j in ids])
-    return np.array(reach), np.array(periodic)
+        inner.append(max(0.0, 2.0 * max(segments) - sum(segments)))
+    return np.array(reach), np.array(periodic), np.array(inner)
 
 
 @functools.lru_cache(maxsize=32)
@@ -332,7 +339,7 @@ def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     if joint_limits:
         lower = np.maximum(lower, hand.lower.reshape(n, s))
         upper = np.minimum(upper, hand.upper.reshape(n, s))
-    reach, periodic = _joint_reach(hand)
+    reach, periodic, inner_reach = _joint_reach(hand)
     # Samples cover the box, or one full turn about the seed where the box is wider.
     wide = ~np.isfinite(upper - lower) | (periodic & (upper - lower > 2.0 * np.pi))
     table_lower = np.where(wide, seed - np.pi, lower)
@@ -354,7 +361,7 @@ def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     # changes the reach: no bound, every half-box is tried.
     bound = 0.5 * np.sum(reach * span / res, axis=1) * (1.0 + 1e-9)  # + tip round-off
     bound = np.where(periodic.all(axis=1), bound, np.inf)
-    return _SeedTable(lower, upper, periodic, angles, half_box, trees, bound, reach)
+    return _SeedTable(lower, upper, periodic, angles, half_box, trees, bound, reach, inner_reach)
 
 
 def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.ndarray]:
@@ -377,24 +384,29 @@ def _newton(
     solve: np.ndarray,
     tolerance: float,
     max_iterations: int,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Gauss-Newton on the fingertip positions ``(N, n, 3)`` from ``start`` ``(N, n, s)``.
 
     Unconstrained: a start near the box's edge may converge to a twin solution just outside
     it, which the caller rejects. A finger stops when converged or when its error has not
     shrunk by 10 % for four steps. Only the fingers of ``solve`` ``(N, n)`` are iterated.
+
+    Returns:
+        Angles ``(N, n, s)``, converged ``(N, n)``, and ``(N, n)`` the fingertip speed per
+        unit speed of the first joint where each finger stopped.
     """
     current = start.copy()
     converged = np.zeros(solve.shape, dtype=bool)
+    lever = np.full(solve.shape, np.inf)
     active = solve.copy()
     best = np.full(solve.shape, np.inf)
     stalled = np.zeros(solve.shape, dtype=int)
-    damping = 1e-12 * np.eye(hand.joints_per_finger)
     for _ in range(max_iterations):
         rows = np.flatnonzero(active.any(axis=1))
         if rows.size == 0:
             break
         jac, tips = fingertip_jacobians(hand, current[rows].reshape(rows.size, -1))
+        lever[rows] = np.where(active[rows], np.linalg.norm(jac[..., 0], axis=-1), lever[rows])
         error = contacts[rows] - tips
         size = np.einsum("nki,nki->nk", error, error)
         now = active[rows] & (size < tolerance * tolerance)
@@ -402,12 +414,13 @@ def _newton(
         stalled[rows] = np.where(size < 0.81 * best[rows], 0, stalled[rows] + 1)
         best[rows] = np.minimum(best[rows], size)
         active[rows] &= ~now & (stalled[rows] < 4)
-        jt = np.swapaxes(jac, -1, -2)
-        step = np.linalg.solve(jt @ jac + damping, jt @ error[..., None])[..., 0]
+        # Least-squares step by SVD: regular even where J_k is singular (theta_3 = 0), and
+        # without damping, which would stall the linear convergence onto a fold.
+        step = (np.linalg.pinv(jac, rcond=1e-15) @ error[..., None])[..., 0]
         norm = np.linalg.norm(step, axis=-1, keepdims=True)
         step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))  # at most 1 rad a step
         current[rows] = np.where(active[rows][..., None], current[rows] + step, current[rows])
-    return current, converged
+    return current, converged, lever
 
 
 def _ranked_starts(
@@ -448,37 +461,31 @@ def _attempts(
     """Newton from each plausible seed in turn for the fingers of ``wanted`` ``(N, n)``.
 
     Returns:
-        Angles ``(N, n, s)``, solved ``(N, n)`` (a solution inside the box), and twin
-        ``(N, n)``: some attempt converged to a solution outside the box in the first joint
-        only, with the contact near that joint's axis (the tip moves less than ``NEAR_AXIS``
-        times the finger's reach per radian of it): there the finger turned by a half turn
-        reaches nearly the same points, and the nearest samples may seed that twin.
+        Angles ``(N, n, s)``, solved ``(N, n)`` (a solution inside the box), and near axis
+        ``(N, n)``: some attempt failed with the tip near the first joint's axis (moving
+        less than ``NEAR_AXIS`` times the finger's reach per radian of that joint). There the
+        finger turned by a half turn reaches nearly the same points: the nearest samples
+        may lie on the wrong side and seed a twin solution outside the box, or none.
     """
     starts, plausible = _ranked_starts(table, contacts, per_box)
     batch, n, attempts, s = starts.shape
     solved = np.zeros((batch, n), dtype=bool)
-    twin = np.zeros((batch, n), dtype=bool)
+    near_axis = np.zeros((batch, n), dtype=bool)
     angles = starts[:, :, 0].copy()
     for attempt in range(attempts):
         todo = wanted & ~solved & plausible[:, :, attempt]
         rows = np.flatnonzero(todo.any(axis=1))
         if rows.size == 0:
             break
-        found, converged = _newton(
+        found, converged, lever = _newton(
             hand, contacts[rows], starts[rows, :, attempt], todo[rows], tolerance, max_iterations
         )
         found, inside = _into_box(found, table)
         accept = todo[rows] & converged & inside.all(axis=-1)
         angles[rows] = np.where(accept[..., None], found, angles[rows])
         solved[rows] |= accept
-        candidate = todo[rows] & converged & ~inside[..., 0] & inside[..., 1:].all(axis=-1)
-        near = np.flatnonzero(candidate.any(axis=1))
-        if near.size:
-            jac, _ = fingertip_jacobians(hand, found[near].reshape(near.size, -1))
-            lever = np.linalg.norm(jac[..., 0], axis=-1) / table.reach[:, 0]
-            candidate[near] &= lever < NEAR_AXIS
-        twin[rows] |= candidate
-    return angles, solved, twin
+        near_axis[rows] |= todo[rows] & ~accept & (lever < NEAR_AXIS * table.reach[:, 0])
+    return angles, solved, near_axis
 
 
 def _numeric_ik(
@@ -490,18 +497,25 @@ def _numeric_ik(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Newton on each fingertip position, multi-started inside the assembly-mode box.
 
-    The box (the model's ``ik_lower``/``ik_upper``, narrowed by the joint limits when asked)
-    is split in half along every joint. In each half-box the sample of a precomputed table
-    whose fingertip is nearest the contact seeds one attempt, nearest first; a half-box whose
-    nearest sample is farther than the table's Lipschitz bound holds no solution and is
-    skipped. An attempt counts when it converges to a solution inside the box. A finger whose
-    attempts found a twin (see :func:`_attempts`) but no solution is tried again from more
-    samples of every half-box: near the first joint's axis the nearest samples mislead.
+    Contacts farther from a finger's base than its length, or nearer than its folded length,
+    are out of reach. The box (the model's ``ik_lower``/``ik_upper``, narrowed by the joint
+    limits when asked) is split in half along every joint. In each half-box the sample of a
+    precomputed table whose fingertip is nearest the contact seeds one attempt, nearest
+    first; a half-box whose nearest sample is farther than the table's Lipschitz bound holds
+    no solution and is skipped. An attempt counts when it converges to a solution inside the
+    box. A finger that failed near its first joint's axis (see :func:`_attempts`) is tried
+    again from more samples of every half-box.
     """
     table = _seed_table(hand, joint_limits)
-    wanted = np.ones(contacts.shape[:2], dtype=bool)
-    angles, solved, twin = _attempts(hand, table, contacts, wanted, 1, tolerance, max_iterations)
-    again = twin & ~solved
+    # By the triangle inequality the tip stays within the chain's length of the first joint's
+    # origin, and no nearer than its longest segment minus all the others.
+    distance = np.linalg.norm(contacts - hand.base_points, axis=-1)
+    slack = 1e-12 * table.reach[:, 0]
+    wanted = (distance <= table.reach[:, 0] + slack) & (distance >= table.inner_reach - slack)
+    angles, solved, near_axis = _attempts(
+        hand, table, contacts, wanted, 1, tolerance, max_iterations
+    )
+    again = near_axis & ~solved
     if again.any():
         rows = np.flatnonzero(again.any(axis=1))
         more, found, _ = _attempts(
