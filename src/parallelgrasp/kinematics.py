@@ -252,8 +252,9 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
 
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
     model, data = hand.model, hand.model.createData()
-    n, s = hand.finger_count, hand.joints_per_finger
-    columns = [hand.q_indices[k * s : (k + 1) * s] for k in range(n)]  # nq == nv for revolutes
+    n = hand.finger_count
+    # Jacobian columns are velocity indices: they differ from q's after the object's free joint.
+    columns = [[model.idx_vs[model.getJointId(j)] for j in f.joint_names] for f in hand.fingers]
     frames = [int(f) for f in hand.tip_frame_ids]
     world = pin.LOCAL_WORLD_ALIGNED
     jacobians = np.empty((len(joint_angles), n, 6, model.nv))
@@ -271,90 +272,220 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
     return jacobians, tips
 
 
-def _newton(
-    hand: HandModel,
-    contacts: np.ndarray,
-    current: np.ndarray,
-    active: np.ndarray,
-    box: tuple[np.ndarray, np.ndarray],
-    tolerance: float,
-    max_iterations: int,
-) -> np.ndarray:
-    """Projected damped Newton on the active fingers; updates ``current`` ``(N, n, s)``.
+TABLE_SPACING = np.pi / 16  # [rad] largest step between the numeric IK's seed samples
+SEEDS_PER_HALF_BOX = 8  # numeric IK retries: nearest samples of each half-box
+NEAR_AXIS = 0.25  # retry when the first joint moves the tip less than this x reach per rad
 
-    A finger stops when its error is below ``tolerance`` (returned True) or has not shrunk by
-    10 % for six steps (no solution from this start inside the box).
+
+@dataclass(frozen=True)
+class _SeedTable:
+    """Fingertip positions sampled over each finger's assembly-mode box (numeric IK seeds).
+
+    Attributes:
+        lower, upper: ``(n, s)`` the box [rad]; joint limits included when asked.
+        periodic: ``(n, s)`` revolute joints, whose angles are equal modulo 2 pi.
+        angles: ``(G, n, s)`` cell-centre joint angles of the G samples (a grid).
+        half_box: ``(G,)`` which half-box (one bit a joint) each sample lies in.
+        trees: per finger and half-box, a KD-tree of the fingertip positions, palm frame.
+        bound: ``(n,)`` a solution in a half-box has a sample of it within this distance.
+        reach: ``(n, s)`` chain length from each joint's origin to the fingertip.
+        inner_reach: ``(n,)`` the tip is at least this far from the first joint's origin.
     """
-    s = hand.joints_per_finger
-    done = np.zeros(active.shape, dtype=bool)
-    active = active.copy()
-    best = np.full(active.shape, np.inf)
-    stalled = np.zeros(active.shape, dtype=int)
-    damping = 1e-12 * np.eye(s)
-    for _ in range(max_iterations):
-        rows = np.flatnonzero(active.any(axis=1))
-        if rows.size == 0:
-            break
-        jac, tips = fingertip_jacobians(hand, current[rows].reshape(rows.size, -1))
-        error = contacts[rows] - tips
-        size = np.einsum("nki,nki->nk", error, error)
-        live = active[rows]
-        done[rows] |= live & (size < tolerance * tolerance)
-        improved = size < 0.81 * best[rows]
-        stalled[rows] = np.where(improved, 0, stalled[rows] + 1)
-        best[rows] = np.minimum(best[rows], size)
-        active[rows] = live & ~done[rows] & (stalled[rows] < 6)
-        jt = np.swapaxes(jac, -1, -2)
-        step = np.linalg.solve(jt @ jac + damping, jt @ error[..., None])[..., 0]
-        norm = np.linalg.norm(step, axis=-1, keepdims=True)
-        step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))
-        moved = np.clip(current[rows] + step, *box)
-        current[rows] = np.where(active[rows][..., None], moved, current[rows])
-    return done
+
+    lower: np.ndarray
+    upper: np.ndarray
+    periodic: np.ndarray
+    angles: np.ndarray
+    half_box: np.ndarray
+    trees: tuple
+    bound: np.ndarray
+    reach: np.ndarray
+    inner_reach: np.ndarray
 
 
-def finger_reach(hand: HandModel) -> np.ndarray:
-    """``(n,)`` an upper bound on each fingertip's distance from its first joint."""
+def _joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Reach of each finger joint, whether it is revolute, and each finger's folded length.
+
+    Returns:
+        ``(n, s)`` the chain length from each joint's origin to the fingertip (the distance
+        from a revolute joint's axis to the tip never exceeds it, so it bounds
+        |d tip / d theta_j|); ``(n, s)`` revolute joints; ``(n,)`` the longest segment minus
+        the others (at least 0), which the tip's distance from the first joint never falls
+        below.
+    """
     import pinocchio as pin
 
     model, data = hand.model, hand.model.createData()
     pin.framesForwardKinematics(model, data, pin.neutral(model))
-    reach = []
+    reach, periodic, inner = [], [], []
     for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
-        points = [data.oMi[model.getJointId(j)].translation for j in finger.joint_names]
-        points.append(data.oMf[int(tip)].translation)
-        reach.append(sum(np.linalg.norm(q - p) for p, q in zip(points, points[1:], strict=False)))
-    return np.array(reach)
+        ids = [model.getJointId(j) for j in finger.joint_names]
+        points = [data.oMi[j].translation for j in ids] + [data.oMf[int(tip)].translation]
+        segments = [np.linalg.norm(b - a) for a, b in zip(points, points[1:], strict=False)]
+        reach.append([sum(segments[j:]) for j in range(len(ids))])
+        periodic.append([model.joints[j].shortname().startswith("JointModelR") for j in ids])
+        inner.append(max(0.0, 2.0 * max(segments) - sum(segments)))
+    return np.array(reach), np.array(periodic), np.array(inner)
 
 
-SEED_TABLE_STEPS = 14  # samples per joint of the assembly-mode box in the seed table
-SEED_CANDIDATES = 8  # nearest grid configurations tried, in order, for a finger
-
-
-@functools.lru_cache(maxsize=16)
-def _seed_table(hand: HandModel, joint_limits: bool):
-    """Fingertip positions over a grid of each finger's assembly-mode box, for IK seeds.
-
-    Returns:
-        The box ``(lower, upper)`` each ``(n, s)``, the grid configurations ``(G, n, s)`` and
-        one KD-tree per finger over its fingertip positions ``(G, 3)``.
-    """
+@functools.lru_cache(maxsize=32)
+def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     from scipy.spatial import cKDTree
 
     n, s = hand.finger_count, hand.joints_per_finger
+    seed = np.array([f.ik_seed for f in hand.fingers])
     lower = np.array([f.ik_lower for f in hand.fingers])
     upper = np.array([f.ik_upper for f in hand.fingers])
     if joint_limits:
         lower = np.maximum(lower, hand.lower.reshape(n, s))
         upper = np.minimum(upper, hand.upper.reshape(n, s))
-    finite_lower = np.where(np.isfinite(lower), lower, -np.pi)  # an unbounded joint turns once
-    finite_upper = np.where(np.isfinite(upper), upper, np.pi)
-    centres = (np.arange(SEED_TABLE_STEPS) + 0.5) / SEED_TABLE_STEPS
-    unit = np.stack(np.meshgrid(*[centres] * s, indexing="ij"), axis=-1).reshape(-1, s)
-    grid = finite_lower + unit[:, None, :] * (finite_upper - finite_lower)  # (G, n, s)
-    _, tips = fingertip_jacobians(hand, grid.reshape(len(grid), -1))
-    trees = tuple(cKDTree(tips[:, k]) for k in range(n))
-    return (lower, upper), grid, trees
+    reach, periodic, inner_reach = _joint_reach(hand)
+    # Samples cover the box, or one full turn about the seed where the box is wider.
+    wide = ~np.isfinite(upper - lower) | (periodic & (upper - lower > 2.0 * np.pi))
+    table_lower = np.where(wide, seed - np.pi, lower)
+    table_upper = np.where(wide, seed + np.pi, upper)
+    if np.any(~np.isfinite(table_upper - table_lower)):
+        raise ModelError(hand.source, "numeric IK needs finite limits on prismatic joints")
+    span = table_upper - table_lower
+    # Samples a joint: even (they tile the half-boxes), spaced at most TABLE_SPACING apart.
+    res = 2 * np.ceil(0.5 * span.max(axis=0) / TABLE_SPACING)
+    res = np.maximum(res, 2).astype(int)
+    axes = [(np.arange(r) + 0.5) / r for r in res]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, s)
+    angles = table_lower + grid[:, None, :] * span  # (G, n, s)
+    tips = fingertip_positions(hand, angles.reshape(len(grid), -1))
+    half_box = np.sum((grid >= 0.5) * (1 << np.arange(s)), axis=1)
+    trees = tuple(tuple(cKDTree(tips[half_box == b, k]) for b in range(1 << s)) for k in range(n))
+    # Every point of a half-box is within half a cell, per joint, of one of its samples, and
+    # the fingertip moves at most reach_j per radian of a revolute joint j. A prismatic joint
+    # changes the reach: no bound, every half-box is tried.
+    bound = 0.5 * np.sum(reach * span / res, axis=1) * (1.0 + 1e-9)  # + tip round-off
+    bound = np.where(periodic.all(axis=1), bound, np.inf)
+    return _SeedTable(lower, upper, periodic, angles, half_box, trees, bound, reach, inner_reach)
+
+
+def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.ndarray]:
+    """Revolute angles moved by whole turns into the box, and per joint whether that worked."""
+    lower, upper = table.lower - LIMIT_SLACK, table.upper + LIMIT_SLACK
+    with np.errstate(invalid="ignore"):
+        wrapped = np.where(
+            table.periodic & np.isfinite(lower),
+            lower + np.mod(angles - lower, 2.0 * np.pi),
+            angles,
+        )
+        inside = (wrapped >= lower) & (wrapped <= upper)
+    return wrapped, inside
+
+
+def _newton(
+    hand: HandModel,
+    contacts: np.ndarray,
+    start: np.ndarray,
+    solve: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gauss-Newton on the fingertip positions ``(N, n, 3)`` from ``start`` ``(N, n, s)``.
+
+    Unconstrained: a start near the box's edge may converge to a twin solution just outside
+    it, which the caller rejects. A finger stops when converged or when its error has not
+    shrunk by 10 % for four steps. Only the fingers of ``solve`` ``(N, n)`` are iterated.
+
+    Returns:
+        Angles ``(N, n, s)``, converged ``(N, n)``, and ``(N, n)`` the fingertip speed per
+        unit speed of the first joint where each finger stopped.
+    """
+    current = start.copy()
+    converged = np.zeros(solve.shape, dtype=bool)
+    lever = np.full(solve.shape, np.inf)
+    active = solve.copy()
+    best = np.full(solve.shape, np.inf)
+    stalled = np.zeros(solve.shape, dtype=int)
+    for _ in range(max_iterations):
+        rows = np.flatnonzero(active.any(axis=1))
+        if rows.size == 0:
+            break
+        jac, tips = fingertip_jacobians(hand, current[rows].reshape(rows.size, -1))
+        lever[rows] = np.where(active[rows], np.linalg.norm(jac[..., 0], axis=-1), lever[rows])
+        error = contacts[rows] - tips
+        size = np.einsum("nki,nki->nk", error, error)
+        now = active[rows] & (size < tolerance * tolerance)
+        converged[rows] |= now
+        stalled[rows] = np.where(size < 0.81 * best[rows], 0, stalled[rows] + 1)
+        best[rows] = np.minimum(best[rows], size)
+        active[rows] &= ~now & (stalled[rows] < 4)
+        # Least-squares step by SVD: regular even where J_k is singular (theta_3 = 0), and
+        # without damping, which would stall the linear convergence onto a fold.
+        step = (np.linalg.pinv(jac, rcond=1e-15) @ error[..., None])[..., 0]
+        norm = np.linalg.norm(step, axis=-1, keepdims=True)
+        step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))  # at most 1 rad a step
+        current[rows] = np.where(active[rows][..., None], current[rows] + step, current[rows])
+    return current, converged, lever
+
+
+def _ranked_starts(
+    table: _SeedTable, contacts: np.ndarray, per_box: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Newton seeds from the ``per_box`` nearest samples of every half-box, nearest first.
+
+    Returns:
+        Seeds ``(N, n, A, s)`` and ``(N, n, A)`` whether each may lead to a solution (its
+        half-box's nearest sample is within the Lipschitz bound).
+    """
+    batch, n = contacts.shape[:2]
+    boxes, s = len(table.trees[0]), table.angles.shape[-1]
+    distance = np.empty((batch, n, boxes * per_box))
+    starts = np.empty((batch, n, boxes * per_box, s))
+    for k in range(n):
+        for b in range(boxes):
+            near, nearest = table.trees[k][b].query(contacts[:, k], k=per_box)
+            columns = slice(b * per_box, (b + 1) * per_box)
+            distance[:, k, columns] = near.reshape(batch, per_box)
+            members = np.flatnonzero(table.half_box == b)[nearest.reshape(batch, per_box)]
+            starts[:, k, columns] = table.angles[members, k]
+    order = np.argsort(distance, axis=2)
+    distance = np.take_along_axis(distance, order, axis=2)
+    starts = np.take_along_axis(starts, order[..., None], axis=2)
+    return starts, distance <= table.bound[:, None]
+
+
+def _attempts(
+    hand: HandModel,
+    table: _SeedTable,
+    contacts: np.ndarray,
+    wanted: np.ndarray,
+    per_box: int,
+    tolerance: float,
+    max_iterations: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Newton from each plausible seed in turn for the fingers of ``wanted`` ``(N, n)``.
+
+    Returns:
+        Angles ``(N, n, s)``, solved ``(N, n)`` (a solution inside the box), and near axis
+        ``(N, n)``: some attempt failed with the tip near the first joint's axis (moving
+        less than ``NEAR_AXIS`` times the finger's reach per radian of that joint). There the
+        finger turned by a half turn reaches nearly the same points: the nearest samples
+        may lie on the wrong side and seed a twin solution outside the box, or none.
+    """
+    starts, plausible = _ranked_starts(table, contacts, per_box)
+    batch, n, attempts, s = starts.shape
+    solved = np.zeros((batch, n), dtype=bool)
+    near_axis = np.zeros((batch, n), dtype=bool)
+    angles = starts[:, :, 0].copy()
+    for attempt in range(attempts):
+        todo = wanted & ~solved & plausible[:, :, attempt]
+        rows = np.flatnonzero(todo.any(axis=1))
+        if rows.size == 0:
+            break
+        found, converged, lever = _newton(
+            hand, contacts[rows], starts[rows, :, attempt], todo[rows], tolerance, max_iterations
+        )
+        found, inside = _into_box(found, table)
+        accept = todo[rows] & converged & inside.all(axis=-1)
+        angles[rows] = np.where(accept[..., None], found, angles[rows])
+        solved[rows] |= accept
+        near_axis[rows] |= todo[rows] & ~accept & (lever < NEAR_AXIS * table.reach[:, 0])
+    return angles, solved, near_axis
 
 
 def _numeric_ik(
@@ -364,34 +495,41 @@ def _numeric_ik(
     max_iterations: int,
     joint_limits: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Numeric IK of every finger inside its assembly-mode box.
+    """Newton on each fingertip position, multi-started inside the assembly-mode box.
 
-    Each finger starts from the configuration of a grid over its box whose fingertip is
-    nearest its contact. Two branches of a finger can bring the fingertip close to the same
-    point, so a finger that fails although its contact is within its reach starts again from
-    the next nearest grid configurations, then from the model's ``ik_seed``.
+    Contacts farther from a finger's base than its length, or nearer than its folded length,
+    are out of reach. The box (the model's ``ik_lower``/``ik_upper``, narrowed by the joint
+    limits when asked) is split in half along every joint. In each half-box the sample of a
+    precomputed table whose fingertip is nearest the contact seeds one attempt, nearest
+    first; a half-box whose nearest sample is farther than the table's Lipschitz bound holds
+    no solution and is skipped. An attempt counts when it converges to a solution inside the
+    box. A finger that failed near its first joint's axis (see :func:`_attempts`) is tried
+    again from more samples of every half-box.
     """
-    n = hand.finger_count
-    box, grid, trees = _seed_table(hand, joint_limits)
-    batch = len(contacts)
-    starts = np.empty((SEED_CANDIDATES, batch, n, hand.joints_per_finger))
-    for k in range(n):
-        _, nearest = trees[k].query(contacts[:, k], k=SEED_CANDIDATES)
-        starts[:, :, k] = np.moveaxis(grid[nearest, k], 1, 0)
-    current = starts[0].copy()
-    done = _newton(
-        hand, contacts, current, np.ones((batch, n), dtype=bool), box, tolerance, max_iterations
+    table = _seed_table(hand, joint_limits)
+    # By the triangle inequality the tip stays within the chain's length of the first joint's
+    # origin, and no nearer than its longest segment minus all the others.
+    distance = np.linalg.norm(contacts - hand.base_points, axis=-1)
+    slack = 1e-12 * table.reach[:, 0]
+    wanted = (distance <= table.reach[:, 0] + slack) & (distance >= table.inner_reach - slack)
+    angles, solved, near_axis = _attempts(
+        hand, table, contacts, wanted, 1, tolerance, max_iterations
     )
-    distance = np.linalg.norm(contacts - hand.base_points, axis=2)
-    within = distance <= finger_reach(hand) * (1 + 1e-9)
-    seed = np.clip(np.array([f.ik_seed for f in hand.fingers]), *box)
-    for start in [*starts[1:], np.broadcast_to(seed, current.shape)]:
-        retry = ~done & within
-        if not retry.any():
-            break
-        current[retry] = start[retry]
-        done |= _newton(hand, contacts, current, retry, box, tolerance, max_iterations)
-    return current.reshape(batch, -1), done
+    again = near_axis & ~solved
+    if again.any():
+        rows = np.flatnonzero(again.any(axis=1))
+        more, found, _ = _attempts(
+            hand,
+            table,
+            contacts[rows],
+            again[rows],
+            SEEDS_PER_HALF_BOX,
+            tolerance,
+            max_iterations,
+        )
+        angles[rows] = np.where(found[..., None], more, angles[rows])
+        solved[rows] |= found
+    return angles.reshape(len(contacts), -1), solved
 
 
 def inverse_kinematics(
