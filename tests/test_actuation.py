@@ -1,5 +1,7 @@
 """Redundant actuation (eq. 5), full actuation, torque limits, and hands beyond the paper's."""
 
+import json
+
 import numpy as np
 import pytest
 from scipy.optimize import linprog
@@ -165,3 +167,13 @@ def test_cli_full_actuation_and_bad_torque_limit(capsys):
     assert len(err) == 1 and "torque limit" in err[0]
     with pytest.raises(InvalidInput, match="actuation"):
         hand_actuation(paper_hand(), "hydraulic")
+
+
+def test_workspace_json_keys_are_the_same_for_every_model_and_actuation(capsys):
+    keys = []
+    variants = ([], ["--model", str(TILTED)], ["--set", "finger_count=4"], ["--actuation", "full"])
+    for extra in variants:
+        assert main(["workspace", "orientation", "--resolution", "7", "--json", *extra]) == 0
+        summary = json.loads(capsys.readouterr().out)
+        keys.append((set(summary), set(summary["parameters"])))
+    assert all(k == keys[0] for k in keys)
