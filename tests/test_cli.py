@@ -49,9 +49,15 @@ def run_json(capfd, *argv):
 def test_model_writes_a_variant_that_both_parsers_load(capfd, tmp_path):
     target = tmp_path / "hand.urdf"
     status, out, err = run(
-        capfd, "model", "--set", "palm_diameter=2.4", "--set", "distal_length=0.8", "-o",
+        capfd,
+        "model",
+        "--set",
+        "palm_diameter=2.4",
+        "--set",
+        "distal_length=0.8",
+        "-o",
         str(target),
-    )  # fmt: skip
+    )
     assert status == 0 and err == ""
     assert out.strip() == f"wrote {target}: 3 fingers, 9 joints"
     hand = load_hand(target)
@@ -98,8 +104,9 @@ def test_screws_take_a_rotation_matrix_as_well_as_angles(capfd):
         "--rotation",
         *(repr(float(v)) for v in rotation.ravel()),
     )
-    np.testing.assert_allclose(by_matrix["screws_pinocchio"], by_angles["screws_pinocchio"],
-                               atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(
+        by_matrix["screws_pinocchio"], by_angles["screws_pinocchio"], atol=1e-12
+    )
 
 
 def test_screws_of_a_variant_and_the_readable_table(capfd):
@@ -142,9 +149,21 @@ def test_singular_statics_reach_json_without_nan(capfd):
 def test_workspace_json_and_saved_arrays(capfd, tmp_path):
     target = tmp_path / "map.npz"
     out = run_json(
-        capfd, "workspace", "position", "--resolution", "5", "--box", "-0.75", "-0.5", "-0.1",
-        "0.1", "0", "0.1", "--save", str(target),
-    )  # fmt: skip
+        capfd,
+        "workspace",
+        "position",
+        "--resolution",
+        "5",
+        "--box",
+        "-0.75",
+        "-0.5",
+        "-0.1",
+        "0.1",
+        "0",
+        "0.1",
+        "--save",
+        str(target),
+    )
     assert set(out) == WORKSPACE_KEYS
     assert out["grid_shape"] == [5, 5, 5] and out["sample_count"] == 125
     assert out["singular_count"] >= 1  # the box holds the singular pose (-0.625, 0, 0)
@@ -181,46 +200,9 @@ ERRORS = [
     (["screws", *HOME, "--model", "{garbled}"], "malformed XML: mismatched tag"),
     (["screws", "--pose", "nan", "0", "1", "0", "0", "0"], "NaN or infinite"),
     (["screws", "--pose", "0", "0", "1", "0", "inf", "0"], "NaN or infinite"),
-    (
-        [
-            "screws",
-            "--position",
-            "0",
-            "0",
-            "1",
-            "--rotation",
-            "1",
-            "0",
-            "0",
-            "0",
-            "1",
-            "0",
-            "0",
-            "0",
-            "2",
-        ],
-        "not a proper rotation",
-    ),  # fmt: skip
-    (
-        [
-            "screws",
-            "--position",
-            "0",
-            "0",
-            "1",
-            "--rotation",
-            "0",
-            "1",
-            "0",
-            "1",
-            "0",
-            "0",
-            "0",
-            "0",
-            "1",
-        ],
-        "not a proper rotation",
-    ),  # fmt: skip  (a reflection)
+    ("screws --position 0 0 1 --rotation 1 0 0 0 1 0 0 0 2".split(), "not a proper rotation"),
+    # A reflection: orthonormal, determinant -1.
+    ("screws --position 0 0 1 --rotation 0 1 0 1 0 0 0 0 1".split(), "not a proper rotation"),
     (["screws", "--pose", "1.2", "0", "1", "0", "0", "0"], r"workspace: finger2 .*finger3 "),
     (["screws", "--pose", "0", "0", "5", "0", "0", "0"], "finger1 out of reach"),
     (["screws", "--pose", "0", "0", "1"], "expected 6 arguments"),
@@ -240,7 +222,7 @@ ERRORS = [
     (
         ["workspace", "position", "--resolution", "3", "--load", "inf", "0", "0", "0", "0", "0"],
         "NaN or infinite",
-    ),  # fmt: skip
+    ),
     (["workspace", "orientation", "--resolution", "3", "--save", "{tmp}/map.txt"], "a .npz"),
     (["bogus"], "invalid choice: 'bogus'"),
 ]
