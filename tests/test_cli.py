@@ -48,16 +48,8 @@ def run_json(capfd, *argv):
 
 def test_model_writes_a_variant_that_both_parsers_load(capfd, tmp_path):
     target = tmp_path / "hand.urdf"
-    status, out, err = run(
-        capfd,
-        "model",
-        "--set",
-        "palm_diameter=2.4",
-        "--set",
-        "distal_length=0.8",
-        "-o",
-        str(target),
-    )
+    command = "model --set palm_diameter=2.4 --set distal_length=0.8 -o".split()
+    status, out, err = run(capfd, *command, str(target))
     assert status == 0 and err == ""
     assert out.strip() == f"wrote {target}: 3 fingers, 9 joints"
     hand = load_hand(target)
@@ -148,22 +140,8 @@ def test_singular_statics_reach_json_without_nan(capfd):
 
 def test_workspace_json_and_saved_arrays(capfd, tmp_path):
     target = tmp_path / "map.npz"
-    out = run_json(
-        capfd,
-        "workspace",
-        "position",
-        "--resolution",
-        "5",
-        "--box",
-        "-0.75",
-        "-0.5",
-        "-0.1",
-        "0.1",
-        "0",
-        "0.1",
-        "--save",
-        str(target),
-    )
+    command = "workspace position --resolution 5 --box -0.75 -0.5 -0.1 0.1 0 0.1 --save"
+    out = run_json(capfd, *command.split(), str(target))
     assert set(out) == WORKSPACE_KEYS
     assert out["grid_shape"] == [5, 5, 5] and out["sample_count"] == 125
     assert out["singular_count"] >= 1  # the box holds the singular pose (-0.625, 0, 0)
