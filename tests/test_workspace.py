@@ -188,3 +188,18 @@ def test_position_percentage_settles_with_resolution():
 def test_bad_slices_are_rejected(build, pattern):
     with pytest.raises(InvalidInput, match=pattern):
         build(paper_hand())
+
+
+@pytest.mark.parametrize("point", ["object", "palm"])
+def test_every_reported_solution_of_a_map_is_in_equilibrium(point):
+    # The position grid reaches near the singular surfaces: cond(J_a^T) up to 7e4 at 21^3.
+    hand = paper_hand()
+    for grid in (orientation_slice(41), position_slice(hand, 21)):
+        result = map_workspace(hand, grid, load=Load(PAPER_LOAD.wrench, point))
+        statics = result.statics
+        reported = ~statics.singular
+        assert reported.sum() > 100
+        # A solve with cond(J_a^T) <= 1e6 leaves at most ~1e-16 * 1e6 of a unit load.
+        assert np.all(statics.equilibrium_residual()[reported] < 1e-9)
+        assert np.all(statics.fingertip_wrench_residual()[reported] < 1e-9)
+        assert np.all(np.isnan(statics.actuation_torques[~reported]))
