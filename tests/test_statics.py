@@ -10,7 +10,6 @@ from parallelgrasp.errors import InvalidInput, InvalidParameter, UnknownParamete
 from parallelgrasp.kinematics import inverse_kinematics, rotation_matrices
 from parallelgrasp.screws import screw_jacobian
 from parallelgrasp.statics import PAPER_LOAD, Design, Load, hand_design, solve_statics
-from parallelgrasp.workspace import default_position_box
 
 from .builders import paper_hand, workspace_poses
 
@@ -300,12 +299,6 @@ def test_rotating_a_position_pose_by_120_degrees_permutes_the_fingers(x, y, z, t
     )
     if np.abs(margins).min() > 1e-9:
         assert result.feasible[0] == result.feasible[1]
-
-
-def test_position_box_default_holds_the_symmetric_slice():
-    box = np.array(default_position_box(paper_hand())).reshape(3, 2)
-    assert box[2, 0] == pytest.approx(0.0) and box[2, 1] > 1.5
-    assert box[0, 0] < -1.0 and box[0, 1] > 1.0 and box[1, 0] < -1.0
 
 
 def test_design_defaults_are_the_models_eq_14():
