@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from ..cli import (
@@ -51,6 +52,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"sample every S-th pose along each axis of the slice (default {DEFAULT_STRIDE})",
     )
     parser.add_argument("--mu", type=float, help="friction coefficient (default: the model's)")
+    parser.add_argument(
+        "--torque-limit",
+        type=float,
+        metavar="T",
+        help="per-actuator limit on |actuation torque|; a grasp needing more is not feasible "
+        "(default: none)",
+    )
     add_load_arguments(parser)
     add_solver_arguments(parser)
     parser.add_argument(
@@ -85,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
         save=args.save,
         resume=args.resume,
         progress=not args.json and sys.stderr.isatty(),
+        torque_limit=args.torque_limit,
     )
     summary = result.summary()
     if args.json:
@@ -104,10 +113,12 @@ def run(args: argparse.Namespace) -> int:
         + f"; {best['feasible_count']} feasible sampled grasps, "
         f"overall torque {best['total_torque']:.6g}"
     )
+    gain = summary["gain_percent"]
+    gain_text = "undefined" if math.isnan(gain) else f"{gain:+.2f} %"
     print(
         f"whole slice ({summary['kinematic_count']:,} kinematic grasps): best "
         f"{summary['best_percent']:.2f} %, eq. (14) {paper['eq14']:.2f} %, gain "
-        f"{summary['gain_percent']:+.2f} %; eq. (15) {paper['eq15']:.2f} %, "
+        f"{gain_text}; eq. (15) {paper['eq15']:.2f} %, "
         f"eq. (16) {paper['eq16']:.2f} %"
     )
     if "refined" in summary:
@@ -118,7 +129,11 @@ def run(args: argparse.Namespace) -> int:
             f"({refined['sample_gain']:+d}); whole slice {refined['best_percent']:.2f} % "
             f"({refined['gain_points']:+.2f} points)"
         )
-    print(f"{load.describe()}; mu {summary['mu']:g}; {summary['joint_limits']} joint limits")
+    limit = summary["torque_limit"]
+    print(
+        f"{load.describe()}; mu {summary['mu']:g}; {summary['joint_limits']} joint limits; "
+        + ("no torque limit" if limit is None else f"torque limit {limit:g} per actuator")
+    )
     if args.save or args.resume:
         print(f"wrote {args.save or args.resume}")
     return 0

@@ -59,11 +59,14 @@ class AffineStatics:
         """First row of the normal forces."""
         return self.cable_count + self.actuator_count
 
-    def evaluate(self, parameter_sets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(
+        self, parameter_sets: np.ndarray, torque_limit: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Feasibility and torques of every grasp under every parameter set.
 
         Args:
             parameter_sets: ``(P, 4)`` rows ``(K2, delta2, K3, delta3)``.
+            torque_limit: feasible also needs every |actuation torque| <= this; None for none.
 
         Returns:
             ``feasible (N, P)``, ``actuation_torques (N, P, a)`` and ``overall_torque (N, P)``,
@@ -83,6 +86,8 @@ class AffineStatics:
             np.einsum("npkt,npkt->npk", tangential, tangential) <= self.friction**2 * normal**2
         )
         feasible = self.valid[:, None] & (efforts > 0).all(axis=2) & in_cone.all(axis=2)
+        if torque_limit is not None:
+            feasible &= (np.abs(actuation) <= torque_limit).all(axis=2)
         return feasible, actuation, np.abs(actuation).sum(axis=2)
 
 

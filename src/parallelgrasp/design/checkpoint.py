@@ -22,6 +22,9 @@ from .grid import PARAMETERS
 
 KIND = "parallelgrasp explore checkpoint"
 VERSION = 1
+# Identity fields added after VERSION 1 files were first written, with the value every such
+# earlier run had (a file without the field comes from a run without a torque limit).
+ADDED_FIELDS: dict[str, object] = {"torque limit": None}
 
 
 class ResumeMismatch(ParallelGraspError):
@@ -123,7 +126,7 @@ def read_checkpoint(path: str | os.PathLike[str], identity: dict[str, object]) -
         raise ResumeMismatch(name, "the command", "not 'explore'", "'explore'")
     if int(contents["version"]) != VERSION:
         raise ResumeMismatch(name, "the file version", int(contents["version"]), VERSION)
-    saved = json.loads(str(contents["identity"]))
+    saved = {**ADDED_FIELDS, **json.loads(str(contents["identity"]))}
     for field, value in identity.items():
         if field not in saved or saved[field] != value:
             raise ResumeMismatch(name, field, _show(saved.get(field)), _show(value))

@@ -6,7 +6,9 @@ whose contributions add: quantity ``q`` of grasp ``g`` under set ``(i, j)`` is
 ``second`` the (K3, delta3) part, both tabulated per grasp (they stay in the L1 cache). For
 each grasp and i the loop over j is branch-free and vectorised by the compiler. Fixed chunks
 of grasps run on threads (the compiled loop releases the GIL) and are summed in a fixed
-order, so the result does not depend on the number of threads.
+order, so the result does not depend on the number of threads. A torque limit T (``inf``
+for none) adds ``|actuation torque| <= T`` on every actuator, in a separate pass run only
+when T is finite, so the unlimited search does no extra work.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numba
 import numpy as np
 
+from ..actuation import check_torque_limit
 from .affine import AffineStatics
 
 CHUNKS = 16  # fixed partition of the grasps: the torque sums do not depend on the thread count
@@ -51,12 +54,29 @@ def _smallest_magnitude(low, high):  # noqa: D103
 
 
 @numba.njit(cache=True, nogil=True)
-def _row_is_dead(s, low, high, mu2):  # noqa: D103
+def _within_limit(shift, second, ok, first_torque, last_torque, limit):  # noqa: D103
+    # ok[j] &= |torque q| <= limit for every actuator q; returns the pairs still feasible
+    alive = 0
+    for j in range(len(ok)):
+        inside = np.uint8(1)
+        for q in range(first_torque, last_torque):
+            inside &= np.uint8(abs(shift[q] + second[q, j]) <= limit)
+        ok[j] &= inside
+        alive += ok[j]
+    return alive
+
+
+@numba.njit(cache=True, nogil=True)
+def _row_is_dead(s, low, high, mu2, limit):  # noqa: D103
     # True only if no j can be feasible: with x in [s + low, s + high] and rounding monotone,
     # the bounds below never exceed (or undercut) what the loop over j computes.
     for q in (0, 1, 2, 9, 10, 11):
         if s[q] + high[q] <= 0.0:
             return True
+    if limit < np.inf:  # some actuation torque exceeds the limit for every j
+        for q in range(3, 9):
+            if _smallest_magnitude(s[q] + low[q], s[q] + high[q]) > limit:
+                return True
     for k in range(3):
         normal = s[9 + k] + high[9 + k]
         m0 = _smallest_magnitude(s[12 + 2 * k] + low[12 + 2 * k], s[12 + 2 * k] + high[12 + 2 * k])
@@ -67,7 +87,9 @@ def _row_is_dead(s, low, high, mu2):  # noqa: D103
 
 
 @numba.njit(cache=True, nogil=True)
-def _chunk_paper(coefficients, k2, kd2, k3, kd3, valid, start, stop, mu2, counts, torques):  # noqa: D103
+def _chunk_paper(  # noqa: D103
+    coefficients, k2, kd2, k3, kd3, valid, start, stop, mu2, limit, counts, torques
+):
     # Rows: 0-2 cable efforts, 3-8 actuation torques, 9-11 normal forces, 12-17 tangential.
     inner = len(k3)
     quantities = coefficients.shape[1]
@@ -86,7 +108,7 @@ def _chunk_paper(coefficients, k2, kd2, k3, kd3, valid, start, stop, mu2, counts
             high[q] = b[q].max()
         for i in range(len(k2)):
             s = shifted[i]
-            if _row_is_dead(s, low, high, mu2):
+            if _row_is_dead(s, low, high, mu2, limit):
                 continue
             alive = 0
             for j in range(inner):
@@ -112,6 +134,8 @@ def _chunk_paper(coefficients, k2, kd2, k3, kd3, valid, start, stop, mu2, counts
                 )
                 ok[j] = np.uint8(good)
                 alive += ok[j]
+            if alive and limit < np.inf:
+                alive = _within_limit(s, b, ok, 3, 9, limit)
             if alive:
                 _accumulate(s, b, ok, 3, 9, counts[i], torques[i])
 
@@ -130,6 +154,7 @@ def _chunk_generic(  # noqa: D103
     actuators,
     fingers,
     mu2,
+    limit,
     counts,
     torques,
 ):
@@ -157,6 +182,8 @@ def _chunk_generic(  # noqa: D103
                     f1 = shift[qt] + second[qt, j]
                     f2 = shift[qt + 1] + second[qt + 1, j]
                     ok[j] &= np.uint8(fn > 0.0) & np.uint8(f1 * f1 + f2 * f2 <= mu2 * fn * fn)
+            if limit < np.inf:
+                _within_limit(shift, second, ok, cables, normal_start, limit)
             _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i])
 
 
@@ -175,6 +202,7 @@ def count_feasible(
     k3: np.ndarray,
     delta3: np.ndarray,
     workers: int | None = None,
+    torque_limit: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Feasible grasps and overall torque for every spring set of a grid at one ratio.
 
@@ -185,6 +213,8 @@ def count_feasible(
         k3: ``(n_K3,)`` grid values of K3.
         delta3: ``(n_d3,)`` grid values of delta3 [rad].
         workers: threads (default: one per usable CPU); the result does not depend on it.
+        torque_limit: a grasp is feasible only if every |actuation torque| <= this; None
+            for no limit.
 
     Returns:
         ``counts (n_K2, n_d2, n_K3, n_d3)`` int64, the number of feasible grasps, and
@@ -201,14 +231,16 @@ def count_feasible(
     torques = np.zeros((chunks, len(k2g), len(k3g)))
     layout = (affine.cable_count, affine.actuator_count, affine.finger_count)
     mu2 = affine.friction**2
+    limit = check_torque_limit(torque_limit)
+    limit = np.inf if limit is None else limit
 
     def run(chunk: int) -> None:
         start, stop = chunk * grasps // chunks, (chunk + 1) * grasps // chunks
         common = (coefficients, k2g, kd2, k3g, kd3, valid, start, stop)
         if layout == PAPER_LAYOUT:
-            _chunk_paper(*common, mu2, counts[chunk], torques[chunk])
+            _chunk_paper(*common, mu2, limit, counts[chunk], torques[chunk])
         else:
-            _chunk_generic(*common, *layout, mu2, counts[chunk], torques[chunk])
+            _chunk_generic(*common, *layout, mu2, limit, counts[chunk], torques[chunk])
 
     workers = worker_count() if workers is None else max(1, int(workers))
     if workers == 1 or chunks == 1:

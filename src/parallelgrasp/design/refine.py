@@ -22,7 +22,12 @@ MAX_EVALUATIONS = 300
 
 
 def sample_score(
-    hand: HandModel, sample: Grasps, parameters: dict[str, float], friction: float, load: Load
+    hand: HandModel,
+    sample: Grasps,
+    parameters: dict[str, float],
+    friction: float,
+    load: Load,
+    torque_limit: float | None = None,
 ) -> tuple[int, float]:
     """Feasible grasps of the sample and their overall torque under one parameter set."""
     fixed = hand_design(hand, {"mu": friction})
@@ -37,7 +42,7 @@ def sample_score(
         fixed,
     )
     sets = np.array([[parameters[k] for k in ("K2", "delta2", "K3", "delta3")]])
-    feasible, _, torque = affine.evaluate(sets)
+    feasible, _, torque = affine.evaluate(sets, torque_limit)
     feasible = feasible[:, 0]
     return int(feasible.sum()), float(torque[feasible, 0].sum())
 
@@ -51,6 +56,7 @@ def refine_design(
     load: Load,
     whole_percent: Callable[[dict[str, float]], float],
     grid_percent: float,
+    torque_limit: float | None = None,
     max_evaluations: int = MAX_EVALUATIONS,
 ) -> dict[str, object]:
     """Refine ``best`` inside the grid's ranges; return the refined set and what it gained.
@@ -64,6 +70,7 @@ def refine_design(
         friction: mu.
         load: the external wrench.
         grid_percent: the grid winner's percentage on the whole slice.
+        torque_limit: per-actuator limit on |actuation torque|; None for none.
         max_evaluations: objective evaluations allowed.
     """
     from scipy.optimize import minimize
@@ -81,7 +88,7 @@ def refine_design(
         return out
 
     def objective(x: np.ndarray) -> float:
-        count, torque = sample_score(hand, sample, parameters_of(x), friction, load)
+        count, torque = sample_score(hand, sample, parameters_of(x), friction, load, torque_limit)
         return -count + 0.5 * torque / (torque + reference)
 
     if not free:
@@ -112,7 +119,7 @@ def refine_design(
         options={"initial_simplex": np.array(simplex), "maxfev": int(max_evaluations)},
     )
     refined = parameters_of(found.x)
-    count, torque = sample_score(hand, sample, refined, friction, load)
+    count, torque = sample_score(hand, sample, refined, friction, load, torque_limit)
     if (count, -torque) < (int(best["feasible_count"]), -float(best["total_torque"])):
         refined, count, torque = start, int(best["feasible_count"]), float(best["total_torque"])
     percent = whole_percent(refined)

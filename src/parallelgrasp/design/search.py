@@ -4,7 +4,9 @@ For every ratio r of the grid the sample's statics are solved once, affinely in 
 (:mod:`.affine`), and every spring set is counted by the compiled loop (:mod:`.kernel`). The
 winner has the most feasible grasps, ties going to the smallest overall torque (the sum of
 |actuation torques| over the feasible grasps). The winner and the paper's sets (14)-(16) are
-then mapped on the whole slice with :func:`parallelgrasp.workspace.map_workspace`.
+then mapped on the whole slice with :func:`parallelgrasp.workspace.map_workspace`. A torque
+limit (per actuator) is honoured by every step: the counts, the whole-slice maps, the
+refinement and the checkpoint's identity.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..actuation import check_torque_limit
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Load, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
@@ -50,6 +53,7 @@ class ExplorationResult:
         paper_parameter_percents: ``eq14``, ``eq15``, ``eq16`` on the whole slice.
         whole_kinematic_count: grasps in the whole slice's kinematic workspace.
         load, friction, method, joint_limits: what was used.
+        torque_limit: the per-actuator limit on |actuation torque|, ``None`` for none.
         refined: the continuous refinement's outcome (``--refine``), else ``None``.
     """
 
@@ -71,6 +75,7 @@ class ExplorationResult:
     method: str
     joint_limits: bool
     refined: dict[str, object] | None = field(default=None)
+    torque_limit: float | None = None
 
     @property
     def evaluations(self) -> int:
@@ -84,7 +89,9 @@ class ExplorationResult:
 
     @property
     def gain_percent(self) -> float:
-        """``100 (best / baseline - 1)``."""
+        """``100 (best / baseline - 1)``; NaN (JSON null) when eq. (14) is feasible nowhere."""
+        if self.baseline_percent == 0:  # e.g. under a tight torque limit
+            return float("nan")
         return 100.0 * (self.best_percent / self.baseline_percent - 1.0)
 
     def summary(self) -> dict[str, object]:
@@ -111,6 +118,7 @@ class ExplorationResult:
             "mu": self.friction,
             "method": self.method,
             "joint_limits": "model" if self.joint_limits else "ignored (paper: real IK only)",
+            "torque_limit": self.torque_limit,
         }
         if self.refined is not None:
             out["refined"] = self.refined
@@ -127,6 +135,7 @@ def _identity(
     load: Load,
     method: str,
     joint_limits: bool,
+    torque_limit: float | None,
 ) -> dict[str, object]:
     return {
         "command": "explore",
@@ -141,6 +150,7 @@ def _identity(
         "load point": load.point,
         "method": method,
         "joint limits": bool(joint_limits),
+        "torque limit": torque_limit,
     }
 
 
@@ -162,6 +172,7 @@ def search_grid(
     save: str | os.PathLike[str] | None = None,
     progress: bool = False,
     workers: int | None = None,
+    torque_limit: float | None = None,
 ) -> Checkpoint:
     """Count every parameter set on the sample, ratio by ratio, checkpointing after each.
 
@@ -198,7 +209,13 @@ def search_grid(
                 fixed,
             )
             ratio_counts, ratio_torques = count_feasible(
-                affine, values["K2"], values["delta2"], values["K3"], values["delta3"], workers
+                affine,
+                values["K2"],
+                values["delta2"],
+                values["K3"],
+                values["delta3"],
+                workers,
+                torque_limit,
             )  # axes (K2, delta2, K3, delta3) -> PARAMETERS order
             counts[..., index] = ratio_counts.transpose(0, 2, 1, 3)
             torques[..., index] = ratio_torques.transpose(0, 2, 1, 3)
@@ -229,6 +246,7 @@ def explore(
     resume: str | os.PathLike[str] | None = None,
     progress: bool = False,
     workers: int | None = None,
+    torque_limit: float | None = None,
 ) -> ExplorationResult:
     """Search the design grid on a sample of a slice and map the winner on the whole slice.
 
@@ -250,12 +268,15 @@ def explore(
         progress: show a progress bar on stderr.
         workers: threads of the counting loop (default: one per CPU); results do not depend
             on it.
+        torque_limit: per-actuator limit on |actuation torque| (positive, finite); a grasp
+            that needs more is not feasible. None (default) for no limit.
 
     Raises:
         ParallelGraspError subclasses: bad parameters, grid values outside the model's limits,
             a resume file from another run (:class:`.checkpoint.ResumeMismatch`).
     """
     grid = grid or design_grid()
+    torque_limit = check_torque_limit(torque_limit)
     friction = hand.friction if friction is None else float(friction)
     for corner in (0, -1):  # K >= 0, r > 0, delta inside the joint limits, mu > 0
         hand_design(hand, {**{k: v[corner] for k, v in grid.values.items()}, "mu": friction})
@@ -263,7 +284,16 @@ def explore(
     _, whole = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)
     chosen = sample_grasps(hand, workspace_slice, whole, sample, stride)
     identity = _identity(
-        hand, workspace_slice, grid, sample, stride, friction, load, method, joint_limits
+        hand,
+        workspace_slice,
+        grid,
+        sample,
+        stride,
+        friction,
+        load,
+        method,
+        joint_limits,
+        torque_limit,
     )
     ratios = len(grid.values["r"])
     if save is not None:
@@ -279,7 +309,9 @@ def explore(
             np.zeros(grid.shape),
             0.0,
         )
-    state = search_grid(hand, chosen, grid, friction, load, state, save, progress, workers)
+    state = search_grid(
+        hand, chosen, grid, friction, load, state, save, progress, workers, torque_limit
+    )
 
     counts, torques = state.counts, state.torques
     index = pick_best(counts, torques)
@@ -289,7 +321,14 @@ def explore(
     def percent(parameters: dict[str, float]) -> float:
         design = hand_design(hand, {**parameters, "mu": friction})
         mapped = map_workspace(
-            hand, workspace_slice, design, load, method, grasps=whole, joint_limits=joint_limits
+            hand,
+            workspace_slice,
+            design,
+            load,
+            method,
+            grasps=whole,
+            joint_limits=joint_limits,
+            torque_limit=torque_limit,
         )
         return mapped.feasible_percent
 
@@ -299,7 +338,9 @@ def explore(
     if refine:
         from .refine import refine_design
 
-        refined = refine_design(hand, chosen, grid, best, friction, load, percent, best_percent)
+        refined = refine_design(
+            hand, chosen, grid, best, friction, load, percent, best_percent, torque_limit
+        )
     result = ExplorationResult(
         workspace_slice.name,
         grid,
@@ -319,6 +360,7 @@ def explore(
         method,
         joint_limits,
         refined,
+        torque_limit,
     )
     if save is not None:
         write_checkpoint(
