@@ -13,6 +13,7 @@ import pytest
 
 import parallelgrasp
 from parallelgrasp import PAPER_LOAD, Load, hand_design, make_slice, map_workspace, solve_statics
+from parallelgrasp.actuation import solve_actuated
 from parallelgrasp.cli import main
 from parallelgrasp.design import (
     PAPER_DESIGNS,
@@ -601,3 +602,249 @@ def test_a_killed_run_resumes_to_the_uninterrupted_answer(
         assert np.array_equal(ours["total_torques"], theirs["total_torques"])
         assert ours["done"].all()
         assert json.loads(str(ours["result"]))["best"] == reference["best"]
+
+
+# --- torque limits -------------------------------------------------------------------------------
+
+# The fast path and solve_statics / solve_actuated differ only by the rounding of the superposed
+# right-hand sides (below 1e-11 on these grasps, see above): a limit farther than this from every
+# torque it is compared with cannot be judged differently by the two paths.
+LIMIT_MARGIN = 1e-9
+
+
+def limit_between(torques, quantile):
+    """A limit near the ``quantile`` of ``torques``, midway in the widest gap nearby.
+
+    Returns the limit and its distance to the nearest torque.
+    """
+    values = np.unique(torques)
+    k = int(quantile * (len(values) - 1))
+    window = range(max(0, k - 5), min(len(values) - 1, k + 5))
+    widest = max(window, key=lambda i: values[i + 1] - values[i])
+    return (values[widest] + values[widest + 1]) / 2, (values[widest + 1] - values[widest]) / 2
+
+
+@pytest.mark.parametrize(
+    ("slice_name", "resolution", "load"),
+    [("orientation", 41, PAPER_LOAD), ("position", 15, PALM_LOAD)],
+)
+def test_kernel_with_a_torque_limit_agrees_with_solve_actuated_pair_by_pair(
+    monkeypatch, slice_name, resolution, load
+):
+    hand = paper_hand()
+    rng = np.random.default_rng(29)
+    _, grasps = slice_grasps(hand, slice_name, resolution)
+    rows = rng.choice(len(grasps.indices), 30, replace=False)
+    fixed = hand_design(hand)
+    names = ("K2", "delta2", "K3", "delta3")
+    highs = (3.0, np.pi / 2, 3.0, np.pi / 2)
+    cases = []
+    for parameters in random_sets(rng, 8):
+        axes = [
+            np.array([parameters[n], rng.uniform(0, h)]) for n, h in zip(names, highs, strict=True)
+        ]
+        cases.append((parameters["r"], axes))
+
+    def chosen(ratio, axes, index):
+        return {**{n: axes[k][index[k]] for k, n in enumerate(names)}, "r": ratio}
+
+    def reference(ratio, axes, index, limit):
+        return solve_actuated(
+            hand,
+            grasps.joint_angles[rows],
+            grasps.screws[rows],
+            grasps.positions[rows],
+            grasps.contact_points[rows],
+            hand_design(hand, chosen(ratio, axes, index)),
+            load,
+            torque_limit=limit,
+        )
+
+    # the limit: near the median largest |torque| of the pairs feasible without one
+    free = {
+        (c, index): reference(ratio, axes, index, None)
+        for c, (ratio, axes) in enumerate(cases)
+        for index in np.ndindex(2, 2, 2, 2)
+    }
+    torques = np.concatenate([r.max_actuation_torque[r.feasible] for r in free.values()])
+    limit, margin = limit_between(torques, 0.5)
+    assert margin > LIMIT_MARGIN * max(1.0, limit)
+    lost = kept = 0
+    for c, (ratio, axes) in enumerate(cases):
+        singles = [
+            affine_statics(
+                hand,
+                grasps.joint_angles[[row]],
+                grasps.screws[[row]],
+                grasps.positions[[row]],
+                grasps.contact_points[[row]],
+                ratio,
+                load,
+                fixed,
+            )
+            for row in rows
+        ]
+        fused = [count_feasible(a, *axes, torque_limit=limit) for a in singles]
+        with monkeypatch.context() as patch:
+            patch.setattr(kernel_module, "PAPER_LAYOUT", None)  # the generic loop
+            generic = [count_feasible(a, *axes, torque_limit=limit) for a in singles]
+        for index in np.ndindex(2, 2, 2, 2):
+            limited = reference(ratio, axes, index, limit)
+            for counts in (fused, generic):
+                kernel_feasible = np.array([n[index] for n, _ in counts])
+                assert np.array_equal(kernel_feasible == 1, limited.feasible)
+                kernel_torque = np.array([t[index] for _, t in counts])
+                overall = np.abs(limited.actuation_torques).sum(axis=1)
+                ok = limited.feasible
+                assert np.all(np.abs(kernel_torque[ok] - overall[ok]) <= 1e-9)  # as above
+                assert np.all(kernel_torque[~ok] == 0)
+            sets = np.array([[chosen(ratio, axes, index)[n] for n in names]])
+            for a, row_feasible in zip(singles, limited.feasible, strict=True):
+                assert a.evaluate(sets, limit)[0][0, 0] == row_feasible
+            lost += int((free[c, index].feasible & ~limited.feasible).sum())
+            kept += int(limited.feasible.sum())
+    # the limit must bite and leave feasible pairs
+    assert lost > 10 and kept > 10
+
+
+def test_torque_limit_counts_shrink_with_the_limit_and_a_huge_limit_changes_nothing(monkeypatch):
+    hand = paper_hand()
+    rng = np.random.default_rng(31)
+    _, grasps = slice_grasps(hand, "orientation", 41)
+    rows = rng.choice(len(grasps.indices), 60, replace=False)
+    values = design_grid().values
+    axes = [values[n] for n in ("K2", "delta2", "K3", "delta3")]
+    sets = np.array(list(np.ndindex(13, 7, 13, 7)), dtype=float)
+    for column, axis in enumerate(axes):
+        sets[:, column] = axis[sets[:, column].astype(int)]
+    pruned_by_torque = 0
+    for ratio in (0.3, 1.2, 2.5):
+        affine = affine_statics(
+            hand,
+            grasps.joint_angles[rows],
+            grasps.screws[rows],
+            grasps.positions[rows],
+            grasps.contact_points[rows],
+            ratio,
+            PAPER_LOAD,
+            hand_design(hand),
+        )
+        free_counts, free_torques = count_feasible(affine, *axes)
+        huge = count_feasible(affine, *axes, torque_limit=1e300)
+        assert np.array_equal(huge[0], free_counts) and np.array_equal(huge[1], free_torques)
+        feasible, actuation, _ = affine.evaluate(sets)
+        largest = np.abs(actuation).max(axis=2)
+        previous_counts, previous_torques = free_counts, free_torques
+        for quantile in (0.7, 0.3):  # decreasing limits
+            limit, margin = limit_between(largest[feasible], quantile)
+            assert margin > LIMIT_MARGIN * max(1.0, limit)
+            counts, torques = count_feasible(affine, *axes, torque_limit=limit)
+            # fewer feasible grasps, and the torque sum over a subset of them (rounding is
+            # monotone and the order of summation is the same, so the bound is exact)
+            assert np.all(counts <= previous_counts) and np.all(torques <= previous_torques)
+            assert np.any(counts < previous_counts) and counts.max() > 0
+            expected = affine.evaluate(sets, limit)[0]
+            assert np.array_equal(counts.reshape(-1), expected.sum(axis=0))  # exact pruning
+            with monkeypatch.context() as patch:
+                patch.setattr(kernel_module, "PAPER_LAYOUT", None)
+                generic = count_feasible(affine, *axes, torque_limit=limit)
+            assert np.array_equal(generic[0], counts)
+            assert np.allclose(generic[1], torques, rtol=1e-12, atol=0)
+            previous_counts, previous_torques = counts, torques
+            # rows the torque bound prunes: none of their sets is feasible under the limit
+            k2, d2 = (a.reshape(-1) for a in np.meshgrid(axes[0], axes[1], indexing="ij"))
+            k3, d3 = (a.reshape(-1) for a in np.meshgrid(axes[2], axes[3], indexing="ij"))
+            quantities = affine.coefficients.shape[1]
+            shifted = np.empty((len(k2), quantities))
+            second = np.empty((quantities, len(k3)))
+            mu2 = affine.friction**2
+            by_row = expected.reshape(len(rows), len(k2), len(k3))
+            for g in range(len(rows)):
+                kernel_module._tables(
+                    affine.coefficients, g, k2, k2 * d2, k3, k3 * d3, shifted, second
+                )
+                low, high = second.min(axis=1), second.max(axis=1)
+                for i in range(len(k2)):
+                    dead = kernel_module._row_is_dead(shifted[i], low, high, mu2, limit)
+                    if dead and not kernel_module._row_is_dead(shifted[i], low, high, mu2, np.inf):
+                        pruned_by_torque += 1
+                        assert not by_row[g, i].any()
+    assert pruned_by_torque > 0
+
+
+def test_explore_with_a_torque_limit_maps_the_whole_slice_under_it():
+    hand = paper_hand()
+    workspace_slice = make_slice(hand, "orientation", 31)
+    grid = design_grid(SMALL_STEPS)
+    free = explore(hand, workspace_slice=workspace_slice, grid=grid, stride=2)
+    limit = 3.0
+    limited = explore(
+        hand, workspace_slice=workspace_slice, grid=grid, stride=2, torque_limit=limit
+    )
+    assert free.summary()["torque_limit"] is None
+    assert limited.summary()["torque_limit"] == limit
+    assert np.all(limited.feasible_counts <= free.feasible_counts)
+    assert np.any(limited.feasible_counts < free.feasible_counts)
+    _, grasps = reachable_grasps(hand, workspace_slice.poses)
+    for name, parameters in PAPER_DESIGNS.items():
+        design = hand_design(hand, parameters)
+        mapped = map_workspace(hand, workspace_slice, design, grasps=grasps, torque_limit=limit)
+        assert limited.paper_parameter_percents[name] == mapped.feasible_percent
+        assert mapped.feasible_percent <= free.paper_parameter_percents[name]
+    best = hand_design(hand, {k: limited.best[k] for k in ("K2", "K3", "delta2", "delta3", "r")})
+    mapped = map_workspace(hand, workspace_slice, best, grasps=grasps, torque_limit=limit)
+    assert limited.best_percent == mapped.feasible_percent
+    # the counts at both winners, against solve_statics and the limit applied afterwards
+    sampled = sample_grasps(hand, workspace_slice, grasps, "whole", 2)
+    bites = False
+    for result in (limited, free):
+        index = pick_best(result.feasible_counts, result.total_torques)
+        reference = statics_of(
+            hand, sampled, np.arange(len(sampled.indices)), grid.point(index), PAPER_LOAD
+        )
+        gap = np.abs(reference.max_actuation_torque[reference.feasible] - limit).min()
+        assert gap > LIMIT_MARGIN * limit
+        within = reference.feasible & (reference.max_actuation_torque <= limit)
+        assert limited.feasible_counts[index] == within.sum()
+        bites |= bool(within.sum() < reference.feasible.sum())
+    assert bites
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf"])
+def test_cli_bad_torque_limit_is_one_line_and_exit_2(capsys, value):
+    argv = ["explore", *SMALL_CLI, "--steps", SMALL_STEPS_TEXT, "--torque-limit", value]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "torque limit: need a positive number" in err
+    with pytest.raises(InvalidInput, match="torque limit"):
+        explore(paper_hand(), torque_limit=float(value))
+
+
+def test_resume_with_another_torque_limit_is_refused(tmp_path, capsys):
+    base = ["explore", *SMALL_CLI, "--steps", SMALL_STEPS_TEXT, "--json"]
+    unlimited, limited = tmp_path / "free.npz", tmp_path / "limited.npz"
+    assert main([*base, "--save", str(unlimited)]) == 0
+    assert main([*base, "--torque-limit", "2", "--save", str(limited)]) == 0
+    capsys.readouterr()
+    for saved, extra, match in (
+        (unlimited, ["--torque-limit", "2"], "torque limit is null there, 2.0 here"),
+        (limited, [], "torque limit is 2.0 there, null here"),
+        (limited, ["--torque-limit", "2.5"], "torque limit is 2.0 there, 2.5 here"),
+    ):
+        assert main([*base, *extra, "--resume", str(saved)]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and "different run" in err and match in err
+    assert main([*base, "--torque-limit", "2", "--resume", str(limited)]) == 0
+    assert json.loads(capsys.readouterr().out)["torque_limit"] == 2.0
+    # a file written before the identity had a torque limit comes from a run without one
+    with np.load(unlimited) as data:
+        contents = {key: data[key] for key in data.files}
+    identity = json.loads(str(contents["identity"]))
+    del identity["torque limit"]
+    contents["identity"] = np.array(json.dumps(identity, sort_keys=True))
+    older = tmp_path / "older.npz"
+    np.savez(older, **contents)
+    assert read_checkpoint(older, {**identity, "torque limit": None}).identity["grid"]
+    with pytest.raises(ResumeMismatch, match="torque limit is null there, 2.0 here"):
+        read_checkpoint(older, {**identity, "torque limit": 2.0})
