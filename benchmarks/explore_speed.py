@@ -1,6 +1,7 @@
 """Speed and memory of the design search (Sec. III.B) against a plain vectorised numpy path.
 
     PYTHONPATH=src python benchmarks/explore_speed.py [--slice orientation] [--baseline-sets 1500]
+        [--torque-limit T]
 
 The fast path is the grid search of ``parallelgrasp explore``: the default grid (248,430 sets)
 over the default sample of the slice, once from a fresh process state (including loading
@@ -57,7 +58,7 @@ def measured(function):
     return out, wall, cpu, max(peak[0], resident_bytes())
 
 
-def plain_counts(hand, sample, sets, load, friction, chunk_pairs=200_000):
+def plain_counts(hand, sample, sets, load, friction, torque_limit=None, chunk_pairs=200_000):
     """Feasible counts of ``sets`` (P, 5) rows (K2, K3, delta2, delta3, r): one solve per pair."""
     n, s = hand.finger_count, hand.joints_per_finger
     theta, screws = sample.joint_angles, sample.screws
@@ -67,6 +68,8 @@ def plain_counts(hand, sample, sets, load, friction, chunk_pairs=200_000):
     normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
     cables = cable_columns(hand)
     model = hand_design(hand)
+    reductions = np.array([actuator.reductions[0] for actuator in hand.actuators])
+    limit = np.inf if torque_limit is None else torque_limit
     counts = np.zeros(len(sets), dtype=np.int64)
     for ratio in np.unique(sets[:, 4]):
         coupling = hand.coupling_matrix(ratio)
@@ -97,6 +100,7 @@ def plain_counts(hand, sample, sets, load, friction, chunk_pairs=200_000):
                 valid
                 & (effort[..., cables] > 0).all(axis=2)
                 & ((normal > 0) & (tangential <= friction * normal)).all(axis=2)
+                & (np.abs(effort * reductions) <= limit).all(axis=2)
             )
             counts[chosen] = feasible.sum(axis=1)
     return counts
@@ -106,6 +110,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--slice", choices=("orientation", "position"), default="orientation")
     parser.add_argument("--baseline-sets", type=int, default=1500)
+    parser.add_argument("--torque-limit", type=float, help="per-actuator limit (default: none)")
     args = parser.parse_args()
 
     hand = load_hand()
@@ -117,7 +122,7 @@ def main() -> None:
     print(
         f"{args.slice} slice: {grid.parameter_sets:,} parameter sets x {len(sample.indices):,} "
         f"sampled grasps = {evaluations:,} evaluations; {os.cpu_count()} CPUs, "
-        f"load average {os.getloadavg()[0]:.2f} at start"
+        f"load average {os.getloadavg()[0]:.2f} at start; torque limit {args.torque_limit}"
     )
 
     def fresh():
@@ -128,7 +133,9 @@ def main() -> None:
             np.zeros(grid.shape),
             0.0,
         )
-        return search_grid(hand, sample, grid, hand.friction, PAPER_LOAD, empty)
+        return search_grid(
+            hand, sample, grid, hand.friction, PAPER_LOAD, empty, torque_limit=args.torque_limit
+        )
 
     rows = []
     for label in ("fast path, first run (loads the compiled loop)", "fast path, warm"):
@@ -141,7 +148,7 @@ def main() -> None:
     names = ("K2", "K3", "delta2", "delta3", "r")
     sets = np.array([[grid.values[n][i] for n, i in zip(names, row, strict=True)] for row in index])
     counts, wall, cpu, peak = measured(
-        lambda: plain_counts(hand, sample, sets, PAPER_LOAD, hand.friction)
+        lambda: plain_counts(hand, sample, sets, PAPER_LOAD, hand.friction, args.torque_limit)
     )
     baseline_evaluations = len(sets) * len(sample.indices)
     rows.append(("plain numpy, one solve per pair", baseline_evaluations, wall, cpu, peak))
