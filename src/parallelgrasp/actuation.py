@@ -27,6 +27,7 @@ from .statics import (
     hand_design,
     solve_statics,
     spring_torques,
+    tangent_frames,
 )
 
 ACTUATIONS = ("cable", "full")
@@ -148,14 +149,6 @@ def solve_actuated(
     )
 
 
-def _cone_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit tangents orthogonal to each normal ``(..., 3)``."""
-    helper = np.where(np.abs(normals[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    first = np.cross(normals, helper)
-    first /= np.linalg.norm(first, axis=-1, keepdims=True)
-    return first, np.cross(normals, first)
-
-
 def _solve_redundant(
     hand: HandModel,
     actuation: Actuation,
@@ -188,7 +181,7 @@ def _solve_redundant(
     rhs = -external - np.einsum("nij,nj->ni", screws_safe, springs)
     inward = positions[:, None, :] - contacts
     normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
-    tangent1, tangent2 = _cone_frames(normals)
+    tangent1, tangent2 = tangent_frames(normals)
     # F_k = sum_j tau_kj f_kj = G_k e + g_k with tau = C e + c_tau
     force_columns = screws_safe[:, :3, :].reshape(batch, 3, n, s)  # (N, 3, n, s)
     coupling = actuation.coupling.reshape(n, s, a)

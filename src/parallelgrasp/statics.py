@@ -230,6 +230,14 @@ class StaticsResult:
         return margin.min(axis=1)
 
 
+def tangent_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit tangents ``(..., 3)`` completing each unit normal to an orthonormal frame."""
+    helper = np.where(np.abs(normals[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    first = np.cross(normals, helper)
+    first /= np.linalg.norm(first, axis=-1, keepdims=True)
+    return first, np.cross(normals, first)
+
+
 def spring_torques(design: Design, joint_angles: np.ndarray) -> np.ndarray:
     """``(N, m)`` c_tau = -K (theta - delta)."""
     return -design.stiffness * (joint_angles - design.rest_angles)

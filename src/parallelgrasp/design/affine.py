@@ -20,6 +20,7 @@ from ..statics import (
     Design,
     Load,
     cable_columns,
+    tangent_frames,
 )
 
 BASIS = ("1", "K2", "K2*delta2", "K3", "K3*delta3")
@@ -89,17 +90,6 @@ class AffineStatics:
         if torque_limit is not None:
             feasible &= (np.abs(actuation) <= torque_limit).all(axis=2)
         return feasible, actuation, np.abs(actuation).sum(axis=2)
-
-
-def _tangent_bases(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors ``(..., 3)`` completing each unit normal to an orthonormal frame."""
-    helper = np.zeros_like(normals)
-    use_x = np.abs(normals[..., 0]) < 0.9
-    helper[..., 0] = use_x
-    helper[..., 1] = ~use_x
-    first = np.cross(normals, helper)
-    first /= np.linalg.norm(first, axis=-1, keepdims=True)
-    return first, np.cross(normals, first)
 
 
 def _solve_nonsingular(ja: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -180,7 +170,7 @@ def affine_statics(
     forces = np.einsum("nikj,nkjb->nkib", force_columns, joint_torques.reshape(batch, n, s, -1))
     inward = positions[:, None, :] - contact_points
     normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
-    first, second = _tangent_bases(normals)
+    first, second = tangent_frames(normals)
     normal_force = np.einsum("nki,nkib->nkb", normals, forces)
     tangential = np.stack(
         [np.einsum("nki,nkib->nkb", t, forces) for t in (first, second)], axis=2
