@@ -36,8 +36,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def save_result(result: WorkspaceResult, path: str) -> None:
-    """Write the per-pose arrays to an npz file (temporary name, then rename)."""
+    """Write the per-pose arrays to an npz file (temporary name, then rename).
+
+    Torques are defined where ``solved`` holds (per grasp: an actuation exists); elsewhere the
+    file holds 0, never NaN.
+    """
     target = Path(path)
+    solved = np.isfinite(result.statics.actuation_torques).all(axis=1)
     if target.suffix != ".npz":
         raise InvalidInput("--save", f"expected a .npz file name, got {path!r}")
     try:
@@ -50,10 +55,13 @@ def save_result(result: WorkspaceResult, path: str) -> None:
                 kinematic=result.kinematic,
                 feasible=result.feasible,
                 singular=result.singular,
-                max_actuation_torque=result.max_actuation_torque,
+                max_actuation_torque=np.nan_to_num(result.max_actuation_torque, nan=0.0),
                 joint_angles=result.grasps.joint_angles,
                 grasp_indices=result.grasps.indices,
-                actuation_torques=result.statics.actuation_torques,
+                solved=solved,
+                actuation_torques=np.where(
+                    solved[:, None], np.nan_to_num(result.statics.actuation_torques), 0.0
+                ),
             ),
         )
     except OSError as e:
