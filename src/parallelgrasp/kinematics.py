@@ -260,14 +260,13 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
     jacobians = np.empty((len(joint_angles), n, 6, model.nv))
     tips = np.empty((len(joint_angles), n, 3))
     q = hand.configuration(np.zeros(hand.joint_count))
-    oMf = data.oMf
     for i, angles in enumerate(joint_angles):
         q[hand.q_indices] = angles
         pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
         for k in range(n):
+            # Only the fingertip frames: updating each one is cheaper than every frame.
+            tips[i, k] = pin.updateFramePlacement(model, data, frames[k]).translation
             jacobians[i, k] = pin.getFrameJacobian(model, data, frames[k], world)
-            tips[i, k] = oMf[frames[k]].translation
     jacobians = np.stack([jacobians[:, k, :3][..., columns[k]] for k in range(n)], axis=1)
     return jacobians, tips
 

@@ -121,6 +121,21 @@ def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.nda
     return wrapped, inside
 
 
+def _newton_steps(jac: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """Least-squares steps ``(M, s)`` for Jacobians ``(M, 3, s)`` and errors ``(M, 3)``."""
+    if jac.shape[-1] != jac.shape[-2]:
+        return (np.linalg.pinv(jac, rcond=1e-15) @ error[..., None])[..., 0]
+    scale = np.prod(np.linalg.norm(jac, axis=-2), axis=-1)
+    regular = np.abs(np.linalg.det(jac)) > 1e-8 * scale  # columns far from dependent
+    steps = np.empty((len(jac), jac.shape[-1]))
+    if regular.any():
+        steps[regular] = np.linalg.solve(jac[regular], error[regular][..., None])[..., 0]
+    if not regular.all():
+        fold = ~regular
+        steps[fold] = (np.linalg.pinv(jac[fold], rcond=1e-15) @ error[fold][..., None])[..., 0]
+    return steps
+
+
 def _newton(
     hand: HandModel,
     contacts: np.ndarray,
@@ -158,9 +173,13 @@ def _newton(
         stalled[rows] = np.where(size < 0.81 * best[rows], 0, stalled[rows] + 1)
         best[rows] = np.minimum(best[rows], size)
         active[rows] &= ~now & (stalled[rows] < 4)
-        # Least-squares step by SVD: regular even where J_k is singular (theta_3 = 0), and
-        # without damping, which would stall the linear convergence onto a fold.
-        step = (np.linalg.pinv(jac, rcond=1e-15) @ error[..., None])[..., 0]
+        # Least-squares step by SVD where J_k is (nearly) singular (theta_3 = 0), without
+        # damping, which would stall the linear convergence onto a fold; elsewhere the plain
+        # solve gives the same step for a fraction of the cost. Only active fingers step.
+        moving = active[rows]
+        step = np.zeros(error.shape[:2] + (jac.shape[-1],))
+        if moving.any():
+            step[moving] = _newton_steps(jac[moving], error[moving])
         norm = np.linalg.norm(step, axis=-1, keepdims=True)
         step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))  # at most 1 rad a step
         current[rows] = np.where(active[rows][..., None], current[rows] + step, current[rows])
