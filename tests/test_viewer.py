@@ -497,3 +497,16 @@ def test_live_and_exported_pages_render_the_grasps(tmp_path):
     # two configurations differ over many pixels; the served and the exported page draw the
     # same scene, up to a few anti-aliased pixels
     assert between_frames > 5.0 * live_vs_export and between_frames > 1.0
+
+
+def test_panel_columns_follow_the_actuation_of_the_result():
+    from parallelgrasp import load_hand, make_slice, map_workspace
+    from parallelgrasp.viewer.panel import actuator_columns
+
+    hand = load_hand()
+    full = map_workspace(hand, make_slice(hand, "orientation", 7), actuation="full")
+    per_finger, labels = actuator_columns(hand, full.statics.actuation_torques.shape[1])
+    assert labels == ["joint1 torque", "joint2 torque", "joint3 torque"]
+    assert per_finger[1] == [3, 4, 5]
+    per_finger, labels = actuator_columns(hand, len(hand.actuators))
+    assert labels == ["base torque", "cable torque"] and per_finger[2] == [4, 5]

@@ -47,14 +47,26 @@ def _degrees(value: float) -> str:
     return f"{math.degrees(value):+.1f}&deg;"
 
 
-def actuator_columns(hand: HandModel) -> tuple[list[list[int]], list[str]]:
-    """Actuator indices per finger and the column label of each (from the first finger)."""
+def actuator_columns(
+    hand: HandModel, count: int | None = None
+) -> tuple[list[list[int]], list[str]]:
+    """Actuator indices per finger and the column label of each (from the first finger).
+
+    Args:
+        hand: the hand.
+        count: actuators in the statics result; a fully actuated result has one per joint
+            rather than the model's transmissions.
+    """
+    names = [a.name for a in hand.actuators]
     owner = actuator_fingers(hand)
+    if count is not None and count != len(names):
+        names = [f"{joint}_motor" for joint in hand.joint_names]
+        owner = np.arange(hand.joint_count) // hand.joints_per_finger
     per_finger = [list(np.flatnonzero(owner == k)) for k in range(hand.finger_count)]
     prefix = hand.fingers[0].name
     labels = []
     for index in per_finger[0]:
-        name = hand.actuators[index].name
+        name = names[index]
         name = name[len(prefix) :] if name.startswith(prefix) else name
         name = name.strip("_").removesuffix("_motor") or name
         labels.append(f"{name} torque")
@@ -103,7 +115,7 @@ def frame_html(hand: HandModel, frames: GraspFrames, row: int) -> str:
         text = "; ".join(html.escape(r) for r in reasons)
         lines.append(f'<div><span class="pg-bad">not feasible</span>: {text}</div>')
     if not statics.singular[row]:
-        per_finger, labels = actuator_columns(hand)
+        per_finger, labels = actuator_columns(hand, statics.actuation_torques.shape[1])
         header = "".join(f"<th>{html.escape(label)}</th>" for label in labels)
         rows = [
             f"<tr><th></th>{header}<th>F<sub>n</sub></th><th>|F<sub>t</sub>|/F<sub>n</sub></th>"
