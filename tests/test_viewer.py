@@ -510,3 +510,12 @@ def test_panel_columns_follow_the_actuation_of_the_result():
     assert per_finger[1] == [3, 4, 5]
     per_finger, labels = actuator_columns(hand, len(hand.actuators))
     assert labels == ["base torque", "cable torque"] and per_finger[2] == [4, 5]
+
+
+def test_shown_pose_uses_the_viewer_actuation():
+    from parallelgrasp.viewer import GraspViewer
+
+    with GraspViewer(serve=False, actuation="full") as viewer:
+        frames = viewer.show([0.05, 0.0, 1.1, 0.0, 0.1, 0.0])
+    assert frames.statics.actuation_torques.shape == (1, 9)
+    assert frames.statics.equilibrium_residual()[0] < 1e-9

@@ -121,8 +121,15 @@ def run(args: argparse.Namespace) -> int:
     method = method_from_args(hand, args)
     joint_limits = args.joint_limits == "model"
     result = map_workspace(
-        hand, slice_from_args(hand, args), design, load, method, joint_limits=joint_limits,
-        actuation=args.actuation, torque_limit=args.torque_limit, progress=True,
+        hand,
+        slice_from_args(hand, args),
+        design,
+        load,
+        method,
+        joint_limits=joint_limits,
+        actuation=args.actuation,
+        torque_limit=args.torque_limit,
+        progress=True,
     )
     serve = not (args.export or args.screenshot)
     with GraspViewer(
@@ -131,6 +138,8 @@ def run(args: argparse.Namespace) -> int:
         load,
         method=method,
         joint_limits=joint_limits,
+        actuation=args.actuation,
+        torque_limit=args.torque_limit,
         serve=serve,
         port=args.port,
         max_frames=args.frames,

@@ -65,6 +65,8 @@ def pose_frames(
     joint_limits: bool,
     design: Design,
     load: Load,
+    actuation: str = "cable",
+    torque_limit: float | None = None,
 ) -> tuple[GraspFrames | None, list[str]]:
     """Grasps of poses ``(N, 6)``, or ``None`` and the reasons when one is unreachable."""
     ik, grasps = reachable_grasps(hand, poses, method, joint_limits)
@@ -80,6 +82,8 @@ def pose_frames(
         grasps.contact_points,
         design,
         load,
+        actuation,
+        torque_limit,
     )
     frames = GraspFrames(
         poses,

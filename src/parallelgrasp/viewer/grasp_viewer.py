@@ -11,6 +11,7 @@ from typing import TextIO
 
 import numpy as np
 
+from ..actuation import check_torque_limit, hand_actuation
 from ..errors import InvalidInput, ParallelGraspError
 from ..kinematics import as_batch, check_rotations, has_closed_form
 from ..model import HandModel, load_hand
@@ -49,6 +50,8 @@ class GraspViewer:
         load: external wrench on the object.
         method: ``"auto"``, ``"closed_form"`` or ``"pinocchio"``, for :meth:`show`.
         joint_limits: :meth:`show` respects the model's joint limits.
+        actuation: ``"cable"`` or ``"full"``, as for :func:`parallelgrasp.map_workspace`.
+        torque_limit: per-actuator limit on |actuation torque| for :meth:`show`.
         serve: start the server (127.0.0.1 only); ``False`` only records the scene, for
             :meth:`export` and :meth:`static_html`.
         port: first web port to try; when busy, the next free one is used (see :attr:`url`).
@@ -71,6 +74,8 @@ class GraspViewer:
         *,
         method: str = "auto",
         joint_limits: bool = True,
+        actuation: str = "cable",
+        torque_limit: float | None = None,
         serve: bool = True,
         port: int = DEFAULT_PORT,
         max_frames: int = DEFAULT_MAX_FRAMES,
@@ -87,6 +92,9 @@ class GraspViewer:
             )
         self.method = method
         self.joint_limits = bool(joint_limits)
+        hand_actuation(self.hand, actuation)  # validates the name
+        self.actuation = actuation
+        self.torque_limit = check_torque_limit(torque_limit)
         if int(max_frames) < 1:
             raise InvalidInput("max_frames", f"need at least 1 configuration, got {max_frames}")
         self.max_frames = int(max_frames)
@@ -138,7 +146,14 @@ class GraspViewer:
         if len(poses) != 1:
             raise InvalidInput("pose", f"show() takes one pose, got {len(poses)}")
         frames, reasons = pose_frames(
-            self.hand, poses, self.method, self.joint_limits, self.design, self.load
+            self.hand,
+            poses,
+            self.method,
+            self.joint_limits,
+            self.design,
+            self.load,
+            self.actuation,
+            self.torque_limit,
         )
         if frames is None:
             values = ", ".join(f"{v:.4g}" for v in poses[0])
