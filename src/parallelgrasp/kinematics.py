@@ -237,6 +237,31 @@ def _closed_form_ik(hand: HandModel, contacts: np.ndarray) -> tuple[np.ndarray, 
     return angles, in_reach
 
 
+def joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Reach of each finger joint, whether it is revolute, and each finger's folded length.
+
+    Returns:
+        ``(n, s)`` the chain length from each joint's origin to the fingertip (the distance
+        from a revolute joint's axis to the tip never exceeds it, so it bounds
+        |d tip / d theta_j|); ``(n, s)`` revolute joints; ``(n,)`` the longest segment minus
+        the others (at least 0), which the tip's distance from the first joint never falls
+        below.
+    """
+    import pinocchio as pin
+
+    model, data = hand.model, hand.model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    reach, periodic, inner = [], [], []
+    for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
+        ids = [model.getJointId(j) for j in finger.joint_names]
+        points = [data.oMi[j].translation for j in ids] + [data.oMf[int(tip)].translation]
+        segments = [np.linalg.norm(b - a) for a, b in zip(points, points[1:], strict=False)]
+        reach.append([sum(segments[j:]) for j in range(len(ids))])
+        periodic.append([model.joints[j].shortname().startswith("JointModelR") for j in ids])
+        inner.append(max(0.0, 2.0 * max(segments) - sum(segments)))
+    return np.array(reach), np.array(periodic), np.array(inner)
+
+
 def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio fingertip linear Jacobians (LOCAL_WORLD_ALIGNED, rows 0:3).
 

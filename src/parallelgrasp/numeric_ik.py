@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ModelError
-from .kinematics import LIMIT_SLACK, fingertip_jacobians, fingertip_positions
+from .kinematics import LIMIT_SLACK, fingertip_jacobians, fingertip_positions, joint_reach
 from .model import HandModel
 
 TABLE_SPACING = np.pi / 16  # [rad] largest step between the numeric IK's seed samples
@@ -47,31 +47,6 @@ class _SeedTable:
     inner_reach: np.ndarray
 
 
-def _joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Reach of each finger joint, whether it is revolute, and each finger's folded length.
-
-    Returns:
-        ``(n, s)`` the chain length from each joint's origin to the fingertip (the distance
-        from a revolute joint's axis to the tip never exceeds it, so it bounds
-        |d tip / d theta_j|); ``(n, s)`` revolute joints; ``(n,)`` the longest segment minus
-        the others (at least 0), which the tip's distance from the first joint never falls
-        below.
-    """
-    import pinocchio as pin
-
-    model, data = hand.model, hand.model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
-    reach, periodic, inner = [], [], []
-    for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
-        ids = [model.getJointId(j) for j in finger.joint_names]
-        points = [data.oMi[j].translation for j in ids] + [data.oMf[int(tip)].translation]
-        segments = [np.linalg.norm(b - a) for a, b in zip(points, points[1:], strict=False)]
-        reach.append([sum(segments[j:]) for j in range(len(ids))])
-        periodic.append([model.joints[j].shortname().startswith("JointModelR") for j in ids])
-        inner.append(max(0.0, 2.0 * max(segments) - sum(segments)))
-    return np.array(reach), np.array(periodic), np.array(inner)
-
-
 @functools.lru_cache(maxsize=32)
 def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     from scipy.spatial import cKDTree
@@ -83,7 +58,7 @@ def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     if joint_limits:
         lower = np.maximum(lower, hand.lower.reshape(n, s))
         upper = np.minimum(upper, hand.upper.reshape(n, s))
-    reach, periodic, inner_reach = _joint_reach(hand)
+    reach, periodic, inner_reach = joint_reach(hand)
     # Samples cover the box, or one full turn about the seed where the box is wider.
     wide = ~np.isfinite(upper - lower) | (periodic & (upper - lower > 2.0 * np.pi))
     table_lower = np.where(wide, seed - np.pi, lower)

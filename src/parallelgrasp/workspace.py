@@ -10,7 +10,7 @@ import numpy as np
 
 from .actuation import solve_actuated
 from .errors import InvalidInput
-from .kinematics import IKSolution, inverse_kinematics, poses_to_transforms
+from .kinematics import IKSolution, inverse_kinematics, joint_reach, poses_to_transforms
 from .model import HandModel
 from .screws import screw_jacobian
 from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design
@@ -89,17 +89,7 @@ def default_position_box(hand: HandModel) -> tuple[float, ...]:
     finger's base, so p lies in the ball of that radius about ``a_k - c~_k``; the box is the
     intersection of those balls' bounding boxes, cut at the palm plane.
     """
-    import pinocchio as pin
-
-    model, data = hand.model, hand.model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
-    reach = []
-    for finger, tip in zip(hand.fingers, hand.tip_frame_ids, strict=True):
-        base = data.oMi[model.getJointId(finger.joint_names[0])].translation
-        links = [data.oMi[model.getJointId(j)].translation for j in finger.joint_names[1:]]
-        points = [base, *links, data.oMf[int(tip)].translation]
-        reach.append(sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:], strict=False)))
-    reach = np.array(reach)[:, None]
+    reach = joint_reach(hand)[0][:, :1]  # chain length from each finger's first joint
     centres = hand.base_points - hand.contact_points
     lower = (centres - reach).max(axis=0)
     upper = (centres + reach).min(axis=0)
@@ -308,8 +298,16 @@ def map_workspace(
     if grasps is None:
         _, grasps = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)
     statics = solve_actuated(
-        hand, grasps.joint_angles, grasps.screws, grasps.positions, grasps.contact_points,
-        design, load, actuation, torque_limit, progress,
+        hand,
+        grasps.joint_angles,
+        grasps.screws,
+        grasps.positions,
+        grasps.contact_points,
+        design,
+        load,
+        actuation,
+        torque_limit,
+        progress,
     )
     count = workspace_slice.sample_count
     kinematic = np.zeros(count, dtype=bool)
