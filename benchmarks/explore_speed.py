@@ -27,7 +27,7 @@ from parallelgrasp.design import design_grid
 from parallelgrasp.design.checkpoint import Checkpoint
 from parallelgrasp.design.sample import DEFAULT_STRIDE, sample_grasps
 from parallelgrasp.design.search import search_grid
-from parallelgrasp.statics import SINGULAR_CONDITION, cable_columns
+from parallelgrasp.statics import SINGULAR_CONDITION, hand_actuation
 from parallelgrasp.workspace import reachable_grasps
 
 
@@ -66,7 +66,7 @@ def plain_counts(hand, sample, sets, load, friction, torque_limit=None, chunk_pa
     external = load.about_palm(sample.positions)
     inward = sample.positions[:, None, :] - sample.contact_points
     normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
-    cables = cable_columns(hand)
+    cables = hand_actuation(hand).pull_only
     model = hand_design(hand)
     reductions = np.array([actuator.reductions[0] for actuator in hand.actuators])
     limit = np.inf if torque_limit is None else torque_limit

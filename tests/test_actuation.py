@@ -7,12 +7,17 @@ import pytest
 from scipy.optimize import linprog
 
 from parallelgrasp import InvalidInput, load_hand, orientation_slice, position_slice
-from parallelgrasp.actuation import hand_actuation, solve_actuated
 from parallelgrasp.cli import main
 from parallelgrasp.kinematics import fingertip_jacobians, has_closed_form
 from parallelgrasp.model import default_model_path
 from parallelgrasp.screws import screw_jacobian
-from parallelgrasp.statics import PAPER_LOAD, hand_design, spring_torques
+from parallelgrasp.statics import (
+    PAPER_LOAD,
+    hand_actuation,
+    hand_design,
+    solve_statics,
+    spring_torques,
+)
 from parallelgrasp.workspace import map_workspace, reachable_grasps
 
 from .builders import paper_hand, variant_hand
@@ -25,8 +30,8 @@ def _grasps(hand, resolution=21, method="closed_form"):
 
 
 def _solve(hand, grasps, **options):
-    return solve_actuated(hand, grasps.joint_angles, grasps.screws, grasps.positions,
-                          grasps.contact_points, **options)
+    return solve_statics(hand, grasps.joint_angles, grasps.screws, grasps.positions,
+                         grasps.contact_points, jacobians=grasps.jacobians, **options)
 
 
 def test_full_actuation_solutions_are_in_equilibrium_and_inside_the_cones():

@@ -30,6 +30,7 @@ STATICS_KEYS = {
 WORKSPACE_KEYS = {
     "slice", "grid_shape", "sample_count", "kinematic_count", "feasible_count",
     "feasible_percent", "singular_count", "max_actuation_torque", "parameters", "seconds",
+    "limit_blocked_count", "contact_model", "actuation",
 }  # fmt: skip
 
 

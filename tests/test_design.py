@@ -13,7 +13,6 @@ import pytest
 
 import parallelgrasp
 from parallelgrasp import PAPER_LOAD, Load, hand_design, make_slice, map_workspace, solve_statics
-from parallelgrasp.actuation import solve_actuated
 from parallelgrasp.cli import main
 from parallelgrasp.design import (
     PAPER_DESIGNS,
@@ -606,7 +605,7 @@ def test_a_killed_run_resumes_to_the_uninterrupted_answer(
 
 # --- torque limits -------------------------------------------------------------------------------
 
-# The fast path and solve_statics / solve_actuated differ only by the rounding of the superposed
+# The fast path and solve_statics differ only by the rounding of the superposed
 # right-hand sides (below 1e-11 on these grasps, see above): a limit farther than this from every
 # torque it is compared with cannot be judged differently by the two paths.
 LIMIT_MARGIN = 1e-9
@@ -628,7 +627,7 @@ def limit_between(torques, quantile):
     ("slice_name", "resolution", "load"),
     [("orientation", 41, PAPER_LOAD), ("position", 15, PALM_LOAD)],
 )
-def test_kernel_with_a_torque_limit_agrees_with_solve_actuated_pair_by_pair(
+def test_kernel_with_a_torque_limit_agrees_with_solve_statics_pair_by_pair(
     monkeypatch, slice_name, resolution, load
 ):
     hand = paper_hand()
@@ -649,7 +648,7 @@ def test_kernel_with_a_torque_limit_agrees_with_solve_actuated_pair_by_pair(
         return {**{n: axes[k][index[k]] for k, n in enumerate(names)}, "r": ratio}
 
     def reference(ratio, axes, index, limit):
-        return solve_actuated(
+        return solve_statics(
             hand,
             grasps.joint_angles[rows],
             grasps.screws[rows],

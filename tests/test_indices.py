@@ -19,10 +19,10 @@ from parallelgrasp.indices import (
     REFERENCE_INDEX,
     GraspIndices,
     actuation_jacobian,
-    friction_margin,
     grasp_indices,
     workspace_indices,
 )
+from parallelgrasp.statics import ContactModel, friction_margin
 
 from .builders import paper_hand, random_reachable_poses
 
@@ -52,7 +52,7 @@ def explicit_actuation_jacobian(screws, ratio):
 
 def test_actuation_jacobian_is_the_coupled_screws():
     hand, design, _, screws, _ = solved_grasps()
-    ja = actuation_jacobian(hand, screws, design.ratio)
+    ja = actuation_jacobian(solved_grasps()[4])
     assert ja.shape == (len(screws), 6, 6)
     # the same sums in another order: only rounding differs
     assert np.abs(ja - explicit_actuation_jacobian(screws, design.ratio)).max() < 1e-12
@@ -60,7 +60,7 @@ def test_actuation_jacobian_is_the_coupled_screws():
 
 def test_determinant_and_singular_values_agree_with_independent_computations():
     hand, design, positions, screws, statics = solved_grasps()
-    indices = grasp_indices(hand, statics, design, positions)
+    indices = grasp_indices(statics, positions)
     ja = explicit_actuation_jacobian(screws, design.ratio)
     determinant = np.linalg.det(ja)
     # relative 1e-9: LU and SVD round differently on matrices with entries of order 1
@@ -77,7 +77,7 @@ def test_determinant_and_singular_values_agree_with_independent_computations():
 
 def test_torque_indices_and_friction_margin():
     hand, design, positions, _, statics = solved_grasps()
-    indices = grasp_indices(hand, statics, design, positions)
+    indices = grasp_indices(statics, positions)
     torques = statics.actuation_torques
     assert np.allclose(indices.mean_actuation_torque, np.abs(torques).sum(axis=1) / 6)
     assert np.array_equal(indices.max_actuation_torque, statics.max_actuation_torque)
@@ -97,12 +97,16 @@ def test_torque_indices_and_friction_margin():
 
 
 def test_friction_margin_of_known_forces():
-    normals = np.array([[[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]])
-    # first finger: 45 degrees off its normal; second: straight along it
-    forces = np.array([[[1.0, 0.0, 1.0], [2.0, 0.0, 0.0]]])
-    margin = friction_margin(forces, normals, 0.7)
+    point = ContactModel("point", 0.7)
+    # contact-frame components (f_n, f_t1, f_t2): 45 degrees off the normal; along it
+    wrenches = np.array([[[1.0, 0.0, 1.0], [2.0, 0.0, 0.0]]])
+    margin = friction_margin(wrenches, point)
     assert margin == pytest.approx([(0.7 - 1.0) / np.sqrt(2.0)])
-    assert np.isnan(friction_margin(np.zeros((1, 2, 3)), normals, 0.7)[0])
+    assert np.isnan(friction_margin(np.zeros((1, 2, 3)), point)[0])
+    # a soft finger's moment counts as mu m_n / gamma of tangential force
+    soft = ContactModel("soft", 0.7, 0.1)
+    twisted = np.array([[[1.0, 0.0, 0.0, 0.1], [2.0, 0.0, 0.0, 0.0]]])
+    assert friction_margin(twisted, soft) == pytest.approx([(0.7 - 0.7) / np.hypot(1, 0.7)])
 
 
 def test_singular_rows_are_nan_and_left_out_of_the_summary():
@@ -113,7 +117,7 @@ def test_singular_rows_are_nan_and_left_out_of_the_summary():
     resolved = solve_statics(
         hand, ik.joint_angles, broken, positions[:20], statics.contact_points[:20], design=design
     )
-    indices = grasp_indices(hand, resolved, design, positions[:20])
+    indices = grasp_indices(resolved, positions[:20])
     assert resolved.singular[0]
     for name in INDEX_NAMES:
         assert np.isnan(indices.values(name)[0]), name
@@ -124,7 +128,7 @@ def test_singular_rows_are_nan_and_left_out_of_the_summary():
 
 def test_summary_statistics_and_spearman():
     hand, design, positions, _, statics = solved_grasps()
-    indices = grasp_indices(hand, statics, design, positions)
+    indices = grasp_indices(statics, positions)
     summary = indices.summary()
     feasible = statics.feasible
     assert summary["feasible_count"] == int(feasible.sum()) > 10
@@ -164,7 +168,7 @@ def test_summary_of_an_empty_or_constant_feasible_set():
 def test_workspace_indices_follow_the_grasps():
     hand = paper_hand()
     result = map_workspace(hand, make_slice(hand, "orientation", 15))
-    indices = workspace_indices(hand, result)
+    indices = workspace_indices(result)
     assert len(indices) == len(result.grasps.indices)
     assert np.array_equal(indices.feasible, result.feasible[result.grasps.indices])
     assert np.allclose(indices.positions, result.slice.poses[result.grasps.indices, :3])
@@ -172,11 +176,9 @@ def test_workspace_indices_follow_the_grasps():
 
 def test_bad_input():
     hand, design, positions, screws, statics = solved_grasps()
-    with pytest.raises(InvalidInput, match=r"screws: expected shape \(N, 6, 9\)"):
-        actuation_jacobian(hand, screws[:, :, :6], 1.0)
     with pytest.raises(InvalidInput, match=r"positions: expected shape \(300, 3\)"):
-        grasp_indices(hand, statics, design, positions[:10])
-    indices = grasp_indices(hand, statics, design, positions)
+        grasp_indices(statics, positions[:10])
+    indices = grasp_indices(statics, positions)
     with pytest.raises(InvalidInput, match="index: expected one of det_ja"):
         indices.values("manipulability")
 
@@ -189,7 +191,7 @@ def test_cli_json(capsys):
     assert out["feasible_count"] == result.feasible_count > 0
     assert out["kinematic_count"] == result.kinematic_count
     assert set(out["indices"]) == set(INDEX_NAMES)
-    expected = workspace_indices(hand, result).summary()
+    expected = workspace_indices(result).summary()
     assert out["indices"]["det_ja"]["min"] == pytest.approx(expected["indices"]["det_ja"]["min"])
     assert out["parameters"]["load_point"] == "object"
     assert out["load"].startswith("F_ext = (0, 0, -1")

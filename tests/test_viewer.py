@@ -505,10 +505,10 @@ def test_panel_columns_follow_the_actuation_of_the_result():
 
     hand = load_hand()
     full = map_workspace(hand, make_slice(hand, "orientation", 7), actuation="full")
-    per_finger, labels = actuator_columns(hand, full.statics.actuation_torques.shape[1])
+    per_finger, labels = actuator_columns(hand, full.statics.actuation)
     assert labels == ["joint1 torque", "joint2 torque", "joint3 torque"]
     assert per_finger[1] == [3, 4, 5]
-    per_finger, labels = actuator_columns(hand, len(hand.actuators))
+    per_finger, labels = actuator_columns(hand, "cable")
     assert labels == ["base torque", "cable torque"] and per_finger[2] == [4, 5]
 
 

@@ -23,6 +23,7 @@ from .builders import paper_hand
 SUMMARY_KEYS = {
     "slice", "grid_shape", "sample_count", "kinematic_count", "feasible_count",
     "feasible_percent", "singular_count", "max_actuation_torque", "parameters", "seconds",
+    "limit_blocked_count", "contact_model", "actuation",
 }  # fmt: skip
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from .errors import InvalidInput, ParallelGraspError
 from .kinematics import as_batch, check_rotations, has_closed_form, rotation_matrices
 from .model import HandModel, load_hand
-from .statics import LOAD_POINTS, Design, Load, hand_design
+from .statics import CONTACT_MODELS, LOAD_POINTS, Design, Load, hand_design
 from .workspace import DEFAULT_RESOLUTION, PAPER_Z, SLICES, WorkspaceSlice, make_slice
 
 
@@ -126,7 +126,40 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="T",
         help="per-actuator limit on |actuation torque| (default: none)",
     )
+    add_contact_arguments(parser)
     add_solver_arguments(parser)
+
+
+def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--contact`` and ``--torsional-friction``."""
+    parser.add_argument(
+        "--contact",
+        choices=CONTACT_MODELS,
+        default="point",
+        help="point: the paper's hard finger (default); soft: also a moment about the normal, "
+        "|m_n| bounded by the elliptic cone sqrt(|f_t|^2 + (mu m_n / gamma)^2) <= mu f_n",
+    )
+    parser.add_argument(
+        "--torsional-friction",
+        type=float,
+        metavar="GAMMA",
+        help="torsional friction coefficient of a soft contact, a length (needs --contact soft)",
+    )
+
+
+def statics_options(args: argparse.Namespace) -> dict[str, object]:
+    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags."""
+    gamma = args.torsional_friction
+    if gamma is not None and args.contact != "soft":
+        raise InvalidInput("--torsional-friction", "applies to --contact soft only")
+    if args.contact == "soft" and gamma is None:
+        raise InvalidInput("--contact soft", "needs --torsional-friction GAMMA (a length)")
+    return {
+        "actuation": args.actuation,
+        "contact": args.contact,
+        "torsional_friction": 0.0 if gamma is None else gamma,
+        "torque_limit": args.torque_limit,
+    }
 
 
 def add_load_arguments(parser: argparse.ArgumentParser) -> None:

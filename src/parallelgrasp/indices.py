@@ -1,10 +1,9 @@
 """Performance indices of grasps (Sec. III.C): the actuation Jacobian, torques, friction margin.
 
-Every index is computed per configuration over a batch. ``J_a^T = J^T C`` is the square
-actuation Jacobian of eq. (6), with ``C`` the hand's coupling matrix at the design's
-transmission ratio; its rows mix forces and moments (about the palm origin), so its condition
-number and singular values depend on the length unit of the model, while the determinant's
-sign and zeros do not.
+Every index is computed per configuration over a batch. ``J_a^T = J^T T`` is the actuation
+Jacobian of eq. (6), with ``T`` the transmission the statics were solved with; its rows mix
+forces and moments (about the palm origin), so its condition number and singular values
+depend on the length unit of the model, while the determinant's sign and zeros do not.
 """
 
 from __future__ import annotations
@@ -15,8 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InvalidInput
-from .model import HandModel
-from .statics import Design, StaticsResult
+from .statics import StaticsResult
 from .workspace import WorkspaceResult
 
 INDEX_NAMES = (
@@ -40,21 +38,17 @@ INDEX_LABELS = {
 REFERENCE_INDEX = "mean_actuation_torque"  # the Spearman correlations are taken against it
 
 
-def actuation_jacobian(hand: HandModel, screws: np.ndarray, ratio: float) -> np.ndarray:
-    """``(N, 6, a)`` J_a^T = J^T C (eq. 6); columns map actuator efforts to object wrenches.
+def actuation_jacobian(statics: StaticsResult) -> np.ndarray:
+    """``(N, 6, a)`` J_a^T = J^T T (eq. 6): columns map actuator efforts to object wrenches.
 
-    Args:
-        hand: the hand (its transmissions give C).
-        screws: ``(N, 6, m)`` J^T, moments about the palm origin; rows of a singular finger
-            may hold NaN and stay NaN.
-        ratio: cable transmission ratio r.
+    ``T`` is the transmission the statics were solved with (the cables at the design's ratio,
+    or a motor a joint); rows of a singular finger hold NaN. A grasp problem without a screw
+    Jacobian (a soft contact) has no J_a^T: NaN.
     """
-    screws = np.asarray(screws, dtype=float)
-    if screws.ndim != 3 or screws.shape[1:] != (6, hand.joint_count):
-        raise InvalidInput(
-            "screws", f"expected shape (N, 6, {hand.joint_count}), got {screws.shape}"
-        )
-    return screws @ hand.coupling_matrix(ratio)
+    transmission = statics.problem.transmission
+    if statics.screws is None:
+        return np.full((len(statics.feasible), 6, transmission.shape[1]), np.nan)
+    return statics.screws @ transmission
 
 
 @dataclass(frozen=True)
@@ -146,53 +140,28 @@ def _spearman(values: np.ndarray, reference: np.ndarray) -> dict[str, float | No
     return {"rho": rho, "p_value": p_value}
 
 
-def friction_margin(
-    fingertip_forces: np.ndarray, contact_normals: np.ndarray, friction: float
-) -> np.ndarray:
-    """``(N,)`` min over fingers of (mu F_n - |F_perp|) / |F_k| (eq. 8 as a signed distance).
-
-    Args:
-        fingertip_forces: ``(N, n, 3)`` force of each finger on the object, palm frame.
-        contact_normals: ``(N, n, 3)`` unit inward contact normals, palm frame.
-        friction: mu.
-
-    Returns:
-        The margin, in [-1 - mu, mu]: the sine-like slack of the worst finger; NaN where a
-        force is NaN or zero.
-    """
-    forces = np.asarray(fingertip_forces, dtype=float)
-    normals = np.asarray(contact_normals, dtype=float)
-    normal = np.einsum("nki,nki->nk", forces, normals)
-    perpendicular = np.linalg.norm(forces - normal[..., None] * normals, axis=2)
-    magnitude = np.linalg.norm(forces, axis=2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        margin = np.where(magnitude > 0, (friction * normal - perpendicular) / magnitude, np.nan)
-    return margin.min(axis=1)
-
-
-def grasp_indices(
-    hand: HandModel, statics: StaticsResult, design: Design, positions: np.ndarray
-) -> GraspIndices:
+def grasp_indices(statics: StaticsResult, positions: np.ndarray) -> GraspIndices:
     """Every index of N solved grasps.
 
     Args:
-        hand: the hand.
-        statics: the statics of the grasps (its screws are J^T).
-        design: the design the statics were solved with (its ratio gives J_a^T).
+        statics: the statics of the grasps (their actuation, contact model and screws).
         positions: ``(N, 3)`` object positions, palm frame.
+
+    det(J_a^T), its condition number and smallest singular value are defined where J_a^T is
+    a square matrix (one actuator per object DoF and a screw Jacobian); NaN elsewhere.
     """
     positions = np.asarray(positions, dtype=float)
     if positions.shape != (len(statics.feasible), 3):
         raise InvalidInput(
             "positions", f"expected shape ({len(statics.feasible)}, 3), got {positions.shape}"
         )
-    ja = actuation_jacobian(hand, statics.screws, design.ratio)
-    usable = ~statics.singular & np.all(np.isfinite(ja), axis=(1, 2))
+    ja = actuation_jacobian(statics)
     count = len(ja)
     determinant = np.full(count, np.nan)
     sigma_min = np.full(count, np.nan)
     condition = np.full(count, np.nan)
-    if usable.any():
+    usable = ~statics.singular & np.all(np.isfinite(ja), axis=(1, 2))
+    if usable.any() and ja.shape[1] == ja.shape[2]:
         singular_values = np.linalg.svd(ja[usable], compute_uv=False)  # descending
         determinant[usable] = np.linalg.det(ja[usable])
         sigma_min[usable] = singular_values[:, -1]
@@ -204,14 +173,12 @@ def grasp_indices(
         min_singular_value=sigma_min,
         mean_actuation_torque=torques.mean(axis=1),
         max_actuation_torque=torques.max(axis=1),
-        friction_margin=friction_margin(
-            statics.fingertip_forces, statics.contact_normals, statics.friction
-        ),
+        friction_margin=statics.friction_margin,
         feasible=statics.feasible.copy(),
         positions=positions,
     )
 
 
-def workspace_indices(hand: HandModel, result: WorkspaceResult) -> GraspIndices:
+def workspace_indices(result: WorkspaceResult) -> GraspIndices:
     """Indices of every reachable grasp of a mapped slice (rows follow ``result.grasps``)."""
-    return grasp_indices(hand, result.statics, result.design, result.grasps.positions)
+    return grasp_indices(result.statics, result.grasps.positions)

@@ -262,16 +262,20 @@ def joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(reach), np.array(periodic), np.array(inner)
 
 
-def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarray, np.ndarray]:
-    """Pinocchio fingertip linear Jacobians (LOCAL_WORLD_ALIGNED, rows 0:3).
+def fingertip_jacobians(
+    hand: HandModel, joint_angles: object, angular: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pinocchio fingertip Jacobians (LOCAL_WORLD_ALIGNED): linear rows, or all six.
 
     Args:
         hand: the hand.
         joint_angles: ``(N, m)`` finger joint angles [rad].
+        angular: also return the angular-velocity rows.
 
     Returns:
-        ``J`` ``(N, n, 3, s)`` columns for the finger's own joints, palm axes, and fingertip
-        positions ``(N, n, 3)``, palm frame.
+        ``J`` ``(N, n, 3, s)`` (``(N, n, 6, s)``, linear then angular, with ``angular``)
+        columns for the finger's own joints, palm axes, and fingertip positions
+        ``(N, n, 3)``, palm frame.
     """
     import pinocchio as pin
 
@@ -292,7 +296,8 @@ def fingertip_jacobians(hand: HandModel, joint_angles: object) -> tuple[np.ndarr
             # Only the fingertip frames: updating each one is cheaper than every frame.
             tips[i, k] = pin.updateFramePlacement(model, data, frames[k]).translation
             jacobians[i, k] = pin.getFrameJacobian(model, data, frames[k], world)
-    jacobians = np.stack([jacobians[:, k, :3][..., columns[k]] for k in range(n)], axis=1)
+    rows = 6 if angular else 3
+    jacobians = np.stack([jacobians[:, k, :rows][..., columns[k]] for k in range(n)], axis=1)
     return jacobians, tips
 
 

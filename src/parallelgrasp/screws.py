@@ -45,6 +45,41 @@ def screws_from_jacobians(
     return _assemble(forces, points), singular.any(axis=1)
 
 
+def finger_jacobians(
+    hand: HandModel, joint_angles: object, method: str = "pinocchio"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fingertip Jacobians, linear and angular, from Pinocchio or in closed form.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` joint angles [rad].
+        method: ``"pinocchio"`` (frame Jacobians, LOCAL_WORLD_ALIGNED) or ``"closed_form"``
+            (the U-R-S finger of eqs. 10-11: joint 1 turns about +z through a_k, joints 2
+            and 3 about z_k through a_k and b_k).
+
+    Returns:
+        ``(N, n, 6, s)`` rows: fingertip linear velocity then the distal link's angular
+        velocity, palm axes, a column per joint of the finger; fingertips ``(N, n, 3)``.
+    """
+    joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
+    if method == "pinocchio":
+        return fingertip_jacobians(hand, joint_angles, angular=True)
+    if method != "closed_form":
+        raise InvalidInput("method", f"expected 'pinocchio' or 'closed_form', got {method!r}")
+    geometry = urs_geometry(hand)
+    tip, knuckle = urs_fingertips(geometry, joint_angles)
+    t1 = joint_angles.reshape(len(joint_angles), -1, 3)[..., 0]
+    up = np.broadcast_to([0.0, 0.0, 1.0], tip.shape)
+    axis = np.stack([np.sin(t1), -np.cos(t1), np.zeros_like(t1)], axis=-1)
+    linear = np.stack(
+        [np.cross(up, tip - geometry.bases), np.cross(axis, tip - geometry.bases),
+         np.cross(axis, tip - knuckle)],
+        axis=-1,
+    )
+    angular = np.stack([up, axis, axis], axis=-1)
+    return np.concatenate([linear, angular], axis=2), tip
+
+
 def screw_jacobian(
     hand: HandModel, joint_angles: object, method: str = "pinocchio"
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -8,12 +8,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .actuation import solve_actuated
 from .errors import InvalidInput
 from .kinematics import IKSolution, inverse_kinematics, joint_reach, poses_to_transforms
 from .model import HandModel
-from .screws import screw_jacobian
-from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design
+from .screws import closed_form_screws, finger_jacobians, screws_from_jacobians
+from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design, solve_statics
 
 SLICES = ("orientation", "position")
 # Samples per swept axis at which the feasible percentage has converged to within 0.3 points
@@ -139,6 +138,7 @@ class Grasps:
         joint_angles: ``(N, m)`` [rad].
         contact_points: ``(N, n, 3)``, palm frame.
         screws: ``(N, 6, m)`` J^T, moments about the palm origin.
+        jacobians: ``(N, n, 6, s)`` fingertip Jacobians, linear then angular rows, palm axes.
     """
 
     indices: np.ndarray
@@ -147,6 +147,15 @@ class Grasps:
     joint_angles: np.ndarray
     contact_points: np.ndarray
     screws: np.ndarray
+    jacobians: np.ndarray
+
+    def rows(self, rows: np.ndarray) -> Grasps:
+        """Some of the grasps."""
+        return Grasps(
+            self.indices[rows], self.positions[rows], self.rotations[rows],
+            self.joint_angles[rows], self.contact_points[rows], self.screws[rows],
+            self.jacobians[rows],
+        )
 
 
 def method_names(method: str) -> tuple[str, str]:
@@ -156,6 +165,25 @@ def method_names(method: str) -> tuple[str, str]:
     if method == "pinocchio":
         return "numeric", "pinocchio"
     raise InvalidInput("method", f"expected 'closed_form' or 'pinocchio', got {method!r}")
+
+
+def grasp_jacobians(
+    hand: HandModel, joint_angles: np.ndarray, method: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fingertip Jacobians ``(N, n, 6, s)`` and screws J^T ``(N, 6, m)`` of grasps.
+
+    ``method`` ``"pinocchio"`` derives both from Pinocchio's frame Jacobians; ``"closed_form"``
+    uses the U-R-S Jacobians and eq. (12).
+    """
+    if not len(joint_angles):
+        return (
+            np.zeros((0, hand.finger_count, 6, hand.joints_per_finger)),
+            np.zeros((0, 6, hand.joint_count)),
+        )
+    jacobians, tips = finger_jacobians(hand, joint_angles, method)
+    if method == "pinocchio":
+        return jacobians, screws_from_jacobians(jacobians[:, :, :3], tips)[0]
+    return jacobians, closed_form_screws(hand, joint_angles)[0]
 
 
 def reachable_grasps(
@@ -173,18 +201,16 @@ def reachable_grasps(
     positions, rotations = poses_to_transforms(poses)
     ik = inverse_kinematics(hand, positions, rotations, method=ik_method, joint_limits=joint_limits)
     indices = np.flatnonzero(ik.reachable)
-    screws, _ = (
-        screw_jacobian(hand, ik.joint_angles[indices], method=screw_method)
-        if indices.size
-        else (np.zeros((0, 6, hand.joint_count)), None)
-    )
+    angles = ik.joint_angles[indices]
+    jacobians, screws = grasp_jacobians(hand, angles, screw_method)
     return ik, Grasps(
         indices,
         positions[indices],
         rotations[indices],
-        ik.joint_angles[indices],
+        angles,
         ik.contact_points[indices],
         screws,
+        jacobians,
     )
 
 
@@ -200,7 +226,8 @@ class WorkspaceResult:
         singular: ``(N,)`` reachable but singular (det J_a^T ~ 0).
         max_actuation_torque: ``(N,)`` max |actuation torque|; NaN outside the kinematic set.
         grasps: the reachable grasps; ``statics`` their solution (rows follow ``grasps.indices``).
-        design, load, method, joint_limits, actuation, torque_limit: what was used.
+        design, load, method, joint_limits: what was used (the actuation, contact model and
+            torque limit are the statics').
         seconds: wall time of the computation.
     """
 
@@ -216,8 +243,21 @@ class WorkspaceResult:
     method: str
     joint_limits: bool
     seconds: float
-    actuation: str = "cable"
-    torque_limit: float | None = None
+
+    @property
+    def actuation(self) -> str:
+        """``"cable"`` or ``"full"``, as the statics were solved."""
+        return self.statics.actuation
+
+    @property
+    def torque_limit(self) -> float | None:
+        """The per-actuator torque limit of the statics, None for none."""
+        return self.statics.torque_limit
+
+    @property
+    def contact_model(self) -> str:
+        """``"point"`` or ``"soft"``, as the statics were solved."""
+        return self.statics.contact_model.name
 
     @property
     def kinematic_count(self) -> int:
@@ -244,6 +284,9 @@ class WorkspaceResult:
             "joint_limits": "model" if self.joint_limits else "ignored (paper: real IK only)",
             "actuation": self.actuation,
             "torque_limit": self.torque_limit,
+            "contact_model": self.contact_model,
+            "torsional_friction": self.statics.contact_model.torsional_friction,
+            "solver": self.statics.solver,
         }
 
     def summary(self) -> dict[str, object]:
@@ -257,6 +300,9 @@ class WorkspaceResult:
             "feasible_count": self.feasible_count,
             "feasible_percent": self.feasible_percent,
             "singular_count": int(self.singular.sum()),
+            "limit_blocked_count": int(self.statics.limit_blocks.sum()),
+            "contact_model": self.contact_model,
+            "actuation": self.actuation,
             "max_actuation_torque": {
                 "min": float(torque.min()) if torque.size else None,
                 "max": float(torque.max()) if torque.size else None,
@@ -276,7 +322,8 @@ def map_workspace(
     joint_limits: bool = True,
     actuation: str = "cable",
     torque_limit: float | None = None,
-    progress: bool = False,
+    contact: str = "point",
+    torsional_friction: float = 0.0,
 ) -> WorkspaceResult:
     """Kinematic and feasible workspace of a slice.
 
@@ -291,13 +338,14 @@ def map_workspace(
             the paper's definition (every real IK solution in the assembly mode).
         actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
         torque_limit: per-actuator limit on |actuation torque| [torque]; None for none.
-        progress: a progress bar on stderr for long redundant-actuation solves.
+        contact: ``"point"`` or ``"soft"``.
+        torsional_friction: a soft finger's gamma [length].
     """
     started = time.perf_counter()
     design = design or hand_design(hand)
     if grasps is None:
         _, grasps = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)
-    statics = solve_actuated(
+    statics = solve_statics(
         hand,
         grasps.joint_angles,
         grasps.screws,
@@ -305,9 +353,11 @@ def map_workspace(
         grasps.contact_points,
         design,
         load,
-        actuation,
-        torque_limit,
-        progress,
+        actuation=actuation,
+        contact=contact,
+        torsional_friction=torsional_friction,
+        torque_limit=torque_limit,
+        jacobians=grasps.jacobians,
     )
     count = workspace_slice.sample_count
     kinematic = np.zeros(count, dtype=bool)
@@ -331,6 +381,4 @@ def map_workspace(
         method,
         joint_limits,
         time.perf_counter() - started,
-        actuation,
-        torque_limit,
     )

@@ -15,9 +15,11 @@ from ..cli import (
     method_from_args,
     print_json,
     slice_from_args,
+    statics_options,
 )
 from ..indices import INDEX_LABELS, INDEX_NAMES, REFERENCE_INDEX, workspace_indices
 from ..workspace import map_workspace
+from .workspace import how_made
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -55,8 +57,9 @@ def run(args: argparse.Namespace) -> int:
         load,
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
+        **statics_options(args),
     )
-    summary = workspace_indices(hand, result).summary()
+    summary = workspace_indices(result).summary()
     if args.plot:
         from ..plots import plot_torque_determinant
 
@@ -88,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         f"({out['feasible_percent']:.2f} %); {load.describe()}"
     )
     print("design: " + ", ".join(f"{k}={v:g}" for k, v in design.describe().items()))
+    print(how_made(result))
     print(
         f"{'index over the feasible set':<26}{'min':>11}{'max':>11}{'mean':>11}{'median':>11}"
         f"  Spearman rho with {INDEX_LABELS[REFERENCE_INDEX]}"

@@ -6,7 +6,6 @@ import argparse
 
 import numpy as np
 
-from ..actuation import hand_actuation, solve_actuated
 from ..cli import (
     add_model_arguments,
     add_pose_arguments,
@@ -17,8 +16,10 @@ from ..cli import (
     method_from_args,
     pose_from_args,
     print_json,
+    statics_options,
 )
-from ..screws import screw_jacobian
+from ..statics import hand_actuation, solve_statics
+from ..workspace import grasp_jacobians
 from .screws import solve_pose
 
 
@@ -40,8 +41,9 @@ def run(args: argparse.Namespace) -> int:
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
     method = method_from_args(hand, args)
-    screws, _ = screw_jacobian(hand, ik.joint_angles, method)
-    result = solve_actuated(
+    jacobians, screws = grasp_jacobians(hand, ik.joint_angles, method)
+    options = statics_options(args)
+    result = solve_statics(
         hand,
         ik.joint_angles,
         screws,
@@ -49,24 +51,30 @@ def run(args: argparse.Namespace) -> int:
         ik.contact_points,
         design,
         load,
-        args.actuation,
-        args.torque_limit,
+        jacobians=jacobians,
+        **options,
     )
     actuation = hand_actuation(hand, args.actuation, design.ratio)
-    n = hand.finger_count
     out = {
         "joint_names": hand.joint_names,
         "joint_angles": ik.joint_angles[0],
+        "actuation": result.actuation,
+        "contact_model": result.contact_model.name,
+        "torsional_friction": result.contact_model.torsional_friction,
         "actuator_names": actuation.names,
-        "actuation_torques": result.actuation_torques[0].reshape(n, -1),
+        "actuation_torques": _per_finger(result.actuation_torques[0], actuation.owner),
         "joint_torques": result.joint_torques[0],
+        "contact_wrenches": result.contact_wrenches[0],
         "fingertip_forces": result.fingertip_forces[0],
         "normal_forces": result.normal_forces[0],
         "tangential_forces": result.tangential_forces[0],
         "cable_tension_positive": result.cable_positive[0],
         "in_friction_cone": result.in_friction_cone[0],
+        "within_torque_limit": bool(result.within_limit[0]),
         "feasible": bool(result.feasible[0]),
         "singular": bool(result.singular[0]),
+        "torque_limit_blocks": bool(result.limit_blocks[0]),
+        "solver": result.solver,
         "equilibrium_residual": result.equilibrium_residual()[0],
         "det_Ja": result.det_ja[0],
         "parameters": {
@@ -74,32 +82,59 @@ def run(args: argparse.Namespace) -> int:
             "load": list(load.wrench),
             "load_point": load.point,
             "method": method,
-            "actuation": args.actuation,
-            "torque_limit": args.torque_limit,
+            **result.describe(),
         },
         "load": load.describe(),
     }
     if args.json:
         print_json(out)
         return 0
+    _print_text(hand, design, load, result)
+    return 0
+
+
+def _per_finger(values: np.ndarray, owner: np.ndarray) -> list[np.ndarray]:
+    """Per finger, the values of its actuators."""
+    return [values[owner == k] for k in range(int(owner.max()) + 1)]
+
+
+def _print_text(hand, design, load, result) -> None:
     print(load.describe())
     print("design: " + ", ".join(f"{k}={v:g}" for k, v in design.describe().items()))
+    how = result.describe()
+    limit = how["torque_limit"]
+    print(
+        f"{how['actuation']} actuation, {result.contact_model.describe()}, "
+        + ("no torque limit" if limit is None else f"torque limit {limit:g}")
+        + f"; {how['solver']} solver"
+    )
     if result.singular[0]:
         print("singular configuration: det(J_a^T) ~ 0, no unique actuation")
-        return 0
+        return
+    if result.limit_blocks[0]:
+        print(
+            f"infeasible because of the torque limit: the grasp needs an actuation torque of "
+            f"{result.max_actuation_torque[0]:.4g}, above {limit:g}"
+            if result.solver == "square"
+            else "infeasible because of the torque limit: without it the grasp is feasible"
+        )
     if np.isnan(result.actuation_torques[0]).all():
         print(
             "no actuation holds the object: equilibrium, friction cones, pull-only cables and "
             "the torque limit cannot all be met"
         )
-        return 0
+        return
+    owner = hand_actuation(hand, result.actuation).owner
+    torques = _per_finger(result.actuation_torques[0], owner)
     for k, finger in enumerate(hand.fingers):
-        torques = result.actuation_torques[0].reshape(n, -1)[k]
         force = result.fingertip_forces[0, k]
+        moment = ""
+        if result.contact_model.components == 4:
+            moment = f"  m_n = {result.contact_wrenches[0, k, 3]:.4f}"
         print(
-            f"{finger.name}: actuation {np.array2string(torques, precision=4)}  "
+            f"{finger.name}: actuation {np.array2string(torques[k], precision=4)}  "
             f"F = {np.array2string(force, precision=4)}  F_n = {result.normal_forces[0, k]:.4f}  "
-            f"|F_t| = {result.tangential_forces[0, k]:.4f}  "
+            f"|F_t| = {result.tangential_forces[0, k]:.4f}{moment}  "
             f"{'cables pull' if result.cable_positive[0, k] else 'a cable PUSHES'}  "
             f"{'in cone' if result.in_friction_cone[0, k] else 'OUTSIDE cone'}"
         )
@@ -107,4 +142,3 @@ def run(args: argparse.Namespace) -> int:
         f"feasible: {bool(result.feasible[0])}   det(J_a^T) = {result.det_ja[0]:.6g}   "
         f"equilibrium residual = {result.equilibrium_residual()[0]:.2e}"
     )
-    return 0

@@ -18,6 +18,7 @@ from ..cli import (
     load_from_args,
     method_from_args,
     slice_from_args,
+    statics_options,
 )
 from ..errors import InvalidInput
 from ..workspace import map_workspace
@@ -127,9 +128,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method,
         joint_limits=joint_limits,
-        actuation=args.actuation,
-        torque_limit=args.torque_limit,
-        progress=True,
+        **statics_options(args),
     )
     serve = not (args.export or args.screenshot)
     with GraspViewer(
@@ -138,8 +137,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method=method,
         joint_limits=joint_limits,
-        actuation=args.actuation,
-        torque_limit=args.torque_limit,
+        **statics_options(args),
         serve=serve,
         port=args.port,
         max_frames=args.frames,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import numpy as np
@@ -13,10 +14,12 @@ from ..cli import (
     add_statics_arguments,
     design_from_args,
     hand_from_args,
+    jsonable,
     load_from_args,
     method_from_args,
     print_json,
     slice_from_args,
+    statics_options,
 )
 from ..errors import InvalidInput
 from ..files import atomic_write
@@ -39,7 +42,8 @@ def save_result(result: WorkspaceResult, path: str) -> None:
     """Write the per-pose arrays to an npz file (temporary name, then rename).
 
     Torques are defined where ``solved`` holds (per grasp: an actuation exists); elsewhere the
-    file holds 0, never NaN.
+    file holds 0, never NaN. ``parameters`` is the JSON of how the map was made (design, load
+    and its reading, method, joint limits, actuation, contact model, torque limit, solver).
     """
     target = Path(path)
     solved = np.isfinite(result.statics.actuation_torques).all(axis=1)
@@ -51,6 +55,7 @@ def save_result(result: WorkspaceResult, path: str) -> None:
             lambda stream: np.savez_compressed(
                 stream,
                 poses=result.slice.poses,
+                parameters=json.dumps(jsonable(result.parameters())),
                 grid_shape=np.array(result.slice.grid_shape),
                 kinematic=result.kinematic,
                 feasible=result.feasible,
@@ -66,6 +71,20 @@ def save_result(result: WorkspaceResult, path: str) -> None:
         )
     except OSError as e:
         raise InvalidInput("--save", f"cannot write {path}: {e.strerror}") from e
+
+
+def how_made(result: WorkspaceResult) -> str:
+    """One line: actuation, contact model, torque limit, solver, and what the limit removed."""
+    limit = result.torque_limit
+    text = (
+        f"{result.actuation} actuation, {result.statics.contact_model.describe()}, "
+        + ("no torque limit" if limit is None else f"torque limit {limit:g}")
+        + f"; {result.statics.solver} solver"
+    )
+    blocked = int(result.statics.limit_blocks.sum())
+    if blocked:
+        text += f"; {blocked} reachable poses infeasible only because of the torque limit"
+    return text
 
 
 def run(args: argparse.Namespace) -> int:
@@ -87,9 +106,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
-        actuation=args.actuation,
-        torque_limit=args.torque_limit,
-        progress=not args.json,
+        **statics_options(args),
     )
     summary = result.summary()
     if args.save:
@@ -117,6 +134,8 @@ def run(args: argparse.Namespace) -> int:
         f"{load.describe()}; {summary['parameters']['joint_limits']} joint limits; "
         f"{result.method}; {result.seconds:.2f} s"
     )
+    if result.actuation != "cable" or result.contact_model != "point" or result.torque_limit:
+        print(how_made(result))
     for name in ("plot", "save"):
         if getattr(args, name):
             print(f"wrote {getattr(args, name)}")

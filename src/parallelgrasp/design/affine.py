@@ -15,13 +15,8 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..model import HandModel
-from ..statics import (
-    SINGULAR_CONDITION,
-    Design,
-    Load,
-    cable_columns,
-    tangent_frames,
-)
+from ..statics import Design, Load, hand_actuation, tangent_frames
+from ..statics.square import solve_nonsingular
 
 BASIS = ("1", "K2", "K2*delta2", "K3", "K3*delta3")
 SPRING_JOINTS = (1, 2)  # joints 2 and 3 of each finger (0-based within the finger)
@@ -41,7 +36,7 @@ class AffineStatics:
     Attributes:
         coefficients: ``(N, Q, 5)``, columns in :data:`BASIS` order.
         valid: ``(N,)`` the grasp is not singular (finite screws, cond(J_a^T) below
-            ``statics.SINGULAR_CONDITION``); invalid grasps are never feasible.
+            ``statics.square.SINGULAR_CONDITION``); invalid grasps are never feasible.
         cable_count, actuator_count, finger_count: ``c``, ``a``, ``n``.
         ratio: the transmission ratio r.
         friction: mu.
@@ -92,30 +87,6 @@ class AffineStatics:
         return feasible, actuation, np.abs(actuation).sum(axis=2)
 
 
-def _solve_nonsingular(ja: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Solve ``ja x = rhs`` ``(N, 6, 6)``, ``(N, 6, b)`` and flag cond_2(ja) <= SINGULAR_CONDITION.
-
-    The flag is exactly ``statics.solve_statics``'s test; the 2-norm condition number (an SVD)
-    is computed only where the cheap bound cond_2 <= |ja|_F |ja^-1|_F does not settle it.
-    """
-    size = ja.shape[1]
-    identity = np.broadcast_to(np.eye(size), ja.shape)
-    try:
-        both = np.linalg.solve(ja, np.concatenate([rhs, identity], axis=2))
-        bound = np.linalg.norm(ja, axis=(1, 2)) * np.linalg.norm(both[:, :, -size:], axis=(1, 2))
-        # 1e-6: room for the rounding of the computed inverse, far above its size here
-        unsure = ~(bound <= SINGULAR_CONDITION * (1.0 - 1e-6))
-    except np.linalg.LinAlgError:  # an exactly singular matrix: decide every row by SVD
-        both, unsure = None, np.ones(len(ja), dtype=bool)
-    valid = np.ones(len(ja), dtype=bool)
-    if unsure.any():
-        valid[unsure] = np.linalg.cond(ja[unsure]) <= SINGULAR_CONDITION
-    if both is None or not valid.all():
-        safe = np.where(valid[:, None, None], ja, identity)
-        return np.linalg.solve(safe, rhs), valid
-    return both[:, :, :-size], valid
-
-
 def affine_statics(
     hand: HandModel,
     joint_angles: np.ndarray,
@@ -160,7 +131,7 @@ def affine_statics(
 
     rhs = -np.einsum("nij,bnj->nib", screws, spring)  # (N, 6, 5)
     rhs[:, :, 0] -= load.about_palm(positions)
-    effort, valid = _solve_nonsingular(ja, rhs)
+    effort, valid = solve_nonsingular(ja, rhs)
     valid &= finite
     joint_torques = np.einsum("ja,nab->njb", coupling, effort) + spring.transpose(1, 2, 0)
     first_reduction = np.array([act.reductions[0] for act in hand.actuators])
@@ -176,7 +147,7 @@ def affine_statics(
         [np.einsum("nki,nkib->nkb", t, forces) for t in (first, second)], axis=2
     ).reshape(batch, 2 * n, -1)
 
-    cables = cable_columns(hand)
+    cables = hand_actuation(hand, "cable").pull_only
     coefficients = np.concatenate([effort[:, cables], actuation, normal_force, tangential], axis=1)
     return AffineStatics(
         np.ascontiguousarray(coefficients),

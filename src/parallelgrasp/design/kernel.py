@@ -19,7 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numba
 import numpy as np
 
-from ..actuation import check_torque_limit
+from ..statics import check_torque_limit
 from .affine import AffineStatics
 
 CHUNKS = 16  # fixed partition of the grasps: the torque sums do not depend on the thread count

@@ -79,11 +79,4 @@ def sample_grasps(
     if sample == "third":
         keep &= sector_mask(hand, workspace_slice)
     rows = np.flatnonzero(keep[grasps.indices])
-    return Grasps(
-        grasps.indices[rows],
-        grasps.positions[rows],
-        grasps.rotations[rows],
-        grasps.joint_angles[rows],
-        grasps.contact_points[rows],
-        grasps.screws[rows],
-    )
+    return grasps.rows(rows)

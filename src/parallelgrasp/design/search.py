@@ -18,9 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..actuation import check_torque_limit
 from ..model import HandModel
-from ..statics import PAPER_LOAD, Load, hand_design
+from ..statics import PAPER_LOAD, Load, check_torque_limit, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
 from .affine import affine_statics
 from .checkpoint import (

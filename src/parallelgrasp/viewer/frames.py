@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..actuation import solve_actuated
 from ..errors import InvalidInput
 from ..model import HandModel
-from ..statics import Design, Load, StaticsResult
+from ..statics import Design, Load, StaticsResult, solve_statics
 from ..workspace import WorkspaceResult, reachable_grasps
 
 
@@ -44,11 +42,7 @@ class GraspFrames:
 
 def statics_rows(statics: StaticsResult, rows: np.ndarray) -> StaticsResult:
     """The statics of some rows (every per-grasp array indexed, scalars kept)."""
-    values = {}
-    for field in dataclasses.fields(statics):
-        value = getattr(statics, field.name)
-        values[field.name] = value[rows] if isinstance(value, np.ndarray) else value
-    return StaticsResult(**values)
+    return statics.rows(rows)
 
 
 def euler_zyx(rotations: np.ndarray) -> np.ndarray:
@@ -65,16 +59,19 @@ def pose_frames(
     joint_limits: bool,
     design: Design,
     load: Load,
-    actuation: str = "cable",
-    torque_limit: float | None = None,
+    **statics_options: object,
 ) -> tuple[GraspFrames | None, list[str]]:
-    """Grasps of poses ``(N, 6)``, or ``None`` and the reasons when one is unreachable."""
+    """Grasps of poses ``(N, 6)``, or ``None`` and the reasons when one is unreachable.
+
+    ``statics_options`` (actuation, contact, torsional_friction, torque_limit) go to
+    :func:`parallelgrasp.statics.solve_statics`.
+    """
     ik, grasps = reachable_grasps(hand, poses, method, joint_limits)
     if not ik.reachable.all():
         names = tuple(f.name for f in hand.fingers)
         first = int(np.flatnonzero(~ik.reachable)[0])
         return None, ik.failures(first, names)
-    statics = solve_actuated(
+    statics = solve_statics(
         hand,
         grasps.joint_angles,
         grasps.screws,
@@ -82,8 +79,8 @@ def pose_frames(
         grasps.contact_points,
         design,
         load,
-        actuation,
-        torque_limit,
+        jacobians=grasps.jacobians,
+        **statics_options,
     )
     frames = GraspFrames(
         poses,

@@ -11,11 +11,18 @@ from typing import TextIO
 
 import numpy as np
 
-from ..actuation import check_torque_limit, hand_actuation
 from ..errors import InvalidInput, ParallelGraspError
 from ..kinematics import as_batch, check_rotations, has_closed_form
 from ..model import HandModel, load_hand
-from ..statics import PAPER_LOAD, Design, Load, hand_design
+from ..statics import (
+    PAPER_LOAD,
+    ContactModel,
+    Design,
+    Load,
+    check_torque_limit,
+    hand_actuation,
+    hand_design,
+)
 from ..workspace import PAPER_Z, WorkspaceResult
 from . import panel, scene, tracks
 from .frames import (
@@ -52,6 +59,7 @@ class GraspViewer:
         joint_limits: :meth:`show` respects the model's joint limits.
         actuation: ``"cable"`` or ``"full"``, as for :func:`parallelgrasp.map_workspace`.
         torque_limit: per-actuator limit on |actuation torque| for :meth:`show`.
+        contact: ``"point"`` or ``"soft"``; torsional_friction: a soft finger's gamma.
         serve: start the server (127.0.0.1 only); ``False`` only records the scene, for
             :meth:`export` and :meth:`static_html`.
         port: first web port to try; when busy, the next free one is used (see :attr:`url`).
@@ -76,6 +84,8 @@ class GraspViewer:
         joint_limits: bool = True,
         actuation: str = "cable",
         torque_limit: float | None = None,
+        contact: str = "point",
+        torsional_friction: float = 0.0,
         serve: bool = True,
         port: int = DEFAULT_PORT,
         max_frames: int = DEFAULT_MAX_FRAMES,
@@ -95,6 +105,8 @@ class GraspViewer:
         hand_actuation(self.hand, actuation)  # validates the name
         self.actuation = actuation
         self.torque_limit = check_torque_limit(torque_limit)
+        ContactModel(contact, self.design.friction, torsional_friction)  # validates
+        self.contact, self.torsional_friction = contact, float(torsional_friction)
         if int(max_frames) < 1:
             raise InvalidInput("max_frames", f"need at least 1 configuration, got {max_frames}")
         self.max_frames = int(max_frames)
@@ -152,8 +164,10 @@ class GraspViewer:
             self.joint_limits,
             self.design,
             self.load,
-            self.actuation,
-            self.torque_limit,
+            actuation=self.actuation,
+            torque_limit=self.torque_limit,
+            contact=self.contact,
+            torsional_friction=self.torsional_friction,
         )
         if frames is None:
             values = ", ".join(f"{v:.4g}" for v in poses[0])

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import HandModel
-from ..statics import Design, Load, StaticsResult, actuator_fingers
+from ..statics import Design, Load, StaticsResult, hand_actuation
 from ..workspace import WorkspaceResult
 from .frames import GraspFrames
 from .meshes import (
@@ -48,20 +48,16 @@ def _degrees(value: float) -> str:
 
 
 def actuator_columns(
-    hand: HandModel, count: int | None = None
+    hand: HandModel, actuation: str = "cable"
 ) -> tuple[list[list[int]], list[str]]:
     """Actuator indices per finger and the column label of each (from the first finger).
 
     Args:
         hand: the hand.
-        count: actuators in the statics result; a fully actuated result has one per joint
-            rather than the model's transmissions.
+        actuation: the statics result's actuation (``"full"``: a motor a joint).
     """
-    names = [a.name for a in hand.actuators]
-    owner = actuator_fingers(hand)
-    if count is not None and count != len(names):
-        names = [f"{joint}_motor" for joint in hand.joint_names]
-        owner = np.arange(hand.joint_count) // hand.joints_per_finger
+    actuators = hand_actuation(hand, actuation)
+    names, owner = actuators.names, actuators.owner
     per_finger = [list(np.flatnonzero(owner == k)) for k in range(hand.finger_count)]
     prefix = hand.fingers[0].name
     labels = []
@@ -83,7 +79,24 @@ def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
             reasons.append(f"{finger.name}: the cable would have to push")
         if not statics.in_friction_cone[row, k]:
             reasons.append(f"{finger.name}: force outside its friction cone")
+    if statics.limit_blocks[row]:
+        reasons.append(f"an actuation torque above the limit {statics.torque_limit:g}")
+    elif not reasons and not statics.feasible[row]:
+        reasons.append("no actuation meets equilibrium, cones, cables and the limit together")
     return reasons
+
+
+def how_made(statics: StaticsResult) -> str:
+    """One line: the actuation, contact model, load reading and torque limit."""
+    limit = statics.torque_limit
+    load = "force at the object centre" if statics.load_point == "object" else (
+        "moment about the palm origin"
+    )
+    return (
+        f"{statics.actuation} actuation &middot; {html.escape(statics.contact_model.describe())}"
+        f" &middot; load: {load} &middot; "
+        + ("no torque limit" if limit is None else f"torque limit {limit:g}")
+    )
 
 
 def slice_title(result: WorkspaceResult) -> str:
@@ -104,6 +117,7 @@ def frame_html(hand: HandModel, frames: GraspFrames, row: int) -> str:
         f"<div>{origin}: p = ({p[0]:+.3f}, {p[1]:+.3f}, {p[2]:+.3f}) &middot; "
         f"yaw {_degrees(p[3])} &middot; pitch {_degrees(p[4])} &middot; roll {_degrees(p[5])}</div>"
     ]
+    lines.append(f'<div class="pg-how">{how_made(statics)}</div>')
     reasons = failure_reasons(hand, statics, row)
     if statics.feasible[row]:
         lines.append(
@@ -115,7 +129,7 @@ def frame_html(hand: HandModel, frames: GraspFrames, row: int) -> str:
         text = "; ".join(html.escape(r) for r in reasons)
         lines.append(f'<div><span class="pg-bad">not feasible</span>: {text}</div>')
     if not statics.singular[row]:
-        per_finger, labels = actuator_columns(hand, statics.actuation_torques.shape[1])
+        per_finger, labels = actuator_columns(hand, statics.actuation)
         header = "".join(f"<th>{html.escape(label)}</th>" for label in labels)
         rows = [
             f"<tr><th></th>{header}<th>F<sub>n</sub></th><th>|F<sub>t</sub>|/F<sub>n</sub></th>"

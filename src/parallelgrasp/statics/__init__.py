@@ -1,0 +1,44 @@
+"""Statics of grasps: loads, designs, transmissions, contact models, the grasp problem, solvers."""
+
+from .contact import CONTACT_MODELS, ContactModel, contact_frames, friction_margin, tangent_frames
+from .design import Design, hand_design, spring_torques
+from .load import LOAD_POINTS, PAPER_LOAD, Load
+from .problem import GraspProblem, build_problem
+from .result import StaticsResult
+from .solve import SOLVERS, solve_problem, solve_statics
+from .square import SINGULAR_CONDITION
+from .transmission import (
+    ACTUATIONS,
+    Actuation,
+    check_torque_limit,
+    finger_joint_positions,
+    hand_actuation,
+    joint_fingers,
+)
+
+__all__ = [
+    "ACTUATIONS",
+    "CONTACT_MODELS",
+    "LOAD_POINTS",
+    "PAPER_LOAD",
+    "SINGULAR_CONDITION",
+    "SOLVERS",
+    "Actuation",
+    "ContactModel",
+    "Design",
+    "GraspProblem",
+    "Load",
+    "StaticsResult",
+    "build_problem",
+    "check_torque_limit",
+    "contact_frames",
+    "finger_joint_positions",
+    "friction_margin",
+    "hand_actuation",
+    "hand_design",
+    "joint_fingers",
+    "solve_problem",
+    "solve_statics",
+    "spring_torques",
+    "tangent_frames",
+]

@@ -1,0 +1,229 @@
+"""A batched barrier method for many small second-order cone programs of one shape.
+
+Each of B problems: minimise the last variable ``z[-1]`` subject to ``L z + l > 0``
+(componentwise) and ``w_k = M_k z + h_k`` inside the second-order cone
+``w_k0 > |w_k[1:]|`` for k = 1..K. Every problem follows the central path of
+``t z[-1] - sum log(L z + l) - sum log(w_k0^2 - |w_k[1:]|^2)`` by damped Newton steps (the
+barrier is self-concordant: a step ``1 / (1 + lambda)`` never leaves the domain and always
+decreases it), t growing by :data:`GROWTH` at each centre. Every iterate is strictly
+feasible; on the central path the objective is within ``nu / t`` of the optimum
+(``nu = r + 2 K``). The loop over problems is compiled and runs on threads: a problem of the
+sizes met here takes about 80 Newton steps of a few microseconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+RUNNING, CONVERGED, BELOW, ABOVE, STALLED = 0, 1, 2, 3, 4
+CENTERED = 1e-7  # Newton decrement^2 / 2 at which a point counts as centred
+GROWTH = 16.0  # t grows by this factor from one centre to the next
+
+
+@dataclass(frozen=True)
+class ConeProgram:
+    """B problems of the same shape.
+
+    Attributes:
+        linear: ``(B, r, p)`` L; linear_offset ``(B, r)`` l.
+        cones: ``(B, K, q, p)`` M; cone_offset ``(B, K, q)`` h.
+    """
+
+    linear: np.ndarray
+    linear_offset: np.ndarray
+    cones: np.ndarray
+    cone_offset: np.ndarray
+
+    @property
+    def parameter(self) -> int:
+        """The barrier parameter nu = r + 2 K."""
+        return self.linear.shape[1] + 2 * self.cones.shape[1]
+
+
+@numba.njit(cache=True, nogil=True)
+def _inside(L, l, M, h, z):  # noqa: D103
+    for i in range(L.shape[0]):
+        s = l[i]
+        for j in range(L.shape[1]):
+            s += L[i, j] * z[j]
+        if not s > 0.0:
+            return False
+    for c in range(M.shape[0]):
+        w0 = h[c, 0]
+        for j in range(M.shape[2]):
+            w0 += M[c, 0, j] * z[j]
+        rest = 0.0
+        for a in range(1, M.shape[1]):
+            w = h[c, a]
+            for j in range(M.shape[2]):
+                w += M[c, a, j] * z[j]
+            rest += w * w
+        if not (w0 > 0.0 and w0 * w0 - rest > 0.0):
+            return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton(L, l, M, h, z, t, grad, hess, w, reflected, direction):  # noqa: D103
+    r, p = L.shape
+    grad[:] = 0.0
+    hess[:, :] = 0.0
+    for i in range(r):
+        s = l[i]
+        for j in range(p):
+            s += L[i, j] * z[j]
+        inv = 1.0 / s
+        for j in range(p):
+            a = L[i, j] * inv
+            grad[j] -= a
+            for k in range(j + 1):
+                hess[j, k] += a * L[i, k] * inv
+    q = M.shape[1]
+    for c in range(M.shape[0]):
+        gap = 0.0
+        for a in range(q):
+            value = h[c, a]
+            for j in range(p):
+                value += M[c, a, j] * z[j]
+            w[a] = value
+            reflected[a] = value if a == 0 else -value
+            gap += value * reflected[a]
+        for j in range(p):
+            projected = 0.0
+            for a in range(q):
+                projected += M[c, a, j] * reflected[a]
+            direction[j] = projected / gap  # M^T J w / D, kept for the outer product
+            grad[j] -= 2.0 * direction[j]
+        for j in range(p):
+            for k in range(j + 1):
+                signed = 0.0
+                for a in range(q):
+                    signed += M[c, a, j] * M[c, a, k] * (1.0 if a == 0 else -1.0)
+                hess[j, k] += 4.0 * direction[j] * direction[k] - 2.0 * signed / gap
+    grad[p - 1] += t
+    largest = 0.0
+    for j in range(p):
+        largest = max(largest, abs(hess[j, j]))
+    for j in range(p):  # Cholesky of the lower triangle, lightly regularised
+        hess[j, j] += 1e-13 * largest
+        for k in range(j + 1):
+            total = hess[j, k]
+            for m in range(k):
+                total -= hess[j, m] * hess[k, m]
+            if j == k:
+                if total <= 0.0:
+                    return -1.0
+                hess[j, j] = np.sqrt(total)
+            else:
+                hess[j, k] = total / hess[k, k]
+    for j in range(p):  # solve L L^T d = -g
+        total = -grad[j]
+        for m in range(j):
+            total -= hess[j, m] * direction[m]
+        direction[j] = total / hess[j, j]
+    for j in range(p - 1, -1, -1):
+        total = direction[j]
+        for m in range(j + 1, p):
+            total -= hess[m, j] * direction[m]
+        direction[j] = total / hess[j, j]
+    decrement = 0.0
+    for j in range(p):
+        decrement -= grad[j] * direction[j]
+    return decrement
+
+
+@numba.njit(cache=True, nogil=True)
+def _minimise_one(  # noqa: D103
+    L, l, M, h, z, nu, relative_gap, stop, stop_below, certify, certify_above, max_steps
+):
+    p = L.shape[1]
+    grad = np.empty(p)
+    hess = np.empty((p, p))
+    direction = np.empty(p)
+    trial = np.empty(p)
+    w = np.empty(M.shape[1])
+    reflected = np.empty(M.shape[1])
+    t = nu / max(1.0, abs(z[p - 1]))
+    for _ in range(max_steps):
+        decrement = _newton(L, l, M, h, z, t, grad, hess, w, reflected, direction)
+        if decrement < 0.0:
+            return STALLED
+        if decrement / 2.0 <= CENTERED:
+            if certify and z[p - 1] - nu / t > certify_above:
+                return ABOVE
+            if nu / t <= relative_gap * max(1.0, abs(z[p - 1])):
+                return CONVERGED
+            t *= GROWTH
+            continue
+        size = np.sqrt(decrement)
+        step = 1.0 if size <= 0.25 else 1.0 / (1.0 + size)
+        for _ in range(40):  # rounding may put a step a hair outside: halve it
+            for j in range(p):
+                trial[j] = z[j] + step * direction[j]
+            if _inside(L, l, M, h, trial):
+                z[:] = trial
+                break
+            step *= 0.5
+        if stop and z[p - 1] < stop_below:
+            return BELOW
+    return STALLED
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _minimise_all(  # noqa: D103
+    L, l, M, h, z, status, nu, relative_gap, stop, stop_below, certify, certify_above, steps
+):
+    for b in numba.prange(len(z)):
+        status[b] = _minimise_one(
+            L[b], l[b], M[b], h[b], z[b], nu, relative_gap, stop, stop_below, certify,
+            certify_above, steps,
+        )
+
+
+def minimise(
+    program: ConeProgram,
+    start: np.ndarray,
+    relative_gap: float = 1e-9,
+    stop_below: float | None = None,
+    certify_above: float | None = None,
+    max_steps: int = 400,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Minimise ``z[-1]`` of every problem from strictly feasible starts.
+
+    Args:
+        program: the problems.
+        start: ``(B, p)`` strictly feasible points.
+        relative_gap: stop when ``nu / t <= relative_gap * max(1, |z[-1]|)``.
+        stop_below: stop a problem as soon as its ``z[-1]`` falls below this (a phase I
+            that has found a strictly feasible point).
+        certify_above: stop a problem once a centred point proves its optimum above this
+            (``z[-1] - nu / t > certify_above``).
+        max_steps: Newton steps per problem at most.
+
+    Returns:
+        ``z (B, p)`` and a status per problem: ``CONVERGED``, ``BELOW``, ``ABOVE`` or
+        ``STALLED`` (no decision within ``max_steps``).
+    """
+    z = np.array(start, dtype=float)
+    status = np.zeros(len(z), dtype=np.int8)
+    if not len(z):
+        return z, status
+    _minimise_all(
+        np.ascontiguousarray(program.linear, dtype=float),
+        np.ascontiguousarray(program.linear_offset, dtype=float),
+        np.ascontiguousarray(program.cones, dtype=float),
+        np.ascontiguousarray(program.cone_offset, dtype=float),
+        z,
+        status,
+        float(program.parameter),
+        float(relative_gap),
+        stop_below is not None,
+        0.0 if stop_below is None else float(stop_below),
+        certify_above is not None,
+        0.0 if certify_above is None else float(certify_above),
+        int(max_steps),
+    )
+    return z, status

@@ -1,0 +1,189 @@
+"""The general grasp problem: any contact model, any transmission, torque limits.
+
+The equilibrium equations ``A [lambda; e] = b`` (:meth:`.problem.GraspProblem.equality_system`)
+leave a family ``x = x0 + N y`` (:mod:`.reduction`). With no freedom (``N`` empty: the square
+case) the solution is unique and is tested as it is. Otherwise the hand is statically
+indeterminate (a soft finger's moments, a fully actuated hand's internal forces) and a grasp
+is feasible when some member has every contact wrench inside its cone, every cable pulling
+and every torque within the limit. Among those we report the one that minimises the largest
+|actuation torque|. Both questions are small second-order cone programs in y, solved for all
+grasps at once (:mod:`.barrier`): a phase I looks for a strictly feasible y (or proves there
+is none), a phase II minimises the largest torque from there.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from . import barrier
+from .problem import GraspProblem
+from .reduction import reduce_equalities
+from .result import StaticsResult, assemble
+
+# Phase I stops once every constraint holds with this slack (in units of the largest load or
+# spring torque); a grasp that is feasible only more tightly still ends feasible when phase I
+# converges with a negative slack.
+PHASE_ONE_SLACK = 1e-6
+# Phase I looks for contact normal forces and actuation torques up to this many times the
+# largest load or spring torque (without a bound, squeezing internal forces has no end and the
+# barrier no centre). The square solver calls a grasp singular at the same scale
+# (cond(J_a^T) > 1e6): beyond it no equilibrium could be promised to 1e-9 either.
+SEARCH_BOUND = 1e6
+
+
+def solve_general(problem: GraspProblem) -> StaticsResult:
+    """Solve every grasp of the problem by its null space and, if it has one, cone programs."""
+    matrix, rhs = problem.equality_system()
+    if matrix.shape[1] > matrix.shape[2]:
+        from ..errors import InvalidInput
+
+        raise InvalidInput(
+            "grasp problem", f"{matrix.shape[1]} equilibrium equations but only "
+            f"{matrix.shape[2]} unknown wrench components and efforts: statically "
+            "overdetermined (add actuators or a contact model with more components)"
+        )
+    scale = np.abs(rhs).max(axis=1)
+    scale = np.where(scale > 0, scale, 1.0)
+    x0, null, regular = reduce_equalities(matrix, rhs / scale[:, None])
+    solution = x0.copy()
+    solved = regular.copy()
+    blocked = None
+    if null.shape[2]:
+        rows = np.flatnonzero(regular)
+        found, y = _feasible_points(problem, x0[rows], null[rows], scale[rows])
+        solved[:] = False
+        solved[rows[found]] = True
+        solution[rows] = x0[rows] + np.einsum("nqd,nd->nq", null[rows], y)
+        if problem.torque_limit is not None:  # would the grasps be held without the limit?
+            blocked = np.zeros(problem.batch, dtype=bool)
+            lost = rows[~found]
+            free = dataclasses.replace(problem, torque_limit=None)
+            blocked[lost] = _strictly_feasible(free, x0[lost], null[lost], scale[lost])
+    solution *= scale[:, None]
+    c = problem.finger_count * problem.components
+    wrenches = solution[:, :c].reshape(problem.batch, problem.finger_count, -1)
+    return assemble(problem, solution[:, c:], wrenches, ~regular, solved, "conic",
+                    limit_blocks=blocked)
+
+
+def _pieces(problem: GraspProblem, x0: np.ndarray, null: np.ndarray):
+    """Cone points, cable efforts and actuation torques as affine maps of y (offset, matrix)."""
+    n, q = problem.finger_count, problem.components
+    c = n * q
+    scales = problem.contact.cone_scales()
+    cone = (
+        (x0[:, :c].reshape(-1, n, q) * scales),
+        (null[:, :c].reshape(len(x0), n, q, -1) * scales[:, None]),
+    )
+    actuation = problem.actuation
+    pulls = np.flatnonzero(actuation.pull_only)
+    cables = (x0[:, c + pulls], null[:, c + pulls])
+    reduction = actuation.first_reduction
+    torques = (x0[:, c:] * reduction, null[:, c:] * reduction[:, None])
+    return cone, cables, torques
+
+
+def _feasible_points(
+    problem: GraspProblem, x0: np.ndarray, null: np.ndarray, scale: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Phase I then phase II; returns which grasps are feasible and their y (zeros elsewhere)."""
+    cone, cables, torques = _pieces(problem, x0, null)
+    limit = None if problem.torque_limit is None else problem.torque_limit / scale
+    batch, d = null.shape[0], null.shape[2]
+    found, z = _phase_one_solve(cone, cables, torques, limit)
+    y = np.zeros((batch, d))
+    rows = np.flatnonzero(found)
+    if rows.size:
+        y[rows] = _phase_two(z[rows, :d], cone, cables, torques, limit, rows)
+    return found, y
+
+
+def _phase_one_solve(cone, cables, torques, limit):
+    """Which grasps have a strictly feasible y, and phase I's points (y, s)."""
+    program, start = _phase_one(cone, cables, torques, limit)
+    z, status = barrier.minimise(program, start, stop_below=-PHASE_ONE_SLACK, certify_above=0.0)
+    found = (status == barrier.BELOW) | ((status == barrier.CONVERGED) & (z[:, -1] < 0))
+    return found, z
+
+
+def _strictly_feasible(problem, x0, null, scale) -> np.ndarray:
+    """``(N,)`` phase I only: some member of the family meets every constraint."""
+    cone, cables, torques = _pieces(problem, x0, null)
+    limit = None if problem.torque_limit is None else problem.torque_limit / scale
+    return _phase_one_solve(cone, cables, torques, limit)[0]
+
+
+def _stack_linear(pieces: list[tuple[np.ndarray, np.ndarray]], batch: int, d: int):
+    offsets = [p[0] for p in pieces]
+    matrices = [p[1] for p in pieces]
+    return (
+        np.concatenate(matrices, axis=1) if matrices else np.zeros((batch, 0, d)),
+        np.concatenate(offsets, axis=1) if offsets else np.zeros((batch, 0)),
+    )
+
+
+def _phase_one(cone, cables, torques, limit):
+    """Min s: every constraint relaxed by s; z = (y, s), started at y = 0."""
+    cone_offset, cone_matrix = cone
+    batch, n, q, d = cone_matrix.shape
+    bound = SEARCH_BOUND if limit is None else np.minimum(SEARCH_BOUND, limit)[:, None]
+    normal = (cone_offset[..., 0], cone_matrix[..., 0, :])  # mu f_n
+    linear = [
+        cables,
+        (bound - torques[0], -torques[1]),
+        (bound + torques[0], torques[1]),
+        (SEARCH_BOUND - normal[0], -normal[1]),
+    ]
+    matrix, offset = _stack_linear(linear, batch, d)
+    violation = np.concatenate(
+        [
+            np.linalg.norm(cone_offset[..., 1:], axis=2) - cone_offset[..., 0],
+            -offset,
+        ],
+        axis=1,
+    ).max(axis=1)
+    relax = np.zeros((q, 1))
+    relax[0] = 1.0
+    program = barrier.ConeProgram(
+        np.concatenate([matrix, np.ones(matrix.shape[:2] + (1,))], axis=2),
+        offset,
+        np.concatenate([cone_matrix, np.broadcast_to(relax, (batch, n, q, 1))], axis=3),
+        cone_offset,
+    )
+    start = np.zeros((batch, d + 1))
+    start[:, -1] = np.maximum(violation, 0.0) + 1.0
+    return program, start
+
+
+def _phase_two(y, cone, cables, torques, limit, rows):
+    """Min t with |actuation torque i| <= t, from the strictly feasible y of phase I."""
+    cone_offset, cone_matrix = (part[rows] for part in cone)
+    batch, n, q, d = cone_matrix.shape
+    torque_offset, torque_matrix = (part[rows] for part in torques)
+    zeros = np.zeros(cone_matrix.shape[:3] + (1,))
+    ones = np.ones(torque_offset.shape + (1,))
+    linear_matrix = [np.concatenate([cables[1][rows], np.zeros(cables[0][rows].shape + (1,))], 2)]
+    linear_offset = [cables[0][rows]]
+    linear_matrix += [np.concatenate([-torque_matrix, ones], 2)]
+    linear_matrix += [np.concatenate([torque_matrix, ones], 2)]
+    linear_offset += [-torque_offset, torque_offset]
+    if limit is not None:
+        row = np.zeros((batch, 1, d + 1))
+        row[..., -1] = -1.0
+        linear_matrix.append(row)
+        linear_offset.append(limit[rows, None])
+    program = barrier.ConeProgram(
+        np.concatenate(linear_matrix, axis=1),
+        np.concatenate(linear_offset, axis=1),
+        np.concatenate([cone_matrix, zeros], axis=3),
+        cone_offset,
+    )
+    largest = np.abs(torque_offset + np.einsum("nad,nd->na", torque_matrix, y)).max(axis=1)
+    slack = 1e-3 * np.maximum(largest, 1e-3)
+    start_t = largest + slack
+    if limit is not None:
+        start_t = np.minimum(start_t, 0.5 * (largest + limit[rows]))
+    z, _ = barrier.minimise(program, np.c_[y, start_t])
+    return z[:, :d]

@@ -1,0 +1,211 @@
+"""The grasp problem: one formulation of the statics of N grasps, for every solver.
+
+Unknowns: the contact wrenches ``lambda`` (``q`` components a contact, in its contact frame,
+see :mod:`.contact`) and the actuator efforts ``e``. Equations:
+
+- object equilibrium ``G lambda + F_ext = 0``, ``G`` the grasp matrix (moments about the
+  palm origin);
+- joint equilibrium ``J_h^T lambda = T e + c_tau``, ``J_h`` the hand Jacobian (the
+  contact-frame velocity components of each fingertip per joint rate), ``T`` the
+  motor-to-joint transmission, ``c_tau = -K (theta - delta)`` the springs.
+
+Constraints: every contact wrench in its cone, every cable pulling (``e > 0``) and, with a
+limit, every ``|actuation torque| <= T_max``. With point contacts, fingers whose ``J_h`` block
+is square and as many actuators as the object's six DoF, the problem is square: the paper's
+screw Jacobian ``J^T = G J_h^-T`` gives the unique solution (:mod:`.square`). Otherwise the
+efforts and wrenches form a family and feasibility is the existence of a member inside the
+cones (:mod:`.general`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..kinematics import as_batch
+from ..model import HandModel
+from .contact import ContactModel, contact_frames
+from .design import Design, spring_torques
+from .load import Load
+from .transmission import Actuation, check_torque_limit, joint_fingers
+
+
+@dataclass(frozen=True)
+class GraspProblem:
+    """The statics of N grasps under one actuation, contact model, load and torque limit.
+
+    Attributes:
+        grasp_matrix: ``(N, 6, n q)`` G; column ``(d, c_k x d)`` for a force component along
+            ``d`` of contact k, ``(0, n_k)`` for its moment about the normal; palm frame.
+        hand_jacobian: ``(N, n q, m)`` J_h, rows in the order of G's columns.
+        transmission: ``(m, a)`` T.
+        spring_torques: ``(N, m)`` c_tau.
+        external_wrench: ``(N, 6)`` F_ext, moments about the palm origin.
+        frames: ``(N, n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame.
+        contact_points: ``(N, n, 3)``; positions ``(N, 3)`` object centres; palm frame.
+        actuation: the actuators (names, pull-only cables, reductions, fingers).
+        contact: the contact model (``q = contact.solved_components``).
+        load: the load, as given (its reading of the moment).
+        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        screws: ``(N, 6, m)`` the paper's J^T where the caller has it (the square fast
+            path), else None.
+    """
+
+    grasp_matrix: np.ndarray
+    hand_jacobian: np.ndarray
+    transmission: np.ndarray
+    spring_torques: np.ndarray
+    external_wrench: np.ndarray
+    frames: np.ndarray
+    contact_points: np.ndarray
+    positions: np.ndarray
+    actuation: Actuation
+    contact: ContactModel
+    load: Load
+    torque_limit: float | None = None
+    screws: np.ndarray | None = None
+
+    def rows(self, rows: np.ndarray) -> GraspProblem:
+        """The problem of some grasps."""
+        per_grasp = (
+            "grasp_matrix", "hand_jacobian", "spring_torques", "external_wrench", "frames",
+            "contact_points", "positions",
+        )
+        values = {name: getattr(self, name)[rows] for name in per_grasp}
+        if self.screws is not None:
+            values["screws"] = self.screws[rows]
+        return dataclasses.replace(self, **values)
+
+    @property
+    def batch(self) -> int:
+        """Number of grasps N."""
+        return len(self.grasp_matrix)
+
+    @property
+    def finger_count(self) -> int:
+        """Number of contacts n."""
+        return self.frames.shape[1]
+
+    @property
+    def components(self) -> int:
+        """Unknown wrench components per contact q."""
+        return self.contact.solved_components
+
+    @property
+    def is_square(self) -> bool:
+        """Point-like contacts, square J_h blocks and one actuator per object DoF."""
+        q, m = self.components, self.hand_jacobian.shape[2]
+        return q == 3 and self.finger_count * q == m and self.actuation.count == 6
+
+    def equality_system(self) -> tuple[np.ndarray, np.ndarray]:
+        """``A (N, 6 + m, n q + a)`` and ``b (N, 6 + m)`` with ``A [lambda; e] = b``."""
+        batch, m, a = self.batch, self.transmission.shape[0], self.actuation.count
+        top = np.concatenate([self.grasp_matrix, np.zeros((batch, 6, a))], axis=2)
+        bottom = np.concatenate(
+            [
+                self.hand_jacobian.transpose(0, 2, 1),
+                -np.broadcast_to(self.transmission, (batch, m, a)),
+            ],
+            axis=2,
+        )
+        return (
+            np.concatenate([top, bottom], axis=1),
+            np.concatenate([-self.external_wrench, self.spring_torques], axis=1),
+        )
+
+
+def grasp_matrix(frames: np.ndarray, contact_points: np.ndarray, moments: bool) -> np.ndarray:
+    """``(N, 6, n q)`` G from contact frames ``(N, n, 3, 3)`` and points ``(N, n, 3)``."""
+    forces = np.concatenate([frames, np.cross(contact_points[:, :, None, :], frames)], axis=3)
+    columns = [forces]  # (N, n, 3, 6): a row per force direction
+    if moments:
+        normals = frames[:, :, :1, :]
+        columns.append(np.concatenate([np.zeros_like(normals), normals], axis=3))
+    wrenches = np.concatenate(columns, axis=2)  # (N, n, q, 6)
+    return wrenches.reshape(len(frames), -1, 6).transpose(0, 2, 1)
+
+
+def hand_jacobian(
+    hand: HandModel, jacobians: np.ndarray, frames: np.ndarray, moments: bool
+) -> np.ndarray:
+    """``(N, n q, m)`` J_h from fingertip Jacobians ``(N, n, 6, s)`` and contact frames.
+
+    Row ``d . v_k`` for a force direction d of contact k, ``n_k . omega_k`` for its moment.
+    """
+    batch, n = frames.shape[:2]
+    q = 4 if moments else 3
+    fingers = joint_fingers(hand)
+    rows = np.zeros((batch, n, q, hand.joint_count))
+    for k in range(n):
+        columns = np.flatnonzero(fingers == k)
+        rows[:, k, :3][..., columns] = np.einsum("nij,njs->nis", frames[:, k], jacobians[:, k, :3])
+        if moments:
+            rows[:, k, 3][..., columns] = np.einsum(
+                "ni,nis->ns", frames[:, k, 0], jacobians[:, k, 3:]
+            )
+    return rows.reshape(batch, n * q, hand.joint_count)
+
+
+def build_problem(
+    hand: HandModel,
+    joint_angles: object,
+    jacobians: np.ndarray,
+    positions: object,
+    contact_points: object,
+    design: Design,
+    load: Load,
+    actuation: Actuation,
+    contact: ContactModel,
+    torque_limit: float | None = None,
+    screws: np.ndarray | None = None,
+) -> GraspProblem:
+    """The grasp problem of N grasps.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` [rad].
+        jacobians: ``(N, n, 6, s)`` fingertip Jacobians, linear then angular rows, palm axes
+            (:func:`parallelgrasp.screws.finger_jacobians`).
+        positions: ``(N, 3)`` object centres, palm frame.
+        contact_points: ``(N, n, 3)`` contact points, palm frame.
+        design: springs (and the ratio ``actuation`` was built with).
+        load: the external wrench.
+        actuation: the actuators (:func:`.transmission.hand_actuation`).
+        contact: the contact model.
+        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        screws: ``(N, 6, m)`` J^T for the square fast path, when known.
+    """
+    joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
+    positions = as_batch(positions, "position", (3,))
+    contacts = as_batch(contact_points, "contact_points", (hand.finger_count, 3))
+    batch = len(joint_angles)
+    jacobians = np.asarray(jacobians, dtype=float)
+    if jacobians.shape[:3] != (batch, hand.finger_count, 6):
+        raise InvalidInput(
+            "jacobians", f"expected shape ({batch}, {hand.finger_count}, 6, s), got "
+            f"{jacobians.shape}"
+        )
+    if screws is not None and np.shape(screws) != (batch, 6, hand.joint_count):
+        raise InvalidInput(
+            "screws", f"expected shape ({batch}, 6, {hand.joint_count}), got {np.shape(screws)}"
+        )
+    frames = contact_frames(positions, contacts)
+    moments = contact.transmits_moment
+    return GraspProblem(
+        grasp_matrix=grasp_matrix(frames, contacts, moments),
+        hand_jacobian=hand_jacobian(hand, jacobians, frames, moments),
+        transmission=actuation.coupling,
+        spring_torques=spring_torques(design, joint_angles),
+        external_wrench=load.about_palm(positions),
+        frames=frames,
+        contact_points=contacts,
+        positions=positions,
+        actuation=actuation,
+        contact=contact,
+        load=load,
+        torque_limit=check_torque_limit(torque_limit),
+        screws=None if screws is None else np.asarray(screws, dtype=float),
+    )

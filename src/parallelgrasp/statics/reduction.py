@@ -1,0 +1,125 @@
+"""The equilibrium equations of N grasps as a particular solution plus a null space.
+
+``A x = b`` with ``A (N, r, q)``, ``r <= q``: a compiled Householder QR of ``A^T`` per grasp
+gives ``x = x0 + N y`` with ``N (N, q, q - r)`` orthonormal, and a bound on cond_2(A). LAPACK's
+batched SVD costs about 70 us for a 15 x 18 matrix here; this loop about 3 us.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+# cond(A) above this: the equilibrium equations are singular (see square.SINGULAR_CONDITION).
+SINGULAR_CONDITION = 1e6
+
+
+@numba.njit(cache=True, nogil=True)
+def _reduce_one(a, b, x0, null):  # noqa: D103
+    # a (r, q), b (r,); returns |R^-1|_F (inf if rank-deficient); fills x0 (q,), null (q, q-r)
+    r, q = a.shape
+    m = a.T.copy()  # (q, r)
+    vs = np.zeros((r, q))
+    for j in range(r):
+        norm = 0.0
+        for i in range(j, q):
+            norm += m[i, j] * m[i, j]
+        norm = np.sqrt(norm)
+        if norm == 0.0:
+            return np.inf
+        alpha = -norm if m[j, j] >= 0 else norm
+        for i in range(j, q):
+            vs[j, i] = m[i, j]
+        vs[j, j] -= alpha
+        vnorm = 0.0
+        for i in range(j, q):
+            vnorm += vs[j, i] * vs[j, i]
+        vnorm = np.sqrt(vnorm)
+        for i in range(j, q):
+            vs[j, i] /= vnorm
+        for c in range(j, r):
+            dot = 0.0
+            for i in range(j, q):
+                dot += vs[j, i] * m[i, c]
+            for i in range(j, q):
+                m[i, c] -= 2.0 * vs[j, i] * dot
+    scale = 0.0
+    for j in range(r):
+        scale = max(scale, abs(m[j, j]))
+    for j in range(r):
+        if abs(m[j, j]) <= 1e-300 + 1e-15 * scale:
+            return np.inf
+    # R^T y = b (forward substitution), then x0 = Q[:, :r] y
+    y = np.zeros(q)
+    for i in range(r):
+        total = b[i]
+        for k in range(i):
+            total -= m[k, i] * y[k]
+        y[i] = total / m[i, i]
+    # Q = H_0 ... H_{r-1}: apply to [y | e_r .. e_{q-1}] from the last reflector to the first
+    block = np.zeros((q, q - r + 1))
+    block[:, 0] = y
+    for c in range(q - r):
+        block[r + c, c + 1] = 1.0
+    for j in range(r - 1, -1, -1):
+        for c in range(q - r + 1):
+            dot = 0.0
+            for i in range(j, q):
+                dot += vs[j, i] * block[i, c]
+            for i in range(j, q):
+                block[i, c] -= 2.0 * vs[j, i] * dot
+    x0[:] = block[:, 0]
+    null[:, :] = block[:, 1:]
+    # |R^-1|_F by back substitution, column by column
+    total = 0.0
+    column = np.zeros(r)
+    for c in range(r):
+        for i in range(r - 1, -1, -1):
+            value = 1.0 if i == c else 0.0
+            for k in range(i + 1, r):
+                value -= m[i, k] * column[k]
+            column[i] = value / m[i, i]
+        for i in range(r):
+            total += column[i] * column[i]
+            column[i] = 0.0
+    return np.sqrt(total)
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _reduce(a, b, x0, null, inverse_norm):  # noqa: D103
+    for g in numba.prange(a.shape[0]):
+        inverse_norm[g] = _reduce_one(a[g], b[g], x0[g], null[g])
+
+
+def reduce_equalities(
+    matrix: np.ndarray, rhs: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Particular solutions, null spaces and a nonsingular mask of ``A x = b``.
+
+    Args:
+        matrix: ``(N, r, q)`` A with ``r <= q``; non-finite rows make the grasp singular.
+        rhs: ``(N, r)`` b.
+
+    Returns:
+        ``x0 (N, q)`` with ``A x0 = b``, ``null (N, q, q - r)`` orthonormal with
+        ``A null = 0``, and ``regular (N,)``: cond_2(A) <= :data:`SINGULAR_CONDITION`
+        (singular rows hold zeros).
+    """
+    batch, r, q = matrix.shape
+    finite = np.all(np.isfinite(matrix), axis=(1, 2)) & np.all(np.isfinite(rhs), axis=1)
+    a = np.ascontiguousarray(np.where(finite[:, None, None], matrix, 0.0))
+    b = np.ascontiguousarray(np.where(finite[:, None], rhs, 0.0))
+    x0 = np.zeros((batch, q))
+    null = np.zeros((batch, q, q - r))
+    inverse_norm = np.empty(batch)
+    _reduce(a, b, x0, null, inverse_norm)
+    # cond_2(A) <= |A|_F |A^+|_F = |A|_F |R^-1|_F; an SVD settles only the rows it does not
+    with np.errstate(invalid="ignore", over="ignore"):
+        bound = np.linalg.norm(a, axis=(1, 2)) * inverse_norm
+    regular = finite & np.isfinite(inverse_norm)
+    unsure = regular & ~(bound <= SINGULAR_CONDITION * (1.0 - 1e-6))
+    if unsure.any():
+        regular[unsure] = np.linalg.cond(a[unsure]) <= SINGULAR_CONDITION
+    x0[~regular] = 0.0
+    null[~regular] = 0.0
+    return x0, null, regular

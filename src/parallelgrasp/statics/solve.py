@@ -1,0 +1,119 @@
+"""Solve the statics of N grasps: build the grasp problem, pick its solver."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..model import HandModel
+from .contact import ContactModel
+from .design import Design, hand_design
+from .general import solve_general
+from .load import PAPER_LOAD, Load
+from .problem import GraspProblem, build_problem
+from .result import StaticsResult
+from .square import solve_square
+from .transmission import hand_actuation
+
+SOLVERS = ("auto", "square", "conic")
+
+
+def solve_problem(problem: GraspProblem, solver: str = "auto") -> StaticsResult:
+    """Solve a grasp problem.
+
+    Args:
+        problem: the grasps.
+        solver: ``"square"`` (eq. 6, needs a square problem with screws), ``"conic"`` (the
+            general problem) or ``"auto"`` (square where it applies).
+    """
+    if solver not in SOLVERS:
+        raise InvalidInput("solver", f"expected one of {', '.join(SOLVERS)}, got {solver!r}")
+    if solver == "auto":
+        solver = "square" if problem.is_square and problem.screws is not None else "conic"
+    if solver == "square":
+        return solve_square(problem)
+    return solve_general(problem)
+
+
+def screw_jacobians(screws: np.ndarray, finger_count: int) -> np.ndarray:
+    """``(N, n, 6, s)`` fingertip Jacobians of point-contact fingers from their screws.
+
+    The force block of finger k is ``J_k^-T``, so ``J_k = (F_k)^-T``; the angular rows are
+    unknown (zero) and unused by point contacts. NaN screws give NaN Jacobians.
+    """
+    batch, _, m = screws.shape
+    forces = screws[:, :3, :].reshape(batch, 3, finger_count, -1).transpose(0, 2, 1, 3)
+    finite = np.all(np.isfinite(forces), axis=(2, 3))
+    safe = np.where(finite[..., None, None], forces, np.eye(3))
+    finite &= np.linalg.cond(safe) < 1e10  # a degenerate force block: no finger Jacobian
+    safe = np.where(finite[..., None, None], safe, np.eye(3))
+    linear = np.swapaxes(np.linalg.inv(safe), 2, 3)
+    linear = np.where(finite[..., None, None], linear, np.nan)
+    return np.concatenate([linear, np.zeros_like(linear)], axis=2)
+
+
+def solve_statics(
+    hand: HandModel,
+    joint_angles: object,
+    screws: np.ndarray | None,
+    positions: object,
+    contact_points: object,
+    design: Design | None = None,
+    load: Load = PAPER_LOAD,
+    *,
+    actuation: str = "cable",
+    contact: str = "point",
+    torsional_friction: float = 0.0,
+    torque_limit: float | None = None,
+    jacobians: np.ndarray | None = None,
+    solver: str = "auto",
+) -> StaticsResult:
+    """Statics of N grasps: efforts, joint torques, contact wrenches, cones.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` grasp joint angles [rad].
+        screws: ``(N, 6, m)`` J^T (:func:`parallelgrasp.screws.screw_jacobian`), for the
+            square fast path; None to use ``jacobians`` only.
+        positions: ``(N, 3)`` object positions p, palm frame.
+        contact_points: ``(N, n, 3)`` contact points c_k, palm frame.
+        design: springs, ratio and mu; the model's own when omitted.
+        load: the external wrench.
+        actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
+        contact: ``"point"`` or ``"soft"``.
+        torsional_friction: gamma of a soft contact [length].
+        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        jacobians: ``(N, n, 6, s)`` fingertip Jacobians
+            (:func:`parallelgrasp.screws.finger_jacobians`); derived from the screws for
+            point contacts when omitted.
+        solver: ``"auto"``, ``"square"`` or ``"conic"`` (:func:`solve_problem`).
+    """
+    design = design or hand_design(hand)
+    model = ContactModel(contact, design.friction, torsional_friction)
+    if screws is not None and np.shape(screws) != (len(np.atleast_2d(joint_angles)), 6,
+                                                   hand.joint_count):
+        raise InvalidInput(
+            "screws", f"expected shape ({len(np.atleast_2d(joint_angles))}, 6, "
+            f"{hand.joint_count}), got {np.shape(screws)}"
+        )
+    if jacobians is None:
+        if screws is None or model.transmits_moment:
+            raise InvalidInput(
+                "jacobians", "a soft contact (or a call without screws) needs the fingertip "
+                "Jacobians"
+            )
+        jacobians = screw_jacobians(np.asarray(screws, dtype=float), hand.finger_count)
+    problem = build_problem(
+        hand,
+        joint_angles,
+        jacobians,
+        positions,
+        contact_points,
+        design,
+        load,
+        hand_actuation(hand, actuation, design.ratio),
+        model,
+        torque_limit,
+        screws,
+    )
+    return solve_problem(problem, solver)

@@ -1,0 +1,283 @@
+"""One grasp problem under every solver: square vs general, soft contact, provenance."""
+
+import functools
+import json
+
+import numpy as np
+import pytest
+
+from parallelgrasp import make_slice, map_workspace
+from parallelgrasp.cli import main
+from parallelgrasp.errors import InvalidInput
+from parallelgrasp.screws import finger_jacobians
+from parallelgrasp.statics import (
+    ContactModel,
+    build_problem,
+    hand_actuation,
+    hand_design,
+    solve_problem,
+    solve_statics,
+)
+from parallelgrasp.statics.contact import in_cone
+from parallelgrasp.statics.reduction import reduce_equalities
+from parallelgrasp.workspace import reachable_grasps
+
+from .builders import paper_hand, variant_hand
+
+# The square solve and the null-space solve round differently; both errors grow like
+# cond(A) |x| 1e-16 with cond <= 1e6 (the singular threshold): 1e-9 relative to max(1, |x|).
+AGREEMENT = 1e-9
+EQUILIBRIUM = 1e-9
+GAMMAS = (0.0, 0.005, 0.02, 0.05, 0.1)
+
+
+@functools.cache
+def slice_grasps(name, resolution=None):
+    hand = paper_hand()
+    return hand, reachable_grasps(hand, make_slice(hand, name, resolution).poses)[1]
+
+
+def solve(grasps, **options):
+    hand = paper_hand()
+    return solve_statics(
+        hand, grasps.joint_angles, grasps.screws, grasps.positions, grasps.contact_points,
+        jacobians=grasps.jacobians, **options,
+    )
+
+
+@pytest.mark.parametrize("name", ["orientation", "position"])
+def test_general_path_equals_the_square_path_on_the_default_slices(name):
+    _, grasps = slice_grasps(name)
+    square = solve(grasps, solver="square")
+    general = solve(grasps, solver="conic")
+    assert square.solver == "square" and general.solver == "conic"
+    assert square.feasible.sum() > 1000
+    assert np.array_equal(square.feasible, general.feasible)
+    assert np.array_equal(square.singular, general.singular)
+    ok = ~square.singular
+    for field in ("efforts", "actuation_torques", "joint_torques", "contact_wrenches",
+                  "fingertip_forces"):
+        ours, theirs = getattr(general, field)[ok], getattr(square, field)[ok]
+        assert np.all(np.abs(ours - theirs) <= AGREEMENT * np.maximum(1.0, np.abs(theirs))), field
+    assert general.equilibrium_residual()[general.feasible].max() < EQUILIBRIUM
+
+
+def test_screw_jacobian_is_the_grasp_matrix_times_the_inverse_hand_jacobian():
+    hand, grasps = slice_grasps("orientation", 31)
+    for method in ("pinocchio", "closed_form"):
+        jacobians, _ = finger_jacobians(hand, grasps.joint_angles, method)
+        problem = build_problem(
+            hand, grasps.joint_angles, jacobians, grasps.positions, grasps.contact_points,
+            hand_design(hand), solve_statics.__defaults__[1], hand_actuation(hand),
+            ContactModel("point", hand.friction),
+        )
+        screws = problem.grasp_matrix @ np.linalg.inv(problem.hand_jacobian).transpose(0, 2, 1)
+        assert np.abs(screws - grasps.screws).max() < 1e-9, method
+
+
+def test_closed_form_jacobians_match_pinocchio_and_finite_differences():
+    hand, grasps = slice_grasps("orientation", 15)
+    angles = grasps.joint_angles
+    closed, tips = finger_jacobians(hand, angles, "closed_form")
+    pinocchio, pin_tips = finger_jacobians(hand, angles, "pinocchio")
+    assert np.abs(closed - pinocchio).max() < 1e-12
+    assert np.abs(tips - pin_tips).max() < 1e-12
+    step = 1e-6  # central differences: truncation ~1e-12, rounding ~1e-10
+    for j in range(hand.joint_count):
+        shift = np.zeros(hand.joint_count)
+        shift[j] = step
+        ahead = finger_jacobians(hand, angles + shift, "closed_form")[1]
+        behind = finger_jacobians(hand, angles - shift, "closed_form")[1]
+        k, column = divmod(j, 3)
+        numeric = (ahead[:, k] - behind[:, k]) / (2 * step)
+        assert np.abs(numeric - closed[:, k, :3, column]).max() < 1e-7
+
+
+@functools.cache
+def soft_results(name):
+    _, grasps = slice_grasps(name, 61 if name == "orientation" else 21)
+    point = solve(grasps)
+    return point, {gamma: solve(grasps, contact="soft", torsional_friction=gamma)
+                   for gamma in GAMMAS}
+
+
+@pytest.mark.parametrize("name", ["orientation", "position"])
+def test_soft_contact_grows_the_feasible_set_from_the_point_contact_one(name):
+    point, soft = soft_results(name)
+    assert np.array_equal(soft[0.0].feasible, point.feasible)  # gamma = 0 is the point contact
+    counts = [int(soft[g].feasible.sum()) for g in GAMMAS]
+    assert counts == sorted(counts) and counts[-1] > counts[0]
+    for smaller, larger in zip(GAMMAS, GAMMAS[1:], strict=False):
+        assert not np.any(soft[smaller].feasible & ~soft[larger].feasible)
+
+
+@pytest.mark.parametrize("name", ["orientation", "position"])
+def test_soft_solutions_are_in_equilibrium_and_inside_their_cones(name):
+    _, soft = soft_results(name)
+    for gamma in GAMMAS[1:]:
+        result = soft[gamma]
+        ok = result.feasible
+        assert result.contact_wrenches.shape[2] == 4
+        assert result.equilibrium_residual()[ok].max() < EQUILIBRIUM
+        assert result.fingertip_wrench_residual()[ok].max() < EQUILIBRIUM
+        assert in_cone(result.contact_wrenches[ok], result.contact_model).all()
+        assert np.all(result.efforts[ok][:, result.problem.actuation.pull_only] > 0)
+        assert np.abs(result.contact_wrenches[ok][..., 3]).max() > 0  # moments are used
+
+
+def test_soft_min_max_torque_matches_an_independent_conic_solver():
+    import clarabel
+    import scipy.sparse as sparse
+
+    point, soft = soft_results("orientation")
+    result = soft[0.05]
+    problem = result.problem
+    rng = np.random.default_rng(5)
+    rows = rng.choice(np.flatnonzero(result.feasible & ~point.feasible), 10, replace=False)
+    matrix, rhs = problem.equality_system()
+    n, q, a = problem.finger_count, problem.components, problem.actuation.count
+    scales = problem.contact.cone_scales()
+    reduction = problem.actuation.first_reduction
+    pulls = np.flatnonzero(problem.actuation.pull_only)
+    for i in rows:
+        # variables x = (lambda, e, t): min t, A x = b, |r_i e_i| <= t, e_cable >= 0, cones
+        size = n * q + a + 1
+        equality = np.c_[matrix[i], np.zeros(len(rhs[i]))]
+        torque = np.zeros((a, size))
+        torque[np.arange(a), n * q + np.arange(a)] = reduction
+        box = np.vstack([np.c_[torque[:, :-1], -np.ones(a)], np.c_[-torque[:, :-1], -np.ones(a)]])
+        sign = np.zeros((len(pulls), size))
+        sign[np.arange(len(pulls)), n * q + pulls] = -1.0
+        cone = np.zeros((n * q, size))
+        cone[np.arange(n * q), np.arange(n * q)] = -np.tile(scales, n)
+        solver = clarabel.DefaultSolver(
+            sparse.csc_matrix((size, size)), np.r_[np.zeros(size - 1), 1.0],
+            sparse.csc_matrix(np.vstack([equality, box, sign, cone])),
+            np.r_[rhs[i], np.zeros(2 * a + len(pulls) + n * q)],
+            [clarabel.ZeroConeT(len(rhs[i])), clarabel.NonnegativeConeT(2 * a + len(pulls))]
+            + [clarabel.SecondOrderConeT(q)] * n,
+            _quiet_settings(clarabel),
+        )
+        solution = solver.solve()
+        assert solution.status == clarabel.SolverStatus.Solved
+        assert result.max_actuation_torque[i] == pytest.approx(solution.obj_val, rel=1e-6)
+
+
+def _quiet_settings(clarabel):
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    return settings
+
+
+def test_reduction_gives_a_solution_and_an_orthonormal_null_space():
+    rng = np.random.default_rng(11)
+    matrix = rng.normal(size=(200, 15, 18))
+    rhs = rng.normal(size=(200, 15))
+    matrix[0] = 0.0  # rank deficient
+    x0, null, regular = reduce_equalities(matrix, rhs)
+    assert not regular[0] and regular[1:].all()
+    assert np.abs(np.einsum("nij,nj->ni", matrix, x0) - rhs)[1:].max() < 1e-12
+    assert np.abs(matrix @ null)[1:].max() < 1e-12
+    gram = np.swapaxes(null, 1, 2) @ null
+    assert np.abs(gram[1:] - np.eye(3)).max() < 1e-12
+
+
+def test_full_actuation_and_torque_limit_are_recorded_and_honoured():
+    _, grasps = slice_grasps("orientation", 31)
+    full = solve(grasps, actuation="full")
+    assert full.actuation == "full" and full.solver == "conic" and full.torque_limit is None
+    limit = float(np.median(full.max_actuation_torque[full.feasible]))
+    limited = solve(grasps, actuation="full", torque_limit=limit)
+    assert limited.torque_limit == limit
+    assert np.array_equal(limited.limit_blocks, full.feasible & ~limited.feasible)
+    assert limited.limit_blocks.sum() > 0
+    assert np.all(limited.max_actuation_torque[limited.feasible] <= limit)
+
+
+def test_contact_model_input_is_checked():
+    with pytest.raises(InvalidInput, match="contact: expected one of point, soft"):
+        ContactModel("sticky", 0.7)
+    with pytest.raises(InvalidInput, match="torsional friction: need a number >= 0"):
+        ContactModel("soft", 0.7, -1.0)
+    with pytest.raises(InvalidInput, match="a point contact transmits no moment"):
+        ContactModel("point", 0.7, 0.1)
+    _, grasps = slice_grasps("orientation", 15)
+    hand = paper_hand()
+    with pytest.raises(InvalidInput, match="needs the fingertip Jacobians"):
+        solve_statics(hand, grasps.joint_angles, grasps.screws, grasps.positions,
+                      grasps.contact_points, contact="soft", torsional_friction=0.1)
+    problem = solve(grasps).problem
+    with pytest.raises(InvalidInput, match="solver: expected one of"):
+        solve_problem(problem, "simplex")
+
+
+def test_statics_json_says_how_it_was_made(capsys):
+    pose = ["--pose", "0.1", "0", "1.0", "0", "0.2", "0"]
+    assert main(["statics", *pose, "--contact", "soft", "--torsional-friction", "0.05",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["contact_model"] == "soft" and out["torsional_friction"] == 0.05
+    assert out["actuation"] == "cable" and out["solver"] == "conic"
+    assert len(out["contact_wrenches"]) == 3 and len(out["contact_wrenches"][0]) == 4
+    assert out["feasible"] and out["equilibrium_residual"] < EQUILIBRIUM
+    assert main(["statics", *pose, "--json"]) == 0
+    point = json.loads(capsys.readouterr().out)
+    assert point["contact_model"] == "point" and len(point["contact_wrenches"][0]) == 3
+    assert point["solver"] == "square"
+
+
+def test_text_output_names_a_torque_limit_that_blocks(capsys):
+    pose = ["--pose", "0.1", "0", "1.0", "0", "0.2", "0"]
+    assert main(["statics", *pose, "--torque-limit", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "infeasible because of the torque limit" in out and "feasible: False" in out
+    assert main(["workspace", "orientation", "--resolution", "21", "--torque-limit", "2"]) == 0
+    assert "infeasible only because of the torque limit" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--torsional-friction", "0.1"], "applies to --contact soft only"),
+        (["--contact", "soft"], "needs --torsional-friction"),
+        (["--contact", "soft", "--torsional-friction", "-1"], "torsional friction"),
+    ],
+)
+def test_contact_flags_are_checked(capsys, flags, message):
+    assert main(["statics", "--pose", "0", "0", "1.15", "0", "0", "0", *flags]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_indices_follow_the_actuation_and_contact(capsys):
+    base = ["indices", "orientation", "--resolution", "15", "--json"]
+    results = {}
+    for name, extra in (("cable", []), ("full", ["--actuation", "full"]),
+                        ("soft", ["--contact", "soft", "--torsional-friction", "0.05"])):
+        assert main([*base, *extra]) == 0
+        results[name] = json.loads(capsys.readouterr().out)
+    assert results["full"]["parameters"]["actuation"] == "full"
+    assert results["soft"]["parameters"]["contact_model"] == "soft"
+    assert results["full"]["feasible_count"] > results["cable"]["feasible_count"]
+    assert results["full"]["indices"]["det_ja"]["min"] is None  # J_a^T is 6 x 9: no det
+    assert results["soft"]["feasible_count"] >= results["cable"]["feasible_count"]
+
+
+@pytest.mark.parametrize("fingers", [4, 5])
+def test_info_and_indices_work_for_more_fingers(capsys, fingers):
+    assert main(["info", "--set", f"finger_count={fingers}"]) == 0
+    assert "actuation" in capsys.readouterr().out
+    assert main(["indices", "orientation", "--resolution", "11", "--set",
+                 f"finger_count={fingers}", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["feasible_count"] > 0
+
+
+def test_workspace_records_contact_and_actuation():
+    hand = variant_hand(finger_count=4)
+    result = map_workspace(hand, make_slice(hand, "orientation", 11), contact="soft",
+                           torsional_friction=0.05)
+    summary = result.summary()
+    assert summary["contact_model"] == "soft" and summary["actuation"] == "cable"
+    assert summary["parameters"]["torsional_friction"] == 0.05
+    assert result.feasible_count > 0
