@@ -12,7 +12,7 @@ import sys
 import numpy as np
 
 from parallelgrasp import inverse_kinematics, load_hand, loop_residual, rotation_matrices
-from parallelgrasp.cli import parse_settings
+from parallelgrasp.commands.options import parse_settings
 from parallelgrasp.kinematics import fingertip_jacobians
 from parallelgrasp.screws import screw_jacobian
 

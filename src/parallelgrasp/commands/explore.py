@@ -6,7 +6,9 @@ import argparse
 import math
 import sys
 
-from ..cli import (
+from ..design import design_grid, explore, parse_ranges, parse_steps
+from ..design.sample import DEFAULT_STRIDE, SAMPLES
+from .options import (
     add_load_arguments,
     add_model_arguments,
     add_slice_arguments,
@@ -17,8 +19,6 @@ from ..cli import (
     print_json,
     slice_from_args,
 )
-from ..design import design_grid, explore, parse_ranges, parse_steps
-from ..design.sample import DEFAULT_STRIDE, SAMPLES
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from ..cli import (
+from ..indices import INDEX_LABELS, INDEX_NAMES, REFERENCE_INDEX, workspace_indices
+from ..workspace import map_workspace
+from .options import (
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
@@ -16,8 +18,6 @@ from ..cli import (
     print_json,
     slice_from_args,
 )
-from ..indices import INDEX_LABELS, INDEX_NAMES, REFERENCE_INDEX, workspace_indices
-from ..workspace import map_workspace
 
 
 def register(sub: argparse._SubParsersAction) -> None:

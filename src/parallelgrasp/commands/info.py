@@ -6,11 +6,11 @@ import argparse
 
 import numpy as np
 
-from ..cli import add_model_arguments, format_matrix, hand_from_args
 from ..kinematics import has_closed_form, rotation_matrices
 from ..screws import screw_jacobian
 from ..statics import PAPER_LOAD, solve_statics
 from ..workspace import PAPER_Z
+from .options import add_model_arguments, format_matrix, hand_from_args
 from .screws import ROWS, solve_pose
 
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..cli import add_model_arguments, parse_settings
 from ..errors import ModelError
 from ..files import atomic_write
 from ..model import default_model_path, generate_urdf, load_urdf, load_with_yourdfpy
+from .options import add_model_arguments, parse_settings
 
 
 def register(sub: argparse._SubParsersAction) -> None:

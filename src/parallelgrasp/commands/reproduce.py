@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..cli import add_model_arguments, hand_from_args
 from ..report import collapse_rows, reproduce
+from .options import add_model_arguments, hand_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:

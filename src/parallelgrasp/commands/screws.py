@@ -6,7 +6,11 @@ import argparse
 
 import numpy as np
 
-from ..cli import (
+from ..errors import UnreachablePose
+from ..kinematics import has_closed_form, inverse_kinematics
+from ..model import HandModel
+from ..screws import screw_jacobian
+from .options import (
     add_model_arguments,
     add_pose_arguments,
     format_matrix,
@@ -14,10 +18,6 @@ from ..cli import (
     pose_from_args,
     print_json,
 )
-from ..errors import UnreachablePose
-from ..kinematics import has_closed_form, inverse_kinematics
-from ..model import HandModel
-from ..screws import screw_jacobian
 
 ROWS = ("fx", "fy", "fz", "mx", "my", "mz")
 

@@ -7,7 +7,8 @@ import argparse
 import numpy as np
 
 from ..actuation import hand_actuation, solve_actuated
-from ..cli import (
+from ..screws import screw_jacobian
+from .options import (
     add_model_arguments,
     add_pose_arguments,
     add_statics_arguments,
@@ -18,7 +19,6 @@ from ..cli import (
     pose_from_args,
     print_json,
 )
-from ..screws import screw_jacobian
 from .screws import solve_pose
 
 

@@ -9,7 +9,9 @@ import tempfile
 import threading
 from pathlib import Path
 
-from ..cli import (
+from ..errors import InvalidInput
+from ..workspace import map_workspace
+from .options import (
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
@@ -19,8 +21,6 @@ from ..cli import (
     method_from_args,
     slice_from_args,
 )
-from ..errors import InvalidInput
-from ..workspace import map_workspace
 
 # Samples per swept axis when --resolution is not given: the orientation slice at the
 # workspace default; the position slice coarser (41^3 = 68921 poses keeps the page ~2.5 MB).

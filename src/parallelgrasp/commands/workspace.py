@@ -7,7 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import (
+from ..errors import InvalidInput
+from ..files import atomic_write
+from ..workspace import WorkspaceResult, map_workspace
+from .options import (
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
@@ -18,9 +21,6 @@ from ..cli import (
     print_json,
     slice_from_args,
 )
-from ..errors import InvalidInput
-from ..files import atomic_write
-from ..workspace import WorkspaceResult, map_workspace
 
 
 def register(sub: argparse._SubParsersAction) -> None:

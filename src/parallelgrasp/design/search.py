@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..actuation import check_torque_limit
+from ..jsonio import jsonable
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Load, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
@@ -371,13 +372,7 @@ def explore(
                 state.counts,
                 state.torques,
                 state.seconds,
-                _jsonable(result.summary()),
+                jsonable(result.summary()),
             ),
         )
     return result
-
-
-def _jsonable(value: object) -> object:
-    from ..cli import jsonable
-
-    return jsonable(value)
