@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidInput, ModelError
-from .model import HandModel
+from ..errors import InvalidInput, ModelError
+from ..model import HandModel
 
 # Finger status codes of an IK solution.
 REACHED = 0
@@ -329,7 +329,7 @@ def inverse_kinematics(
     if method == "closed_form":
         angles, in_reach = _closed_form_ik(hand, contacts)
     elif method == "numeric":
-        from .numeric_ik import solve_fingers
+        from .numeric import solve_fingers
 
         angles, in_reach = solve_fingers(hand, contacts, tolerance, max_iterations, joint_limits)
     else:

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ModelError
-from .kinematics import LIMIT_SLACK, fingertip_jacobians, fingertip_positions, joint_reach
-from .model import HandModel
+from ..errors import ModelError
+from ..model import HandModel
+from .ik import LIMIT_SLACK, fingertip_jacobians, fingertip_positions, joint_reach
 
 TABLE_SPACING = np.pi / 16  # [rad] largest step between the numeric IK's seed samples
 SEEDS_PER_HALF_BOX = 8  # numeric IK retries: nearest samples of each half-box
