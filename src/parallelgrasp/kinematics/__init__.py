@@ -1,31 +1,26 @@
-"""Inverse and forward kinematics of the closed hand-object chain, batched over N."""
+"""Inverse and forward kinematics of the closed hand-object chain, batched over N.
 
+``poses`` (pose batches, eq. 9) <- ``chains`` (Pinocchio fingertips, Jacobians, reach) <-
+``numeric`` (Newton IK); ``urs`` (the closed form of eqs. 9-11); ``ik`` dispatches to both.
+"""
+
+from .chains import LIMIT_SLACK, fingertip_jacobians, joint_reach
 from .ik import (
     BELOW_PALM,
     JOINT_LIMIT,
-    LIMIT_SLACK,
     NO_CONVERGENCE,
     OUT_OF_REACH,
     REACHED,
     STATUS_TEXT,
     IKSolution,
-    URSGeometry,
-    as_batch,
-    check_rotations,
     contact_constraint_residual,
-    contact_points,
-    fingertip_jacobians,
     fingertip_positions,
     forward_kinematics,
-    has_closed_form,
     inverse_kinematics,
-    joint_reach,
     loop_residual,
-    poses_to_transforms,
-    rotation_matrices,
-    urs_fingertips,
-    urs_geometry,
 )
+from .poses import as_batch, check_rotations, contact_points, poses_to_transforms, rotation_matrices
+from .urs import URSGeometry, has_closed_form, urs_fingertips, urs_geometry
 
 __all__ = [
     "BELOW_PALM",

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ModelError
 from ..model import HandModel
-from .ik import LIMIT_SLACK, fingertip_jacobians, fingertip_positions, joint_reach
+from .chains import LIMIT_SLACK, fingertip_jacobians, joint_reach, pinocchio_fingertips
 
 TABLE_SPACING = np.pi / 16  # [rad] largest step between the numeric IK's seed samples
 SEEDS_PER_HALF_BOX = 8  # numeric IK retries: nearest samples of each half-box
@@ -72,7 +72,7 @@ def _seed_table(hand: HandModel, joint_limits: bool) -> _SeedTable:
     axes = [(np.arange(r) + 0.5) / r for r in res]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, s)
     angles = table_lower + grid[:, None, :] * span  # (G, n, s)
-    tips = fingertip_positions(hand, angles.reshape(len(grid), -1))
+    tips = pinocchio_fingertips(hand, angles.reshape(len(grid), -1))
     half_box = np.sum((grid >= 0.5) * (1 << np.arange(s)), axis=1)
     trees = tuple(tuple(cKDTree(tips[half_box == b, k]) for b in range(1 << s)) for k in range(n))
     # Every point of a half-box is within half a cell, per joint, of one of its samples, and

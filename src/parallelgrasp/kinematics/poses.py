@@ -1,0 +1,76 @@
+"""Object poses: batches of positions and rotations, and the contact points they put in the palm.
+
+``R = Rz(yaw) Ry(pitch) Rx(roll)``; every function takes a leading batch axis N.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..model import HandModel
+
+
+def as_batch(array: object, name: str, tail: tuple[int, ...]) -> np.ndarray:
+    """Convert to a finite float array of shape ``(N, *tail)`` (a single item gets N = 1)."""
+    values = np.asarray(array, dtype=float)
+    if values.shape == tail:
+        values = values[None]
+    if values.ndim != len(tail) + 1 or values.shape[1:] != tail:
+        shape = ", ".join(["N", *map(str, tail)])
+        raise InvalidInput(name, f"expected shape ({shape}), got {values.shape}")
+    if not np.all(np.isfinite(values)):
+        raise InvalidInput(name, "contains NaN or infinite values")
+    return values
+
+
+def rotation_matrices(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)``, batched.
+
+    Args:
+        yaw: ``(N,)`` angle about z [rad].
+        pitch: ``(N,)`` angle about y [rad].
+        roll: ``(N,)`` angle about x [rad].
+
+    Returns:
+        ``(N, 3, 3)`` rotation matrices, palm frame from object frame.
+    """
+    yaw, pitch, roll = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (yaw, pitch, roll))
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cr, sr = np.cos(roll), np.sin(roll)
+    rotation = np.empty(np.broadcast(yaw, pitch, roll).shape + (3, 3))
+    rotation[..., 0, 0] = cy * cp
+    rotation[..., 0, 1] = cy * sp * sr - sy * cr
+    rotation[..., 0, 2] = cy * sp * cr + sy * sr
+    rotation[..., 1, 0] = sy * cp
+    rotation[..., 1, 1] = sy * sp * sr + cy * cr
+    rotation[..., 1, 2] = sy * sp * cr - cy * sr
+    rotation[..., 2, 0] = -sp
+    rotation[..., 2, 1] = cp * sr
+    rotation[..., 2, 2] = cp * cr
+    return rotation
+
+
+def poses_to_transforms(poses: object) -> tuple[np.ndarray, np.ndarray]:
+    """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` to p ``(N, 3)`` and R ``(N, 3, 3)``."""
+    poses = as_batch(poses, "pose", (6,))
+    return poses[:, :3].copy(), rotation_matrices(poses[:, 3], poses[:, 4], poses[:, 5])
+
+
+def check_rotations(rotations: object, tolerance: float = 1e-9) -> np.ndarray:
+    """Validate rotation matrices ``(N, 3, 3)``: orthonormal with determinant +1."""
+    rotations = as_batch(rotations, "rotation", (3, 3))
+    error = np.abs(np.einsum("nji,njk->nik", rotations, rotations) - np.eye(3)).max(axis=(1, 2))
+    bad = np.flatnonzero((error > tolerance) | (np.linalg.det(rotations) < 0))
+    if bad.size:
+        raise InvalidInput(
+            "rotation",
+            f"matrix {bad[0]} is not a proper rotation (|R^T R - I| = {error[bad[0]]:.2e})",
+        )
+    return rotations
+
+
+def contact_points(hand: HandModel, positions: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+    """Eq. (9): ``c_k = p + R c~_k``, ``(N, n, 3)`` in the palm frame."""
+    return positions[:, None, :] + np.einsum("nij,kj->nki", rotations, hand.contact_points)
