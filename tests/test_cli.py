@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from parallelgrasp.cli import main
-from parallelgrasp.kinematics import rotation_matrices, urs_geometry
+from parallelgrasp.cli import build_parser, main
+from parallelgrasp.kinematics import METHODS, rotation_matrices, urs_geometry
 from parallelgrasp.model import generate_urdf, load_hand, load_with_yourdfpy
 
 from .builders import paper_hand
@@ -66,6 +66,18 @@ def test_model_without_output_prints_the_urdf(capfd):
     assert out == generate_urdf(params={"finger_count": "4"})
     root = ET.fromstring(out)
     assert len(root.find("parallelgrasp").findall("finger")) == 4
+
+
+def test_every_method_option_offers_the_kinematics_vocabulary():
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    offering = {
+        name
+        for name, command in commands.items()
+        for action in command._actions
+        if action.dest == "method" and tuple(action.choices) == METHODS
+    }
+    assert offering == {"statics", "workspace", "explore", "indices", "view"}
 
 
 def test_screws_json_has_exactly_the_documented_keys(capfd):

@@ -7,6 +7,7 @@ import pytest
 from parallelgrasp.errors import InvalidInput
 from parallelgrasp.kinematics import (
     BELOW_PALM,
+    METHODS,
     NO_CONVERGENCE,
     OUT_OF_REACH,
     REACHED,
@@ -18,6 +19,7 @@ from parallelgrasp.kinematics import (
     inverse_kinematics,
     loop_residual,
     poses_to_transforms,
+    resolve_method,
     rotation_matrices,
     urs_geometry,
 )
@@ -154,7 +156,7 @@ def test_fingertip_jacobians_match_central_differences(hand):
 def test_closed_form_and_numeric_ik_agree_on_the_workspace(hand):
     positions, rotations = workspace_poses(hand, POSE_COUNT, seed=18)
     closed = inverse_kinematics(hand, positions, rotations, method="closed_form")
-    numeric = inverse_kinematics(hand, positions, rotations, method="numeric")
+    numeric = inverse_kinematics(hand, positions, rotations, method="pinocchio")
     assert numeric.reachable.all()
     jacobians, _ = fingertip_jacobians(hand, closed.joint_angles)
     smallest = np.linalg.svd(jacobians, compute_uv=False)[..., -1]  # (N, n)
@@ -175,7 +177,7 @@ def test_closed_form_and_numeric_ik_find_the_same_reachable_set(joint_limits):
         positions, rotations = random_poses(hand, 3000, seed=19)
         closed = inverse_kinematics(hand, positions, rotations, joint_limits=joint_limits)
         numeric = inverse_kinematics(
-            hand, positions, rotations, method="numeric", joint_limits=joint_limits
+            hand, positions, rotations, method="pinocchio", joint_limits=joint_limits
         )
         assert 200 < closed.reachable.sum() < 2800
         np.testing.assert_array_equal(
@@ -198,7 +200,7 @@ def test_unreachable_poses_are_marked_not_raised():
     hand = paper_hand()
     positions = np.array([[0.0, 0.0, 1.15], [0.0, 0.0, 5.0], [0.0, 0.0, -0.5], [3.0, 0, 1]])
     rotations = np.broadcast_to(np.eye(3), (4, 3, 3))
-    for method, far in (("closed_form", OUT_OF_REACH), ("numeric", NO_CONVERGENCE)):
+    for method, far in (("closed_form", OUT_OF_REACH), ("pinocchio", NO_CONVERGENCE)):
         ik = inverse_kinematics(hand, positions, rotations, method=method)
         np.testing.assert_array_equal(ik.reachable, [True, False, False, False])
         assert np.all(ik.finger_status[1] == far)
@@ -240,7 +242,7 @@ def test_wrong_shapes_are_rejected_with_the_expected_shape():
         inverse_kinematics(hand, [0.0, 1.0], np.eye(3))
     with pytest.raises(InvalidInput, match="2 positions but 1 rotations"):
         inverse_kinematics(hand, np.zeros((2, 3)), np.eye(3)[None])
-    with pytest.raises(InvalidInput, match="expected 'closed_form' or 'numeric'"):
+    with pytest.raises(InvalidInput, match="expected 'auto', 'closed_form' or 'pinocchio'"):
         inverse_kinematics(hand, [0.0, 0.0, 1.0], np.eye(3), method="newton")
     with pytest.raises(InvalidInput, match=r"expected shape \(N, 9\)"):
         fingertip_positions(hand, np.zeros(8))
@@ -259,8 +261,32 @@ def test_jacobian_columns_follow_velocity_indices_when_the_object_joint_comes_fi
     jacobians, _ = fingertip_jacobians(hand, ik.joint_angles)
     numeric = central_difference_jacobians(hand, ik.joint_angles, 1e-5)
     assert np.abs(numeric - jacobians).max() < 1e-9  # tolerance as in the test above
-    numeric_ik = inverse_kinematics(hand, positions, rotations, method="numeric")
+    numeric_ik = inverse_kinematics(hand, positions, rotations, method="pinocchio")
     assert numeric_ik.reachable.all()
     assert np.abs(numeric_ik.joint_angles - ik.joint_angles).max() < 1e-9
     gaps = contact_constraint_residual(hand, ik.joint_angles, positions, rotations)
     assert np.abs(gaps).max() < EXACT
+
+
+def test_one_method_vocabulary_resolves_auto_per_hand():
+    from parallelgrasp.model import default_model_path, load_hand
+
+    paper = paper_hand()
+    tilted = load_hand(default_model_path().parent / "tilted_hand.urdf.xacro")
+    assert METHODS == ("auto", "closed_form", "pinocchio")
+    assert resolve_method(paper, "auto") == "closed_form"
+    assert resolve_method(tilted, "auto") == "pinocchio"  # no closed form
+    for name in ("closed_form", "pinocchio"):
+        assert resolve_method(paper, name) == name
+    for name in ("numeric", "Pinocchio", ""):
+        with pytest.raises(InvalidInput, match=f"or 'pinocchio', got {name!r}") as info:
+            resolve_method(paper, name)
+        assert info.value.name == "method"
+    positions, rotations = workspace_poses(paper, 20, seed=22)
+    auto = inverse_kinematics(paper, positions, rotations, method="auto")
+    closed = inverse_kinematics(paper, positions, rotations, method="closed_form")
+    np.testing.assert_array_equal(auto.joint_angles, closed.joint_angles)
+    np.testing.assert_array_equal(
+        fingertip_positions(paper, closed.joint_angles, "auto"),
+        fingertip_positions(paper, closed.joint_angles, "closed_form"),
+    )

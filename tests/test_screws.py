@@ -122,7 +122,7 @@ def test_nearly_straight_finger_is_not_singular_but_has_large_forces():
 
 def test_bad_arguments_are_rejected():
     hand = paper_hand()
-    with pytest.raises(InvalidInput, match="expected 'pinocchio' or 'closed_form'"):
+    with pytest.raises(InvalidInput, match="expected 'auto', 'closed_form' or 'pinocchio'"):
         screw_jacobian(hand, np.zeros(9), "numeric")
     with pytest.raises(InvalidInput, match=r"expected shape \(N, 9\)"):
         screw_jacobian(hand, np.zeros((2, 6)))

@@ -38,6 +38,16 @@ def test_orientation_slice_is_the_papers():
     assert np.all(narrow.poses[:, 2] == 0.9)
 
 
+def test_auto_method_is_resolved_before_it_is_recorded():
+    hand = paper_hand()
+    grid = orientation_slice(5)
+    auto = map_workspace(hand, grid, method="auto")
+    closed = map_workspace(hand, grid, method="closed_form")
+    assert auto.method == "closed_form" and auto.parameters()["method"] == "closed_form"
+    np.testing.assert_array_equal(auto.feasible, closed.feasible)
+    np.testing.assert_array_equal(auto.grasps.joint_angles, closed.grasps.joint_angles)
+
+
 def test_position_slice_grid_includes_the_ends():
     hand = paper_hand()
     grid = position_slice(hand, 3, box=(-1, 1, -0.5, 0.5, 0, 2))

@@ -11,7 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InvalidInput
-from .kinematics import as_batch, fingertip_jacobians, urs_fingertips, urs_geometry
+from .kinematics import (
+    as_batch,
+    fingertip_jacobians,
+    resolve_method,
+    urs_fingertips,
+    urs_geometry,
+)
 from .model import HandModel
 
 SINGULAR_CONDITION = 1e10  # cond(J_k) above this: the finger is singular (theta_3 = 0, w = 0)
@@ -53,20 +59,20 @@ def screw_jacobian(
     Args:
         hand: the hand.
         joint_angles: ``(N, m)`` joint angles of grasps (IK solutions) [rad].
-        method: ``"pinocchio"`` (frame Jacobians, any hand with three joints a finger) or
-            ``"closed_form"`` (eq. 12, the paper's U-R-S fingers).
+        method: ``"pinocchio"`` (frame Jacobians, any hand with three joints a finger),
+            ``"closed_form"`` (eq. 12, the paper's U-R-S fingers) or ``"auto"`` (the closed
+            form where the hand has one).
 
     Returns:
         J^T ``(N, 6, m)``, rows force then moment, palm frame, moments about the palm origin,
         NaN in the columns of a singular finger; and a singular mask ``(N,)``.
     """
+    method = resolve_method(hand, method)
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
-    if method == "pinocchio":
-        jacobians, tips = fingertip_jacobians(hand, joint_angles)
-        return screws_from_jacobians(jacobians, tips)
     if method == "closed_form":
         return closed_form_screws(hand, joint_angles)
-    raise InvalidInput("method", f"expected 'pinocchio' or 'closed_form', got {method!r}")
+    jacobians, tips = fingertip_jacobians(hand, joint_angles)
+    return screws_from_jacobians(jacobians, tips)
 
 
 def closed_form_screws(hand: HandModel, joint_angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -10,7 +10,13 @@ import numpy as np
 
 from .actuation import solve_actuated
 from .errors import InvalidInput
-from .kinematics import IKSolution, inverse_kinematics, joint_reach, poses_to_transforms
+from .kinematics import (
+    IKSolution,
+    inverse_kinematics,
+    joint_reach,
+    poses_to_transforms,
+    resolve_method,
+)
 from .model import HandModel
 from .screws import screw_jacobian
 from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design
@@ -149,15 +155,6 @@ class Grasps:
     screws: np.ndarray
 
 
-def method_names(method: str) -> tuple[str, str]:
-    """IK and screw methods of a path: ``closed_form`` or ``pinocchio``."""
-    if method == "closed_form":
-        return "closed_form", "closed_form"
-    if method == "pinocchio":
-        return "numeric", "pinocchio"
-    raise InvalidInput("method", f"expected 'closed_form' or 'pinocchio', got {method!r}")
-
-
 def reachable_grasps(
     hand: HandModel, poses: np.ndarray, method: str = "closed_form", joint_limits: bool = True
 ) -> tuple[IKSolution, Grasps]:
@@ -166,15 +163,15 @@ def reachable_grasps(
     Args:
         hand: the hand.
         poses: ``(N, 6)`` object poses.
-        method: ``"closed_form"`` or ``"pinocchio"``.
+        method: ``"closed_form"``, ``"pinocchio"`` or ``"auto"`` for the IK and the screws.
         joint_limits: see :func:`parallelgrasp.kinematics.inverse_kinematics`.
     """
-    ik_method, screw_method = method_names(method)
+    method = resolve_method(hand, method)
     positions, rotations = poses_to_transforms(poses)
-    ik = inverse_kinematics(hand, positions, rotations, method=ik_method, joint_limits=joint_limits)
+    ik = inverse_kinematics(hand, positions, rotations, method=method, joint_limits=joint_limits)
     indices = np.flatnonzero(ik.reachable)
     screws, _ = (
-        screw_jacobian(hand, ik.joint_angles[indices], method=screw_method)
+        screw_jacobian(hand, ik.joint_angles[indices], method=method)
         if indices.size
         else (np.zeros((0, 6, hand.joint_count)), None)
     )
@@ -285,7 +282,9 @@ def map_workspace(
         workspace_slice: the pose grid.
         design: springs, ratio, mu (the model's when omitted).
         load: external wrench.
-        method: ``"closed_form"`` (eqs. 9-12) or ``"pinocchio"`` (numeric IK, frame Jacobians).
+        method: ``"closed_form"`` (eqs. 9-12), ``"pinocchio"`` (numeric IK, frame Jacobians)
+            or ``"auto"`` (the closed form where the hand has one); the result holds the
+            resolved name.
         grasps: reachable grasps of this slice computed before (re-used, e.g. across designs).
         joint_limits: the kinematic workspace respects the model's joint limits; ``False`` is
             the paper's definition (every real IK solution in the assembly mode).
@@ -294,6 +293,7 @@ def map_workspace(
         progress: a progress bar on stderr for long redundant-actuation solves.
     """
     started = time.perf_counter()
+    method = resolve_method(hand, method)
     design = design or hand_design(hand)
     if grasps is None:
         _, grasps = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..jsonio import jsonable
-from ..kinematics import as_batch, check_rotations, has_closed_form, rotation_matrices
+from ..kinematics import METHODS, as_batch, check_rotations, resolve_method, rotation_matrices
 from ..model import HandModel, load_hand
 from ..statics import LOAD_POINTS, Design, Load, hand_design
 from ..workspace import DEFAULT_RESOLUTION, PAPER_Z, SLICES, WorkspaceSlice, make_slice
@@ -142,7 +142,7 @@ def add_solver_arguments(parser: argparse.ArgumentParser) -> None:
     """``--method`` and ``--joint-limits``."""
     parser.add_argument(
         "--method",
-        choices=("auto", "closed_form", "pinocchio"),
+        choices=METHODS,
         default="auto",
         help="closed form (eqs. 9-12) or Pinocchio (numeric IK, frame Jacobians); "
         "auto: closed form where the model has one",
@@ -169,10 +169,8 @@ def load_from_args(args: argparse.Namespace) -> Load:
 
 
 def method_from_args(hand: HandModel, args: argparse.Namespace) -> str:
-    """Resolve ``--method auto``."""
-    if args.method == "auto":
-        return "closed_form" if has_closed_form(hand) else "pinocchio"
-    return args.method
+    """``--method``, with ``auto`` resolved for this hand."""
+    return resolve_method(hand, args.method)
 
 
 def add_slice_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:

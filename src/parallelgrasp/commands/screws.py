@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..errors import UnreachablePose
-from ..kinematics import has_closed_form, inverse_kinematics
+from ..kinematics import has_closed_form, inverse_kinematics, resolve_method
 from ..model import HandModel
 from ..screws import screw_jacobian
 from .options import (
@@ -35,7 +35,7 @@ def solve_pose(
     hand: HandModel, position: np.ndarray, rotation: np.ndarray, joint_limits: bool = True
 ):
     """IK of one pose (closed form where available), raising for an unreachable pose."""
-    method = "closed_form" if has_closed_form(hand) else "numeric"
+    method = resolve_method(hand, "auto")
     ik = inverse_kinematics(hand, position, rotation, method=method, joint_limits=joint_limits)
     if not ik.reachable[0]:
         names = tuple(f.name for f in hand.fingers)

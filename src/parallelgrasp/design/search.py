@@ -20,6 +20,7 @@ import numpy as np
 
 from ..actuation import check_torque_limit
 from ..jsonio import jsonable
+from ..kinematics import resolve_method
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Load, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
@@ -260,7 +261,7 @@ def explore(
         stride: the sample is every ``stride``-th pose along each axis of the slice's grid.
         friction: mu (default: the model's).
         load: the external wrench, with the point its moment is taken about.
-        method: ``"closed_form"`` or ``"pinocchio"`` for the IK and screws.
+        method: ``"closed_form"``, ``"pinocchio"`` or ``"auto"`` for the IK and screws.
         joint_limits: ``False`` is the paper's kinematic workspace (every real IK solution).
         refine: continue from the grid winner with a bounded continuous search.
         save: write checkpoints (after every ratio) and the final state to this ``.npz``.
@@ -277,6 +278,7 @@ def explore(
             a resume file from another run (:class:`.checkpoint.ResumeMismatch`).
     """
     grid = grid or design_grid()
+    method = resolve_method(hand, method)
     torque_limit = check_torque_limit(torque_limit)
     friction = hand.friction if friction is None else float(friction)
     for corner in (0, -1):  # K >= 0, r > 0, delta inside the joint limits, mu > 0

@@ -1,7 +1,8 @@
 """Inverse and forward kinematics of the closed hand-object chain, batched over N.
 
 ``poses`` (pose batches, eq. 9) <- ``chains`` (Pinocchio fingertips, Jacobians, reach) <-
-``numeric`` (Newton IK); ``urs`` (the closed form of eqs. 9-11); ``ik`` dispatches to both.
+``numeric`` (Newton IK); ``poses`` <- ``urs`` (the closed form of eqs. 9-11) <- ``methods``
+(``auto | closed_form | pinocchio``); ``ik`` imports ``numeric``, ``urs`` and ``methods``.
 """
 
 from .chains import LIMIT_SLACK, fingertip_jacobians, joint_reach
@@ -19,6 +20,7 @@ from .ik import (
     inverse_kinematics,
     loop_residual,
 )
+from .methods import METHODS, resolve_method
 from .poses import as_batch, check_rotations, contact_points, poses_to_transforms, rotation_matrices
 from .urs import URSGeometry, has_closed_form, urs_fingertips, urs_geometry
 
@@ -26,6 +28,7 @@ __all__ = [
     "BELOW_PALM",
     "JOINT_LIMIT",
     "LIMIT_SLACK",
+    "METHODS",
     "NO_CONVERGENCE",
     "OUT_OF_REACH",
     "REACHED",
@@ -44,6 +47,7 @@ __all__ = [
     "joint_reach",
     "loop_residual",
     "poses_to_transforms",
+    "resolve_method",
     "rotation_matrices",
     "urs_fingertips",
     "urs_geometry",

@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..model import HandModel
 from .chains import LIMIT_SLACK, pinocchio_fingertips
+from .methods import resolve_method
 from .numeric import solve_fingers
 from .poses import as_batch, check_rotations, contact_points
 from .urs import closed_form_ik, urs_fingertips, urs_geometry
@@ -78,13 +79,15 @@ def inverse_kinematics(
         hand: the hand.
         positions: ``(N, 3)`` object positions p, palm frame.
         rotations: ``(N, 3, 3)`` object orientations R, palm from object.
-        method: ``"closed_form"`` (eqs. 9-11, U-R-S fingers) or ``"numeric"`` (Pinocchio).
+        method: ``"closed_form"`` (eqs. 9-11, U-R-S fingers), ``"pinocchio"`` (numeric, any
+            hand with three joints a finger) or ``"auto"`` (see :mod:`.methods`).
         tolerance: numeric path, fingertip position error to stop at.
         max_iterations: numeric path, Newton steps per attempt.
         joint_limits: reject solutions outside the model's joint limits. ``False`` keeps
             every real solution in the assembly mode: the paper's kinematic workspace, which
             discards only non-real solutions (Sec. III.A).
     """
+    method = resolve_method(hand, method)
     positions = as_batch(positions, "position", (3,))
     rotations = check_rotations(rotations)
     if len(positions) != len(rotations):
@@ -93,10 +96,8 @@ def inverse_kinematics(
     n, s = hand.finger_count, hand.joints_per_finger
     if method == "closed_form":
         angles, in_reach = closed_form_ik(hand, contacts)
-    elif method == "numeric":
-        angles, in_reach = solve_fingers(hand, contacts, tolerance, max_iterations, joint_limits)
     else:
-        raise InvalidInput("method", f"expected 'closed_form' or 'numeric', got {method!r}")
+        angles, in_reach = solve_fingers(hand, contacts, tolerance, max_iterations, joint_limits)
     by_finger = angles.reshape(len(angles), n, s)
     with np.errstate(invalid="ignore"):
         within = np.all(
@@ -121,12 +122,14 @@ def inverse_kinematics(
 def fingertip_positions(
     hand: HandModel, joint_angles: object, method: str = "pinocchio"
 ) -> np.ndarray:
-    """Fingertip positions ``(N, n, 3)``, palm frame, from joint angles ``(N, m)``."""
+    """Fingertip positions ``(N, n, 3)``, palm frame, from joint angles ``(N, m)``.
+
+    ``method``: ``"pinocchio"`` (frame placements), ``"closed_form"`` (eqs. 10-11) or ``"auto"``.
+    """
+    method = resolve_method(hand, method)
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
     if method == "closed_form":
         return urs_fingertips(urs_geometry(hand), joint_angles)[0]
-    if method != "pinocchio":
-        raise InvalidInput("method", f"expected 'pinocchio' or 'closed_form', got {method!r}")
     return pinocchio_fingertips(hand, joint_angles)
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..actuation import check_torque_limit, hand_actuation
 from ..errors import InvalidInput, ParallelGraspError
-from ..kinematics import as_batch, check_rotations, has_closed_form
+from ..kinematics import as_batch, check_rotations, resolve_method
 from ..model import HandModel, load_hand
 from ..statics import PAPER_LOAD, Design, Load, hand_design
 from ..workspace import PAPER_Z, WorkspaceResult
@@ -84,13 +84,7 @@ class GraspViewer:
         self.hand = hand if hand is not None else load_hand()
         self.design = design if design is not None else hand_design(self.hand)
         self.load = load
-        if method == "auto":
-            method = "closed_form" if has_closed_form(self.hand) else "pinocchio"
-        if method not in ("closed_form", "pinocchio"):
-            raise InvalidInput(
-                "method", f"expected 'auto', 'closed_form' or 'pinocchio', got {method!r}"
-            )
-        self.method = method
+        self.method = resolve_method(self.hand, method)
         self.joint_limits = bool(joint_limits)
         hand_actuation(self.hand, actuation)  # validates the name
         self.actuation = actuation
