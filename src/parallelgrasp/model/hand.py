@@ -20,12 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ModelError
-from .xacro_model import default_model_path as default_model_path
-from .xacro_model import generate_urdf as generate_urdf
-from .xacro_model import models_dir as models_dir
-from .xacro_model import parameter_text
-from .xacro_model import xacro_parameters as xacro_parameters
+from ..errors import ModelError
+from ..xacro_model import default_model_path as default_model_path
+from ..xacro_model import generate_urdf as generate_urdf
+from ..xacro_model import models_dir as models_dir
+from ..xacro_model import parameter_text
+from ..xacro_model import xacro_parameters as xacro_parameters
 
 # ---------------------------------------------------------------------------------------------
 # URDF -> HandModel
