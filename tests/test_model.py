@@ -254,6 +254,43 @@ def test_inconsistent_extension_is_rejected():
         load_urdf(urdf[:rest] + 'rest_angle="-1"' + urdf[rest + len('rest_angle="0"') :])
 
 
+@pytest.mark.parametrize(
+    "old, new, pattern",
+    [
+        ('joints="finger2_joint1 ', 'joints="finger2_jointX ', "finger finger2: no joint named"),
+        ('ik_seed="0.0 ', 'ik_seed="a ', "ik_seed: expected numbers, got 'a 2.0 1.2'"),
+        ('ik_seed="0.0 ', 'ik_seed="0 0.0 ', "ik_seed, ik_lower, ik_upper need one value a joint"),
+        ('stiffness="0.5"', 'stiffness="soft"', "stiffness: expected numbers, got 'soft'"),
+        ("<joint name=\"finger1_joint3\">\n", "<joint name=\"palm\">\n", "unknown joint 'palm'"),
+        ("<mechanicalReduction>1<", "<mechanicalReduction>one<", "mechanicalReduction: expected"),
+        ('<joint name="finger1_joint1">', '<joint name="finger1_joint2">', "driven by two"),
+        ('object_joint="object_joint"', 'object_joint="lid"', "object_joint 'lid' is not a joint"),
+        ('friction="0.7"', 'friction="0"', "friction must be positive, got 0.0"),
+        ('friction="0.7"', 'friction="high"', "friction: expected numbers, got 'high'"),
+    ],
+)
+def test_every_declaration_error_names_what_is_wrong(old, new, pattern):
+    urdf = generate_urdf()
+    assert old in urdf
+    with pytest.raises(ModelError, match=pattern) as info:
+        load_urdf(urdf.replace(old, new, 1), "hand.urdf")
+    assert info.value.path == "hand.urdf"
+
+
+def test_the_declaration_is_read_into_plain_data_before_the_model_is_built():
+    from parallelgrasp.model.extension import parse_urdf, read_declaration
+
+    root, ext = parse_urdf(generate_urdf(params={"transmission_ratio": "0.5"}), "paper")
+    declaration = read_declaration(root, ext, "paper")
+    assert [f.name for f in declaration.fingers] == ["finger1", "finger2", "finger3"]
+    assert declaration.fingers[0].joint_names == tuple(f"finger1_joint{j}" for j in (1, 2, 3))
+    assert {s.joint: s.stiffness for s in declaration.springs}["finger2_joint3"] == 2.0
+    cables = [t for t in declaration.transmissions if len(t.joints) == 2]
+    assert [t.joints for t in cables][0] == ("finger1_joint2", "finger1_joint3")
+    assert cables[0].reductions[1] / cables[0].reductions[0] == pytest.approx(0.5)
+    assert (declaration.object_joint, declaration.friction) == ("object_joint", 0.7)
+
+
 def test_xacro_parameters_need_a_xacro_source(tmp_path):
     path = tmp_path / "hand.urdf"
     path.write_text(generate_urdf())

@@ -1,0 +1,148 @@
+"""A hand's URDF read into plain data: the ``<parallelgrasp>`` extension and ``<transmission>``.
+
+Nothing here knows Pinocchio: the names read are checked against the kinematic model when the
+:class:`~parallelgrasp.model.HandModel` is built (:mod:`.build`). The ``<loop>`` elements of
+the extension are not read: the contact constraints are built from each finger's
+``tip_frame`` and ``contact_frame`` (:func:`parallelgrasp.kinematics.contact_constraint_residual`).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+from ..errors import ModelError
+from .hand import Finger
+
+
+@dataclass(frozen=True)
+class Spring:
+    """A joint spring of the extension: ``c_tau = -stiffness (theta - rest_angle)``."""
+
+    joint: str
+    stiffness: float
+    rest_angle: float
+
+
+@dataclass(frozen=True)
+class Transmission:
+    """A URDF ``<transmission>``: its actuator drives each joint with ``tau = reduction * e``."""
+
+    name: str | None
+    actuator: str
+    joints: tuple[str, ...]
+    reductions: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class HandDeclaration:
+    """Everything the URDF declares beyond its kinematic tree.
+
+    Attributes:
+        name: the robot name.
+        fingers: the ``<finger>`` elements, in order.
+        springs: the ``<spring>`` elements.
+        transmissions: the ``<transmission>`` elements.
+        object_joint: the name of the object's floating joint.
+        friction: Coulomb friction coefficient mu at every contact (positive).
+    """
+
+    name: str
+    fingers: tuple[Finger, ...]
+    springs: tuple[Spring, ...]
+    transmissions: tuple[Transmission, ...]
+    object_joint: str
+    friction: float
+
+
+def _floats(text: str | None, name: str, source: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(x) for x in (text or "").split())
+    except ValueError as e:
+        raise ModelError(source, f"{name}: expected numbers, got {text!r}") from e
+
+
+def parse_urdf(urdf: str, source: str) -> tuple[ET.Element, ET.Element]:
+    """The ``<robot>`` root and its ``<parallelgrasp>`` element.
+
+    Raises:
+        ModelError: malformed XML, or no extension element.
+    """
+    try:
+        root = ET.fromstring(urdf)
+    except ET.ParseError as e:
+        raise ModelError(source, f"malformed XML: {e}") from e
+    ext = root.find("parallelgrasp")
+    if ext is None:
+        raise ModelError(source, "no <parallelgrasp> element: fingers and contacts are undeclared")
+    return root, ext
+
+
+def read_fingers(ext: ET.Element, source: str) -> tuple[Finger, ...]:
+    """The ``<finger>`` elements: at least three, with the same number of joints each."""
+    fingers = []
+    for el in ext.findall("finger"):
+        joints = tuple((el.get("joints") or "").split())
+        seed = _floats(el.get("ik_seed"), "ik_seed", source) or (0.0,) * len(joints)
+        lower = _floats(el.get("ik_lower"), "ik_lower", source) or (-math.inf,) * len(joints)
+        upper = _floats(el.get("ik_upper"), "ik_upper", source) or (math.inf,) * len(joints)
+        if not len(seed) == len(lower) == len(upper) == len(joints):
+            raise ModelError(
+                source,
+                f"finger {el.get('name')}: ik_seed, ik_lower, ik_upper need one value a joint",
+            )
+        name = el.get("name", f"finger{len(fingers) + 1}")
+        tip, contact = el.get("tip_frame", ""), el.get("contact_frame", "")
+        fingers.append(Finger(name, joints, tip, contact, seed, lower, upper))
+    if len(fingers) < 3:
+        raise ModelError(source, f"{len(fingers)} fingers declared; a grasp needs at least 3")
+    if len({len(f.joint_names) for f in fingers}) != 1:
+        raise ModelError(source, "every finger must have the same number of joints")
+    return tuple(fingers)
+
+
+def read_springs(ext: ET.Element, source: str) -> tuple[Spring, ...]:
+    """The ``<spring>`` elements (stiffness and rest angle default to 0)."""
+    springs = []
+    for el in ext.findall("spring"):
+        (stiffness,) = _floats(el.get("stiffness", "0"), "stiffness", source)
+        (rest_angle,) = _floats(el.get("rest_angle", "0"), "rest_angle", source)
+        springs.append(Spring(el.get("joint", ""), stiffness, rest_angle))
+    return tuple(springs)
+
+
+def read_transmissions(root: ET.Element, source: str) -> tuple[Transmission, ...]:
+    """The URDF ``<transmission>`` elements (a missing ``mechanicalReduction`` is 1)."""
+    transmissions = []
+    for el in root.findall("transmission"):
+        joints, reductions = [], []
+        for joint_el in el.findall("joint"):
+            text = joint_el.findtext("mechanicalReduction", default="1")
+            joints.append(joint_el.get("name", ""))
+            reductions.append(_floats(text, "mechanicalReduction", source)[0])
+        actuator_el = el.find("actuator")
+        actuator = actuator_el.get("name") if actuator_el is not None else el.get("name", "")
+        transmissions.append(
+            Transmission(el.get("name"), actuator, tuple(joints), tuple(reductions))
+        )
+    return tuple(transmissions)
+
+
+def read_object(ext: ET.Element, source: str) -> tuple[str, float]:
+    """The object's joint name and the friction coefficient (which must be positive)."""
+    (friction,) = _floats(ext.get("friction", "nan"), "friction", source)
+    if not friction > 0:
+        raise ModelError(source, f"friction must be positive, got {friction}")
+    return ext.get("object_joint", ""), friction
+
+
+def read_declaration(root: ET.Element, ext: ET.Element, source: str) -> HandDeclaration:
+    """Read the whole declaration of :func:`parse_urdf`'s elements."""
+    fingers = read_fingers(ext, source)
+    springs = read_springs(ext, source)
+    transmissions = read_transmissions(root, source)
+    object_joint, friction = read_object(ext, source)
+    return HandDeclaration(
+        root.get("name", "hand"), fingers, springs, transmissions, object_joint, friction
+    )

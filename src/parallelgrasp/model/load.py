@@ -1,0 +1,77 @@
+"""Loading a hand: a xacro file with parameters, a URDF file or URDF text -> :class:`HandModel`.
+
+The URDF is the single source of truth. Fingertip frames, contact points and springs are read
+from its ``<parallelgrasp>`` extension element, the coupling from URDF ``<transmission>``
+elements (``<mechanicalReduction>`` per joint), the limits from ``<limit>``.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+from ..errors import ModelError
+from ..xacro_model import default_model_path, generate_urdf, parameter_text
+from .build import build_hand, build_pinocchio_model
+from .extension import parse_urdf, read_declaration
+from .hand import HandModel
+
+
+def load_urdf(
+    urdf: str, source: str = "<urdf text>", parameters: Mapping[str, str] | None = None
+) -> HandModel:
+    """Build a :class:`HandModel` from URDF text.
+
+    Args:
+        urdf: the URDF text, with a ``<parallelgrasp>`` element.
+        source: where the text came from, for messages.
+        parameters: the xacro args the text was generated with.
+
+    Raises:
+        ModelError: the URDF is malformed, Pinocchio rejects it, or the extension element is
+            missing or inconsistent.
+    """
+    root, ext = parse_urdf(urdf, source)
+    model = build_pinocchio_model(urdf, source)
+    declaration = read_declaration(root, ext, source)
+    return build_hand(urdf, source, model, declaration, parameters)
+
+
+def load_hand(
+    source: str | os.PathLike[str] | None = None, params: Mapping[str, object] | None = None
+) -> HandModel:
+    """Load a hand from a xacro file (with parameters), a URDF file, or URDF text.
+
+    Args:
+        source: ``*.xacro`` path, ``*.urdf`` path, or URDF text (starting with ``<``); the
+            paper's hand when omitted.
+        params: xacro args, only for xacro sources.
+
+    Raises:
+        ModelError: missing or malformed file; UnknownParameter / InvalidParameter for params.
+    """
+    if source is None:
+        source = default_model_path()
+    text = str(source)
+    if text.lstrip().startswith("<"):
+        if params:
+            raise ModelError("<urdf text>", "xacro parameters need a xacro source")
+        return load_urdf(text)
+    path = Path(text)
+    if not path.is_file():
+        raise ModelError(text, "file not found")
+    if path.name.endswith(".xacro"):
+        values = {str(k): parameter_text(v) for k, v in (params or {}).items()}
+        return load_urdf(generate_urdf(path, values), str(path), values)
+    if params:
+        raise ModelError(text, "xacro parameters need a xacro source, not plain URDF")
+    return load_urdf(path.read_text(), str(path))
+
+
+def load_with_yourdfpy(urdf: str):
+    """Load URDF text with yourdfpy (a second, independent parser)."""
+    import yourdfpy
+
+    return yourdfpy.URDF.load(io.BytesIO(urdf.encode()))
