@@ -25,8 +25,8 @@ import numpy as np
 from parallelgrasp import PAPER_LOAD, hand_design, load_hand, make_slice
 from parallelgrasp.design import design_grid
 from parallelgrasp.design.checkpoint import Checkpoint
+from parallelgrasp.design.grid_search import search_grid
 from parallelgrasp.design.sample import DEFAULT_STRIDE, sample_grasps
-from parallelgrasp.design.search import search_grid
 from parallelgrasp.statics import SINGULAR_CONDITION, cable_columns
 from parallelgrasp.workspace import reachable_grasps
 

@@ -25,10 +25,10 @@ from parallelgrasp.design import (
 )
 from parallelgrasp.design import kernel as kernel_module
 from parallelgrasp.design.affine import affine_statics
-from parallelgrasp.design.checkpoint import read_checkpoint
+from parallelgrasp.design.checkpoint import Checkpoint, read_checkpoint
+from parallelgrasp.design.grid_search import pick_best, search_designs
 from parallelgrasp.design.kernel import count_feasible
 from parallelgrasp.design.sample import lattice_mask, sample_grasps, sector_mask
-from parallelgrasp.design.search import pick_best
 from parallelgrasp.errors import InvalidInput, InvalidParameter, UnknownParameter
 from parallelgrasp.kinematics import inverse_kinematics, rotation_matrices
 from parallelgrasp.screws import screw_jacobian
@@ -440,6 +440,46 @@ def test_explore_reports_the_winner_and_the_paper_sets_on_the_whole_slice():
         hand, sampled, np.arange(len(sampled.indices)), grid.point(index), PAPER_LOAD
     )
     assert result.feasible_counts[index] == reference.feasible.sum()
+
+
+def test_the_grid_search_is_pure_resumable_and_is_what_explore_runs(tmp_path, capfd, monkeypatch):
+    hand = paper_hand()
+    workspace_slice, grasps = slice_grasps(hand, "orientation", 21)
+    sampled = sample_grasps(hand, workspace_slice, grasps, "whole", 2)
+    grid = design_grid(SMALL_STEPS)
+    ratios = len(grid.values["r"])
+    calls = []
+
+    def search(state):
+        calls.clear()
+        mu, limit = hand.friction, None
+        return search_designs(
+            hand, sampled, grid, mu, PAPER_LOAD, limit, state, on_ratio=lambda: calls.append(1)
+        )
+
+    fresh = Checkpoint({}, np.zeros(ratios, bool), np.zeros(grid.shape, np.int64),
+                       np.zeros(grid.shape), 0.0)  # fmt: skip
+    monkeypatch.chdir(tmp_path)  # anything written to the working folder would show up here
+    outcome = search(fresh)
+    assert list(tmp_path.iterdir()) == [] and capfd.readouterr() == ("", "")
+    assert len(calls) == ratios and outcome.state.done.all() and not fresh.done.any()
+    counts, torques = outcome.state.counts, outcome.state.torques
+    index = pick_best(counts, torques)
+    assert outcome.best == {
+        **grid.point(index),
+        "feasible_count": int(counts[index]),
+        "total_torque": float(torques[index]),
+    }
+    # resumed with the first ratio done: only the others are counted, to the same numbers
+    first = np.arange(ratios) == 0
+    partial = Checkpoint({}, first, np.where(first, counts, 0), np.where(first, torques, 0), 0.0)
+    resumed = search(partial)
+    assert len(calls) == ratios - 1
+    np.testing.assert_array_equal(resumed.state.counts, counts)
+    assert resumed.best == outcome.best
+    result = explore(hand, workspace_slice=workspace_slice, grid=grid, stride=2)
+    np.testing.assert_array_equal(result.feasible_counts, counts)
+    assert result.best == outcome.best
 
 
 def test_explore_rejects_grid_values_the_model_forbids():

@@ -1,19 +1,19 @@
 """The design exploration of Sec. III.B: search the spring / ratio grid on a sample of a slice.
 
-For every ratio r of the grid the sample's statics are solved once, affinely in the springs
-(:mod:`.affine`), and every spring set is counted by the compiled loop (:mod:`.kernel`). The
-winner has the most feasible grasps, ties going to the smallest overall torque (the sum of
-|actuation torques| over the feasible grasps). The winner and the paper's sets (14)-(16) are
-then mapped on the whole slice with :func:`parallelgrasp.workspace.map_workspace`. A torque
-limit (per actuator) is honoured by every step: the counts, the whole-slice maps, the
-refinement and the checkpoint's identity.
+:func:`explore` orchestrates: it samples the slice's grasps, resumes a checkpoint, runs the
+grid search (:mod:`.grid_search`, which counts every set on the sample and picks the winner),
+maps the winner and the paper's sets (14)-(16) on the whole slice with
+:func:`parallelgrasp.workspace.map_workspace`, refines on request and writes the final
+checkpoint. A torque limit (per actuator) is honoured by every step: the counts, the
+whole-slice maps, the refinement and the checkpoint's identity.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import os
 import sys
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +24,6 @@ from ..kinematics import resolve_method
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Load, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
-from .affine import affine_statics
 from .checkpoint import (
     Checkpoint,
     check_checkpoint_path,
@@ -33,7 +32,7 @@ from .checkpoint import (
     write_checkpoint,
 )
 from .grid import PAPER_DESIGNS, PARAMETERS, DesignGrid, design_grid
-from .kernel import count_feasible
+from .grid_search import SearchOutcome, search_designs
 from .sample import DEFAULT_STRIDE, sample_grasps
 
 
@@ -127,108 +126,157 @@ class ExplorationResult:
         return out
 
 
-def _identity(
+@dataclass(frozen=True)
+class _Exploration:
+    """The checked settings of one exploration: what identifies it and how it maps a design."""
+
+    hand: HandModel
+    workspace_slice: WorkspaceSlice
+    grid: DesignGrid
+    sample: str
+    stride: int
+    friction: float
+    load: Load
+    method: str
+    joint_limits: bool
+    torque_limit: float | None
+
+    def identity(self) -> dict[str, object]:
+        """What a checkpoint of this run must match to be resumed."""
+        return {
+            "command": "explore",
+            "model": digest(self.hand.urdf),
+            "slice": self.workspace_slice.name,
+            "slice poses (resolution, range or box)": digest(self.workspace_slice.poses),
+            "sample": self.sample,
+            "sample stride": int(self.stride),
+            "grid": self.grid.as_lists(),
+            "mu": float(self.friction),
+            "load": [float(v) for v in self.load.wrench],
+            "load point": self.load.point,
+            "method": self.method,
+            "joint limits": bool(self.joint_limits),
+            "torque limit": self.torque_limit,
+        }
+
+    def whole_slice_percent(self, whole: Grasps, parameters: dict[str, float]) -> float:
+        """The feasible percentage of the whole slice under one parameter set."""
+        design = hand_design(self.hand, {**parameters, "mu": self.friction})
+        mapped = map_workspace(
+            self.hand,
+            self.workspace_slice,
+            design,
+            self.load,
+            self.method,
+            grasps=whole,
+            joint_limits=self.joint_limits,
+            torque_limit=self.torque_limit,
+        )
+        return mapped.feasible_percent
+
+    def result(
+        self,
+        sampled: int,
+        whole: int,
+        outcome: SearchOutcome,
+        paper: dict[str, float],
+        best_percent: float,
+        refined: dict[str, object] | None,
+    ) -> ExplorationResult:
+        """The result, from ``sampled`` and ``whole`` grasp counts and the search's outcome."""
+        state = outcome.state
+        return ExplorationResult(
+            self.workspace_slice.name,
+            self.grid,
+            self.sample,
+            int(self.stride),
+            sampled,
+            state.seconds,
+            state.counts,
+            state.torques,
+            outcome.best,
+            paper["eq14"],
+            best_percent,
+            paper,
+            whole,
+            self.load,
+            self.friction,
+            self.method,
+            self.joint_limits,
+            refined,
+            self.torque_limit,
+        )
+
+
+def _checked_settings(
     hand: HandModel,
-    workspace_slice: WorkspaceSlice,
-    grid: DesignGrid,
+    slice_name: str,
+    workspace_slice: WorkspaceSlice | None,
+    grid: DesignGrid | None,
     sample: str,
     stride: int,
-    friction: float,
+    friction: float | None,
     load: Load,
     method: str,
     joint_limits: bool,
     torque_limit: float | None,
-) -> dict[str, object]:
-    return {
-        "command": "explore",
-        "model": digest(hand.urdf),
-        "slice": workspace_slice.name,
-        "slice poses (resolution, range or box)": digest(workspace_slice.poses),
-        "sample": sample,
-        "sample stride": int(stride),
-        "grid": grid.as_lists(),
-        "mu": float(friction),
-        "load": [float(v) for v in load.wrench],
-        "load point": load.point,
-        "method": method,
-        "joint limits": bool(joint_limits),
-        "torque limit": torque_limit,
-    }
-
-
-def pick_best(counts: np.ndarray, torques: np.ndarray) -> tuple[int, ...]:
-    """Grid index of the most feasible grasps, ties to the least overall torque (then first)."""
-    top = counts == counts.max()
-    return tuple(
-        int(i) for i in np.unravel_index(np.argmin(np.where(top, torques, np.inf)), counts.shape)
+) -> _Exploration:
+    """Defaults filled in and every value checked before any work."""
+    grid = grid or design_grid()
+    method = resolve_method(hand, method)
+    torque_limit = check_torque_limit(torque_limit)
+    friction = hand.friction if friction is None else float(friction)
+    for corner in (0, -1):  # K >= 0, r > 0, delta inside the joint limits, mu > 0
+        hand_design(hand, {**{k: v[corner] for k, v in grid.values.items()}, "mu": friction})
+    return _Exploration(
+        hand,
+        workspace_slice or make_slice(hand, slice_name),
+        grid,
+        sample,
+        stride,
+        friction,
+        load,
+        method,
+        joint_limits,
+        torque_limit,
     )
 
 
-def search_grid(
-    hand: HandModel,
-    sample: Grasps,
+def _starting_state(
+    identity: dict[str, object],
     grid: DesignGrid,
-    friction: float,
-    load: Load,
-    state: Checkpoint,
-    save: str | os.PathLike[str] | None = None,
-    progress: bool = False,
-    workers: int | None = None,
-    torque_limit: float | None = None,
-) -> Checkpoint:
-    """Count every parameter set on the sample, ratio by ratio, checkpointing after each.
+    save: str | os.PathLike[str] | None,
+    resume: str | os.PathLike[str] | None,
+) -> tuple[Checkpoint, str | os.PathLike[str] | None]:
+    """The state to search from and where checkpoints go (back to ``resume`` by default)."""
+    if save is not None:
+        check_checkpoint_path(save)
+    if resume is not None:
+        return read_checkpoint(resume, identity), resume if save is None else save
+    ratios = len(grid.values["r"])
+    fresh = Checkpoint(
+        identity,
+        np.zeros(ratios, bool),
+        np.zeros(grid.shape, np.int64),
+        np.zeros(grid.shape),
+        0.0,
+    )
+    return fresh, save
 
-    Returns the completed state; ``state`` is not modified.
-    """
+
+def _progress_bar(state: Checkpoint, progress: bool):
+    """A bar on stderr over the ratios, starting at those done (a no-op unless ``progress``)."""
     from tqdm import tqdm
 
-    fixed = hand_design(hand, {"mu": friction})
-    values = grid.values
-    done, counts, torques = state.done.copy(), state.counts.copy(), state.torques.copy()
-    seconds = state.seconds
-    bar = tqdm(
-        total=len(done),
-        initial=int(done.sum()),
+    return tqdm(
+        total=len(state.done),
+        initial=int(state.done.sum()),
         desc="ratios",
         unit="r",
         file=sys.stderr,
         disable=not progress,
         leave=False,
     )
-    try:
-        for index, ratio in enumerate(values["r"]):
-            if done[index]:
-                continue
-            started = time.perf_counter()
-            affine = affine_statics(
-                hand,
-                sample.joint_angles,
-                sample.screws,
-                sample.positions,
-                sample.contact_points,
-                float(ratio),
-                load,
-                fixed,
-            )
-            ratio_counts, ratio_torques = count_feasible(
-                affine,
-                values["K2"],
-                values["delta2"],
-                values["K3"],
-                values["delta3"],
-                workers,
-                torque_limit,
-            )  # axes (K2, delta2, K3, delta3) -> PARAMETERS order
-            counts[..., index] = ratio_counts.transpose(0, 2, 1, 3)
-            torques[..., index] = ratio_torques.transpose(0, 2, 1, 3)
-            done[index] = True
-            seconds += time.perf_counter() - started
-            if save is not None:
-                write_checkpoint(save, Checkpoint(state.identity, done, counts, torques, seconds))
-            bar.update(1)
-    finally:
-        bar.close()
-    return Checkpoint(state.identity, done, counts, torques, seconds)
 
 
 def explore(
@@ -277,17 +325,9 @@ def explore(
         ParallelGraspError subclasses: bad parameters, grid values outside the model's limits,
             a resume file from another run (:class:`.checkpoint.ResumeMismatch`).
     """
-    grid = grid or design_grid()
-    method = resolve_method(hand, method)
-    torque_limit = check_torque_limit(torque_limit)
-    friction = hand.friction if friction is None else float(friction)
-    for corner in (0, -1):  # K >= 0, r > 0, delta inside the joint limits, mu > 0
-        hand_design(hand, {**{k: v[corner] for k, v in grid.values.items()}, "mu": friction})
-    workspace_slice = workspace_slice or make_slice(hand, slice_name)
-    _, whole = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)
-    chosen = sample_grasps(hand, workspace_slice, whole, sample, stride)
-    identity = _identity(
+    settings = _checked_settings(
         hand,
+        slice_name,
         workspace_slice,
         grid,
         sample,
@@ -298,83 +338,46 @@ def explore(
         joint_limits,
         torque_limit,
     )
-    ratios = len(grid.values["r"])
-    if save is not None:
-        check_checkpoint_path(save)
-    if resume is not None:
-        state = read_checkpoint(resume, identity)
-        save = resume if save is None else save
-    else:
-        state = Checkpoint(
-            identity,
-            np.zeros(ratios, bool),
-            np.zeros(grid.shape, np.int64),
-            np.zeros(grid.shape),
-            0.0,
-        )
-    state = search_grid(
-        hand, chosen, grid, friction, load, state, save, progress, workers, torque_limit
-    )
-
-    counts, torques = state.counts, state.torques
-    index = pick_best(counts, torques)
-    best = grid.point(index)
-    best.update(feasible_count=int(counts[index]), total_torque=float(torques[index]))
-
-    def percent(parameters: dict[str, float]) -> float:
-        design = hand_design(hand, {**parameters, "mu": friction})
-        mapped = map_workspace(
+    _, whole = reachable_grasps(hand, settings.workspace_slice.poses, settings.method, joint_limits)
+    chosen = sample_grasps(hand, settings.workspace_slice, whole, sample, stride)
+    identity = settings.identity()
+    state, save = _starting_state(identity, settings.grid, save, resume)
+    with _progress_bar(state, progress) as bar:
+        outcome = search_designs(
             hand,
-            workspace_slice,
-            design,
+            chosen,
+            settings.grid,
+            settings.friction,
             load,
-            method,
-            grasps=whole,
-            joint_limits=joint_limits,
-            torque_limit=torque_limit,
+            settings.torque_limit,
+            state,
+            save=save,
+            workers=workers,
+            on_ratio=bar.update,
         )
-        return mapped.feasible_percent
-
+    percent = functools.partial(settings.whole_slice_percent, whole)
     paper = {name: percent(values) for name, values in PAPER_DESIGNS.items()}
-    best_percent = percent({k: best[k] for k in PARAMETERS})
+    best_percent = percent({k: outcome.best[k] for k in PARAMETERS})
     refined = None
     if refine:
         from .refine import refine_design
 
         refined = refine_design(
-            hand, chosen, grid, best, friction, load, percent, best_percent, torque_limit
+            hand,
+            chosen,
+            settings.grid,
+            outcome.best,
+            settings.friction,
+            load,
+            percent,
+            best_percent,
+            settings.torque_limit,
         )
-    result = ExplorationResult(
-        workspace_slice.name,
-        grid,
-        sample,
-        int(stride),
-        len(chosen.indices),
-        state.seconds,
-        counts,
-        torques,
-        best,
-        paper["eq14"],
-        best_percent,
-        paper,
-        len(whole.indices),
-        load,
-        friction,
-        method,
-        joint_limits,
-        refined,
-        torque_limit,
-    )
+    sampled, reachable = len(chosen.indices), len(whole.indices)
+    result = settings.result(sampled, reachable, outcome, paper, best_percent, refined)
     if save is not None:
+        summary = jsonable(result.summary())
         write_checkpoint(
-            save,
-            Checkpoint(
-                identity,
-                state.done,
-                state.counts,
-                state.torques,
-                state.seconds,
-                jsonable(result.summary()),
-            ),
+            save, dataclasses.replace(outcome.state, identity=identity, result=summary)
         )
     return result
