@@ -176,7 +176,9 @@ def contact_constraint_residual(
     """Residual of the closed-loop contact constraints through Pinocchio's constraint models.
 
     One ``RigidConstraintModel`` (CONTACT_3D) per finger ties the fingertip frame to the
-    object's contact frame, the object being the model's free body at pose (p, R).
+    object's contact frame, the object being the model's free body at pose (p, R). The frames
+    are each finger's ``tip_frame`` and ``contact_frame``; the ``<loop>`` elements of the
+    bundled models are not read.
 
     Returns:
         ``(N, n, 3)`` contact-point gap, expressed in the fingertip frame.
