@@ -7,7 +7,7 @@
   Every dimension and design parameter is a xacro arg; `parallelgrasp model` with set name=value
   generates a variant. Lengths in model units (the paper's are dimensionless), angles in rad,
   stiffness in torque per rad. The <parallelgrasp> element at the end carries what URDF lacks
-  (springs, contacts, the closed-loop constraints); see models/README.md.
+  (fingers, springs, contacts); see the README's section "The model".
 -->
 <robot name="tilted_hand" xmlns:xacro="http://www.ros.org/wiki/xacro">
   <!-- Geometry -->
@@ -62,7 +62,7 @@
     </visual>
   </link>
 
-  <!-- The grasped object: a free body, closed onto the fingertips by the contact loops below -->
+  <!-- The grasped object: a free body carrying one contact frame per finger -->
   <joint name="object_joint" type="floating">
     <parent link="palm"/>
     <child link="object"/>
