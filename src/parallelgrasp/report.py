@@ -334,6 +334,26 @@ def _markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def soft_contact_section(
+    hand: HandModel, resolution: dict[str, int], progress: Progress, folder: Path
+) -> dict[str, object]:
+    """The paper's last open question: soft fingers, the share of both slices against gamma."""
+    from . import plots
+    from .soft_contact import soft_contact_study, study_markdown
+
+    study = soft_contact_study(
+        hand, hand_design(hand, PAPER_DESIGNS["eq14"]), resolution, step=progress.step
+    )
+    name = "fig_soft_contact.png"
+    progress.step("soft-contact figure", lambda: plots.save_figure(
+        plots.soft_contact_figure(study), folder / name))
+    return {
+        "title": "Soft fingers: a different platform attachment",
+        "rows": study.rows(),
+        "markdown": study_markdown(study) + f"\n\n![feasible share against gamma]({name})",
+    }
+
+
 def render_markdown(results: dict) -> str:
     """report.md from results.json's content (the two never disagree)."""
     res = results["resolution"]
@@ -400,11 +420,14 @@ def reproduce(
                 name: make_slice(hand, name).grid_shape[0] for name in ("orientation", "position")
             }
         )
-        progress = Progress(total=9 + len(EXPLORATION_RUNS), stream=stream or sys.stderr)
+        progress = Progress(total=11 + len(EXPLORATION_RUNS), stream=stream or sys.stderr)
         summaries, rows, maps = workspace_tables(hand, resolution, progress)
         exploration = exploration_section(hand, resolution, quick, progress)
         comparison = actuation_comparison(
             hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress
+        )
+        soft = soft_contact_section(
+            hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress, staging
         )
         results = {
             "model": hand.source,
@@ -417,7 +440,8 @@ def reproduce(
             "actuation_comparison": comparison["rows"],
             "figures": progress.step("Figs. 5-8", lambda: write_figures(maps, staging)),
             "exploration": exploration["rows"],
-            "sections": [exploration, comparison],
+            "soft_contact": soft["rows"],
+            "sections": [exploration, comparison, soft],
         }
         results["seconds"] = time.perf_counter() - started
         (staging / "results.json").write_text(json.dumps(_clean(results), indent=2))

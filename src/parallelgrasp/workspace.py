@@ -9,7 +9,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InvalidInput
-from .kinematics import IKSolution, inverse_kinematics, joint_reach, poses_to_transforms
+from .kinematics import (
+    IKSolution,
+    inverse_kinematics,
+    joint_reach,
+    poses_to_transforms,
+    resolve_method,
+)
 from .model import HandModel
 from .screws import closed_form_screws, finger_jacobians, screws_from_jacobians
 from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design, solve_statics
@@ -158,15 +164,6 @@ class Grasps:
         )
 
 
-def method_names(method: str) -> tuple[str, str]:
-    """IK and screw methods of a path: ``closed_form`` or ``pinocchio``."""
-    if method == "closed_form":
-        return "closed_form", "closed_form"
-    if method == "pinocchio":
-        return "numeric", "pinocchio"
-    raise InvalidInput("method", f"expected 'closed_form' or 'pinocchio', got {method!r}")
-
-
 def grasp_jacobians(
     hand: HandModel, joint_angles: np.ndarray, method: str
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -194,15 +191,15 @@ def reachable_grasps(
     Args:
         hand: the hand.
         poses: ``(N, 6)`` object poses.
-        method: ``"closed_form"`` or ``"pinocchio"``.
+        method: ``"closed_form"``, ``"pinocchio"`` or ``"auto"`` for the IK and the screws.
         joint_limits: see :func:`parallelgrasp.kinematics.inverse_kinematics`.
     """
-    ik_method, screw_method = method_names(method)
+    method = resolve_method(hand, method)
     positions, rotations = poses_to_transforms(poses)
-    ik = inverse_kinematics(hand, positions, rotations, method=ik_method, joint_limits=joint_limits)
+    ik = inverse_kinematics(hand, positions, rotations, method=method, joint_limits=joint_limits)
     indices = np.flatnonzero(ik.reachable)
     angles = ik.joint_angles[indices]
-    jacobians, screws = grasp_jacobians(hand, angles, screw_method)
+    jacobians, screws = grasp_jacobians(hand, angles, method)
     return ik, Grasps(
         indices,
         positions[indices],
@@ -332,7 +329,9 @@ def map_workspace(
         workspace_slice: the pose grid.
         design: springs, ratio, mu (the model's when omitted).
         load: external wrench.
-        method: ``"closed_form"`` (eqs. 9-12) or ``"pinocchio"`` (numeric IK, frame Jacobians).
+        method: ``"closed_form"`` (eqs. 9-12), ``"pinocchio"`` (numeric IK, frame Jacobians)
+            or ``"auto"`` (the closed form where the hand has one); the result holds the
+            resolved name.
         grasps: reachable grasps of this slice computed before (re-used, e.g. across designs).
         joint_limits: the kinematic workspace respects the model's joint limits; ``False`` is
             the paper's definition (every real IK solution in the assembly mode).
@@ -342,6 +341,7 @@ def map_workspace(
         torsional_friction: a soft finger's gamma [length].
     """
     started = time.perf_counter()
+    method = resolve_method(hand, method)
     design = design or hand_design(hand)
     if grasps is None:
         _, grasps = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)

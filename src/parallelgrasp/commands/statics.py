@@ -6,7 +6,9 @@ import argparse
 
 import numpy as np
 
-from ..cli import (
+from ..statics import hand_actuation, solve_statics
+from ..workspace import grasp_jacobians
+from .options import (
     add_model_arguments,
     add_pose_arguments,
     add_statics_arguments,
@@ -18,8 +20,6 @@ from ..cli import (
     print_json,
     statics_options,
 )
-from ..statics import hand_actuation, solve_statics
-from ..workspace import grasp_jacobians
 from .screws import solve_pose
 
 
@@ -138,7 +138,9 @@ def _print_text(hand, design, load, result) -> None:
             f"{'cables pull' if result.cable_positive[0, k] else 'a cable PUSHES'}  "
             f"{'in cone' if result.in_friction_cone[0, k] else 'OUTSIDE cone'}"
         )
+    det = result.det_ja[0]
+    det_text = f"{det:.6g}" if np.isfinite(det) else "n/a (J_a^T is not square)"
     print(
-        f"feasible: {bool(result.feasible[0])}   det(J_a^T) = {result.det_ja[0]:.6g}   "
+        f"feasible: {bool(result.feasible[0])}   det(J_a^T) = {det_text}   "
         f"equilibrium residual = {result.equilibrium_residual()[0]:.2e}"
     )

@@ -8,22 +8,22 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import (
+from ..errors import InvalidInput
+from ..files import atomic_write
+from ..jsonio import jsonable
+from ..workspace import WorkspaceResult, map_workspace
+from .options import (
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
     design_from_args,
     hand_from_args,
-    jsonable,
     load_from_args,
     method_from_args,
     print_json,
     slice_from_args,
     statics_options,
 )
-from ..errors import InvalidInput
-from ..files import atomic_write
-from ..workspace import WorkspaceResult, map_workspace
 
 
 def register(sub: argparse._SubParsersAction) -> None:

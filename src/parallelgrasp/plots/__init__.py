@@ -15,8 +15,10 @@ from .figures import (
     workspace_figure,
 )
 from .output import DPI, PANEL_SIZE, MissingDependency, check_output_path, new_figure, save_figure
+from .soft_contact import soft_contact_figure
 
 __all__ = [
+    "soft_contact_figure",
     "DPI",
     "PANEL_SIZE",
     "MissingDependency",

@@ -50,8 +50,8 @@ def solve_general(problem: GraspProblem) -> StaticsResult:
     solution = x0.copy()
     solved = regular.copy()
     blocked = None
-    if null.shape[2]:
-        rows = np.flatnonzero(regular)
+    rows = np.flatnonzero(regular)
+    if null.shape[2] and rows.size:
         found, y = _feasible_points(problem, x0[rows], null[rows], scale[rows])
         solved[:] = False
         solved[rows[found]] = True
@@ -59,6 +59,7 @@ def solve_general(problem: GraspProblem) -> StaticsResult:
         if problem.torque_limit is not None:  # would the grasps be held without the limit?
             blocked = np.zeros(problem.batch, dtype=bool)
             lost = rows[~found]
+        if problem.torque_limit is not None and lost.size:
             free = dataclasses.replace(problem, torque_limit=None)
             blocked[lost] = _strictly_feasible(free, x0[lost], null[lost], scale[lost])
     solution *= scale[:, None]

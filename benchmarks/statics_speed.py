@@ -1,0 +1,55 @@
+"""Speed of the statics solvers on the 181 x 181 orientation slice: square beside conic.
+
+    python benchmarks/statics_speed.py [--repeat N] [--resolution R]
+
+The grasps (IK, Jacobians, screws) are computed once; each line times one solve of every
+reachable grasp, best of N, after a warm-up that loads the compiled code.
+"""
+
+import argparse
+import time
+
+from parallelgrasp import load_hand, make_slice
+from parallelgrasp.statics import solve_statics
+from parallelgrasp.workspace import reachable_grasps
+
+CASES = (
+    ("square path, point contact, cables (eq. 6)", {"solver": "square"}),
+    ("general path, point contact, cables (d = 0)", {"solver": "conic"}),
+    ("conic, soft contact gamma 0.05, cables", {"contact": "soft", "torsional_friction": 0.05}),
+    ("conic, point contact, full actuation", {"actuation": "full"}),
+)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--resolution", type=int, default=181)
+    args = parser.parse_args()
+    hand = load_hand()
+    _, grasps = reachable_grasps(hand, make_slice(hand, "orientation", args.resolution).poses)
+
+    def solve(options, rows=slice(None)):
+        return solve_statics(hand, grasps.joint_angles[rows], grasps.screws[rows],
+                             grasps.positions[rows], grasps.contact_points[rows],
+                             jacobians=grasps.jacobians[rows], **options)
+
+    print(f"{len(grasps.indices)} reachable grasps of the {args.resolution}^2 orientation slice")
+    print(f"{'solver':48s} {'seconds':>8s} {'grasps/s':>10s} {'feasible %':>10s}")
+    baseline = None
+    for label, options in CASES:
+        solve(options, slice(0, 50))  # warm-up: compiled code
+        times = []
+        for _ in range(args.repeat):
+            start = time.perf_counter()
+            result = solve(options)
+            times.append(time.perf_counter() - start)
+        best = min(times)
+        baseline = baseline or best
+        share = 100 * result.feasible.sum() / len(grasps.indices)
+        print(f"{label:48s} {best:8.2f} {len(grasps.indices) / best:10.0f} {share:10.2f}"
+              f"   x{best / baseline:.1f} the square path")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,215 @@
+"""Inverse and forward kinematics of the closed hand-object chain, batched over N.
+
+Two paths produce the same arrays: the closed form of the paper's U-R-S finger (eqs. 9-11,
+:mod:`.urs`) and a numeric one through Pinocchio for any hand whose fingers have three joints
+(:mod:`.numeric`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..model import HandModel
+from .chains import LIMIT_SLACK, pinocchio_fingertips
+from .methods import resolve_method
+from .numeric import solve_fingers
+from .poses import as_batch, check_rotations, contact_points
+from .urs import closed_form_ik, urs_fingertips, urs_geometry
+
+# Finger status codes of an IK solution.
+REACHED = 0
+OUT_OF_REACH = 1
+JOINT_LIMIT = 2
+BELOW_PALM = 3
+NO_CONVERGENCE = 4
+STATUS_TEXT = {
+    REACHED: "reached",
+    OUT_OF_REACH: "out of reach (the contact is farther than the finger can stretch)",
+    JOINT_LIMIT: "needs a joint angle outside its limits",
+    BELOW_PALM: "fingertip below the palm plane",
+    NO_CONVERGENCE: "no solution in the assembly mode within the joint limits",
+}
+
+
+@dataclass(frozen=True)
+class IKSolution:
+    """Inverse kinematics of N poses.
+
+    Attributes:
+        joint_angles: ``(N, m)`` finger-major joint angles [rad]; NaN where a finger fails.
+        contact_points: ``(N, n, 3)`` contact points c_k, palm frame.
+        finger_status: ``(N, n)`` status codes (``REACHED``, ``OUT_OF_REACH``, ...).
+    """
+
+    joint_angles: np.ndarray
+    contact_points: np.ndarray
+    finger_status: np.ndarray
+
+    @property
+    def reachable(self) -> np.ndarray:
+        """``(N,)`` True where every finger reaches its contact: the kinematic workspace."""
+        return np.all(self.finger_status == REACHED, axis=1)
+
+    def failures(self, index: int, finger_names: tuple[str, ...]) -> list[str]:
+        """Readable reasons why pose ``index`` is unreachable, one per failing finger."""
+        return [
+            f"{name} {STATUS_TEXT[int(code)]}"
+            for name, code in zip(finger_names, self.finger_status[index], strict=True)
+            if code != REACHED
+        ]
+
+
+def inverse_kinematics(
+    hand: HandModel,
+    positions: object,
+    rotations: object,
+    method: str = "closed_form",
+    tolerance: float = 1e-13,
+    max_iterations: int = 40,
+    joint_limits: bool = True,
+) -> IKSolution:
+    """Joint angles that put every fingertip on its contact point, in the assembly mode.
+
+    Never raises for an unreachable pose: the pose is marked in ``finger_status``.
+
+    Args:
+        hand: the hand.
+        positions: ``(N, 3)`` object positions p, palm frame.
+        rotations: ``(N, 3, 3)`` object orientations R, palm from object.
+        method: ``"closed_form"`` (eqs. 9-11, U-R-S fingers), ``"pinocchio"`` (numeric, any
+            hand with three joints a finger) or ``"auto"`` (see :mod:`.methods`).
+        tolerance: numeric path, fingertip position error to stop at.
+        max_iterations: numeric path, Newton steps per attempt.
+        joint_limits: reject solutions outside the model's joint limits. ``False`` keeps
+            every real solution in the assembly mode: the paper's kinematic workspace, which
+            discards only non-real solutions (Sec. III.A).
+    """
+    method = resolve_method(hand, method)
+    positions = as_batch(positions, "position", (3,))
+    rotations = check_rotations(rotations)
+    if len(positions) != len(rotations):
+        raise InvalidInput("pose", f"{len(positions)} positions but {len(rotations)} rotations")
+    contacts = contact_points(hand, positions, rotations)
+    n, s = hand.finger_count, hand.joints_per_finger
+    if method == "closed_form":
+        angles, in_reach = closed_form_ik(hand, contacts)
+    else:
+        angles, in_reach = solve_fingers(hand, contacts, tolerance, max_iterations, joint_limits)
+    by_finger = angles.reshape(len(angles), n, s)
+    with np.errstate(invalid="ignore"):
+        within = np.all(
+            (by_finger >= (hand.lower - LIMIT_SLACK).reshape(n, s))
+            & (by_finger <= (hand.upper + LIMIT_SLACK).reshape(n, s)),
+            axis=2,
+        )
+    status = np.full((len(angles), n), REACHED, dtype=np.int8)
+    status[contacts[..., 2] < -LIMIT_SLACK] = BELOW_PALM
+    if joint_limits:
+        status[~within] = JOINT_LIMIT
+    status[~in_reach] = OUT_OF_REACH if method == "closed_form" else NO_CONVERGENCE
+    failed = np.repeat(status != REACHED, s, axis=1)
+    angles = np.where(failed, np.nan, angles)
+    return IKSolution(angles, contacts, status)
+
+
+# ---------------------------------------------------------------------------------------------
+# Forward kinematics and loop constraints
+
+
+def fingertip_positions(
+    hand: HandModel, joint_angles: object, method: str = "pinocchio"
+) -> np.ndarray:
+    """Fingertip positions ``(N, n, 3)``, palm frame, from joint angles ``(N, m)``.
+
+    ``method``: ``"pinocchio"`` (frame placements), ``"closed_form"`` (eqs. 10-11) or ``"auto"``.
+    """
+    method = resolve_method(hand, method)
+    joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
+    if method == "closed_form":
+        return urs_fingertips(urs_geometry(hand), joint_angles)[0]
+    return pinocchio_fingertips(hand, joint_angles)
+
+
+def forward_kinematics(
+    hand: HandModel, joint_angles: object, method: str = "pinocchio"
+) -> tuple[np.ndarray, np.ndarray]:
+    """FK of eq. (2): the object pose that puts the contact points on the fingertips.
+
+    The pose is the least-squares rigid fit (Kabsch) of the object's contact points onto the
+    fingertips; it is exact wherever the loop constraints H(theta) = 0 hold.
+
+    Returns:
+        p ``(N, 3)`` and R ``(N, 3, 3)``, palm frame.
+    """
+    tips = fingertip_positions(hand, joint_angles, method)
+    local = hand.contact_points
+    local_centre = local.mean(axis=0)
+    tip_centre = tips.mean(axis=1)
+    cross = np.einsum("ki,nkj->nij", local - local_centre, tips - tip_centre[:, None, :])
+    u, _, vt = np.linalg.svd(cross)
+    flip = np.sign(np.linalg.det(np.einsum("nij,njk->nik", u, vt)))
+    correction = np.ones((len(tips), 3))
+    correction[:, 2] = flip
+    rotations = np.einsum("nji,nj,nkj->nik", vt, correction, u)
+    positions = tip_centre - rotations @ local_centre
+    return positions, rotations
+
+
+def loop_residual(hand: HandModel, joint_angles: object, method: str = "pinocchio") -> np.ndarray:
+    """H(theta): ``|c_i - c_j|^2 - |c~_i - c~_j|^2`` for every finger pair, ``(N, n(n-1)/2)``.
+
+    For the paper's hand the constraint reads ``|c_i - c_j|^2 = 3 R_o^2``.
+    """
+    tips = fingertip_positions(hand, joint_angles, method)
+    i, j = np.triu_indices(hand.finger_count, k=1)
+    local = hand.contact_points
+    target = np.sum((local[i] - local[j]) ** 2, axis=-1)
+    return np.sum((tips[:, i] - tips[:, j]) ** 2, axis=-1) - target
+
+
+def contact_constraint_residual(
+    hand: HandModel, joint_angles: object, positions: object, rotations: object
+) -> np.ndarray:
+    """Residual of the closed-loop contact constraints through Pinocchio's constraint models.
+
+    One ``RigidConstraintModel`` (CONTACT_3D) per finger ties the fingertip frame to the
+    object's contact frame, the object being the model's free body at pose (p, R). The frames
+    are each finger's ``tip_frame`` and ``contact_frame``; the ``<loop>`` elements of the
+    bundled models are not read.
+
+    Returns:
+        ``(N, n, 3)`` contact-point gap, expressed in the fingertip frame.
+    """
+    import pinocchio as pin
+
+    joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
+    positions = as_batch(positions, "position", (3,))
+    rotations = check_rotations(rotations)
+    model = hand.model
+    data = model.createData()
+    constraints = []
+    for finger in hand.fingers:
+        tip = model.frames[model.getFrameId(finger.tip_frame)]
+        contact = model.frames[model.getFrameId(finger.contact_frame)]
+        constraint = pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_3D,
+            model,
+            tip.parentJoint,
+            tip.placement,
+            contact.parentJoint,
+            contact.placement,
+            pin.LOCAL,
+        )
+        constraints.append((constraint, constraint.createData()))
+    gaps = np.empty((len(joint_angles), hand.finger_count, 3))
+    for i, (angles, p, rotation) in enumerate(zip(joint_angles, positions, rotations, strict=True)):
+        quaternion = pin.Quaternion(rotation).coeffs()  # x, y, z, w
+        q = hand.configuration(angles, np.concatenate([p, quaternion]))
+        pin.forwardKinematics(model, data, q)
+        for k, (constraint, cdata) in enumerate(constraints):
+            constraint.calc(model, data, cdata)
+            gaps[i, k] = -cdata.c1Mc2.translation
+    return gaps

@@ -1,0 +1,144 @@
+"""What a hand is to the toolkit: its fingers, actuators and :class:`HandModel`."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Finger:
+    """One finger: its joints (base to tip), fingertip frame and the object's contact frame.
+
+    ``ik_lower``/``ik_upper`` bound the finger's assembly mode (the branch of its inverse
+    kinematics that grasps), ``ik_seed`` is where the numeric IK starts inside it.
+    """
+
+    name: str
+    joint_names: tuple[str, ...]
+    tip_frame: str
+    contact_frame: str
+    ik_seed: tuple[float, ...]
+    ik_lower: tuple[float, ...]
+    ik_upper: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """One actuator and the joints it drives: ``tau_joint = reduction * effort``."""
+
+    name: str
+    joint_indices: tuple[int, ...]
+    reductions: tuple[float, ...]
+
+    @property
+    def is_cable(self) -> bool:
+        """True when the actuator couples two or more joints (a pulling cable)."""
+        return len(self.joint_indices) > 1
+
+
+@dataclass(frozen=True, eq=False)
+class HandModel:
+    """A hand read from URDF: the Pinocchio model and what the parallel-robot view needs.
+
+    Joint arrays are finger-major, shape ``(m,)``: finger 1 joints 1..s, then finger 2, ...
+
+    Attributes:
+        name: the URDF robot name.
+        source: where the model came from (a path or ``"<urdf text>"``).
+        urdf: the URDF text.
+        model: the ``pinocchio.Model`` (fingers and the object's free joint).
+        fingers: the fingers, in order.
+        joint_names: ``(m,)`` finger joint names.
+        q_indices: ``(m,)`` index of each finger joint in Pinocchio's q (not v: the object's
+            free joint may come first, with 7 coordinates but 6 velocities).
+        lower, upper: ``(m,)`` joint limits [rad].
+        stiffness: ``(m,)`` spring constants K [torque/rad]; ``c_tau = -K (theta - delta)``.
+        rest_angles: ``(m,)`` spring rest angles delta [rad].
+        actuators: the actuators from the URDF transmissions.
+        friction: Coulomb friction coefficient mu at every contact.
+        contact_points: ``(n, 3)`` contact points in the object frame.
+        base_points: ``(n, 3)`` first-joint origins of the fingers, palm frame.
+        tip_frame_ids: ``(n,)`` Pinocchio frame ids of the fingertips.
+        object_joint: name of the object's floating joint.
+        parameters: the xacro args the model was generated with (empty for plain URDF).
+    """
+
+    name: str
+    source: str
+    urdf: str
+    model: object
+    fingers: tuple[Finger, ...]
+    joint_names: tuple[str, ...]
+    q_indices: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    stiffness: np.ndarray
+    rest_angles: np.ndarray
+    actuators: tuple[Actuator, ...]
+    friction: float
+    contact_points: np.ndarray
+    base_points: np.ndarray
+    tip_frame_ids: np.ndarray
+    object_joint: str
+    parameters: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def finger_count(self) -> int:
+        """Number of fingers n."""
+        return len(self.fingers)
+
+    @property
+    def joint_count(self) -> int:
+        """Number of finger joints m."""
+        return len(self.joint_names)
+
+    @property
+    def joints_per_finger(self) -> int:
+        """Joints per finger s (every finger has the same number)."""
+        return len(self.fingers[0].joint_names)
+
+    def coupling_matrix(self, ratio: float | None = None) -> np.ndarray:
+        """Joint torques from actuator efforts, ``a_tau = C @ effort``.
+
+        Args:
+            ratio: when given, every cable's transmission ratio: the reduction of each further
+                joint of a cable becomes ``ratio`` times the reduction of its first joint.
+
+        Returns:
+            ``(m, n_act)`` matrix C.
+        """
+        matrix = np.zeros((self.joint_count, len(self.actuators)))
+        for column, actuator in enumerate(self.actuators):
+            reductions = list(actuator.reductions)
+            if ratio is not None and actuator.is_cable:
+                reductions = [reductions[0]] + [ratio * reductions[0]] * (len(reductions) - 1)
+            matrix[list(actuator.joint_indices), column] = reductions
+        return matrix
+
+    @property
+    def transmission_ratio(self) -> float:
+        """The cable ratio r = r_3 / r_2 of the first cable (1.0 when there is no cable)."""
+        for actuator in self.actuators:
+            if actuator.is_cable:
+                return actuator.reductions[1] / actuator.reductions[0]
+        return 1.0
+
+    def configuration(self, joint_angles: np.ndarray, object_pose: np.ndarray | None = None):
+        """Pinocchio's q from finger joint angles ``(m,)`` and an optional object pose.
+
+        Args:
+            joint_angles: ``(m,)`` finger joint angles [rad].
+            object_pose: ``(7,)`` ``[x, y, z, qx, qy, qz, qw]`` of the object in the palm frame.
+        """
+        import pinocchio as pin
+
+        q = pin.neutral(self.model)
+        q[self.q_indices] = joint_angles
+        if object_pose is not None:
+            joint_id = self.model.getJointId(self.object_joint)
+            start = self.model.idx_qs[joint_id]
+            q[start : start + 7] = object_pose
+        return q
