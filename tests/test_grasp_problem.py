@@ -281,3 +281,30 @@ def test_workspace_records_contact_and_actuation():
     assert summary["contact_model"] == "soft" and summary["actuation"] == "cable"
     assert summary["parameters"]["torsional_friction"] == 0.05
     assert result.feasible_count > 0
+
+
+def test_design_kernel_agrees_with_the_general_path_pair_by_pair():
+    from parallelgrasp.design.affine import affine_statics
+    from parallelgrasp.design.kernel import count_feasible
+
+    hand, grasps = slice_grasps("orientation", 31)
+    rows = np.random.default_rng(8).choice(len(grasps.indices), 40, replace=False)
+    chosen = grasps.rows(rows)
+    values = {"K2": [0.2, 1.5], "delta2": [0.0, 0.6], "K3": [0.8, 2.6], "delta3": [0.0, 0.4]}
+    held = pairs = 0
+    for ratio in (0.5, 1.0, 2.2):
+        singles = [
+            affine_statics(hand, chosen.joint_angles[[i]], chosen.screws[[i]],
+                           chosen.positions[[i]], chosen.contact_points[[i]], ratio,
+                           solve_statics.__defaults__[1], hand_design(hand))
+            for i in range(len(rows))
+        ]
+        counts = [count_feasible(a, *values.values())[0] for a in singles]
+        for index in np.ndindex(2, 2, 2, 2):
+            parameters = {name: values[name][k] for name, k in zip(values, index, strict=True)}
+            design = hand_design(hand, {**parameters, "r": ratio})
+            general = solve(chosen, design=design, solver="conic")
+            kernel = np.array([c[index] for c in counts]) == 1
+            assert np.array_equal(kernel, general.feasible), (ratio, parameters)
+            held, pairs = held + int(kernel.sum()), pairs + len(kernel)
+    assert 0.1 * pairs < held < 0.9 * pairs  # both outcomes are exercised

@@ -73,6 +73,10 @@ def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
     """Why configuration ``row`` is not feasible (empty when it is)."""
     if statics.singular[row]:
         return ["singular configuration: det(J_a^T) ~ 0, no unique actuation"]
+    if np.isnan(statics.efforts[row]).all():  # the conic solver found no admissible member
+        if statics.limit_blocks[row]:
+            return [f"every admissible actuation needs a torque above {statics.torque_limit:g}"]
+        return ["no actuation meets equilibrium, the cones and the pulling cables together"]
     reasons = []
     for k, finger in enumerate(hand.fingers):
         if not statics.cable_positive[row, k]:
@@ -81,8 +85,6 @@ def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
             reasons.append(f"{finger.name}: force outside its friction cone")
     if statics.limit_blocks[row]:
         reasons.append(f"an actuation torque above the limit {statics.torque_limit:g}")
-    elif not reasons and not statics.feasible[row]:
-        reasons.append("no actuation meets equilibrium, cones, cables and the limit together")
     return reasons
 
 
