@@ -369,8 +369,8 @@ needs_chromium = pytest.mark.skipif(
 )
 
 # Drives the exported page's controls and records, after each step, the panel's counter and
-# the object's orientation in the scene. Headless Chromium runs no animation frames, so the
-# "play" step advances meshcat's animator by hand, the way its frame loop would.
+# the object's orientation in the scene. The "play" step advances meshcat's animator by
+# exactly six frames: its clock is made to report that much time since play was pressed.
 DRIVER = """<script>
 setTimeout(() => {
   const out = {};
@@ -392,14 +392,13 @@ setTimeout(() => {
   viewer.animator.time_scrubber.setValue(5 / FPS);
   record("scrub");
   viewer.animator.play();
-  setTimeout(() => {
-    viewer.animator.update();
-    record("play");
-    const pre = document.createElement("pre");
-    pre.id = "pg-test";
-    pre.textContent = JSON.stringify(out);
-    document.body.appendChild(pre);
-  }, 6000 / FPS);
+  viewer.animator.clock.getDelta = () => 6 / FPS;
+  viewer.animator.update();
+  record("play");
+  const pre = document.createElement("pre");
+  pre.id = "pg-test";
+  pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
 }, 500);
 </script>
 """
@@ -418,7 +417,7 @@ def test_page_controls_step_the_scene_through_the_configurations(tmp_path):
         )
     path = tmp_path / "driven.html"
     path.write_text(page)
-    dom = page_dom(path, frame=2)
+    dom = page_dom(path, frame=2, until='document.getElementById("pg-test")')
     recorded = json.loads(re.search(r'<pre id="pg-test">(.*?)</pre>', dom).group(1))
     # (step, configuration shown): #frame=2, next, left arrow, slider to 7, the panel's
     # "configuration" control to 1, meshcat's own scrubber to 5, then 6 frames of "play"

@@ -1,20 +1,25 @@
-"""Screenshots of a viewer page with headless Chromium (software WebGL, no network)."""
+"""Screenshots and DOM of a viewer page with headless Chromium (software WebGL, no network)."""
 
 from __future__ import annotations
 
+import base64
 import os
 import shutil
-import signal
-import subprocess
 import tempfile
+import time
 from pathlib import Path
 
 from ..errors import ParallelGraspError
+from .devtools import Chromium, DevToolsError, Stalled
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 WINDOW_SIZE = (1280, 800)
-VIRTUAL_TIME_MS = 10000  # page time Chromium lets pass before the shot (scripts, WebGL frames)
-TIMEOUT = 90.0  # [s] wall time for one screenshot
+TIMEOUT = 60.0  # [s] wall time for one attempt (a render takes a few seconds here)
+ATTEMPTS = 2  # a Chromium that stalls is stopped and started once more
+# A viewer page is ready once its grasp browser holds the scene's data (a served page gets
+# it over the websocket after the load event); then two animation frames draw the scene.
+PAGE_READY = "window.parallelgraspBrowser !== undefined && window.parallelgraspBrowser.data"
+DRAWN = "new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done)))"
 
 
 class BrowserError(ParallelGraspError):
@@ -52,26 +57,42 @@ def _chromium_command(browser: str, profile: str, size: tuple[int, int]) -> list
         "--mute-audio",
         f"--user-data-dir={profile}",
         f"--window-size={size[0]},{size[1]}",
-        f"--virtual-time-budget={VIRTUAL_TIME_MS}",
     ]
 
 
-def _run(command: list[str], timeout: float) -> tuple[int, bytes, bytes]:
-    # its own process group: Chromium's helper processes are stopped with it on a timeout
-    process = subprocess.Popen(
-        command,
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-    )
-    try:
-        output, errors = process.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired as e:
-        os.killpg(process.pid, signal.SIGKILL)
-        process.wait()
-        raise BrowserError(f"Chromium took longer than {timeout:g} s") from e
-    return process.returncode, output, errors
+def _ready_condition(frame: int | None, until: str | None) -> str:
+    condition = PAGE_READY if until is None else f"({until})"
+    if frame is not None and until is None:
+        condition += f" && window.parallelgraspBrowser.current === {int(frame)}"
+    return condition
+
+
+def _render(
+    url: str,
+    size: tuple[int, int],
+    condition: str,
+    timeout: float,
+    take: str,
+) -> str:
+    """Open ``url``, wait for ``condition`` and two drawn frames, return a PNG (base64) or DOM."""
+    browser = _browser()
+    failure = "no attempt"
+    for _ in range(ATTEMPTS):
+        with tempfile.TemporaryDirectory(prefix="parallelgrasp-chromium-") as profile:
+            command = _chromium_command(browser, profile, size)
+            with Chromium(command, time.monotonic() + timeout) as chromium:
+                try:
+                    chromium.open(url, size)
+                    chromium.wait_until(condition, "show its grasps")
+                    chromium.evaluate(DRAWN, await_promise=True)
+                    if take == "png":
+                        return chromium.call("Page.captureScreenshot", {"format": "png"})["data"]
+                    return chromium.evaluate("document.documentElement.outerHTML")
+                except Stalled as e:
+                    failure = f"{e} ({timeout:g} s, {ATTEMPTS} attempts)"
+                except DevToolsError as e:
+                    raise BrowserError(str(e)) from e
+    raise BrowserError(failure)
 
 
 def _url(page: str | os.PathLike[str], frame: int | None) -> str:
@@ -94,16 +115,19 @@ def page_dom(
     frame: int | None = None,
     size: tuple[int, int] = WINDOW_SIZE,
     timeout: float = TIMEOUT,
+    until: str | None = None,
 ) -> str:
-    """The page's DOM as HTML after its scripts ran (headless Chromium's ``--dump-dom``)."""
-    browser = _browser()
-    with tempfile.TemporaryDirectory(prefix="parallelgrasp-chromium-") as profile:
-        command = [*_chromium_command(browser, profile, size), "--dump-dom", _url(page, frame)]
-        status, output, errors = _run(command, timeout)
-    if status != 0:
-        tail = errors.decode(errors="replace").strip().splitlines()[-3:]
-        raise BrowserError(f"Chromium failed (status {status}): {' | '.join(tail)}")
-    return output.decode(errors="replace")
+    """The page's DOM as HTML once it is ready and drawn.
+
+    Args:
+        page: a URL or a path to an exported ``.html`` file.
+        frame: open the page at this configuration (the ``#frame=K`` address suffix).
+        size: window width and height [px].
+        timeout: wall-time limit [s] of one attempt (a stalled one is tried again).
+        until: a JavaScript condition to wait for instead of the viewer's own readiness.
+    """
+    condition = _ready_condition(frame, until)
+    return _render(_url(page, frame), size, condition, timeout, "dom")
 
 
 def screenshot(
@@ -113,25 +137,22 @@ def screenshot(
     frame: int | None = None,
     timeout: float = TIMEOUT,
 ) -> Path:
-    """Render a page (URL or HTML file) in headless Chromium and save a PNG.
+    """Render a viewer page (URL or HTML file) in headless Chromium and save a PNG.
+
+    Waits until the page's grasp browser shows its configuration (``frame`` when given),
+    then for two drawn animation frames.
 
     Args:
         page: ``http://127.0.0.1:PORT/static/`` or a path to an exported ``.html`` file.
         png: the image to write.
         size: window width and height [px].
         frame: open the page at this configuration (the ``#frame=K`` address suffix).
-        timeout: wall-time limit [s].
+        timeout: wall-time limit [s] of one attempt (a stalled one is tried again).
 
     Raises:
-        BrowserError: Chromium is missing, fails, or writes no image.
+        BrowserError: Chromium is missing, fails, stalls or the page never gets ready.
     """
-    browser = _browser()
     target = Path(png).resolve()
-    target.unlink(missing_ok=True)
-    with tempfile.TemporaryDirectory(prefix="parallelgrasp-chromium-") as profile:
-        command = [*_chromium_command(browser, profile, size), f"--screenshot={target}"]
-        status, _, errors = _run([*command, _url(page, frame)], timeout)
-    if not target.is_file():
-        tail = errors.decode(errors="replace").strip().splitlines()[-3:]
-        raise BrowserError(f"Chromium wrote no image (status {status}): {' | '.join(tail)}")
+    data = _render(_url(page, frame), size, _ready_condition(frame, None), timeout, "png")
+    target.write_bytes(base64.b64decode(data))
     return target
