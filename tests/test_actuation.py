@@ -30,8 +30,15 @@ def _grasps(hand, resolution=21, method="closed_form"):
 
 
 def _solve(hand, grasps, **options):
-    return solve_statics(hand, grasps.joint_angles, grasps.screws, grasps.positions,
-                         grasps.contact_points, jacobians=grasps.jacobians, **options)
+    return solve_statics(
+        hand,
+        grasps.joint_angles,
+        grasps.screws,
+        grasps.positions,
+        grasps.contact_points,
+        jacobians=grasps.jacobians,
+        **options,
+    )
 
 
 def test_full_actuation_solutions_are_in_equilibrium_and_inside_the_cones():
@@ -72,9 +79,13 @@ def _polygon_minmax(hand, grasps, i, facets, inner):
             rhs.append(-row @ springs)
     box = np.vstack([np.c_[np.eye(m), -np.ones(m)], np.c_[-np.eye(m), -np.ones(m)]])
     result = linprog(
-        np.r_[np.zeros(m), 1.0], A_ub=np.vstack([rows, box]), b_ub=np.r_[rhs, np.zeros(2 * m)],
-        A_eq=np.c_[screws, np.zeros(6)], b_eq=-external - screws @ springs,
-        bounds=[(None, None)] * (m + 1), method="highs",
+        np.r_[np.zeros(m), 1.0],
+        A_ub=np.vstack([rows, box]),
+        b_ub=np.r_[rhs, np.zeros(2 * m)],
+        A_eq=np.c_[screws, np.zeros(6)],
+        b_eq=-external - screws @ springs,
+        bounds=[(None, None)] * (m + 1),
+        method="highs",
     )
     return result.fun if result.status == 0 else np.inf
 
@@ -164,8 +175,10 @@ def test_tilted_model_has_no_closed_form_but_consistent_pinocchio_screws():
 
 
 def test_cli_full_actuation_and_bad_torque_limit(capsys):
-    assert main(["workspace", "orientation", "--resolution", "9", "--actuation", "full",
-                 "--json"]) == 0
+    assert (
+        main(["workspace", "orientation", "--resolution", "9", "--actuation", "full", "--json"])
+        == 0
+    )
     assert '"actuation": "full"' in capsys.readouterr().out
     assert main(["statics", "--pose", "0", "0", "1", "0", "0", "0", "--torque-limit", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

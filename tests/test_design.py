@@ -1,4 +1,6 @@
 import contextlib
+import dataclasses
+import functools
 import io
 import json
 import os
@@ -18,6 +20,7 @@ from parallelgrasp.design import (
     PAPER_DESIGNS,
     ResumeMismatch,
     design_grid,
+    design_space,
     explore,
     parse_ranges,
     parse_steps,
@@ -30,10 +33,14 @@ from parallelgrasp.design.kernel import count_feasible
 from parallelgrasp.design.sample import lattice_mask, sample_grasps, sector_mask
 from parallelgrasp.errors import InvalidInput, InvalidParameter, UnknownParameter
 from parallelgrasp.kinematics import inverse_kinematics, rotation_matrices
+from parallelgrasp.model.hand import Actuator
 from parallelgrasp.screws import screw_jacobian
 from parallelgrasp.workspace import WorkspaceSlice, reachable_grasps
 
 from .builders import paper_hand, variant_hand
+
+PAPER_SPACE = design_space(paper_hand())
+paper_grid = functools.partial(design_grid, space=PAPER_SPACE)
 
 PALM_LOAD = Load(PAPER_LOAD.wrench, "palm")
 SUMMARY_KEYS = {
@@ -173,7 +180,7 @@ def test_kernel_agrees_with_solve_statics_pair_by_pair(hand_name, slice_name, re
 def test_counts_over_many_grasps_match_and_do_not_depend_on_threads(monkeypatch):
     hand = paper_hand()
     _, grasps = slice_grasps(hand, "orientation", 31)
-    grid = design_grid({"K2": 3, "K3": 4, "delta2": 2, "delta3": 3, "r": 1})
+    grid = paper_grid({"K2": 3, "K3": 4, "delta2": 2, "delta3": 3, "r": 1})
     values = grid.values
     ratio = 0.8
     affine = affine_statics(
@@ -219,7 +226,7 @@ def test_full_spring_grid_counts_match_the_unpruned_numpy_evaluation():
     rng = np.random.default_rng(3)
     _, grasps = slice_grasps(hand, "orientation", 41)
     rows = rng.choice(len(grasps.indices), 60, replace=False)
-    values = design_grid().values
+    values = paper_grid().values
     for ratio in (0.3, 0.6, 2.5):
         affine = affine_statics(
             hand,
@@ -281,12 +288,12 @@ def test_singular_grasps_are_never_counted():
 
 
 def test_default_grid_is_the_papers():
-    grid = design_grid()
+    grid = paper_grid()
     assert grid.shape == (13, 13, 7, 7, 30)
     assert grid.parameter_sets == 248_430
     assert grid.values["delta2"][-1] == pytest.approx(np.pi / 2)
     assert grid.values["r"][0] == pytest.approx(0.1) and grid.values["r"][-1] == pytest.approx(3)
-    small = design_grid(parse_steps("K2=3,r=1"), parse_ranges("K2=1:2"))
+    small = paper_grid(parse_steps("K2=3,r=1", PAPER_SPACE), parse_ranges("K2=1:2", PAPER_SPACE))
     assert list(small.values["K2"]) == [1.0, 1.5, 2.0]
     assert list(small.values["r"]) == [0.1]
 
@@ -294,17 +301,17 @@ def test_default_grid_is_the_papers():
 @pytest.mark.parametrize(
     ("call", "error", "match"),
     [
-        (lambda: parse_steps("K4=3"), UnknownParameter, "unknown parameter 'K4'"),
-        (lambda: parse_ranges("mu=0:1"), UnknownParameter, "unknown parameter 'mu'"),
-        (lambda: parse_steps("K2=0"), InvalidParameter, "must be >= 1"),
-        (lambda: parse_steps("K2=two"), InvalidInput, "expected an integer"),
-        (lambda: parse_steps("K2"), InvalidInput, "NAME=VALUE"),
-        (lambda: parse_ranges("K2=3:1"), InvalidParameter, "inverted"),
-        (lambda: parse_ranges("K2=1"), InvalidInput, "LO:HI"),
-        (lambda: design_grid({"r": 0}), InvalidParameter, "must be >= 1"),
-        (lambda: design_grid(ranges={"K3": (2, 1)}), InvalidParameter, "inverted"),
-        (lambda: design_grid({"K2": 3}, {"K2": (1, 1)}), InvalidParameter, "one value"),
-        (lambda: design_grid({"Kx": 3}), UnknownParameter, "known parameters"),
+        (lambda: parse_steps("K4=3", PAPER_SPACE), UnknownParameter, "unknown parameter 'K4'"),
+        (lambda: parse_ranges("mu=0:1", PAPER_SPACE), UnknownParameter, "unknown parameter 'mu'"),
+        (lambda: parse_steps("K2=0", PAPER_SPACE), InvalidParameter, "must be >= 1"),
+        (lambda: parse_steps("K2=two", PAPER_SPACE), InvalidInput, "expected an integer"),
+        (lambda: parse_steps("K2", PAPER_SPACE), InvalidInput, "NAME=VALUE"),
+        (lambda: parse_ranges("K2=3:1", PAPER_SPACE), InvalidParameter, "inverted"),
+        (lambda: parse_ranges("K2=1", PAPER_SPACE), InvalidInput, "LO:HI"),
+        (lambda: paper_grid({"r": 0}), InvalidParameter, "must be >= 1"),
+        (lambda: paper_grid(ranges={"K3": (2, 1)}), InvalidParameter, "inverted"),
+        (lambda: paper_grid({"K2": 3}, {"K2": (1, 1)}), InvalidParameter, "one value"),
+        (lambda: paper_grid({"Kx": 3}), UnknownParameter, "known parameters"),
     ],
 )
 def test_bad_grid_input_raises(call, error, match):
@@ -401,7 +408,7 @@ SMALL_STEPS = {"K2": 4, "K3": 4, "delta2": 3, "delta3": 2, "r": 3}
 def test_explore_reports_the_winner_and_the_paper_sets_on_the_whole_slice():
     hand = paper_hand()
     workspace_slice = make_slice(hand, "orientation", 31)
-    grid = design_grid(SMALL_STEPS)
+    grid = paper_grid(SMALL_STEPS)
     result = explore(hand, workspace_slice=workspace_slice, grid=grid, stride=2)
     summary = result.summary()
     assert SUMMARY_KEYS <= set(summary)
@@ -445,7 +452,7 @@ def test_the_grid_search_is_pure_resumable_and_is_what_explore_runs(tmp_path, ca
     hand = paper_hand()
     workspace_slice, grasps = slice_grasps(hand, "orientation", 21)
     sampled = sample_grasps(hand, workspace_slice, grasps, "whole", 2)
-    grid = design_grid(SMALL_STEPS)
+    grid = paper_grid(SMALL_STEPS)
     ratios = len(grid.values["r"])
     calls = []
 
@@ -484,9 +491,9 @@ def test_the_grid_search_is_pure_resumable_and_is_what_explore_runs(tmp_path, ca
 def test_explore_rejects_grid_values_the_model_forbids():
     hand = paper_hand()
     with pytest.raises(InvalidParameter, match="ratio must be positive"):
-        explore(hand, "orientation", grid=design_grid(ranges={"r": (0, 1)}))
+        explore(hand, "orientation", grid=paper_grid(ranges={"r": (0, 1)}))
     with pytest.raises(InvalidParameter, match="joint limits"):
-        explore(hand, "orientation", grid=design_grid(ranges={"delta3": (-1, 1)}))
+        explore(hand, "orientation", grid=paper_grid(ranges={"delta3": (-1, 1)}))
 
 
 def test_refine_never_loses_to_the_grid_winner():
@@ -495,7 +502,7 @@ def test_refine_never_loses_to_the_grid_winner():
     result = explore(
         hand,
         workspace_slice=workspace_slice,
-        grid=design_grid(SMALL_STEPS),
+        grid=paper_grid(SMALL_STEPS),
         stride=2,
         refine=True,
     )
@@ -751,7 +758,7 @@ def test_torque_limit_counts_shrink_with_the_limit_and_a_huge_limit_changes_noth
     rng = np.random.default_rng(31)
     _, grasps = slice_grasps(hand, "orientation", 41)
     rows = rng.choice(len(grasps.indices), 60, replace=False)
-    values = design_grid().values
+    values = paper_grid().values
     axes = [values[n] for n in ("K2", "delta2", "K3", "delta3")]
     sets = np.array(list(np.ndindex(13, 7, 13, 7)), dtype=float)
     for column, axis in enumerate(axes):
@@ -814,7 +821,7 @@ def test_torque_limit_counts_shrink_with_the_limit_and_a_huge_limit_changes_noth
 def test_explore_with_a_torque_limit_maps_the_whole_slice_under_it():
     hand = paper_hand()
     workspace_slice = make_slice(hand, "orientation", 31)
-    grid = design_grid(SMALL_STEPS)
+    grid = paper_grid(SMALL_STEPS)
     free = explore(hand, workspace_slice=workspace_slice, grid=grid, stride=2)
     limit = 3.0
     limited = explore(
@@ -887,3 +894,87 @@ def test_resume_with_another_torque_limit_is_refused(tmp_path, capsys):
     assert read_checkpoint(older, {**identity, "torque limit": None}).identity["grid"]
     with pytest.raises(ResumeMismatch, match="torque limit is null there, 2.0 here"):
         read_checkpoint(older, {**identity, "torque limit": 2.0})
+
+
+# --- the design space follows the model's cables --------------------------------------------------
+
+
+def rerouted_hand(hand, joints):
+    """The hand with each finger's cable over other joints (positions within the finger)."""
+    from parallelgrasp.model.hand import Actuator
+
+    actuators = []
+    for actuator in hand.actuators:
+        if actuator.is_cable:
+            finger_start = actuator.joint_indices[0] - 1  # the paper's cable starts at joint 2
+            actuators.append(
+                Actuator(
+                    actuator.name,
+                    tuple(finger_start + j for j in joints),
+                    actuator.reductions,
+                )
+            )
+        else:  # the base motor moves to a joint the cable leaves
+            finger_start = actuator.joint_indices[0]
+            spare = next(j for j in range(3) if j not in joints)
+            actuators.append(Actuator(actuator.name, (finger_start + spare,), actuator.reductions))
+    return dataclasses.replace(hand, actuators=tuple(actuators))
+
+
+def test_design_space_is_read_from_the_model_cables():
+    hand = paper_hand()
+    assert design_space(hand).names == ("K2", "K3", "delta2", "delta3", "r")
+    rerouted = rerouted_hand(hand, (0, 1))
+    space = design_space(rerouted)
+    assert space.spring_joints == (0, 1)
+    assert space.names == ("K1", "K2", "delta1", "delta2", "r")
+    grid = design_grid(parse_steps("K1=2,K2=2,delta1=2,delta2=2,r=2", space), space=space)
+    assert set(grid.values) == set(space.names)
+    with pytest.raises(UnknownParameter, match="unknown parameter 'K3'"):
+        parse_steps("K3=2", space)
+    with pytest.raises(InvalidInput, match="K2, K3, delta2, delta3, r; the model's design space"):
+        explore(rerouted, "orientation", grid=paper_grid(SMALL_STEPS))
+
+
+def test_search_of_a_rerouted_cable_agrees_with_solve_statics_pair_by_pair():
+    hand = rerouted_hand(paper_hand(), (0, 1))
+    space = design_space(hand)
+    rng = np.random.default_rng(5)
+    _, grasps = slice_grasps(hand, "orientation", 31)
+    rows = np.arange(len(grasps.indices))  # few grasps are feasible with this routing: all
+    fixed = hand_design(hand)
+    agreed = feasible = 0
+    for _ in range(10):
+        parameters = {
+            "K1": rng.uniform(0, 3),
+            "K2": rng.uniform(0, 3),
+            "delta1": rng.uniform(0, np.pi / 2),
+            "delta2": rng.uniform(0, np.pi / 2),
+            "r": rng.uniform(0.1, 3),
+        }
+        affine = affine_statics(
+            hand,
+            grasps.joint_angles[rows],
+            grasps.screws[rows],
+            grasps.positions[rows],
+            grasps.contact_points[rows],
+            parameters["r"],
+            PAPER_LOAD,
+            fixed,
+        )
+        fast, _, _ = affine.evaluate(space.spring_values(parameters)[None, :])
+        general = statics_of(hand, grasps, rows, parameters, PAPER_LOAD).feasible
+        agreed += int((fast[:, 0] == general).sum())
+        feasible += int(general.sum())
+    assert agreed == 10 * len(rows)
+    assert 0 < feasible < 10 * len(rows)  # both answers occur, so the comparison has teeth
+
+
+def test_a_model_outside_the_compiled_search_is_refused_by_what_it_has():
+    hand = paper_hand()
+    motors = tuple(Actuator(f"motor{j}", (j,), (1.0,)) for j in range(hand.joint_count))
+    with pytest.raises(InvalidInput, match="has no cable actuator"):
+        explore(dataclasses.replace(hand, actuators=motors), "orientation")
+    four = variant_hand(finger_count="4")
+    with pytest.raises(InvalidInput, match="8 actuators: the design search solves eq. .6. square"):
+        explore(four, "orientation")

@@ -40,8 +40,13 @@ def slice_grasps(name, resolution=None):
 def solve(grasps, **options):
     hand = paper_hand()
     return solve_statics(
-        hand, grasps.joint_angles, grasps.screws, grasps.positions, grasps.contact_points,
-        jacobians=grasps.jacobians, **options,
+        hand,
+        grasps.joint_angles,
+        grasps.screws,
+        grasps.positions,
+        grasps.contact_points,
+        jacobians=grasps.jacobians,
+        **options,
     )
 
 
@@ -55,8 +60,13 @@ def test_general_path_equals_the_square_path_on_the_default_slices(name):
     assert np.array_equal(square.feasible, general.feasible)
     assert np.array_equal(square.singular, general.singular)
     ok = ~square.singular
-    for field in ("efforts", "actuation_torques", "joint_torques", "contact_wrenches",
-                  "fingertip_forces"):
+    for field in (
+        "efforts",
+        "actuation_torques",
+        "joint_torques",
+        "contact_wrenches",
+        "fingertip_forces",
+    ):
         ours, theirs = getattr(general, field)[ok], getattr(square, field)[ok]
         assert np.all(np.abs(ours - theirs) <= AGREEMENT * np.maximum(1.0, np.abs(theirs))), field
     assert general.equilibrium_residual()[general.feasible].max() < EQUILIBRIUM
@@ -67,8 +77,14 @@ def test_screw_jacobian_is_the_grasp_matrix_times_the_inverse_hand_jacobian():
     for method in ("pinocchio", "closed_form"):
         jacobians, _ = finger_jacobians(hand, grasps.joint_angles, method)
         problem = build_problem(
-            hand, grasps.joint_angles, jacobians, grasps.positions, grasps.contact_points,
-            hand_design(hand), solve_statics.__defaults__[1], hand_actuation(hand),
+            hand,
+            grasps.joint_angles,
+            jacobians,
+            grasps.positions,
+            grasps.contact_points,
+            hand_design(hand),
+            solve_statics.__defaults__[1],
+            hand_actuation(hand),
             ContactModel("point", hand.friction),
         )
         screws = problem.grasp_matrix @ np.linalg.inv(problem.hand_jacobian).transpose(0, 2, 1)
@@ -97,8 +113,9 @@ def test_closed_form_jacobians_match_pinocchio_and_finite_differences():
 def soft_results(name):
     _, grasps = slice_grasps(name, 61 if name == "orientation" else 21)
     point = solve(grasps)
-    return point, {gamma: solve(grasps, contact="soft", torsional_friction=gamma)
-                   for gamma in GAMMAS}
+    return point, {
+        gamma: solve(grasps, contact="soft", torsional_friction=gamma) for gamma in GAMMAS
+    }
 
 
 @pytest.mark.parametrize("name", ["orientation", "position"])
@@ -151,7 +168,8 @@ def test_soft_min_max_torque_matches_an_independent_conic_solver():
         cone = np.zeros((n * q, size))
         cone[np.arange(n * q), np.arange(n * q)] = -np.tile(scales, n)
         solver = clarabel.DefaultSolver(
-            sparse.csc_matrix((size, size)), np.r_[np.zeros(size - 1), 1.0],
+            sparse.csc_matrix((size, size)),
+            np.r_[np.zeros(size - 1), 1.0],
             sparse.csc_matrix(np.vstack([equality, box, sign, cone])),
             np.r_[rhs[i], np.zeros(2 * a + len(pulls) + n * q)],
             [clarabel.ZeroConeT(len(rhs[i])), clarabel.NonnegativeConeT(2 * a + len(pulls))]
@@ -204,8 +222,15 @@ def test_contact_model_input_is_checked():
     _, grasps = slice_grasps("orientation", 15)
     hand = paper_hand()
     with pytest.raises(InvalidInput, match="needs the fingertip Jacobians"):
-        solve_statics(hand, grasps.joint_angles, grasps.screws, grasps.positions,
-                      grasps.contact_points, contact="soft", torsional_friction=0.1)
+        solve_statics(
+            hand,
+            grasps.joint_angles,
+            grasps.screws,
+            grasps.positions,
+            grasps.contact_points,
+            contact="soft",
+            torsional_friction=0.1,
+        )
     problem = solve(grasps).problem
     with pytest.raises(InvalidInput, match="solver: expected one of"):
         solve_problem(problem, "simplex")
@@ -213,8 +238,9 @@ def test_contact_model_input_is_checked():
 
 def test_statics_json_says_how_it_was_made(capsys):
     pose = ["--pose", "0.1", "0", "1.0", "0", "0.2", "0"]
-    assert main(["statics", *pose, "--contact", "soft", "--torsional-friction", "0.05",
-                 "--json"]) == 0
+    assert (
+        main(["statics", *pose, "--contact", "soft", "--torsional-friction", "0.05", "--json"]) == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["contact_model"] == "soft" and out["torsional_friction"] == 0.05
     assert out["actuation"] == "cable" and out["solver"] == "conic"
@@ -252,8 +278,11 @@ def test_contact_flags_are_checked(capsys, flags, message):
 def test_indices_follow_the_actuation_and_contact(capsys):
     base = ["indices", "orientation", "--resolution", "15", "--json"]
     results = {}
-    for name, extra in (("cable", []), ("full", ["--actuation", "full"]),
-                        ("soft", ["--contact", "soft", "--torsional-friction", "0.05"])):
+    for name, extra in (
+        ("cable", []),
+        ("full", ["--actuation", "full"]),
+        ("soft", ["--contact", "soft", "--torsional-friction", "0.05"]),
+    ):
         assert main([*base, *extra]) == 0
         results[name] = json.loads(capsys.readouterr().out)
     assert results["full"]["parameters"]["actuation"] == "full"
@@ -267,16 +296,29 @@ def test_indices_follow_the_actuation_and_contact(capsys):
 def test_info_and_indices_work_for_more_fingers(capsys, fingers):
     assert main(["info", "--set", f"finger_count={fingers}"]) == 0
     assert "actuation" in capsys.readouterr().out
-    assert main(["indices", "orientation", "--resolution", "11", "--set",
-                 f"finger_count={fingers}", "--json"]) == 0
+    assert (
+        main(
+            [
+                "indices",
+                "orientation",
+                "--resolution",
+                "11",
+                "--set",
+                f"finger_count={fingers}",
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["feasible_count"] > 0
 
 
 def test_workspace_records_contact_and_actuation():
     hand = variant_hand(finger_count=4)
-    result = map_workspace(hand, make_slice(hand, "orientation", 11), contact="soft",
-                           torsional_friction=0.05)
+    result = map_workspace(
+        hand, make_slice(hand, "orientation", 11), contact="soft", torsional_friction=0.05
+    )
     summary = result.summary()
     assert summary["contact_model"] == "soft" and summary["actuation"] == "cable"
     assert summary["parameters"]["torsional_friction"] == 0.05
@@ -294,9 +336,16 @@ def test_design_kernel_agrees_with_the_general_path_pair_by_pair():
     held = pairs = 0
     for ratio in (0.5, 1.0, 2.2):
         singles = [
-            affine_statics(hand, chosen.joint_angles[[i]], chosen.screws[[i]],
-                           chosen.positions[[i]], chosen.contact_points[[i]], ratio,
-                           solve_statics.__defaults__[1], hand_design(hand))
+            affine_statics(
+                hand,
+                chosen.joint_angles[[i]],
+                chosen.screws[[i]],
+                chosen.positions[[i]],
+                chosen.contact_points[[i]],
+                ratio,
+                solve_statics.__defaults__[1],
+                hand_design(hand),
+            )
             for i in range(len(rows))
         ]
         counts = [count_feasible(a, *values.values())[0] for a in singles]

@@ -261,7 +261,7 @@ def test_inconsistent_extension_is_rejected():
         ('ik_seed="0.0 ', 'ik_seed="a ', "ik_seed: expected numbers, got 'a 2.0 1.2'"),
         ('ik_seed="0.0 ', 'ik_seed="0 0.0 ', "ik_seed, ik_lower, ik_upper need one value a joint"),
         ('stiffness="0.5"', 'stiffness="soft"', "stiffness: expected numbers, got 'soft'"),
-        ("<joint name=\"finger1_joint3\">\n", "<joint name=\"palm\">\n", "unknown joint 'palm'"),
+        ('<joint name="finger1_joint3">\n', '<joint name="palm">\n', "unknown joint 'palm'"),
         ("<mechanicalReduction>1<", "<mechanicalReduction>one<", "mechanicalReduction: expected"),
         ('<joint name="finger1_joint1">', '<joint name="finger1_joint2">', "driven by two"),
         ('object_joint="object_joint"', 'object_joint="lid"', "object_joint 'lid' is not a joint"),

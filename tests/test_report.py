@@ -28,9 +28,13 @@ def test_report_and_results_agree(quick_run):
     rows = collapse_rows(results["comparison"])
     assert len(rows) >= 8
     for row in rows:
-        line = next(line for line in report.splitlines()
-                    if line.startswith(f"| {row['quantity']} | {row['kinematic_workspace']} "
-                                       f"| {row['load']} |"))
+        line = next(
+            line
+            for line in report.splitlines()
+            if line.startswith(
+                f"| {row['quantity']} | {row['kinematic_workspace']} | {row['load']} |"
+            )
+        )
         assert f"| {row['ours']:.2f} |" in line
         if row["paper"] is not None:
             assert f"| {row['paper']:.2f} |" in line
@@ -49,10 +53,13 @@ def test_our_numbers_match_an_independent_map(quick_run):
     summary = results["workspace"]["position"]["real"]["palm"]["eq16"]
     assert summary["feasible_count"] == again.feasible_count
     assert summary["kinematic_count"] == again.kinematic_count
-    gain = next(row for row in results["comparison"]
-                if row["quantity"].startswith("gain of eq. (16)")
-                and row["kinematic_workspace"].startswith("real IK (")
-                and row["load"].startswith("moment"))
+    gain = next(
+        row
+        for row in results["comparison"]
+        if row["quantity"].startswith("gain of eq. (16)")
+        and row["kinematic_workspace"].startswith("real IK (")
+        and row["load"].startswith("moment")
+    )
     base = results["workspace"]["position"]["real"]["palm"]["eq14"]["feasible_count"]
     assert gain["ours"] == pytest.approx(100 * (again.feasible_count / base - 1))
     assert gain["paper"] == PAPER["position_gain_eq16"]

@@ -25,15 +25,22 @@ def test_every_script_is_exercised():
 def test_script_runs(name, tmp_path):
     completed = subprocess.run(
         [sys.executable, str(SCRIPTS / name), *ARGUMENTS[name](tmp_path)],
-        capture_output=True, text=True, timeout=300, cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
     )
     assert completed.returncode == 0, completed.stderr[-2000:]
     assert completed.stdout.strip(), "an example should say what it did"
 
 
 def test_generate_variants_writes_loadable_urdfs(tmp_path):
-    subprocess.run([sys.executable, str(SCRIPTS / "generate_variants.py"), str(tmp_path)],
-                   check=True, capture_output=True, timeout=300)
+    subprocess.run(
+        [sys.executable, str(SCRIPTS / "generate_variants.py"), str(tmp_path)],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
     from parallelgrasp import load_hand
 
     files = sorted(tmp_path.glob("*.urdf"))
@@ -44,7 +51,12 @@ def test_generate_variants_writes_loadable_urdfs(tmp_path):
 
 
 def test_validate_screws_reports_small_differences(tmp_path):
-    out = subprocess.run([sys.executable, str(SCRIPTS / "validate_screws.py"), "100"],
-                         check=True, capture_output=True, text=True, timeout=300).stdout
+    out = subprocess.run(
+        [sys.executable, str(SCRIPTS / "validate_screws.py"), "100"],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    ).stdout
     values = [float(line.split("=")[1]) for line in out.splitlines() if "=" in line]
     assert len(values) == 3 and max(values) < 1e-9

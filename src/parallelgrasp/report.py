@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .design.grid import PAPER_DESIGNS
 from .errors import InvalidInput
 from .model import HandModel
 from .statics import Load, hand_design
@@ -29,11 +30,6 @@ PAPER = {
     "position_percent_eq14": 21.38,
     "orientation_gain_eq15": 87.20,
     "position_gain_eq16": 47.75,
-}
-PAPER_DESIGNS = {
-    "eq14": {"K2": 0.5, "K3": 2.0, "delta2": 0.0, "delta3": 0.0, "r": 1.0},
-    "eq15": {"K2": 0.45, "K3": 2.38, "delta2": 0.11, "delta3": 0.0, "r": 0.63},
-    "eq16": {"K2": 0.02, "K3": 2.56, "delta2": 1.33, "delta3": 0.0, "r": 2.57},
 }
 QUICK_RESOLUTION = {"orientation": 61, "position": 25}
 # Full actuation solves a conic program per grasp (~1 ms): its comparison runs on these grids.
@@ -260,9 +256,9 @@ def exploration_section(
     hand: HandModel, resolution: dict[str, int], quick: bool, progress: Progress
 ) -> dict[str, object]:
     """Sec. III.B: our grid winners beside the paper's sets (15) and (16), evaluated by us."""
-    from .design import design_grid, explore
+    from .design import design_grid, design_space, explore
 
-    grid = design_grid(QUICK_STEPS if quick else None)
+    grid = design_grid(QUICK_STEPS if quick else None, space=design_space(hand))
     rows = []
     for name, point, limits in EXPLORATION_RUNS:
         load = Load(np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), point)
@@ -297,7 +293,7 @@ def exploration_section(
         )
 
     def params(values: dict) -> str:
-        return ", ".join(f"{k}={values[k]:.3g}" for k in ("K2", "K3", "delta2", "delta3", "r"))
+        return ", ".join(f"{k}={values[k]:.3g}" for k in grid.names)
 
     lines = [
         f"Grid of {grid.parameter_sets:,} parameter sets over the paper's ranges, searched on a "
@@ -345,8 +341,10 @@ def soft_contact_section(
         hand, hand_design(hand, PAPER_DESIGNS["eq14"]), resolution, step=progress.step
     )
     name = "fig_soft_contact.png"
-    progress.step("soft-contact figure", lambda: plots.save_figure(
-        plots.soft_contact_figure(study), folder / name))
+    progress.step(
+        "soft-contact figure",
+        lambda: plots.save_figure(plots.soft_contact_figure(study), folder / name),
+    )
     return {
         "title": "Soft fingers: a different platform attachment",
         "rows": study.rows(),

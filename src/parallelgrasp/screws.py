@@ -78,8 +78,11 @@ def finger_jacobians(
     up = np.broadcast_to([0.0, 0.0, 1.0], tip.shape)
     axis = np.stack([np.sin(t1), -np.cos(t1), np.zeros_like(t1)], axis=-1)
     linear = np.stack(
-        [np.cross(up, tip - geometry.bases), np.cross(axis, tip - geometry.bases),
-         np.cross(axis, tip - knuckle)],
+        [
+            np.cross(up, tip - geometry.bases),
+            np.cross(axis, tip - geometry.bases),
+            np.cross(axis, tip - knuckle),
+        ],
         axis=-1,
     )
     angular = np.stack([up, axis, axis], axis=-1)

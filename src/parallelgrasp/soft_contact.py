@@ -86,8 +86,10 @@ def soft_contact_study(
         grid = "x".join(map(str, workspace_slice.grid_shape))
         point[name] = run()
         percents[name] = np.array(
-            step(f"{name} slice {grid}: soft contact, {len(gammas)} values of gamma",
-                 lambda r=run: [r(float(gamma)) for gamma in gammas])
+            step(
+                f"{name} slice {grid}: soft contact, {len(gammas)} values of gamma",
+                lambda r=run: [r(float(gamma)) for gamma in gammas],
+            )
         )
         shapes[name] = workspace_slice.grid_shape
         counts[name] = len(grasps.indices)
@@ -103,26 +105,36 @@ def study_markdown(study: SoftContactStudy) -> str:
         "share one friction budget). Springs and ratio of eq. (14), load (0, 0, -1) at the "
         "object centre, model joint limits. Feasible share of the kinematic workspace [%]:",
         "",
-        "| gamma | " + " | ".join(
+        "| gamma | "
+        + " | ".join(
             f"{name} {'x'.join(map(str, study.grid_shapes[name]))}" for name in study.percents
-        ) + " |",
+        )
+        + " |",
         "|---:|" + "---:|" * len(study.percents),
     ]
     names = list(study.percents)
-    lines.append("| point contact | " + " | ".join(
-        f"{study.point_percents[n]:.2f}" for n in names) + " |")
+    lines.append(
+        "| point contact | " + " | ".join(f"{study.point_percents[n]:.2f}" for n in names) + " |"
+    )
     for i, gamma in enumerate(study.gammas):
-        lines.append(f"| {gamma:g} | " + " | ".join(
-            f"{study.percents[n][i]:.2f}" for n in names) + " |")
+        lines.append(
+            f"| {gamma:g} | " + " | ".join(f"{study.percents[n][i]:.2f}" for n in names) + " |"
+        )
     same = all(
         study.gammas[0] == 0 and study.percents[n][0] == study.point_percents[n] for n in names
     )
     growing = all(np.all(np.diff(study.percents[n]) >= 0) for n in names)
     lines += [
         "",
-        ("gamma = 0 gives the point contact's share exactly (the moment is held at zero); "
-         if same else "gamma = 0 does NOT reproduce the point contact's share; ")
-        + ("the share does not decrease as gamma grows, on both slices."
-           if growing else "the share is NOT monotone in gamma here."),
+        (
+            "gamma = 0 gives the point contact's share exactly (the moment is held at zero); "
+            if same
+            else "gamma = 0 does NOT reproduce the point contact's share; "
+        )
+        + (
+            "the share does not decrease as gamma grows, on both slices."
+            if growing
+            else "the share is NOT monotone in gamma here."
+        ),
     ]
     return "\n".join(lines)

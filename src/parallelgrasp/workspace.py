@@ -158,8 +158,12 @@ class Grasps:
     def rows(self, rows: np.ndarray) -> Grasps:
         """Some of the grasps."""
         return Grasps(
-            self.indices[rows], self.positions[rows], self.rotations[rows],
-            self.joint_angles[rows], self.contact_points[rows], self.screws[rows],
+            self.indices[rows],
+            self.positions[rows],
+            self.rotations[rows],
+            self.joint_angles[rows],
+            self.contact_points[rows],
+            self.screws[rows],
             self.jacobians[rows],
         )
 

@@ -6,7 +6,7 @@ import argparse
 import math
 import sys
 
-from ..design import design_grid, explore, parse_ranges, parse_steps
+from ..design import design_grid, design_space, explore, parse_ranges, parse_steps
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
 from .options import (
     add_load_arguments,
@@ -72,11 +72,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Search and print."""
-    grid = design_grid(
-        parse_steps(args.steps) if args.steps else None,
-        parse_ranges(args.ranges) if args.ranges else None,
-    )
     hand = hand_from_args(args)
+    space = design_space(hand)
+    grid = design_grid(
+        parse_steps(args.steps, space) if args.steps else None,
+        parse_ranges(args.ranges, space) if args.ranges else None,
+        space=space,
+    )
     load = load_from_args(args)
     result = explore(
         hand,
@@ -109,17 +111,20 @@ def run(args: argparse.Namespace) -> int:
     )
     print(
         "best: "
-        + ", ".join(f"{k}={best[k]:.4g}" for k in ("K2", "K3", "delta2", "delta3", "r"))
+        + ", ".join(f"{k}={best[k]:.4g}" for k in result.grid.names)
         + f"; {best['feasible_count']} feasible sampled grasps, "
         f"overall torque {best['total_torque']:.6g}"
     )
     gain = summary["gain_percent"]
     gain_text = "undefined" if math.isnan(gain) else f"{gain:+.2f} %"
+    baseline = "eq. (14)" if summary["baseline"] == "eq14" else "the model's springs"
+    paper_text = "".join(
+        f"; eq. ({name[2:]}) {paper[name]:.2f} %" for name in ("eq15", "eq16") if name in paper
+    )
     print(
         f"whole slice ({summary['kinematic_count']:,} kinematic grasps): best "
-        f"{summary['best_percent']:.2f} %, eq. (14) {paper['eq14']:.2f} %, gain "
-        f"{gain_text}; eq. (15) {paper['eq15']:.2f} %, "
-        f"eq. (16) {paper['eq16']:.2f} %"
+        f"{summary['best_percent']:.2f} %, {baseline} {summary['baseline_percent']:.2f} %, gain "
+        f"{gain_text}{paper_text}"
     )
     if "refined" in summary:
         refined = summary["refined"]

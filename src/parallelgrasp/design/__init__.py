@@ -5,23 +5,24 @@ from .grid import (
     DEFAULT_RANGES,
     DEFAULT_STEPS,
     PAPER_DESIGNS,
-    PARAMETERS,
     DesignGrid,
     design_grid,
     parse_ranges,
     parse_steps,
 )
 from .search import ExplorationResult, explore
+from .space import DesignSpace, design_space
 
 __all__ = [
     "DEFAULT_RANGES",
     "DEFAULT_STEPS",
     "PAPER_DESIGNS",
-    "PARAMETERS",
     "DesignGrid",
+    "DesignSpace",
     "ExplorationResult",
     "ResumeMismatch",
     "design_grid",
+    "design_space",
     "explore",
     "parse_ranges",
     "parse_steps",

@@ -1,10 +1,14 @@
-"""Statics at a fixed ratio r as affine functions of the spring parameters.
+"""Statics at a fixed ratio r as affine functions of the spring parameters (the fast path).
 
-With ``c_tau = -K (theta - delta)`` the spring torques of joints 2 and 3 are linear in
-``x = (1, K2, K2 delta2, K3, K3 delta3)``; the actuation ``e = J_a^-T (-F_ext - J^T c_tau)``
-(eq. 6, with eq. 13's ``J_a^T``), the joint torques ``tau = C e + c_tau`` and the fingertip
-forces are then linear in ``x`` too. One 6 x 6 solve with five right-hand sides per
-configuration and r gives every quantity the feasibility test needs, for any springs.
+The search's fast path is the paper's square solve: point contacts, one actuator per object
+DoF, a cable over two joints of each finger.
+
+With ``c_tau = -K (theta - delta)`` the spring torques of the cable's joints a and b (for the
+paper's hand 2 and 3) are linear in ``x = (1, K_a, K_a delta_a, K_b, K_b delta_b)``; the
+actuation ``e = J_a^-T (-F_ext - J^T c_tau)`` (eq. 6, with eq. 13's ``J_a^T``), the joint
+torques ``tau = C e + c_tau`` and the fingertip forces are then linear in ``x`` too. One
+square solve with five right-hand sides per configuration and r gives every quantity the
+feasibility test needs, for any springs.
 """
 
 from __future__ import annotations
@@ -17,9 +21,9 @@ from ..errors import InvalidInput
 from ..model import HandModel
 from ..statics import Design, Load, hand_actuation, tangent_frames
 from ..statics.square import solve_nonsingular
+from .space import design_space
 
-BASIS = ("1", "K2", "K2*delta2", "K3", "K3*delta3")
-SPRING_JOINTS = (1, 2)  # joints 2 and 3 of each finger (0-based within the finger)
+BASIS = ("1", "K_a", "K_a*delta_a", "K_b", "K_b*delta_b")
 
 
 @dataclass(frozen=True)
@@ -61,7 +65,7 @@ class AffineStatics:
         """Feasibility and torques of every grasp under every parameter set.
 
         Args:
-            parameter_sets: ``(P, 4)`` rows ``(K2, delta2, K3, delta3)``.
+            parameter_sets: ``(P, 4)`` rows ``(K_a, delta_a, K_b, delta_b)``.
             torque_limit: feasible also needs every |actuation torque| <= this; None for none.
 
         Returns:
@@ -87,6 +91,28 @@ class AffineStatics:
         return feasible, actuation, np.abs(actuation).sum(axis=2)
 
 
+def check_fast_path(hand: HandModel, spring_joints: tuple[int, ...]) -> None:
+    """Refuse a hand outside the compiled search: a cable over two joints, a square solve.
+
+    Raises:
+        InvalidInput: naming what the model has instead.
+    """
+    if len(spring_joints) != 2:
+        joints = ", ".join(str(j + 1) for j in spring_joints)
+        raise InvalidInput(
+            "model",
+            f"the compiled design search covers a cable over two joints; the cables of "
+            f"{hand.name!r} drive joints {joints}",
+        )
+    a, dof = len(hand.actuators), 6
+    if a != dof:
+        raise InvalidInput(
+            "actuation",
+            f"{a} actuators: the design search solves eq. (6) square, one actuator per object "
+            f"DoF ({dof})",
+        )
+
+
 def affine_statics(
     hand: HandModel,
     joint_angles: np.ndarray,
@@ -96,33 +122,35 @@ def affine_statics(
     ratio: float,
     load: Load,
     fixed: Design,
+    spring_joints: tuple[int, ...] | None = None,
 ) -> AffineStatics:
     """The affine statics of N grasps at ratio r.
 
     Args:
-        hand: the hand (three or more joints per finger; one actuator per object DoF).
+        hand: the hand (one actuator per object DoF, a cable over two joints a finger).
         joint_angles: ``(N, m)`` [rad].
         screws: ``(N, 6, m)`` J^T, moments about the palm origin.
         positions: ``(N, 3)`` object positions, palm frame.
         contact_points: ``(N, n, 3)`` palm frame.
         ratio: the cable ratio r.
         load: the external wrench.
-        fixed: the springs of the joints other than 2 and 3 (usually the model's), and mu.
+        fixed: the springs of the joints the cables do not drive (usually the model's), and mu.
+        spring_joints: the two joints (positions within a finger, 0-based) each cable drives
+            (default: the model's, :func:`.space.design_space`).
     """
     batch, m = joint_angles.shape
     n, s = hand.finger_count, hand.joints_per_finger
-    if s < 3:
-        raise InvalidInput("hand", f"the design grid needs 3 joints per finger, the model has {s}")
+    if spring_joints is None:
+        spring_joints = design_space(hand).spring_joints
+    check_fast_path(hand, spring_joints)
     coupling = hand.coupling_matrix(ratio)
     a = coupling.shape[1]
-    if a != 6:
-        raise InvalidInput("actuation", f"{a} actuators: the square solve of eq. (6) needs 6")
     finite = np.all(np.isfinite(screws), axis=(1, 2))
     screws = np.where(np.isfinite(screws), screws, 0.0)
     ja = np.where(finite[:, None, None], screws @ coupling, np.eye(a))
     spring = np.zeros((len(BASIS), batch, m))
     free = np.ones(m, dtype=bool)
-    for joint, (k_col, kd_col) in zip(SPRING_JOINTS, ((1, 2), (3, 4)), strict=True):
+    for joint, (k_col, kd_col) in zip(spring_joints, ((1, 2), (3, 4)), strict=True):
         columns = np.arange(n) * s + joint
         free[columns] = False
         spring[k_col][:, columns] = -joint_angles[:, columns]

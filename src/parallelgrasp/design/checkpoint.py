@@ -18,7 +18,6 @@ import numpy as np
 
 from ..errors import InvalidInput, ParallelGraspError
 from ..files import atomic_write
-from .grid import PARAMETERS
 
 KIND = "parallelgrasp explore checkpoint"
 VERSION = 1
@@ -92,7 +91,7 @@ def write_checkpoint(path: str | os.PathLike[str], state: Checkpoint) -> None:
             kind=np.array(KIND),
             version=np.array(VERSION),
             identity=np.array(json.dumps(state.identity, sort_keys=True)),
-            parameters=np.array(PARAMETERS),
+            parameters=np.array(list(state.identity.get("grid", {}))),
             done=state.done,
             feasible_counts=state.counts,
             total_torques=state.torques,

@@ -23,6 +23,7 @@ from .affine import affine_statics
 from .checkpoint import Checkpoint, write_checkpoint
 from .grid import DesignGrid
 from .kernel import count_feasible
+from .space import RATIO
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,8 @@ class SearchOutcome:
 
     Attributes:
         state: the checkpoint state with every ratio done (counts, torques, seconds).
-        best: the winner, ``K2 K3 delta2 delta3 r feasible_count total_torque``.
+        best: the winner, its parameters (for the paper's hand ``K2 K3 delta2 delta3 r``),
+            ``feasible_count`` and ``total_torque``.
     """
 
     state: Checkpoint
@@ -76,10 +78,11 @@ def search_grid(
         The completed state.
     """
     fixed = hand_design(hand, {"mu": friction})
-    values = grid.values
+    values, space = grid.values, grid.space
+    (first_k, second_k), (first_rest, second_rest) = space.stiffness_names, space.rest_names
     done, counts, torques = state.done.copy(), state.counts.copy(), state.torques.copy()
     seconds = state.seconds
-    for index, ratio in enumerate(values["r"]):
+    for index, ratio in enumerate(values[RATIO]):
         if done[index]:
             continue
         started = time.perf_counter()
@@ -92,16 +95,17 @@ def search_grid(
             float(ratio),
             load,
             fixed,
+            space.spring_joints,
         )
         ratio_counts, ratio_torques = count_feasible(
             affine,
-            values["K2"],
-            values["delta2"],
-            values["K3"],
-            values["delta3"],
+            values[first_k],
+            values[first_rest],
+            values[second_k],
+            values[second_rest],
             workers,
             torque_limit,
-        )  # axes (K2, delta2, K3, delta3) -> PARAMETERS order
+        )  # axes (K_a, delta_a, K_b, delta_b) -> the grid's (K_a, K_b, delta_a, delta_b)
         counts[..., index] = ratio_counts.transpose(0, 2, 1, 3)
         torques[..., index] = ratio_torques.transpose(0, 2, 1, 3)
         done[index] = True

@@ -16,7 +16,8 @@ from ..model import HandModel
 from ..statics import Load, hand_design
 from ..workspace import Grasps
 from .affine import affine_statics
-from .grid import PARAMETERS, DesignGrid
+from .grid import DesignGrid
+from .space import RATIO, DesignSpace
 
 MAX_EVALUATIONS = 300
 
@@ -25,6 +26,7 @@ def sample_score(
     hand: HandModel,
     sample: Grasps,
     parameters: dict[str, float],
+    space: DesignSpace,
     friction: float,
     load: Load,
     torque_limit: float | None = None,
@@ -37,11 +39,12 @@ def sample_score(
         sample.screws,
         sample.positions,
         sample.contact_points,
-        parameters["r"],
+        parameters[RATIO],
         load,
         fixed,
+        space.spring_joints,
     )
-    sets = np.array([[parameters[k] for k in ("K2", "delta2", "K3", "delta3")]])
+    sets = space.spring_values(parameters)[None, :]
     feasible, _, torque = affine.evaluate(sets, torque_limit)
     feasible = feasible[:, 0]
     return int(feasible.sum()), float(torque[feasible, 0].sum())
@@ -65,7 +68,7 @@ def refine_design(
         hand: the hand.
         sample: the sampled grasps the grid search counted.
         grid: the grid searched (its ranges bound the refinement).
-        best: the grid winner (``K2 K3 delta2 delta3 r`` and its ``feasible_count``).
+        best: the grid winner (its parameters and ``feasible_count``).
         whole_percent: maps a parameter set to its feasible percentage on the whole slice.
         friction: mu.
         load: the external wrench.
@@ -76,8 +79,8 @@ def refine_design(
     from scipy.optimize import minimize
 
     bounds = grid.bounds()
-    free = [name for name in PARAMETERS if bounds[name][0] < bounds[name][1]]
-    start = {name: float(best[name]) for name in PARAMETERS}
+    free = [name for name in grid.names if bounds[name][0] < bounds[name][1]]
+    start = {name: float(best[name]) for name in grid.names}
     reference = max(float(best["total_torque"]), 1e-12)
 
     def parameters_of(x: np.ndarray) -> dict[str, float]:
@@ -88,7 +91,9 @@ def refine_design(
         return out
 
     def objective(x: np.ndarray) -> float:
-        count, torque = sample_score(hand, sample, parameters_of(x), friction, load, torque_limit)
+        count, torque = sample_score(
+            hand, sample, parameters_of(x), grid.space, friction, load, torque_limit
+        )
         return -count + 0.5 * torque / (torque + reference)
 
     if not free:
@@ -119,7 +124,7 @@ def refine_design(
         options={"initial_simplex": np.array(simplex), "maxfev": int(max_evaluations)},
     )
     refined = parameters_of(found.x)
-    count, torque = sample_score(hand, sample, refined, friction, load, torque_limit)
+    count, torque = sample_score(hand, sample, refined, grid.space, friction, load, torque_limit)
     if (count, -torque) < (int(best["feasible_count"]), -float(best["total_torque"])):
         refined, count, torque = start, int(best["feasible_count"]), float(best["total_torque"])
     percent = whole_percent(refined)

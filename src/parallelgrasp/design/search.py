@@ -18,11 +18,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InvalidInput
 from ..jsonio import jsonable
 from ..kinematics import resolve_method
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Load, check_torque_limit, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
+from .affine import check_fast_path
 from .checkpoint import (
     Checkpoint,
     check_checkpoint_path,
@@ -30,9 +32,10 @@ from .checkpoint import (
     read_checkpoint,
     write_checkpoint,
 )
-from .grid import PAPER_DESIGNS, PARAMETERS, DesignGrid, design_grid
+from .grid import PAPER_DESIGNS, DesignGrid, design_grid
 from .grid_search import SearchOutcome, search_designs
 from .sample import DEFAULT_STRIDE, sample_grasps
+from .space import design_space
 
 
 @dataclass(frozen=True)
@@ -47,10 +50,14 @@ class ExplorationResult:
         seconds: wall time of the grid search (summed over resumed runs).
         feasible_counts: ``grid.shape`` feasible grasps of the sample per parameter set.
         total_torques: ``grid.shape`` sum over those grasps of sum |actuation torques|.
-        best: the winner, ``K2 K3 delta2 delta3 r feasible_count total_torque``.
-        baseline_percent: eq. (14)'s feasible percentage of the whole slice.
+        best: the winner, its parameters (the grid's names), ``feasible_count`` and
+            ``total_torque``.
+        baseline_percent: the feasible percentage of the whole slice with the baseline
+            design: eq. (14) where the paper's sets apply (the model's design space is the
+            paper's), else the model's own springs and ratio.
         best_percent: the winner's.
-        paper_parameter_percents: ``eq14``, ``eq15``, ``eq16`` on the whole slice.
+        paper_parameter_percents: ``eq14``, ``eq15``, ``eq16`` on the whole slice (empty when
+            the model's design space is not the paper's).
         whole_kinematic_count: grasps in the whole slice's kinematic workspace.
         load, friction, method, joint_limits: what was used.
         torque_limit: the per-actuator limit on |actuation torque|, ``None`` for none.
@@ -88,8 +95,13 @@ class ExplorationResult:
         return self.evaluations / self.seconds if self.seconds > 0 else float("inf")
 
     @property
+    def baseline(self) -> str:
+        """``"eq14"`` or ``"model"``: the design the gain is measured from."""
+        return "eq14" if self.paper_parameter_percents else "model"
+
+    @property
     def gain_percent(self) -> float:
-        """``100 (best / baseline - 1)``; NaN (JSON null) when eq. (14) is feasible nowhere."""
+        """``100 (best / baseline - 1)``; NaN (JSON null) when the baseline is feasible nowhere."""
         if self.baseline_percent == 0:  # e.g. under a tight torque limit
             return float("nan")
         return 100.0 * (self.best_percent / self.baseline_percent - 1.0)
@@ -107,6 +119,7 @@ class ExplorationResult:
             "seconds": self.seconds,
             "evaluations_per_second": self.evaluations_per_second,
             "best": dict(self.best),
+            "baseline": self.baseline,
             "baseline_percent": self.baseline_percent,
             "best_percent": self.best_percent,
             "gain_percent": self.gain_percent,
@@ -179,6 +192,7 @@ class _Exploration:
         whole: int,
         outcome: SearchOutcome,
         paper: dict[str, float],
+        baseline_percent: float,
         best_percent: float,
         refined: dict[str, object] | None,
     ) -> ExplorationResult:
@@ -194,7 +208,7 @@ class _Exploration:
             state.counts,
             state.torques,
             outcome.best,
-            paper["eq14"],
+            baseline_percent,
             best_percent,
             paper,
             whole,
@@ -221,7 +235,15 @@ def _checked_settings(
     torque_limit: float | None,
 ) -> _Exploration:
     """Defaults filled in and every value checked before any work."""
-    grid = grid or design_grid()
+    space = design_space(hand)
+    check_fast_path(hand, space.spring_joints)
+    grid = grid or design_grid(space=space)
+    if grid.space != space:
+        raise InvalidInput(
+            "grid",
+            f"built for the parameters {', '.join(grid.names)}; the model's design space is "
+            f"{', '.join(space.names)}",
+        )
     method = resolve_method(hand, method)
     torque_limit = check_torque_limit(torque_limit)
     friction = hand.friction if friction is None else float(friction)
@@ -300,10 +322,13 @@ def explore(
     """Search the design grid on a sample of a slice and map the winner on the whole slice.
 
     Args:
-        hand: the hand (the paper's 3-URS hand or a variant with one cable per finger).
+        hand: the hand: one actuator per object DoF, a cable over two joints of each finger
+            (the paper's 3-URS hand or a variant); the searched parameters follow from its
+            cables (:func:`.space.design_space`).
         slice_name: ``"orientation"`` or ``"position"`` at the workspace's default resolution.
         workspace_slice: a slice built by the caller (overrides ``slice_name``).
-        grid: the parameter values (default: the paper's ranges, 248,430 sets).
+        grid: the parameter values, built on the model's design space (default: the paper's
+            ranges, 248,430 sets for a cable over two joints).
         sample: ``"whole"`` or ``"third"`` (see :mod:`parallelgrasp.design.sample`).
         stride: the sample is every ``stride``-th pose along each axis of the slice's grid.
         friction: mu (default: the model's).
@@ -355,8 +380,11 @@ def explore(
             on_ratio=bar.update,
         )
     percent = functools.partial(settings.whole_slice_percent, whole)
-    paper = {name: percent(values) for name, values in PAPER_DESIGNS.items()}
-    best_percent = percent({k: outcome.best[k] for k in PARAMETERS})
+    paper = {}
+    if all(set(values) <= set(settings.grid.names) for values in PAPER_DESIGNS.values()):
+        paper = {name: percent(values) for name, values in PAPER_DESIGNS.items()}
+    baseline_percent = paper["eq14"] if paper else percent({})
+    best_percent = percent({k: outcome.best[k] for k in settings.grid.names})
     refined = None
     if refine:
         from .refine import refine_design
@@ -373,7 +401,9 @@ def explore(
             settings.torque_limit,
         )
     sampled, reachable = len(chosen.indices), len(whole.indices)
-    result = settings.result(sampled, reachable, outcome, paper, best_percent, refined)
+    result = settings.result(
+        sampled, reachable, outcome, paper, baseline_percent, best_percent, refined
+    )
     if save is not None:
         summary = jsonable(result.summary())
         write_checkpoint(

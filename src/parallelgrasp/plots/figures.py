@@ -77,14 +77,13 @@ def describe_design(result: WorkspaceResult) -> str:
     """Two lines: the design, the load reading, the kinematic definition."""
     design = ", ".join(f"{k} = {v:g}" for k, v in result.design.describe().items())
     limits = "model joint limits" if result.joint_limits else "joint limits ignored"
-    torque = "no torque limit" if result.torque_limit is None else (
-        f"torque limit {result.torque_limit:g}"
+    torque = (
+        "no torque limit"
+        if result.torque_limit is None
+        else (f"torque limit {result.torque_limit:g}")
     )
     how = f"{result.actuation} actuation, {result.statics.contact_model.describe()}, {torque}"
-    return (
-        f"{design}\n{result.load.describe()}; {limits}; {result.method.replace('_', ' ')}; "
-        f"{how}"
-    )
+    return f"{design}\n{result.load.describe()}; {limits}; {result.method.replace('_', ' ')}; {how}"
 
 
 def _finish(figure: Figure, heading: str, caption: Sequence[str], columns: int, **margins) -> None:

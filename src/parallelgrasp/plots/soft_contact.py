@@ -19,8 +19,9 @@ def soft_contact_figure(study: SoftContactStudy) -> Figure:
     for name, values in study.percents.items():
         grid = "x".join(map(str, study.grid_shapes[name]))
         (line,) = ax.plot(study.gammas, values, marker="o", label=f"{name} slice ({grid})")
-        ax.axhline(study.point_percents[name], color=line.get_color(), linestyle="--",
-                   linewidth=0.8)
+        ax.axhline(
+            study.point_percents[name], color=line.get_color(), linestyle="--", linewidth=0.8
+        )
     ax.set_xlabel("torsional friction gamma [model length unit]")
     ax.set_ylabel("feasible share of the kinematic workspace [%]")
     ax.set_title("Soft fingers, elliptic cone; dashed: point contact (eq. 14 design)")

@@ -146,7 +146,5 @@ def friction_margin(wrenches: np.ndarray, model: ContactModel) -> np.ndarray:
     normal, tangential = cone_terms(wrenches, model)
     magnitude = np.hypot(normal, tangential)
     with np.errstate(divide="ignore", invalid="ignore"):
-        margin = np.where(
-            magnitude > 0, (model.friction * normal - tangential) / magnitude, np.nan
-        )
+        margin = np.where(magnitude > 0, (model.friction * normal - tangential) / magnitude, np.nan)
     return margin.min(axis=-1)

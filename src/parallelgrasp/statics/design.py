@@ -113,7 +113,6 @@ def hand_design(hand: HandModel, overrides: Mapping[str, float | None] | None = 
     return Design(stiffness, rest, ratio, friction, tuple(int(j) for j in position))
 
 
-
 def spring_torques(design: Design, joint_angles: np.ndarray) -> np.ndarray:
     """``(N, m)`` c_tau = -K (theta - delta)."""
     return -design.stiffness * (joint_angles - design.rest_angles)

@@ -40,9 +40,10 @@ def solve_general(problem: GraspProblem) -> StaticsResult:
         from ..errors import InvalidInput
 
         raise InvalidInput(
-            "grasp problem", f"{matrix.shape[1]} equilibrium equations but only "
+            "grasp problem",
+            f"{matrix.shape[1]} equilibrium equations but only "
             f"{matrix.shape[2]} unknown wrench components and efforts: statically "
-            "overdetermined (add actuators or a contact model with more components)"
+            "overdetermined (add actuators or a contact model with more components)",
         )
     scale = np.abs(rhs).max(axis=1)
     scale = np.where(scale > 0, scale, 1.0)
@@ -65,8 +66,9 @@ def solve_general(problem: GraspProblem) -> StaticsResult:
     solution *= scale[:, None]
     c = problem.finger_count * problem.components
     wrenches = solution[:, :c].reshape(problem.batch, problem.finger_count, -1)
-    return assemble(problem, solution[:, c:], wrenches, ~regular, solved, "conic",
-                    limit_blocks=blocked)
+    return assemble(
+        problem, solution[:, c:], wrenches, ~regular, solved, "conic", limit_blocks=blocked
+    )
 
 
 def _pieces(problem: GraspProblem, x0: np.ndarray, null: np.ndarray):

@@ -71,8 +71,13 @@ class GraspProblem:
     def rows(self, rows: np.ndarray) -> GraspProblem:
         """The problem of some grasps."""
         per_grasp = (
-            "grasp_matrix", "hand_jacobian", "spring_torques", "external_wrench", "frames",
-            "contact_points", "positions",
+            "grasp_matrix",
+            "hand_jacobian",
+            "spring_torques",
+            "external_wrench",
+            "frames",
+            "contact_points",
+            "positions",
         )
         values = {name: getattr(self, name)[rows] for name in per_grasp}
         if self.screws is not None:
@@ -185,8 +190,8 @@ def build_problem(
     jacobians = np.asarray(jacobians, dtype=float)
     if jacobians.shape[:3] != (batch, hand.finger_count, 6):
         raise InvalidInput(
-            "jacobians", f"expected shape ({batch}, {hand.finger_count}, 6, s), got "
-            f"{jacobians.shape}"
+            "jacobians",
+            f"expected shape ({batch}, {hand.finger_count}, 6, s), got {jacobians.shape}",
         )
     if screws is not None and np.shape(screws) != (batch, 6, hand.joint_count):
         raise InvalidInput(

@@ -48,13 +48,18 @@ def assess(
         pulling = (efforts > 0) | ~actuation.pull_only
         torques = np.abs(actuation.torques(efforts))
         limit = problem.torque_limit
-        within = np.ones(len(efforts), dtype=bool) if limit is None else (
-            torques.max(axis=1, initial=0.0) <= limit
+        within = (
+            np.ones(len(efforts), dtype=bool)
+            if limit is None
+            else (torques.max(axis=1, initial=0.0) <= limit)
         )
-    cables = np.stack(
-        [pulling[:, actuation.owner == k].all(axis=1) for k in range(problem.finger_count)],
-        axis=1,
-    ) & solved[:, None]
+    cables = (
+        np.stack(
+            [pulling[:, actuation.owner == k].all(axis=1) for k in range(problem.finger_count)],
+            axis=1,
+        )
+        & solved[:, None]
+    )
     cones = in_cone(wrenches, problem.contact) & solved[:, None]
     held = solved & cables.all(axis=1) & cones.all(axis=1)
     return Feasibility(cables, cones, within & solved, held & within, held & ~within)

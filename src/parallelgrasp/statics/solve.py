@@ -90,17 +90,21 @@ def solve_statics(
     """
     design = design or hand_design(hand)
     model = ContactModel(contact, design.friction, torsional_friction)
-    if screws is not None and np.shape(screws) != (len(np.atleast_2d(joint_angles)), 6,
-                                                   hand.joint_count):
+    if screws is not None and np.shape(screws) != (
+        len(np.atleast_2d(joint_angles)),
+        6,
+        hand.joint_count,
+    ):
         raise InvalidInput(
-            "screws", f"expected shape ({len(np.atleast_2d(joint_angles))}, 6, "
-            f"{hand.joint_count}), got {np.shape(screws)}"
+            "screws",
+            f"expected shape ({len(np.atleast_2d(joint_angles))}, 6, "
+            f"{hand.joint_count}), got {np.shape(screws)}",
         )
     if jacobians is None:
         if screws is None or model.transmits_moment:
             raise InvalidInput(
-                "jacobians", "a soft contact (or a call without screws) needs the fingertip "
-                "Jacobians"
+                "jacobians",
+                "a soft contact (or a call without screws) needs the fingertip Jacobians",
             )
         jacobians = screw_jacobians(np.asarray(screws, dtype=float), hand.finger_count)
     problem = build_problem(

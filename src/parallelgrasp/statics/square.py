@@ -53,8 +53,9 @@ def solve_square(problem: GraspProblem) -> StaticsResult:
     """
     if not problem.is_square or problem.screws is None:
         raise InvalidInput(
-            "solver", "the square solve of eq. (6) needs point contacts, three joints a finger, "
-            "six actuators and the screw Jacobian"
+            "solver",
+            "the square solve of eq. (6) needs point contacts, three joints a finger, "
+            "six actuators and the screw Jacobian",
         )
     screws = problem.screws
     batch, n = problem.batch, problem.finger_count

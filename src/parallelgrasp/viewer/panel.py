@@ -91,8 +91,10 @@ def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
 def how_made(statics: StaticsResult) -> str:
     """One line: the actuation, contact model, load reading and torque limit."""
     limit = statics.torque_limit
-    load = "force at the object centre" if statics.load_point == "object" else (
-        "moment about the palm origin"
+    load = (
+        "force at the object centre"
+        if statics.load_point == "object"
+        else ("moment about the palm origin")
     )
     return (
         f"{statics.actuation} actuation &middot; {html.escape(statics.contact_model.describe())}"
