@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 from parallelgrasp import PAPER_LOAD, hand_design, load_hand, make_slice
-from parallelgrasp.design import design_grid
+from parallelgrasp.design import design_grid, design_space
 from parallelgrasp.design.checkpoint import Checkpoint
 from parallelgrasp.design.grid_search import search_grid
 from parallelgrasp.design.sample import DEFAULT_STRIDE, sample_grasps
@@ -117,7 +117,7 @@ def main() -> None:
     workspace_slice = make_slice(hand, args.slice)
     _, grasps = reachable_grasps(hand, workspace_slice.poses)
     sample = sample_grasps(hand, workspace_slice, grasps, "whole", DEFAULT_STRIDE)
-    grid = design_grid()
+    grid = design_grid(space=design_space(hand))
     evaluations = grid.parameter_sets * len(sample.indices)
     print(
         f"{args.slice} slice: {grid.parameter_sets:,} parameter sets x {len(sample.indices):,} "
