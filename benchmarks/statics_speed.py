@@ -3,10 +3,13 @@
     python benchmarks/statics_speed.py [--repeat N] [--resolution R]
 
 The grasps (IK, Jacobians, screws) are computed once; each line times one solve of every
-reachable grasp, best of N, after a warm-up that loads the compiled code.
+reachable grasp, best of N, after a warm-up that loads the compiled code. Beside the wall time
+it prints the process CPU time (all threads) and the load average: on a machine shared with
+other work the wall time grows, the CPU time much less.
 """
 
 import argparse
+import os
 import time
 
 from parallelgrasp import load_hand, make_slice
@@ -35,19 +38,22 @@ def main() -> None:
                              jacobians=grasps.jacobians[rows], **options)
 
     print(f"{len(grasps.indices)} reachable grasps of the {args.resolution}^2 orientation slice")
-    print(f"{'solver':48s} {'seconds':>8s} {'grasps/s':>10s} {'feasible %':>10s}")
+    print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at start")
+    print(f"{'solver':48s} {'seconds':>8s} {'cpu s':>7s} {'grasps/s':>10s} {'feasible %':>10s}")
     baseline = None
     for label, options in CASES:
         solve(options, slice(0, 50))  # warm-up: compiled code
-        times = []
+        times, cpu = [], []
         for _ in range(args.repeat):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             result = solve(options)
             times.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - start_cpu)
         best = min(times)
         baseline = baseline or best
         share = 100 * result.feasible.sum() / len(grasps.indices)
-        print(f"{label:48s} {best:8.2f} {len(grasps.indices) / best:10.0f} {share:10.2f}"
+        print(f"{label:48s} {best:8.2f} {min(cpu):7.2f} {len(grasps.indices) / best:10.0f} "
+              f"{share:10.2f}"
               f"   x{best / baseline:.1f} the square path")
 
 

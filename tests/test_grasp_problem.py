@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from parallelgrasp import make_slice, map_workspace
+from parallelgrasp import PAPER_LOAD, make_slice, map_workspace
 from parallelgrasp.cli import main
 from parallelgrasp.errors import InvalidInput
 from parallelgrasp.screws import finger_jacobians
@@ -83,7 +83,7 @@ def test_screw_jacobian_is_the_grasp_matrix_times_the_inverse_hand_jacobian():
             grasps.positions,
             grasps.contact_points,
             hand_design(hand),
-            solve_statics.__defaults__[1],
+            PAPER_LOAD,
             hand_actuation(hand),
             ContactModel("point", hand.friction),
         )
@@ -343,7 +343,7 @@ def test_design_kernel_agrees_with_the_general_path_pair_by_pair():
                 chosen.positions[[i]],
                 chosen.contact_points[[i]],
                 ratio,
-                solve_statics.__defaults__[1],
+                PAPER_LOAD,
                 hand_design(hand),
             )
             for i in range(len(rows))

@@ -71,8 +71,11 @@ def solve_general(problem: GraspProblem) -> StaticsResult:
     )
 
 
-def _pieces(problem: GraspProblem, x0: np.ndarray, null: np.ndarray):
-    """Cone points, cable efforts and actuation torques as affine maps of y (offset, matrix)."""
+def _pieces(problem: GraspProblem, x0: np.ndarray, null: np.ndarray, scale: np.ndarray):
+    """Cones, cables and torques as affine maps of y (offset, matrix), and the scaled limit.
+
+    The limit is in the units of the scaled problem (``None`` for none).
+    """
     n, q = problem.finger_count, problem.components
     c = n * q
     scales = problem.contact.cone_scales()
@@ -85,15 +88,15 @@ def _pieces(problem: GraspProblem, x0: np.ndarray, null: np.ndarray):
     cables = (x0[:, c + pulls], null[:, c + pulls])
     reduction = actuation.first_reduction
     torques = (x0[:, c:] * reduction, null[:, c:] * reduction[:, None])
-    return cone, cables, torques
+    limit = None if problem.torque_limit is None else problem.torque_limit / scale
+    return cone, cables, torques, limit
 
 
 def _feasible_points(
     problem: GraspProblem, x0: np.ndarray, null: np.ndarray, scale: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Phase I then phase II; returns which grasps are feasible and their y (zeros elsewhere)."""
-    cone, cables, torques = _pieces(problem, x0, null)
-    limit = None if problem.torque_limit is None else problem.torque_limit / scale
+    cone, cables, torques, limit = _pieces(problem, x0, null, scale)
     batch, d = null.shape[0], null.shape[2]
     found, z = _phase_one_solve(cone, cables, torques, limit)
     y = np.zeros((batch, d))
@@ -113,9 +116,7 @@ def _phase_one_solve(cone, cables, torques, limit):
 
 def _strictly_feasible(problem, x0, null, scale) -> np.ndarray:
     """``(N,)`` phase I only: some member of the family meets every constraint."""
-    cone, cables, torques = _pieces(problem, x0, null)
-    limit = None if problem.torque_limit is None else problem.torque_limit / scale
-    return _phase_one_solve(cone, cables, torques, limit)[0]
+    return _phase_one_solve(*_pieces(problem, x0, null, scale))[0]
 
 
 def _stack_linear(pieces: list[tuple[np.ndarray, np.ndarray]], batch: int, d: int):

@@ -154,6 +154,14 @@ def hand_jacobian(
     return rows.reshape(batch, n * q, hand.joint_count)
 
 
+def check_screws(hand: HandModel, batch: int, screws: object) -> None:
+    """Refuse screws that are not ``(batch, 6, m)`` (``None`` passes: there are none)."""
+    if screws is not None and np.shape(screws) != (batch, 6, hand.joint_count):
+        raise InvalidInput(
+            "screws", f"expected shape ({batch}, 6, {hand.joint_count}), got {np.shape(screws)}"
+        )
+
+
 def build_problem(
     hand: HandModel,
     joint_angles: object,
@@ -193,10 +201,7 @@ def build_problem(
             "jacobians",
             f"expected shape ({batch}, {hand.finger_count}, 6, s), got {jacobians.shape}",
         )
-    if screws is not None and np.shape(screws) != (batch, 6, hand.joint_count):
-        raise InvalidInput(
-            "screws", f"expected shape ({batch}, 6, {hand.joint_count}), got {np.shape(screws)}"
-        )
+    check_screws(hand, batch, screws)
     frames = contact_frames(positions, contacts)
     moments = contact.transmits_moment
     return GraspProblem(

@@ -10,7 +10,7 @@ from .contact import ContactModel
 from .design import Design, hand_design
 from .general import solve_general
 from .load import PAPER_LOAD, Load
-from .problem import GraspProblem, build_problem
+from .problem import GraspProblem, build_problem, check_screws
 from .result import StaticsResult
 from .square import solve_square
 from .transmission import hand_actuation
@@ -90,16 +90,7 @@ def solve_statics(
     """
     design = design or hand_design(hand)
     model = ContactModel(contact, design.friction, torsional_friction)
-    if screws is not None and np.shape(screws) != (
-        len(np.atleast_2d(joint_angles)),
-        6,
-        hand.joint_count,
-    ):
-        raise InvalidInput(
-            "screws",
-            f"expected shape ({len(np.atleast_2d(joint_angles))}, 6, "
-            f"{hand.joint_count}), got {np.shape(screws)}",
-        )
+    check_screws(hand, len(np.atleast_2d(joint_angles)), screws)
     if jacobians is None:
         if screws is None or model.transmits_moment:
             raise InvalidInput(
