@@ -51,30 +51,41 @@ class ConeProgram:
 
 
 @numba.njit(cache=True, nogil=True)
-def _value(L, l, M, h, z, t):  # noqa: D103  the barrier function, inf outside
-    total = t * z[L.shape[1] - 1]
+def _along(L, M, direction, linear_rate, cone_rate):  # noqa: D103  L d and M_k d
     for i in range(L.shape[0]):
-        s = l[i]
+        total = 0.0
         for j in range(L.shape[1]):
-            s += L[i, j] * z[j]
-        if not s > 0.0:
-            return np.inf
-        total -= np.log(s)
+            total += L[i, j] * direction[j]
+        linear_rate[i] = total
     for c in range(M.shape[0]):
-        w0 = h[c, 0]
-        for j in range(M.shape[2]):
-            w0 += M[c, 0, j] * z[j]
-        rest = 0.0
-        for a in range(1, M.shape[1]):
-            w = h[c, a]
+        for a in range(M.shape[1]):
+            total = 0.0
             for j in range(M.shape[2]):
-                w += M[c, a, j] * z[j]
+                total += M[c, a, j] * direction[j]
+            cone_rate[c, a] = total
+
+
+@numba.njit(cache=True, nogil=True)
+def _change(step, t, last, slack, linear_rate, cone_w, cone_rate, gaps):  # noqa: D103
+    # barrier(z + step d) - barrier(z), inf outside the domain: the logs of the ratios of new
+    # to old slacks summed as the log of their product (one log, not one a constraint)
+    product = 1.0
+    for i in range(len(slack)):
+        ratio = 1.0 + step * linear_rate[i] / slack[i]
+        if not ratio > 0.0:
+            return np.inf
+        product *= ratio
+    for c in range(len(gaps)):
+        w0 = cone_w[c, 0] + step * cone_rate[c, 0]
+        rest = 0.0
+        for a in range(1, cone_w.shape[1]):
+            w = cone_w[c, a] + step * cone_rate[c, a]
             rest += w * w
         gap = w0 * w0 - rest
         if not (w0 > 0.0 and gap > 0.0):
             return np.inf
-        total -= np.log(gap)
-    return total
+        product *= gap / gaps[c]
+    return t * step * last - np.log(product)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -101,7 +112,7 @@ def _inside(L, l, M, h, z):  # noqa: D103
 
 
 @numba.njit(cache=True, nogil=True)
-def _newton(L, l, M, h, z, t, grad, hess, w, reflected, direction):  # noqa: D103
+def _newton(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps):  # noqa: D103
     r, p = L.shape
     grad[:] = 0.0
     hess[:, :] = 0.0
@@ -109,6 +120,7 @@ def _newton(L, l, M, h, z, t, grad, hess, w, reflected, direction):  # noqa: D10
         s = l[i]
         for j in range(p):
             s += L[i, j] * z[j]
+        slack[i] = s
         inv = 1.0 / s
         for j in range(p):
             a = L[i, j] * inv
@@ -122,9 +134,10 @@ def _newton(L, l, M, h, z, t, grad, hess, w, reflected, direction):  # noqa: D10
             value = h[c, a]
             for j in range(p):
                 value += M[c, a, j] * z[j]
-            w[a] = value
+            cone_w[c, a] = value
             reflected[a] = value if a == 0 else -value
             gap += value * reflected[a]
+        gaps[c] = gap
         for j in range(p):
             projected = 0.0
             for a in range(q):
@@ -178,11 +191,15 @@ def _minimise_one(  # noqa: D103
     hess = np.empty((p, p))
     direction = np.empty(p)
     trial = np.empty(p)
-    w = np.empty(M.shape[1])
+    cone_w = np.empty((M.shape[0], M.shape[1]))
     reflected = np.empty(M.shape[1])
+    slack = np.empty(L.shape[0])
+    gaps = np.empty(M.shape[0])
+    linear_rate = np.empty(L.shape[0])
+    cone_rate = np.empty((M.shape[0], M.shape[1]))
     t = nu / max(1.0, abs(z[p - 1]))
     for _ in range(max_steps):
-        decrement = _newton(L, l, M, h, z, t, grad, hess, w, reflected, direction)
+        decrement = _newton(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps)
         if decrement < 0.0:
             return STALLED
         if decrement / 2.0 <= CENTERED:
@@ -193,16 +210,14 @@ def _minimise_one(  # noqa: D103
             t *= GROWTH
             continue
         size = np.sqrt(decrement)
-        if size <= 0.25:
-            step = 1.0
-        else:
+        step = 1.0
+        if size > 0.25:
             damped = 1.0 / (1.0 + size)
-            current = _value(L, l, M, h, z, t)
-            step = 1.0
+            _along(L, M, direction, linear_rate, cone_rate)
+            last = direction[p - 1]
             while step > damped:
-                for j in range(p):
-                    trial[j] = z[j] + step * direction[j]
-                if _value(L, l, M, h, trial, t) <= current - ARMIJO * step * decrement:
+                change = _change(step, t, last, slack, linear_rate, cone_w, cone_rate, gaps)
+                if change <= -ARMIJO * step * decrement:
                     break
                 step *= 0.5
             step = max(step, damped)
