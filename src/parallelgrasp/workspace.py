@@ -18,7 +18,17 @@ from .kinematics import (
 )
 from .model import HandModel
 from .screws import closed_form_screws, finger_jacobians, screws_from_jacobians
-from .statics import PAPER_LOAD, Design, Load, StaticsResult, hand_design, solve_statics
+from .statics import (
+    PAPER_LOAD,
+    Design,
+    Load,
+    LoadBox,
+    RobustFeasibility,
+    StaticsResult,
+    hand_design,
+    robust_feasibility,
+    solve_statics,
+)
 
 SLICES = ("orientation", "position")
 # Samples per swept axis at which the feasible percentage has converged to within 0.3 points
@@ -219,13 +229,16 @@ class WorkspaceResult:
         slice: the pose grid.
         kinematic: ``(N,)`` the IK has a solution (kinematic workspace).
         feasible: ``(N,)`` a grasp in static equilibrium with pulling cables and every force in
-            its friction cone (feasible workspace).
+            its friction cone (feasible workspace); with a load box, for every load of the box.
         singular: ``(N,)`` reachable but singular (det J_a^T ~ 0).
         max_actuation_torque: ``(N,)`` max |actuation torque|; NaN outside the kinematic set.
         grasps: the reachable grasps; ``statics`` their solution (rows follow ``grasps.indices``).
         design, load, method, joint_limits: what was used (the actuation, contact model and
             torque limit are the statics').
         seconds: wall time of the computation.
+        robust: with a load box, which grasps hold every load of it (rows follow
+            ``grasps.indices``); None for the nominal load only.
+        nominal_feasible: ``(N,)`` feasible under the nominal load (``feasible`` without a box).
     """
 
     slice: WorkspaceSlice
@@ -240,6 +253,13 @@ class WorkspaceResult:
     method: str
     joint_limits: bool
     seconds: float
+    robust: RobustFeasibility | None = None
+    nominal_feasible: np.ndarray | None = None
+
+    @property
+    def load_box(self) -> LoadBox | None:
+        """The box of loads the feasible set holds, None for the nominal load only."""
+        return None if self.robust is None else self.robust.box
 
     @property
     def actuation(self) -> str:
@@ -306,6 +326,20 @@ class WorkspaceResult:
             },
             "parameters": self.parameters(),
             "seconds": self.seconds,
+        } | self._box_summary()
+
+    def _box_summary(self) -> dict[str, object]:
+        if self.robust is None:
+            return {}
+        nominal = int(self.nominal_feasible.sum())
+        return {
+            "load_box": {
+                **self.robust.describe(self.load),
+                "nominal_feasible_count": nominal,
+                "nominal_feasible_percent": (
+                    100.0 * nominal / self.kinematic_count if self.kinematic_count else 0.0
+                ),
+            }
         }
 
 
@@ -321,6 +355,7 @@ def map_workspace(
     torque_limit: float | None = None,
     contact: str = "point",
     torsional_friction: float = 0.0,
+    load_box: LoadBox | None = None,
 ) -> WorkspaceResult:
     """Kinematic and feasible workspace of a slice.
 
@@ -339,6 +374,8 @@ def map_workspace(
         torque_limit: per-actuator limit on |actuation torque| [torque]; None for none.
         contact: ``"point"`` or ``"soft"``.
         torsional_friction: a soft finger's gamma [length].
+        load_box: half-widths around ``load`` (in its reading); a grasp is feasible only if
+            it holds every load of the box (:func:`parallelgrasp.statics.robust_feasibility`).
     """
     started = time.perf_counter()
     method = resolve_method(hand, method)
@@ -359,11 +396,15 @@ def map_workspace(
         torque_limit=torque_limit,
         jacobians=grasps.jacobians,
     )
+    robust = None if load_box is None else robust_feasibility(statics, load_box)
     count = workspace_slice.sample_count
     kinematic = np.zeros(count, dtype=bool)
     kinematic[grasps.indices] = True
-    feasible = np.zeros(count, dtype=bool)
-    feasible[grasps.indices] = statics.feasible
+    nominal = np.zeros(count, dtype=bool)
+    nominal[grasps.indices] = statics.feasible
+    feasible = nominal.copy()
+    if robust is not None:
+        feasible[grasps.indices] = robust.feasible
     singular = np.zeros(count, dtype=bool)
     singular[grasps.indices] = statics.singular
     torque = np.full(count, np.nan)
@@ -381,4 +422,6 @@ def map_workspace(
         method,
         joint_limits,
         time.perf_counter() - started,
+        robust,
+        nominal,
     )

@@ -17,7 +17,7 @@ from ..errors import InvalidInput
 from ..jsonio import jsonable
 from ..kinematics import METHODS, as_batch, check_rotations, resolve_method, rotation_matrices
 from ..model import HandModel, load_hand
-from ..statics import CONTACT_MODELS, LOAD_POINTS, Design, Load, hand_design
+from ..statics import CONTACT_MODELS, LOAD_POINTS, Design, Load, LoadBox, hand_design
 from ..workspace import DEFAULT_RESOLUTION, PAPER_Z, SLICES, WorkspaceSlice, make_slice
 
 # ---------------------------------------------------------------------------------------------
@@ -169,6 +169,14 @@ def add_load_arguments(parser: argparse.ArgumentParser) -> None:
         help="object: force at the object centre (gravity, default); "
         "palm: moment about the palm origin (the paper's literal reading)",
     )
+    parser.add_argument(
+        "--load-box",
+        nargs=6,
+        type=float,
+        metavar=("HFX", "HFY", "HFZ", "HMX", "HMY", "HMZ"),
+        help="half-widths of a box of loads around --load (in its --load-point reading): "
+        "feasible means feasible for every load of the box (default: the load alone)",
+    )
 
 
 def add_solver_arguments(parser: argparse.ArgumentParser) -> None:
@@ -199,6 +207,16 @@ def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
 def load_from_args(args: argparse.Namespace) -> Load:
     """The external wrench of ``--load`` / ``--load-point``."""
     return Load(np.array(args.load, dtype=float), args.load_point)
+
+
+def load_box_from_args(args: argparse.Namespace) -> LoadBox | None:
+    """The box of ``--load-box``, None when it is not given."""
+    if args.load_box is None:
+        return None
+    try:
+        return LoadBox(np.array(args.load_box, dtype=float))
+    except InvalidInput as e:
+        raise InvalidInput("--load-box", e.detail) from e
 
 
 def method_from_args(hand: HandModel, args: argparse.Namespace) -> str:

@@ -18,6 +18,7 @@ from .options import (
     add_statics_arguments,
     design_from_args,
     hand_from_args,
+    load_box_from_args,
     load_from_args,
     method_from_args,
     print_json,
@@ -106,6 +107,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
+        load_box=load_box_from_args(args),
         **statics_options(args),
     )
     summary = result.summary()
@@ -136,6 +138,13 @@ def run(args: argparse.Namespace) -> int:
     )
     if result.actuation != "cable" or result.contact_model != "point" or result.torque_limit:
         print(how_made(result))
+    if "load_box" in summary:
+        box = summary["load_box"]
+        print(
+            f"{result.load_box.describe()} ({box['method']}): {summary['feasible_count']} hold "
+            f"every load of the box, of {box['nominal_feasible_count']} feasible under the "
+            "nominal load"
+        )
     for name in ("plot", "save"):
         if getattr(args, name):
             print(f"wrote {getattr(args, name)}")

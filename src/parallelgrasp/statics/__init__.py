@@ -2,9 +2,11 @@
 
 from .contact import CONTACT_MODELS, ContactModel, contact_frames, friction_margin, tangent_frames
 from .design import Design, hand_design, spring_torques
-from .load import LOAD_POINTS, PAPER_LOAD, Load
+from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
+from .margin import DisturbanceMargin, disturbance_margin
 from .problem import GraspProblem, build_problem
 from .result import StaticsResult
+from .robust import RobustFeasibility, robust_feasibility
 from .solve import SOLVERS, solve_problem, solve_statics
 from .square import SINGULAR_CONDITION
 from .transmission import (
@@ -26,17 +28,22 @@ __all__ = [
     "Actuation",
     "ContactModel",
     "Design",
+    "DisturbanceMargin",
     "GraspProblem",
     "Load",
+    "LoadBox",
+    "RobustFeasibility",
     "StaticsResult",
     "build_problem",
     "check_torque_limit",
     "contact_frames",
+    "disturbance_margin",
     "finger_joint_positions",
     "friction_margin",
     "hand_actuation",
     "hand_design",
     "joint_fingers",
+    "robust_feasibility",
     "solve_problem",
     "solve_statics",
     "spring_torques",

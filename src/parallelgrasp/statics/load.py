@@ -56,3 +56,70 @@ class Load:
 
 
 PAPER_LOAD = Load(np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), "object")
+
+
+@dataclass(frozen=True)
+class LoadBox:
+    """A box of loads around a nominal load: ``F_ext = nominal + offset``, ``|offset_i| <= h_i``.
+
+    The offsets are in the nominal load's reading (:attr:`Load.point`): with ``"object"`` a
+    force offset acts at the object's centre, with ``"palm"`` the moment offsets are about the
+    palm origin. The loads a grasp holds form a convex set (the projection of the convex set
+    of admissible contact wrenches and efforts), so a grasp holds every load of the box
+    exactly when it holds the box's vertices.
+
+    Attributes:
+        half_widths: ``(6,)`` h, force then moment, each >= 0.
+    """
+
+    half_widths: np.ndarray
+
+    def __post_init__(self) -> None:
+        widths = np.asarray(self.half_widths, dtype=float)
+        if widths.shape != (6,):
+            raise InvalidInput(
+                "load box", f"expected 6 half-widths HFX HFY HFZ HMX HMY HMZ, got shape "
+                f"{widths.shape}"
+            )
+        if not np.all(np.isfinite(widths)) or np.any(widths < 0):
+            raise InvalidInput("load box", f"half-widths must be finite and >= 0, got {widths}")
+        object.__setattr__(self, "half_widths", widths)
+
+    @property
+    def axes(self) -> np.ndarray:
+        """``(k,)`` the load components with a non-zero half-width."""
+        return np.flatnonzero(self.half_widths > 0)
+
+    @property
+    def is_zero(self) -> bool:
+        """True for the box of the nominal load alone."""
+        return not self.axes.size
+
+    @property
+    def signs(self) -> np.ndarray:
+        """``(V, k)`` the +-1 of each vertex along each box axis, ``V = 2^k``."""
+        k = self.axes.size
+        corners = (np.arange(2**k)[:, None] >> np.arange(k)[None, :]) & 1
+        return 2.0 * corners - 1.0
+
+    def offsets(self) -> np.ndarray:
+        """``(V, 6)`` the vertices' offsets from the nominal load, in its reading."""
+        out = np.zeros((len(self.signs), 6))
+        out[:, self.axes] = self.signs * self.half_widths[self.axes]
+        return out
+
+    def vertices(self, load: Load) -> list[Load]:
+        """The ``V`` loads at the box's vertices (one, the nominal, for a zero box)."""
+        return [Load(load.wrench + offset, load.point) for offset in self.offsets()]
+
+    def describe(self) -> str:
+        """One line: the half-widths and the number of vertices."""
+        if self.is_zero:
+            return "no load box (the nominal load only)"
+        values = ", ".join(f"{v:g}" for v in self.half_widths)
+        return f"load box +-({values}) around the nominal load, {len(self.signs)} vertices"
+
+
+def unit_loads(axes: np.ndarray, point: str) -> list[Load]:
+    """Unit loads along the given components (``(k,)`` indices 0-5), in one reading."""
+    return [Load(np.eye(6)[axis], point) for axis in np.asarray(axes, dtype=int)]

@@ -9,6 +9,8 @@ has the unique solution tested against the cones. The general solver
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..errors import InvalidInput
@@ -45,28 +47,91 @@ def solve_nonsingular(ja: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.n
     return both[:, :, :-size], valid
 
 
+@dataclass(frozen=True)
+class SquareSolution:
+    """Eq. (6) solved for the nominal load and, optionally, unit load directions.
+
+    Every quantity is affine in the load: at ``F_ext + D c`` (``D`` the directions, palm
+    frame) the efforts are ``efforts + efforts_per_load @ c`` and the contact wrenches
+    ``wrenches + wrenches_per_load @ c``.
+
+    Attributes:
+        efforts: ``(N, a)`` under the nominal load.
+        wrenches: ``(N, n, 3)`` contact-frame force components under the nominal load.
+        efforts_per_load: ``(N, a, k)`` response to each direction.
+        wrenches_per_load: ``(N, n, 3, k)``.
+        singular: ``(N,)`` non-finite screws or cond(J_a^T) above :data:`SINGULAR_CONDITION`.
+        det_ja: ``(N,)`` det(J_a^T), NaN where the screws are not finite.
+    """
+
+    efforts: np.ndarray
+    wrenches: np.ndarray
+    efforts_per_load: np.ndarray
+    wrenches_per_load: np.ndarray
+    singular: np.ndarray
+    det_ja: np.ndarray
+
+
+def _check_square(problem: GraspProblem) -> None:
+    if not problem.is_square or problem.screws is None:
+        raise InvalidInput(
+            "solver", "the square solve of eq. (6) needs point contacts, three joints a finger, "
+            "six actuators and the screw Jacobian"
+        )
+
+
+def _contact_forces(problem: GraspProblem, screws: np.ndarray, joint_torques: np.ndarray):
+    """``(N, n, 3, b)`` contact-frame forces ``J_k^-T tau_k`` of joint torques ``(N, m, b)``."""
+    batch, n = problem.batch, problem.finger_count
+    force_columns = screws[:, :3, :].reshape(batch, 3, n, -1)
+    torques = joint_torques.reshape(batch, n, -1, joint_torques.shape[-1])
+    forces = np.einsum("nikj,nkjb->nkib", force_columns, torques)
+    return np.einsum("nkci,nkib->nkcb", problem.frames, forces)
+
+
+def square_solution(problem: GraspProblem, directions: np.ndarray | None = None) -> SquareSolution:
+    """One 6 x 6 solve per grasp for the nominal load and every load direction.
+
+    Args:
+        problem: a square problem with screws.
+        directions: ``(N, 6, k)`` load directions, palm frame, moments about the palm origin
+            (none when omitted).
+
+    Raises:
+        InvalidInput: the problem is not square, or has no screws.
+    """
+    _check_square(problem)
+    screws = problem.screws
+    batch = problem.batch
+    directions = np.zeros((batch, 6, 0)) if directions is None else directions
+    k = directions.shape[2]
+    finite = np.all(np.isfinite(screws), axis=(1, 2))
+    screws_safe = np.where(np.isfinite(screws), screws, 0.0)
+    ja = screws_safe @ problem.transmission  # (N, 6, 6)
+    rhs = -problem.external_wrench - np.einsum("nij,nj->ni", screws_safe, problem.spring_torques)
+    solved, regular = solve_nonsingular(ja, np.concatenate([rhs[..., None], -directions], 2))
+    joint_torques = np.einsum("ja,nab->njb", problem.transmission, solved)
+    joint_torques[..., 0] += problem.spring_torques
+    wrenches = _contact_forces(problem, screws_safe, joint_torques)
+    return SquareSolution(
+        solved[..., 0],
+        wrenches[..., 0],
+        solved[..., 1:],
+        wrenches[..., 1:],
+        ~finite | ~regular,
+        np.where(finite, np.linalg.det(ja), np.nan),
+    )
+
+
 def solve_square(problem: GraspProblem) -> StaticsResult:
     """Eq. (6) for every grasp of a square problem with known screws J^T.
 
     Raises:
         InvalidInput: the problem is not square, or has no screws.
     """
-    if not problem.is_square or problem.screws is None:
-        raise InvalidInput(
-            "solver", "the square solve of eq. (6) needs point contacts, three joints a finger, "
-            "six actuators and the screw Jacobian"
-        )
-    screws = problem.screws
-    batch, n = problem.batch, problem.finger_count
-    finite = np.all(np.isfinite(screws), axis=(1, 2))
-    screws_safe = np.where(np.isfinite(screws), screws, 0.0)
-    ja = screws_safe @ problem.transmission  # (N, 6, 6)
-    rhs = -problem.external_wrench - np.einsum("nij,nj->ni", screws_safe, problem.spring_torques)
-    efforts, regular = solve_nonsingular(ja, rhs[..., None])
-    singular = ~finite | ~regular
-    joint_torques = efforts[..., 0] @ problem.transmission.T + problem.spring_torques
-    force_columns = screws_safe[:, :3, :].reshape(batch, 3, n, -1)
-    forces = np.einsum("nikj,nkj->nki", force_columns, joint_torques.reshape(batch, n, -1))
-    wrenches = np.einsum("nkci,nki->nkc", problem.frames, forces)
-    det_ja = np.where(finite, np.linalg.det(ja), np.nan)
-    return assemble(problem, efforts[..., 0], wrenches, singular, ~singular, "square", det_ja)
+    solution = square_solution(problem)
+    singular = solution.singular
+    return assemble(
+        problem, solution.efforts, solution.wrenches, singular, ~singular, "square",
+        solution.det_ja,
+    )
