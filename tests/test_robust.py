@@ -37,7 +37,8 @@ def slice_map(point="object", torque_limit=None):
 def loads_feasible(statics, rows, wrenches, point="object"):
     """``(len(rows),)`` feasibility of grasp ``rows[i]`` under load ``wrenches[i]``."""
     problem = statics.problem.rows(np.asarray(rows))
-    palm = [Load(w, point).about_palm(p[None])[0] for w, p in zip(wrenches, problem.positions)]
+    positions = problem.positions
+    palm = [Load(w, point).about_palm(p[None])[0] for w, p in zip(wrenches, positions, strict=True)]
     problem = dataclasses.replace(problem, external_wrench=np.array(palm))
     return solve_problem(problem, statics.solver).feasible
 

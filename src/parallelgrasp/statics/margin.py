@@ -64,8 +64,10 @@ class DisturbanceMargin:
 
 
 def _plane_radii(offset: np.ndarray, gradient: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance ``(...)`` from 0 to ``offset + gradient . d = 0`` and the unit d ``(..., k)``
-    toward it (inf and 0 for a zero gradient)."""
+    """Distance ``(...)`` from 0 to the plane ``offset + gradient . d = 0``, and its direction.
+
+    The direction ``(..., k)`` is the unit d toward the plane; inf and 0 for a zero gradient.
+    """
     norm = np.linalg.norm(gradient, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         radius = np.where(norm > 0, np.maximum(offset, 0.0) / norm, np.inf)
@@ -169,8 +171,11 @@ def _nearest(radii: list[np.ndarray], directions: list[np.ndarray]):
 
 
 def margin_directions(nominal: StaticsResult) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Per part (``"force"``, ``"moment"``) the radius ``(N,)`` and the unit offset ``(N, 3)``
-    toward the nearest load the grasp does not hold (square problems only)."""
+    """Per part the radius ``(N,)`` and the unit offset ``(N, 3)`` toward the nearest load lost.
+
+    Keys ``"force"``, ``"moment"`` and ``"cone_jacobian"`` (the lower bound, with the force
+    part's direction); square problems only.
+    """
     problem = nominal.problem
     solution = square_solution(problem, load_directions(problem, np.arange(6)))
     scales = problem.contact.cone_scales()
@@ -202,8 +207,12 @@ def disturbance_margin(nominal: StaticsResult) -> DisturbanceMargin:
     """
     if nominal.solver != "square":
         missing = np.full(len(nominal.feasible), np.nan)
-        return DisturbanceMargin(missing, missing, missing, "not available: needs the square "
-                                 "problem (point contacts, one actuator per object DoF)")
+        return DisturbanceMargin(
+            missing,
+            missing,
+            missing,
+            "not available: needs the square problem (point contacts, one actuator per object DoF)",
+        )
     parts = margin_directions(nominal)
     return DisturbanceMargin(
         parts["force"][0], parts["moment"][0], parts["cone_jacobian"][0], "square, exact"

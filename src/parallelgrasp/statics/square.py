@@ -104,7 +104,6 @@ def square_solution(problem: GraspProblem, directions: np.ndarray | None = None)
     screws = problem.screws
     batch = problem.batch
     directions = np.zeros((batch, 6, 0)) if directions is None else directions
-    k = directions.shape[2]
     finite = np.all(np.isfinite(screws), axis=(1, 2))
     screws_safe = np.where(np.isfinite(screws), screws, 0.0)
     ja = screws_safe @ problem.transmission  # (N, 6, 6)
