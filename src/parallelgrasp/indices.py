@@ -1,5 +1,10 @@
 """Performance indices of grasps (Sec. III.C): the actuation Jacobian, torques, friction margin.
 
+Beside the paper's indices: the disturbance margins (the largest force and moment balls of
+loads held, :mod:`parallelgrasp.statics.margin`), the project's cone-Jacobian index (a
+closed-form lower bound of the force margin joining J_a^T with the cone condition) and, on
+request, the grasping literature's quality indices (:mod:`parallelgrasp.quality`).
+
 Every index is computed per configuration over a batch. ``J_a^T = J^T T`` is the actuation
 Jacobian of eq. (6), with ``T`` the transmission the statics were solved with; its rows mix
 forces and moments (about the palm origin), so its condition number and singular values
@@ -14,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InvalidInput
-from .statics import StaticsResult
+from .quality import DEFAULT_CONE_EDGES, GraspQuality, grasp_quality
+from .statics import StaticsResult, disturbance_margin
 from .workspace import WorkspaceResult
 
 INDEX_NAMES = (
@@ -25,7 +31,11 @@ INDEX_NAMES = (
     "mean_actuation_torque",
     "max_actuation_torque",
     "friction_margin",
+    "force_margin",
+    "moment_margin",
+    "cone_jacobian",
 )
+QUALITY_NAMES = ("epsilon_l1", "volume_l1", "sigma_min_G", "isotropy_G")
 INDEX_LABELS = {
     "det_ja": "det(J_a^T)",
     "abs_det_ja": "|det(J_a^T)|",
@@ -34,6 +44,13 @@ INDEX_LABELS = {
     "mean_actuation_torque": "mean |actuation torque|",
     "max_actuation_torque": "max |actuation torque|",
     "friction_margin": "friction margin",
+    "force_margin": "force disturbance margin",
+    "moment_margin": "moment disturbance margin",
+    "cone_jacobian": "cone-Jacobian index",
+    "epsilon_l1": "epsilon L1",
+    "volume_l1": "L1 wrench-space volume",
+    "sigma_min_G": "sigma_min(G)",
+    "isotropy_G": "isotropy of G",
 }
 REFERENCE_INDEX = "mean_actuation_torque"  # the Spearman correlations are taken against it
 
@@ -65,6 +82,10 @@ class GraspIndices:
             when every fingertip force is strictly inside its friction cone.
         feasible: ``(N,)`` the grasp is in the feasible workspace.
         positions: ``(N, 3)`` object positions p, palm frame.
+        force_margin, moment_margin: ``(N,)`` disturbance margins about the nominal load (0
+            where it is not held; NaN where singular, as every index, or not square).
+        cone_jacobian: ``(N,)`` the cone-Jacobian index, a lower bound of ``force_margin``.
+        quality: the quality indices of the literature, when computed.
     """
 
     det_ja: np.ndarray
@@ -75,6 +96,15 @@ class GraspIndices:
     friction_margin: np.ndarray
     feasible: np.ndarray
     positions: np.ndarray
+    force_margin: np.ndarray | None = None
+    moment_margin: np.ndarray | None = None
+    cone_jacobian: np.ndarray | None = None
+    quality: GraspQuality | None = None
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The indices computed: :data:`INDEX_NAMES` and, with quality, :data:`QUALITY_NAMES`."""
+        return INDEX_NAMES + (QUALITY_NAMES if self.quality is not None else ())
 
     @property
     def abs_det_ja(self) -> np.ndarray:
@@ -88,9 +118,11 @@ class GraspIndices:
         return len(self.feasible)
 
     def values(self, name: str) -> np.ndarray:
-        """``(N,)`` the index called ``name`` (one of :data:`INDEX_NAMES`)."""
-        if name not in INDEX_NAMES:
-            raise InvalidInput("index", f"expected one of {', '.join(INDEX_NAMES)}, got {name!r}")
+        """``(N,)`` the index called ``name`` (one of :attr:`names`)."""
+        if name not in self.names:
+            raise InvalidInput("index", f"expected one of {', '.join(self.names)}, got {name!r}")
+        if name in QUALITY_NAMES:
+            return getattr(self.quality, name)
         return getattr(self, name)
 
     def summary(self) -> dict[str, object]:
@@ -103,20 +135,30 @@ class GraspIndices:
         feasible = self.feasible & np.isfinite(self.mean_actuation_torque)
         reference = self.mean_actuation_torque[feasible]
         statistics, spearman = {}, {}
-        for name in INDEX_NAMES:
+        for name in self.names:
             values = self.values(name)[feasible]
             statistics[name] = _statistics(values)
             if name != REFERENCE_INDEX:
                 spearman[name] = _spearman(values, reference)
-        return {
+        out = {
             "feasible_count": int(feasible.sum()),
             "indices": statistics,
             "spearman_with": REFERENCE_INDEX,
             "spearman": spearman,
         }
+        if self.quality is not None:
+            out["quality_conventions"] = {
+                "friction": self.quality.friction,
+                "cone_edges": self.quality.cone_edges,
+                "torque_scale_range": _statistics(self.quality.torque_scale),
+                "normal_force": 1.0,
+                "moments_about": "object centre",
+            }
+        return out
 
 
 def _statistics(values: np.ndarray) -> dict[str, float | None]:
+    values = values[np.isfinite(values)]
     if not values.size:
         return {"min": None, "max": None, "mean": None, "median": None}
     return {
@@ -129,6 +171,8 @@ def _statistics(values: np.ndarray) -> dict[str, float | None]:
 
 def _spearman(values: np.ndarray, reference: np.ndarray) -> dict[str, float | None]:
     undefined = {"rho": None, "p_value": None}
+    finite = np.isfinite(values) & np.isfinite(reference)
+    values, reference = values[finite], reference[finite]
     if values.size < 3 or np.ptp(values) == 0 or np.ptp(reference) == 0:
         return undefined
     from scipy.stats import spearmanr
@@ -140,12 +184,25 @@ def _spearman(values: np.ndarray, reference: np.ndarray) -> dict[str, float | No
     return {"rho": rho, "p_value": p_value}
 
 
-def grasp_indices(statics: StaticsResult, positions: np.ndarray) -> GraspIndices:
+def grasp_indices(
+    statics: StaticsResult,
+    positions: np.ndarray,
+    feasible: np.ndarray | None = None,
+    quality: bool = False,
+    cone_edges: int = DEFAULT_CONE_EDGES,
+    torque_scale: float | None = None,
+) -> GraspIndices:
     """Every index of N solved grasps.
 
     Args:
         statics: the statics of the grasps (their actuation, contact model and screws).
         positions: ``(N, 3)`` object positions, palm frame.
+        feasible: ``(N,)`` the feasible set the summaries are taken over (a robust one);
+            the statics' own when omitted.
+        quality: also the literature's quality indices (a 6-D hull per grasp: ~10 ms each).
+        cone_edges: edges of the linearised cones of the quality indices.
+        torque_scale: their characteristic length; default per grasp the largest distance
+            from the object centre to a contact.
 
     det(J_a^T), its condition number and smallest singular value are defined where J_a^T is
     a square matrix (one actuator per object DoF and a screw Jacobian); NaN elsewhere.
@@ -167,6 +224,13 @@ def grasp_indices(statics: StaticsResult, positions: np.ndarray) -> GraspIndices
         sigma_min[usable] = singular_values[:, -1]
         condition[usable] = singular_values[:, 0] / singular_values[:, -1]
     torques = np.abs(statics.actuation_torques)
+    margin = disturbance_margin(statics)
+    measured = None
+    if quality:
+        measured = grasp_quality(
+            statics.contact_points, positions, statics.friction, cone_edges, torque_scale,
+            linf=False,
+        )  # fmt: skip
     return GraspIndices(
         det_ja=determinant,
         condition_number=condition,
@@ -174,11 +238,40 @@ def grasp_indices(statics: StaticsResult, positions: np.ndarray) -> GraspIndices
         mean_actuation_torque=torques.mean(axis=1),
         max_actuation_torque=torques.max(axis=1),
         friction_margin=statics.friction_margin,
-        feasible=statics.feasible.copy(),
+        feasible=(statics.feasible if feasible is None else np.asarray(feasible)).copy(),
         positions=positions,
+        force_margin=np.where(statics.singular, np.nan, margin.force),
+        moment_margin=np.where(statics.singular, np.nan, margin.moment),
+        cone_jacobian=np.where(statics.singular, np.nan, margin.cone_jacobian),
+        quality=measured,
     )
 
 
-def workspace_indices(result: WorkspaceResult) -> GraspIndices:
-    """Indices of every reachable grasp of a mapped slice (rows follow ``result.grasps``)."""
-    return grasp_indices(result.statics, result.grasps.positions)
+def workspace_indices(result: WorkspaceResult, **quality_options) -> GraspIndices:
+    """Indices of every reachable grasp of a mapped slice (rows follow ``result.grasps``).
+
+    The summaries are over the map's feasible set (robust under its load box, if any);
+    ``quality_options`` go to :func:`grasp_indices` (``quality``, ``cone_edges``,
+    ``torque_scale``).
+    """
+    feasible = result.feasible[result.grasps.indices]
+    return grasp_indices(result.statics, result.grasps.positions, feasible, **quality_options)
+
+
+def roc_auc(scores: np.ndarray, labels: np.ndarray) -> float | None:
+    """Area under the ROC curve of ``scores (N,)`` separating ``labels (N,)`` True from False.
+
+    The probability that a random True grasp scores above a random False one (ties count a
+    half; the Mann-Whitney statistic). 0.5 is chance, 1 a perfect threshold, 0 a perfect
+    threshold the other way round. NaN scores are left out; None without both classes.
+    """
+    from scipy.stats import rankdata
+
+    finite = np.isfinite(scores)
+    scores, labels = scores[finite], np.asarray(labels, dtype=bool)[finite]
+    positives, negatives = int(labels.sum()), int((~labels).sum())
+    if not positives or not negatives:
+        return None
+    ranks = rankdata(scores)
+    u = ranks[labels].sum() - positives * (positives + 1) / 2.0
+    return float(u / (positives * negatives))

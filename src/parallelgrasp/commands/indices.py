@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from ..indices import INDEX_LABELS, INDEX_NAMES, REFERENCE_INDEX, workspace_indices
+from ..indices import INDEX_LABELS, REFERENCE_INDEX, workspace_indices
 from ..workspace import map_workspace
 from .options import (
     add_model_arguments,
@@ -13,12 +13,14 @@ from .options import (
     add_statics_arguments,
     design_from_args,
     hand_from_args,
+    load_box_from_args,
     load_from_args,
     method_from_args,
     print_json,
     slice_from_args,
     statics_options,
 )
+from .quality import add_quality_arguments
 from .workspace import how_made
 
 
@@ -36,6 +38,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--plot", metavar="FILE.png", help="draw Fig. 8: mean |actuation torque| vs det(J_a^T)"
     )
+    parser.add_argument(
+        "--quality",
+        action="store_true",
+        help="also the literature's quality indices (epsilon L1, L1 volume, sigma_min(G), "
+        "isotropy) of every grasp: a 6-D hull each, about 10 ms a grasp",
+    )
+    add_quality_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -57,9 +66,12 @@ def run(args: argparse.Namespace) -> int:
         load,
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
+        load_box=load_box_from_args(args),
         **statics_options(args),
     )
-    summary = workspace_indices(result).summary()
+    summary = workspace_indices(
+        result, quality=args.quality, cone_edges=args.cone_edges, torque_scale=args.torque_scale
+    ).summary()
     if args.plot:
         from ..plots import plot_torque_determinant
 
@@ -78,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
         )
     }
     out.update(summary)
+    if "load_box" in workspace:
+        out["load_box"] = workspace["load_box"]
     out["parameters"] = workspace["parameters"]
     out["load"] = load.describe()
     out["plot"] = args.plot
@@ -96,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
         f"{'index over the feasible set':<26}{'min':>11}{'max':>11}{'mean':>11}{'median':>11}"
         f"  Spearman rho with {INDEX_LABELS[REFERENCE_INDEX]}"
     )
-    for name in INDEX_NAMES:
+    for name in out["indices"]:
         stats = out["indices"][name]
         rho = out["spearman"].get(name, {}).get("rho") if name != REFERENCE_INDEX else None
         cells = "".join(
@@ -105,6 +119,8 @@ def run(args: argparse.Namespace) -> int:
         )
         correlation = f"{rho:+.3f}" if rho is not None else "-"
         print(f"{INDEX_LABELS[name]:<26}{cells}  {correlation}")
+    if "load_box" in out:
+        print(f"feasible set: every load of the {out['load_box']['vertex_count']}-vertex load box")
     if args.plot:
         print(f"wrote {args.plot}")
     return 0

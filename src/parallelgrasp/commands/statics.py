@@ -6,7 +6,8 @@ import argparse
 
 import numpy as np
 
-from ..statics import hand_actuation, solve_statics
+from ..statics import disturbance_margin, hand_actuation, robust_feasibility, solve_statics
+from ..statics.margin import TOLERANCE
 from ..workspace import grasp_jacobians
 from .options import (
     add_model_arguments,
@@ -14,6 +15,7 @@ from .options import (
     add_statics_arguments,
     design_from_args,
     hand_from_args,
+    load_box_from_args,
     load_from_args,
     method_from_args,
     pose_from_args,
@@ -55,6 +57,9 @@ def run(args: argparse.Namespace) -> int:
         **options,
     )
     actuation = hand_actuation(hand, args.actuation, design.ratio)
+    box = load_box_from_args(args)
+    robust = None if box is None else robust_feasibility(result, box)
+    margin = disturbance_margin(result)
     out = {
         "joint_names": hand.joint_names,
         "joint_angles": ik.joint_angles[0],
@@ -71,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         "cable_tension_positive": result.cable_positive[0],
         "in_friction_cone": result.in_friction_cone[0],
         "within_torque_limit": bool(result.within_limit[0]),
-        "feasible": bool(result.feasible[0]),
+        "feasible": bool(result.feasible[0] if robust is None else robust.feasible[0]),
         "singular": bool(result.singular[0]),
         "torque_limit_blocks": bool(result.limit_blocks[0]),
         "solver": result.solver,
@@ -85,11 +90,36 @@ def run(args: argparse.Namespace) -> int:
             **result.describe(),
         },
         "load": load.describe(),
+        "disturbance_margin": {
+            "force": margin.force[0],
+            "moment": margin.moment[0],
+            "cone_jacobian_index": margin.cone_jacobian[0],
+            "load_point": load.point,
+            "method": margin.method,
+            "relative_tolerance": TOLERANCE,
+        },
     }
+    if robust is not None:
+        out["load_box"] = {
+            **robust.describe(load),
+            "vertex_feasible": robust.vertex_feasible[0],
+            "nominal_feasible": bool(result.feasible[0]),
+        }
     if args.json:
         print_json(out)
         return 0
     _print_text(hand, design, load, result)
+    print(
+        f"disturbance margin ({margin.method}, {load.point} reading): force "
+        f"{margin.force[0]:.6g}, moment {margin.moment[0]:.6g}; cone-Jacobian index "
+        f"{margin.cone_jacobian[0]:.6g}"
+    )
+    if robust is not None:
+        held = int(robust.vertex_feasible[0].sum())
+        print(
+            f"{box.describe()}: holds {held} of {len(robust.offsets)} vertices, so "
+            + ("every load of the box" if robust.feasible[0] else "NOT every load of the box")
+        )
     return 0
 
 
