@@ -123,7 +123,8 @@ class GraspIndices:
             raise InvalidInput("index", f"expected one of {', '.join(self.names)}, got {name!r}")
         if name in QUALITY_NAMES:
             return getattr(self.quality, name)
-        return getattr(self, name)
+        values = getattr(self, name)
+        return np.full(len(self), np.nan) if values is None else values
 
     def summary(self) -> dict[str, object]:
         """Per-index min, max, mean and median over the feasible set, and Spearman's rho.
