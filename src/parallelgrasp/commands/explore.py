@@ -14,6 +14,7 @@ from .options import (
     add_slice_arguments,
     add_solver_arguments,
     hand_from_args,
+    load_box_from_args,
     load_from_args,
     method_from_args,
     print_json,
@@ -94,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
         resume=args.resume,
         progress=not args.json and sys.stderr.isatty(),
         torque_limit=args.torque_limit,
+        load_box=load_box_from_args(args),
     )
     summary = result.summary()
     if args.json:
@@ -134,6 +136,8 @@ def run(args: argparse.Namespace) -> int:
         f"{load.describe()}; mu {summary['mu']:g}; {summary['joint_limits']} joint limits; "
         + ("no torque limit" if limit is None else f"torque limit {limit:g} per actuator")
     )
+    if result.load_box is not None:
+        print(f"robust search: every counted grasp holds the {result.load_box.describe()}")
     if args.save or args.resume:
         print(f"wrote {args.save or args.resume}")
     return 0

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..model import HandModel
-from ..statics import Design, Load, hand_actuation, tangent_frames
+from ..statics import Design, Load, LoadBox, hand_actuation, tangent_frames
 from ..statics.square import solve_nonsingular
 
 BASIS = ("1", "K2", "K2*delta2", "K3", "K3*delta3")
@@ -158,3 +158,33 @@ def affine_statics(
         float(ratio),
         float(fixed.friction),
     )
+
+
+def box_affine_statics(
+    hand: HandModel,
+    joint_angles: np.ndarray,
+    screws: np.ndarray,
+    positions: np.ndarray,
+    contact_points: np.ndarray,
+    ratio: float,
+    load: Load,
+    fixed: Design,
+    load_box: LoadBox | None = None,
+) -> list[AffineStatics]:
+    """The affine statics under the nominal load, then under each vertex of ``load_box``.
+
+    The spring columns are the same for every load (the load enters the constant only).
+    """
+    loads = [load] + ([] if load_box is None or load_box.is_zero else load_box.vertices(load))
+    args = (hand, joint_angles, screws, positions, contact_points, ratio)
+    return [affine_statics(*args, each, fixed) for each in loads]
+
+
+def evaluate_box(
+    affines: list[AffineStatics], parameter_sets: np.ndarray, torque_limit: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:meth:`AffineStatics.evaluate` feasible under every load; torques of the nominal one."""
+    feasible, actuation, overall = affines[0].evaluate(parameter_sets, torque_limit)
+    for other in affines[1:]:
+        feasible = feasible & other.evaluate(parameter_sets, torque_limit)[0]
+    return feasible, actuation, overall

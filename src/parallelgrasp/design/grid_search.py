@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import HandModel
-from ..statics import Load, hand_design
+from ..statics import Load, LoadBox, hand_design
 from ..workspace import Grasps
-from .affine import affine_statics
+from .affine import box_affine_statics
 from .checkpoint import Checkpoint, write_checkpoint
 from .grid import DesignGrid
 from .kernel import count_feasible
@@ -57,6 +57,7 @@ def search_grid(
     workers: int | None = None,
     torque_limit: float | None = None,
     on_ratio: Callable[[], object] | None = None,
+    load_box: LoadBox | None = None,
 ) -> Checkpoint:
     """Count every parameter set on the sample, ratio by ratio, checkpointing after each.
 
@@ -71,6 +72,7 @@ def search_grid(
         workers: threads of the counting loop (default: one per CPU).
         torque_limit: per-actuator limit on |actuation torque|; None for none.
         on_ratio: called after every ratio counted (a progress bar's ``update``).
+        load_box: count a grasp only if it holds every load of this box around ``load``.
 
     Returns:
         The completed state.
@@ -83,7 +85,7 @@ def search_grid(
         if done[index]:
             continue
         started = time.perf_counter()
-        affine = affine_statics(
+        affine, *vertices = box_affine_statics(
             hand,
             sample.joint_angles,
             sample.screws,
@@ -92,6 +94,7 @@ def search_grid(
             float(ratio),
             load,
             fixed,
+            load_box,
         )
         ratio_counts, ratio_torques = count_feasible(
             affine,
@@ -101,6 +104,7 @@ def search_grid(
             values["delta3"],
             workers,
             torque_limit,
+            vertices,
         )  # axes (K2, delta2, K3, delta3) -> PARAMETERS order
         counts[..., index] = ratio_counts.transpose(0, 2, 1, 3)
         torques[..., index] = ratio_torques.transpose(0, 2, 1, 3)
@@ -125,6 +129,7 @@ def search_designs(
     save: str | os.PathLike[str] | None = None,
     workers: int | None = None,
     on_ratio: Callable[[], object] | None = None,
+    load_box: LoadBox | None = None,
 ) -> SearchOutcome:
     """Count every parameter set of ``grid`` on the sampled grasps and pick the winner.
 
@@ -140,9 +145,10 @@ def search_designs(
         workers: threads of the counting loop (default: one per CPU); results do not depend
             on it.
         on_ratio: called after every ratio counted.
+        load_box: count a grasp only if it holds every load of this box around ``load``.
     """
     state = search_grid(
-        hand, sample, grid, friction, load, state, save, workers, torque_limit, on_ratio
+        hand, sample, grid, friction, load, state, save, workers, torque_limit, on_ratio, load_box
     )
     index = pick_best(state.counts, state.torques)
     best = grid.point(index)

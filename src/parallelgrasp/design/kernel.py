@@ -141,6 +141,26 @@ def _chunk_paper(  # noqa: D103
 
 
 @numba.njit(cache=True, nogil=True)
+def _test_generic(shift, second, ok, cables, actuators, fingers, mu2, limit):  # noqa: D103
+    # ok[j] &= cables pull, cones hold and (with a limit) every |torque| <= limit
+    inner = len(ok)
+    normal_start = cables + actuators
+    for q in range(cables):
+        for j in range(inner):
+            ok[j] &= np.uint8(shift[q] + second[q, j] > 0.0)
+    for k in range(fingers):
+        qn = normal_start + k
+        qt = normal_start + fingers + 2 * k
+        for j in range(inner):
+            fn = shift[qn] + second[qn, j]
+            f1 = shift[qt] + second[qt, j]
+            f2 = shift[qt + 1] + second[qt + 1, j]
+            ok[j] &= np.uint8(fn > 0.0) & np.uint8(f1 * f1 + f2 * f2 <= mu2 * fn * fn)
+    if limit < np.inf:
+        _within_limit(shift, second, ok, cables, normal_start, limit)
+
+
+@numba.njit(cache=True, nogil=True)
 def _chunk_generic(  # noqa: D103
     coefficients,
     k2,
@@ -171,19 +191,51 @@ def _chunk_generic(  # noqa: D103
             shift = shifted[i]
             for j in range(inner):
                 ok[j] = 1
-            for q in range(cables):
-                for j in range(inner):
-                    ok[j] &= np.uint8(shift[q] + second[q, j] > 0.0)
-            for k in range(fingers):
-                qn = normal_start + k
-                qt = normal_start + fingers + 2 * k
-                for j in range(inner):
-                    fn = shift[qn] + second[qn, j]
-                    f1 = shift[qt] + second[qt, j]
-                    f2 = shift[qt + 1] + second[qt + 1, j]
-                    ok[j] &= np.uint8(fn > 0.0) & np.uint8(f1 * f1 + f2 * f2 <= mu2 * fn * fn)
-            if limit < np.inf:
-                _within_limit(shift, second, ok, cables, normal_start, limit)
+            _test_generic(shift, second, ok, cables, actuators, fingers, mu2, limit)
+            _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def _chunk_box(  # noqa: D103
+    coefficients,
+    constants,
+    k2,
+    kd2,
+    k3,
+    kd3,
+    valid,
+    start,
+    stop,
+    cables,
+    actuators,
+    fingers,
+    mu2,
+    limit,
+    counts,
+    torques,
+):
+    # constants (N, V, Q): the constant column under each vertex load; the spring columns are
+    # the nominal's (they do not depend on the load). Torques summed are the nominal's.
+    inner = len(k3)
+    quantities = coefficients.shape[1]
+    normal_start = cables + actuators
+    shifted = np.empty((len(k2), quantities))
+    second = np.empty((quantities, inner))
+    moved = np.empty(quantities)
+    ok = np.empty(inner, dtype=np.uint8)
+    for g in range(start, stop):
+        if not valid[g]:
+            continue
+        _tables(coefficients, g, k2, kd2, k3, kd3, shifted, second)
+        for i in range(len(k2)):
+            shift = shifted[i]
+            for j in range(inner):
+                ok[j] = 1
+            _test_generic(shift, second, ok, cables, actuators, fingers, mu2, limit)
+            for v in range(constants.shape[1]):
+                for q in range(quantities):
+                    moved[q] = shift[q] + (constants[g, v, q] - coefficients[g, q, 0])
+                _test_generic(moved, second, ok, cables, actuators, fingers, mu2, limit)
             _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i])
 
 
@@ -203,6 +255,7 @@ def count_feasible(
     delta3: np.ndarray,
     workers: int | None = None,
     torque_limit: float | None = None,
+    vertices: list[AffineStatics] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Feasible grasps and overall torque for every spring set of a grid at one ratio.
 
@@ -215,6 +268,9 @@ def count_feasible(
         workers: threads (default: one per usable CPU); the result does not depend on it.
         torque_limit: a grasp is feasible only if every |actuation torque| <= this; None
             for no limit.
+        vertices: the same grasps' statics under each vertex of a load box; a grasp counts
+            only if it is feasible under ``affine``'s load and every one of these (the overall
+            torque is ``affine``'s).
 
     Returns:
         ``counts (n_K2, n_d2, n_K3, n_d3)`` int64, the number of feasible grasps, and
@@ -234,10 +290,22 @@ def count_feasible(
     limit = check_torque_limit(torque_limit)
     limit = np.inf if limit is None else limit
 
+    box = None
+    if vertices:
+        box = np.ascontiguousarray(
+            np.stack([v.coefficients[:, :, 0] for v in vertices], axis=1), dtype=float
+        )
+        for other in vertices:
+            valid = valid & other.valid
+
     def run(chunk: int) -> None:
         start, stop = chunk * grasps // chunks, (chunk + 1) * grasps // chunks
         common = (coefficients, k2g, kd2, k3g, kd3, valid, start, stop)
-        if layout == PAPER_LAYOUT:
+        if box is not None:
+            _chunk_box(
+                coefficients, box, *common[1:], *layout, mu2, limit, counts[chunk], torques[chunk]
+            )
+        elif layout == PAPER_LAYOUT:
             _chunk_paper(*common, mu2, limit, counts[chunk], torques[chunk])
         else:
             _chunk_generic(*common, *layout, mu2, limit, counts[chunk], torques[chunk])

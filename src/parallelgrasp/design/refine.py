@@ -13,9 +13,9 @@ from collections.abc import Callable
 import numpy as np
 
 from ..model import HandModel
-from ..statics import Load, hand_design
+from ..statics import Load, LoadBox, hand_design
 from ..workspace import Grasps
-from .affine import affine_statics
+from .affine import box_affine_statics, evaluate_box
 from .grid import PARAMETERS, DesignGrid
 
 MAX_EVALUATIONS = 300
@@ -28,10 +28,11 @@ def sample_score(
     friction: float,
     load: Load,
     torque_limit: float | None = None,
+    load_box: LoadBox | None = None,
 ) -> tuple[int, float]:
     """Feasible grasps of the sample and their overall torque under one parameter set."""
     fixed = hand_design(hand, {"mu": friction})
-    affine = affine_statics(
+    affines = box_affine_statics(
         hand,
         sample.joint_angles,
         sample.screws,
@@ -40,9 +41,10 @@ def sample_score(
         parameters["r"],
         load,
         fixed,
+        load_box,
     )
     sets = np.array([[parameters[k] for k in ("K2", "delta2", "K3", "delta3")]])
-    feasible, _, torque = affine.evaluate(sets, torque_limit)
+    feasible, _, torque = evaluate_box(affines, sets, torque_limit)
     feasible = feasible[:, 0]
     return int(feasible.sum()), float(torque[feasible, 0].sum())
 
@@ -58,6 +60,7 @@ def refine_design(
     grid_percent: float,
     torque_limit: float | None = None,
     max_evaluations: int = MAX_EVALUATIONS,
+    load_box: LoadBox | None = None,
 ) -> dict[str, object]:
     """Refine ``best`` inside the grid's ranges; return the refined set and what it gained.
 
@@ -72,6 +75,7 @@ def refine_design(
         grid_percent: the grid winner's percentage on the whole slice.
         torque_limit: per-actuator limit on |actuation torque|; None for none.
         max_evaluations: objective evaluations allowed.
+        load_box: a grasp counts only if it holds every load of this box.
     """
     from scipy.optimize import minimize
 
@@ -88,7 +92,9 @@ def refine_design(
         return out
 
     def objective(x: np.ndarray) -> float:
-        count, torque = sample_score(hand, sample, parameters_of(x), friction, load, torque_limit)
+        count, torque = sample_score(
+            hand, sample, parameters_of(x), friction, load, torque_limit, load_box
+        )
         return -count + 0.5 * torque / (torque + reference)
 
     if not free:
@@ -119,7 +125,7 @@ def refine_design(
         options={"initial_simplex": np.array(simplex), "maxfev": int(max_evaluations)},
     )
     refined = parameters_of(found.x)
-    count, torque = sample_score(hand, sample, refined, friction, load, torque_limit)
+    count, torque = sample_score(hand, sample, refined, friction, load, torque_limit, load_box)
     if (count, -torque) < (int(best["feasible_count"]), -float(best["total_torque"])):
         refined, count, torque = start, int(best["feasible_count"]), float(best["total_torque"])
     percent = whole_percent(refined)

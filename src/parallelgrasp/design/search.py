@@ -21,7 +21,7 @@ import numpy as np
 from ..jsonio import jsonable
 from ..kinematics import resolve_method
 from ..model import HandModel
-from ..statics import PAPER_LOAD, Load, check_torque_limit, hand_design
+from ..statics import PAPER_LOAD, Load, LoadBox, check_torque_limit, hand_design
 from ..workspace import Grasps, WorkspaceSlice, make_slice, map_workspace, reachable_grasps
 from .checkpoint import (
     Checkpoint,
@@ -55,6 +55,7 @@ class ExplorationResult:
         load, friction, method, joint_limits: what was used.
         torque_limit: the per-actuator limit on |actuation torque|, ``None`` for none.
         refined: the continuous refinement's outcome (``--refine``), else ``None``.
+        load_box: the box of loads every counted grasp holds, None for the nominal load.
     """
 
     slice_name: str
@@ -76,6 +77,7 @@ class ExplorationResult:
     joint_limits: bool
     refined: dict[str, object] | None = field(default=None)
     torque_limit: float | None = None
+    load_box: LoadBox | None = None
 
     @property
     def evaluations(self) -> int:
@@ -120,6 +122,12 @@ class ExplorationResult:
             "joint_limits": "model" if self.joint_limits else "ignored (paper: real IK only)",
             "torque_limit": self.torque_limit,
         }
+        if self.load_box is not None:
+            out["load_box"] = {
+                "half_widths": self.load_box.half_widths,
+                "vertex_count": len(self.load_box.signs),
+                "load_point": self.load.point,
+            }
         if self.refined is not None:
             out["refined"] = self.refined
         return out
@@ -139,6 +147,7 @@ class _Exploration:
     method: str
     joint_limits: bool
     torque_limit: float | None
+    load_box: LoadBox | None = None
 
     def identity(self) -> dict[str, object]:
         """What a checkpoint of this run must match to be resumed."""
@@ -156,7 +165,12 @@ class _Exploration:
             "method": self.method,
             "joint limits": bool(self.joint_limits),
             "torque limit": self.torque_limit,
-        }
+        } | self._box_identity()
+
+    def _box_identity(self) -> dict[str, object]:
+        if self.load_box is None:  # a run without a box keeps the identity it always had
+            return {}
+        return {"load box": [float(v) for v in self.load_box.half_widths]}
 
     def whole_slice_percent(self, whole: Grasps, parameters: dict[str, float]) -> float:
         """The feasible percentage of the whole slice under one parameter set."""
@@ -170,6 +184,7 @@ class _Exploration:
             grasps=whole,
             joint_limits=self.joint_limits,
             torque_limit=self.torque_limit,
+            load_box=self.load_box,
         )
         return mapped.feasible_percent
 
@@ -204,6 +219,7 @@ class _Exploration:
             self.joint_limits,
             refined,
             self.torque_limit,
+            self.load_box,
         )
 
 
@@ -219,6 +235,7 @@ def _checked_settings(
     method: str,
     joint_limits: bool,
     torque_limit: float | None,
+    load_box: LoadBox | None = None,
 ) -> _Exploration:
     """Defaults filled in and every value checked before any work."""
     grid = grid or design_grid()
@@ -238,6 +255,7 @@ def _checked_settings(
         method,
         joint_limits,
         torque_limit,
+        None if load_box is None or load_box.is_zero else load_box,
     )
 
 
@@ -296,6 +314,7 @@ def explore(
     progress: bool = False,
     workers: int | None = None,
     torque_limit: float | None = None,
+    load_box: LoadBox | None = None,
 ) -> ExplorationResult:
     """Search the design grid on a sample of a slice and map the winner on the whole slice.
 
@@ -319,6 +338,8 @@ def explore(
             on it.
         torque_limit: per-actuator limit on |actuation torque| (positive, finite); a grasp
             that needs more is not feasible. None (default) for no limit.
+        load_box: half-widths around ``load`` (in its reading); a grasp counts only if it holds
+            every load of the box (the robust design search). None for the nominal load.
 
     Raises:
         ParallelGraspError subclasses: bad parameters, grid values outside the model's limits,
@@ -336,6 +357,7 @@ def explore(
         method,
         joint_limits,
         torque_limit,
+        load_box,
     )
     _, whole = reachable_grasps(hand, settings.workspace_slice.poses, settings.method, joint_limits)
     chosen = sample_grasps(hand, settings.workspace_slice, whole, sample, stride)
@@ -353,6 +375,7 @@ def explore(
             save=save,
             workers=workers,
             on_ratio=bar.update,
+            load_box=settings.load_box,
         )
     percent = functools.partial(settings.whole_slice_percent, whole)
     paper = {name: percent(values) for name, values in PAPER_DESIGNS.items()}
@@ -371,6 +394,7 @@ def explore(
             percent,
             best_percent,
             settings.torque_limit,
+            load_box=settings.load_box,
         )
     sampled, reachable = len(chosen.indices), len(whole.indices)
     result = settings.result(sampled, reachable, outcome, paper, best_percent, refined)
