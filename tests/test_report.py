@@ -88,3 +88,16 @@ def test_existing_report_survives_a_failed_run(tmp_path, monkeypatch, capsys):
     assert main(["reproduce", "--out", str(tmp_path), "--quick"]) == 2
     assert (tmp_path / "report.md").read_text() == "previous report\n"
     assert not any(p.name.startswith(".reproduce-") for p in tmp_path.iterdir())
+
+
+def test_the_robustness_section_answers_with_numbers(quick_run):
+    results = json.loads((quick_run / "results.json").read_text())
+    robust = results["robustness"]
+    assert {row["index"] for row in robust["prediction"]} >= {"abs_det_ja", "epsilon_l1",
+                                                              "cone_jacobian"}  # fmt: skip
+    for row in robust["maps"]:  # the robust set is inside the nominal one
+        assert row["robust_percent"] <= row["nominal_percent"]
+    for row in robust["prediction"]:
+        assert row["auc_feasible"] is None or 0.0 <= row["auc_feasible"] <= 1.0
+    assert (quick_run / "fig_robust_margin.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "Any possible external force" in (quick_run / "report.md").read_text()

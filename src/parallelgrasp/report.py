@@ -20,6 +20,7 @@ import numpy as np
 
 from .errors import InvalidInput
 from .model import HandModel
+from .report_robust import robust_section
 from .statics import Load, hand_design
 from .workspace import WorkspaceResult, make_slice, map_workspace, reachable_grasps
 
@@ -429,6 +430,7 @@ def reproduce(
         soft = soft_contact_section(
             hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress, staging
         )
+        robust = robust_section(hand, quick, progress, staging)
         results = {
             "model": hand.source,
             "quick": quick,
@@ -441,7 +443,8 @@ def reproduce(
             "figures": progress.step("Figs. 5-8", lambda: write_figures(maps, staging)),
             "exploration": exploration["rows"],
             "soft_contact": soft["rows"],
-            "sections": [exploration, comparison, soft],
+            "robustness": robust["rows"],
+            "sections": [exploration, comparison, soft, robust],
         }
         results["seconds"] = time.perf_counter() - started
         (staging / "results.json").write_text(json.dumps(_clean(results), indent=2))

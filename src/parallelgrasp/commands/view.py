@@ -17,6 +17,7 @@ from .options import (
     add_statics_arguments,
     design_from_args,
     hand_from_args,
+    load_box_from_args,
     load_from_args,
     method_from_args,
     slice_from_args,
@@ -128,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method,
         joint_limits=joint_limits,
+        load_box=load_box_from_args(args),
         **statics_options(args),
     )
     serve = not (args.export or args.screenshot)

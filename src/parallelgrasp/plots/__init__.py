@@ -15,6 +15,7 @@ from .figures import (
     workspace_figure,
 )
 from .output import DPI, PANEL_SIZE, MissingDependency, check_output_path, new_figure, save_figure
+from .robust import margin_figure
 from .soft_contact import soft_contact_figure
 
 __all__ = [
@@ -31,6 +32,7 @@ __all__ = [
     "draw_torque_determinant",
     "feasible_figure",
     "kinematic_figure",
+    "margin_figure",
     "new_figure",
     "plot_torque_determinant",
     "plot_workspace",
