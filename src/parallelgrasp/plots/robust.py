@@ -1,5 +1,4 @@
-"""Robustness figures: the force disturbance margin over the orientation slice, and how well
-each index predicts feasibility and the margin."""
+"""Robustness figure: the force disturbance margin map, and how well each index predicts."""
 
 from __future__ import annotations
 
@@ -17,9 +16,12 @@ def margin_figure(
     predictions: Sequence[dict[str, object]],
     title: str,
 ):
-    """Left: the force margin map ``(len(pitch), len(roll))`` (NaN outside the kinematic
-    workspace, 0 where infeasible); right: per index the ROC AUC for nominal feasibility and
-    for robust feasibility, and |Spearman rho| with the force margin."""
+    """The force margin map beside the indices' prediction scores.
+
+    Left: the margin ``(len(pitch), len(roll))`` (NaN outside the kinematic workspace, 0 where
+    infeasible); right: per index the ROC AUC for nominal feasibility and for robust
+    feasibility, and |Spearman rho| with the force margin.
+    """
     figure = new_figure(2)
     ax = figure.add_subplot(1, 2, 1)
     shown = np.ma.masked_invalid(margin)
