@@ -13,9 +13,9 @@ from collections.abc import Callable
 import numpy as np
 
 from ..model import HandModel
-from ..statics import Load, hand_design
+from ..statics import Load, LoadBox, hand_design
 from ..workspace import Grasps
-from .affine import affine_statics
+from .affine import box_affine_statics, evaluate_box
 from .grid import DesignGrid
 from .space import RATIO, DesignSpace
 
@@ -30,10 +30,11 @@ def sample_score(
     friction: float,
     load: Load,
     torque_limit: float | None = None,
+    load_box: LoadBox | None = None,
 ) -> tuple[int, float]:
     """Feasible grasps of the sample and their overall torque under one parameter set."""
     fixed = hand_design(hand, {"mu": friction})
-    affine = affine_statics(
+    affines = box_affine_statics(
         hand,
         sample.joint_angles,
         sample.screws,
@@ -42,10 +43,11 @@ def sample_score(
         parameters[RATIO],
         load,
         fixed,
+        load_box,
         space.spring_joints,
     )
     sets = space.spring_values(parameters)[None, :]
-    feasible, _, torque = affine.evaluate(sets, torque_limit)
+    feasible, _, torque = evaluate_box(affines, sets, torque_limit)
     feasible = feasible[:, 0]
     return int(feasible.sum()), float(torque[feasible, 0].sum())
 
@@ -61,6 +63,7 @@ def refine_design(
     grid_percent: float,
     torque_limit: float | None = None,
     max_evaluations: int = MAX_EVALUATIONS,
+    load_box: LoadBox | None = None,
 ) -> dict[str, object]:
     """Refine ``best`` inside the grid's ranges; return the refined set and what it gained.
 
@@ -75,6 +78,7 @@ def refine_design(
         grid_percent: the grid winner's percentage on the whole slice.
         torque_limit: per-actuator limit on |actuation torque|; None for none.
         max_evaluations: objective evaluations allowed.
+        load_box: a grasp counts only if it holds every load of this box.
     """
     from scipy.optimize import minimize
 
@@ -92,7 +96,7 @@ def refine_design(
 
     def objective(x: np.ndarray) -> float:
         count, torque = sample_score(
-            hand, sample, parameters_of(x), grid.space, friction, load, torque_limit
+            hand, sample, parameters_of(x), grid.space, friction, load, torque_limit, load_box
         )
         return -count + 0.5 * torque / (torque + reference)
 
@@ -124,7 +128,9 @@ def refine_design(
         options={"initial_simplex": np.array(simplex), "maxfev": int(max_evaluations)},
     )
     refined = parameters_of(found.x)
-    count, torque = sample_score(hand, sample, refined, grid.space, friction, load, torque_limit)
+    count, torque = sample_score(
+        hand, sample, refined, grid.space, friction, load, torque_limit, load_box
+    )
     if (count, -torque) < (int(best["feasible_count"]), -float(best["total_torque"])):
         refined, count, torque = start, int(best["feasible_count"]), float(best["total_torque"])
     percent = whole_percent(refined)
