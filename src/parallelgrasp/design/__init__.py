@@ -10,7 +10,8 @@ from .grid import (
     parse_ranges,
     parse_steps,
 )
-from .search import ExplorationResult, explore
+from .result import ExplorationResult
+from .search import explore
 from .space import DesignSpace, design_space
 
 __all__ = [
