@@ -8,11 +8,25 @@ turns the toolkit's errors into one line on stderr.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
+import warnings
 from collections.abc import Sequence
+
+import numpy as np
 
 from .commands import COMMANDS
 from .errors import ParallelGraspError
+
+DESCRIPTION = (
+    "A hand holding an object in a fingertip grasp, studied as a parallel robot (Borras & "
+    "Dollar 2013): screws, statics, workspaces and the design of underactuated hands."
+)
+# argparse takes only plain decimals (-1, -0.5) for negative numbers: a value such as -1e-3
+# or -inf would be read as an unknown option. Every number float() reads is a value here.
+NEGATIVE_NUMBER = re.compile(
+    r"^-(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE
+)
 
 
 class UsageError(ParallelGraspError):
@@ -20,26 +34,59 @@ class UsageError(ParallelGraspError):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE_NUMBER
+
     def error(self, message: str) -> None:  # one clear line instead of usage + message
-        raise UsageError(f"{self.prog}: {message}")
+        command = self.prog.partition(" ")[2]  # "parallelgrasp statics" -> "statics"
+        raise UsageError(f"{command}: {message}" if command else message)
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("parallelgrasp")
+    except PackageNotFoundError:  # a source tree on PYTHONPATH, not installed
+        return "unknown (not installed)"
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every command."""
-    parser = _Parser(prog="parallelgrasp", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = _Parser(prog="parallelgrasp", description=DESCRIPTION)
+    parser.add_argument("--version", action="version", version=f"parallelgrasp {_version()}")
+    sub = parser.add_subparsers(
+        dest="command", metavar="COMMAND", required=True, parser_class=_Parser
+    )
     for module in COMMANDS:
         module.register(sub)
     return parser
 
 
+def _one_line(message: str) -> str:
+    """A message over several lines (xacro, urdfdom) joined into one."""
+    return "; ".join(part.strip() for part in str(message).splitlines() if part.strip())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run a command; bad input prints one line on stderr and returns 2."""
     try:
-        args = build_parser().parse_args(argv)
-        return int(args.run(args) or 0)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            # Overflow and 0/0 are checked where they can arise (values are refused up front,
+            # singular grasps named); numpy's own warnings would only repeat it over lines.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            args = build_parser().parse_args(argv)
+            return int(args.run(args) or 0)
     except ParallelGraspError as e:
-        print(f"parallelgrasp: error: {e}", file=sys.stderr)
+        print(f"parallelgrasp: error: {_one_line(e)}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print(
+            "parallelgrasp: error: out of memory; ask for less work (a coarser --resolution, "
+            "fewer --steps)",
+            file=sys.stderr,
+        )
         return 2
     except KeyboardInterrupt:
         print("parallelgrasp: interrupted", file=sys.stderr)

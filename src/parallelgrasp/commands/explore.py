@@ -7,12 +7,15 @@ import math
 import sys
 
 from ..design import design_grid, explore, parse_ranges, parse_steps
+from ..design.grid import DEFAULT_STEPS, PARAMETERS
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
+from .budget import BYTES_PER_DESIGN, check_memory
 from .options import (
     add_load_arguments,
     add_model_arguments,
     add_slice_arguments,
     add_solver_arguments,
+    finite_float,
     hand_from_args,
     load_from_args,
     method_from_args,
@@ -51,10 +54,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help=f"sample every S-th pose along each axis of the slice (default {DEFAULT_STRIDE})",
     )
-    parser.add_argument("--mu", type=float, help="friction coefficient (default: the model's)")
+    parser.add_argument(
+        "--mu", type=finite_float, help="friction coefficient (default: the model's)"
+    )
     parser.add_argument(
         "--torque-limit",
-        type=float,
+        type=finite_float,
         metavar="T",
         help="per-actuator limit on |actuation torque|; a grasp needing more is not feasible "
         "(default: none)",
@@ -72,16 +77,22 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Search and print."""
-    grid = design_grid(
-        parse_steps(args.steps) if args.steps else None,
-        parse_ranges(args.ranges) if args.ranges else None,
+    steps = parse_steps(args.steps) if args.steps else {}
+    sets = math.prod(steps.get(name, DEFAULT_STEPS[name]) for name in PARAMETERS)
+    check_memory(
+        "--steps",
+        f"a design grid of {sets:,} parameter sets",
+        sets * BYTES_PER_DESIGN,
+        "give fewer --steps",
     )
+    grid = design_grid(steps, parse_ranges(args.ranges) if args.ranges else None)
     hand = hand_from_args(args)
     load = load_from_args(args)
+    workspace_slice = slice_from_args(hand, args)
     result = explore(
         hand,
         args.slice,
-        workspace_slice=slice_from_args(hand, args),
+        workspace_slice=workspace_slice,
         grid=grid,
         sample=args.sample,
         stride=args.sample_stride,

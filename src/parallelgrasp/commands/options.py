@@ -13,12 +13,41 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import InvalidInput
+from ..errors import InvalidInput, InvalidParameter
 from ..jsonio import jsonable
 from ..kinematics import METHODS, as_batch, check_rotations, resolve_method, rotation_matrices
 from ..model import HandModel, load_hand
 from ..statics import CONTACT_MODELS, LOAD_POINTS, Design, Load, hand_design
 from ..workspace import DEFAULT_RESOLUTION, PAPER_Z, SLICES, WorkspaceSlice, make_slice
+from .budget import check_memory, map_bytes
+
+# The largest magnitude a number on the command line may have: the statics square and multiply
+# values (norms, cone tests, Jacobian products), and float64 overflows past about 1e308, so
+# anything beyond 1e100 would end as inf or NaN in the answer; no hand needs it.
+MAX_MAGNITUDE = 1e100
+# |R^T R - I| accepted for a typed rotation matrix: entries given to 7 significant digits
+# (0.7071068) are orthonormal to about 1e-7; the matrix is then projected onto the nearest
+# rotation before use.
+ROTATION_TOLERANCE = 1e-6
+
+# ---------------------------------------------------------------------------------------------
+# numbers
+
+
+def finite_float(text: str) -> float:
+    """An argparse ``type``: a finite float of magnitude at most :data:`MAX_MAGNITUDE`."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is NaN or infinite; expected a finite number")
+    if abs(value) > MAX_MAGNITUDE:
+        raise argparse.ArgumentTypeError(
+            f"{text} is too large: magnitudes above {MAX_MAGNITUDE:g} overflow the statics"
+        )
+    return value
+
 
 # ---------------------------------------------------------------------------------------------
 # shared options
@@ -40,13 +69,22 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def parse_settings(settings: Sequence[str]) -> dict[str, str]:
-    """``["a=1", "b=2"]`` -> ``{"a": "1", "b": "2"}``."""
+    """``["a=1", "b=2"]`` -> ``{"a": "1", "b": "2"}``; a name given twice is refused."""
     values = {}
     for item in settings:
         name, sep, value = item.partition("=")
-        if not sep or not name.strip():
+        name, value = name.strip(), value.strip()
+        if not sep or not name:
             raise InvalidInput("--set", f"expected NAME=VALUE, got {item!r}")
-        values[name.strip()] = value.strip()
+        if name in values:
+            raise InvalidInput("--set", f"{name} given twice ({values[name]!r} and {value!r})")
+        try:
+            magnitude = abs(float(value))
+        except ValueError:
+            magnitude = 0.0  # not a number: the model's own check names what it expects
+        if math.isfinite(magnitude) and magnitude > MAX_MAGNITUDE:
+            raise InvalidParameter(name, value, f"magnitudes above {MAX_MAGNITUDE:g} overflow")
+        values[name] = value
     return values
 
 
@@ -60,15 +98,15 @@ def add_pose_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--pose",
         nargs=6,
-        type=float,
+        type=finite_float,
         metavar=("PX", "PY", "PZ", "YAW", "PITCH", "ROLL"),
         help="object pose, palm frame; R = Rz(yaw) Ry(pitch) Rx(roll) [rad]",
     )
-    parser.add_argument("--position", nargs=3, type=float, metavar=("PX", "PY", "PZ"))
+    parser.add_argument("--position", nargs=3, type=finite_float, metavar=("PX", "PY", "PZ"))
     parser.add_argument(
         "--rotation",
         nargs=9,
-        type=float,
+        type=finite_float,
         metavar="R",
         help="row-major rotation matrix, with --position",
     )
@@ -84,8 +122,32 @@ def pose_from_args(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray]:
     if args.position is None:
         raise InvalidInput("--pose", "an object pose is required (--pose PX PY PZ YAW PITCH ROLL)")
     position = as_batch(args.position, "--position", (3,))
-    rotation = np.eye(3)[None] if args.rotation is None else np.reshape(args.rotation, (1, 3, 3))
-    return position, check_rotations(rotation)
+    if args.rotation is None:
+        return position, np.eye(3)[None]
+    return position, check_rotations(typed_rotation(args.rotation)[None])
+
+
+def typed_rotation(values: Sequence[float]) -> np.ndarray:
+    """A row-major rotation typed by a person, ``(3, 3)``, projected onto the nearest rotation.
+
+    Raises:
+        InvalidInput: not orthonormal to :data:`ROTATION_TOLERANCE`, or a reflection.
+    """
+    matrix = np.reshape(np.asarray(values, dtype=float), (3, 3))
+    error = float(np.abs(matrix.T @ matrix - np.eye(3)).max())
+    if error > ROTATION_TOLERANCE:
+        raise InvalidInput(
+            "--rotation",
+            f"not a proper rotation: |R^T R - I| = {error:.2e}, above {ROTATION_TOLERANCE:g} "
+            "(rows must be orthonormal)",
+        )
+    det = float(np.linalg.det(matrix))
+    if det < 0:
+        raise InvalidInput(
+            "--rotation", f"not a proper rotation: det R = {det:.6g}, a reflection (need +1)"
+        )
+    u, _, vt = np.linalg.svd(matrix)
+    return u @ vt
 
 
 def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
@@ -99,9 +161,9 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
         ("delta2", "rest angle of joint 2 [rad]"),
         ("delta3", "rest angle of joint 3 [rad]"),
     ):
-        group.add_argument(f"--{name}", type=float, help=help_text)
-    group.add_argument("--ratio", type=float, help="cable transmission ratio r = r3 / r2")
-    group.add_argument("--mu", type=float, help="friction coefficient")
+        group.add_argument(f"--{name}", type=finite_float, help=help_text)
+    group.add_argument("--ratio", type=finite_float, help="cable transmission ratio r = r3 / r2")
+    group.add_argument("--mu", type=finite_float, help="friction coefficient")
     add_load_arguments(parser)
     parser.add_argument(
         "--actuation",
@@ -112,7 +174,7 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--torque-limit",
-        type=float,
+        type=finite_float,
         metavar="T",
         help="per-actuator limit on |actuation torque| (default: none)",
     )
@@ -131,7 +193,7 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--torsional-friction",
-        type=float,
+        type=finite_float,
         metavar="GAMMA",
         help="torsional friction coefficient of a soft contact, a length (needs --contact soft)",
     )
@@ -157,7 +219,7 @@ def add_load_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--load",
         nargs=6,
-        type=float,
+        type=finite_float,
         default=[0.0, 0.0, -1.0, 0.0, 0.0, 0.0],
         metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
         help="external wrench on the object (default: the paper's 0 0 -1 0 0 0)",
@@ -212,47 +274,75 @@ def add_slice_arguments(parser: argparse.ArgumentParser, optional: bool = False)
         parser.add_argument("slice", choices=SLICES, nargs="?", default="orientation")
     else:
         parser.add_argument("slice", choices=SLICES)
+    defaults = ", ".join(f"{name} {value}" for name, value in DEFAULT_RESOLUTION.items())
     parser.add_argument(
         "--resolution",
         type=int,
-        help=f"samples per swept axis, ends included (default: {DEFAULT_RESOLUTION})",
-    )
-    parser.add_argument("--z", type=float, default=PAPER_Z, help="orientation slice height")
-    parser.add_argument(
-        "--pitch-range",
-        nargs=2,
-        type=float,
-        metavar=("LO", "HI"),
-        default=[-0.5 * math.pi, 0.5 * math.pi],
+        help=f"samples per swept axis, ends included (default: {defaults})",
     )
     parser.add_argument(
-        "--roll-range",
-        nargs=2,
-        type=float,
-        metavar=("LO", "HI"),
-        default=[-0.5 * math.pi, 0.5 * math.pi],
+        "--z", type=finite_float, help=f"orientation slice: object height (default {PAPER_Z})"
     )
+    for axis in ("pitch", "roll"):
+        parser.add_argument(
+            f"--{axis}-range",
+            nargs=2,
+            type=finite_float,
+            metavar=("LO", "HI"),
+            help=f"orientation slice: {axis} swept over [LO, HI] rad (default: -pi/2 pi/2)",
+        )
     parser.add_argument(
         "--box",
         nargs=6,
-        type=float,
+        type=finite_float,
         metavar=("XLO", "XHI", "YLO", "YHI", "ZLO", "ZHI"),
         help="position slice box (default: one holding every reachable position)",
     )
 
 
-def slice_from_args(hand: HandModel, args: argparse.Namespace) -> WorkspaceSlice:
-    """The pose grid of the slice options."""
-    if args.slice == "orientation":
-        return make_slice(
-            hand,
-            "orientation",
-            args.resolution,
-            z=args.z,
-            pitch_range=args.pitch_range,
-            roll_range=args.roll_range,
+# The options that shape each slice; giving one of another slice is refused, not ignored.
+SLICE_OPTIONS = {
+    "orientation": {"z": "--z", "pitch_range": "--pitch-range", "roll_range": "--roll-range"},
+    "position": {"box": "--box"},
+}
+
+
+def slice_from_args(
+    hand: HandModel, args: argparse.Namespace, bytes_per_pose: int | None = None
+) -> WorkspaceSlice:
+    """The pose grid of the slice options, its memory checked before it is built.
+
+    Args:
+        hand: the hand.
+        args: the parsed options.
+        bytes_per_pose: memory the command needs a pose (default: a map with the statics
+            options of ``args``).
+
+    Raises:
+        InvalidInput: an option of the other slice, or a grid too large for the memory.
+    """
+    options = {}
+    for name, options_of in SLICE_OPTIONS.items():
+        for dest, flag in options_of.items():
+            value = getattr(args, dest, None)
+            if value is None:
+                continue
+            if name != args.slice:
+                raise InvalidInput(flag, f"applies to the {name} slice, not the {args.slice} one")
+            options[dest] = value
+    resolution = DEFAULT_RESOLUTION[args.slice] if args.resolution is None else args.resolution
+    poses = resolution ** (2 if args.slice == "orientation" else 3) if resolution > 0 else 0
+    if bytes_per_pose is None:
+        bytes_per_pose = map_bytes(
+            getattr(args, "actuation", "cable"), getattr(args, "contact", "point")
         )
-    return make_slice(hand, "position", args.resolution, box=args.box)
+    check_memory(
+        "--resolution",
+        f"the {args.slice} slice at {resolution} samples per axis ({poses:,} poses)",
+        poses * bytes_per_pose,
+        "use a coarser --resolution",
+    )
+    return make_slice(hand, args.slice, resolution, **options)
 
 
 # ---------------------------------------------------------------------------------------------

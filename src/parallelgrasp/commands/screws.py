@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from ..errors import UnreachablePose
+from ..errors import InvalidInput, UnreachablePose
 from ..kinematics import has_closed_form, inverse_kinematics, resolve_method
 from ..model import HandModel
 from ..screws import screw_jacobian
@@ -44,6 +44,28 @@ def solve_pose(
     return ik
 
 
+def singular_fingers(hand: HandModel, screws: np.ndarray) -> list[str]:
+    """Names of the fingers whose screws ``(N, 6, m)`` are not finite (a singular finger)."""
+    finite = np.isfinite(screws).all(axis=(0, 1)).reshape(hand.finger_count, -1).all(axis=1)
+    return [f.name for f, ok in zip(hand.fingers, finite, strict=True) if not ok]
+
+
+def check_screws(hand: HandModel, screws: np.ndarray) -> None:
+    """Refuse a grasp whose screws ``(N, 6, m)`` do not exist (a finger Jacobian is singular).
+
+    Raises:
+        InvalidInput: naming the singular fingers.
+    """
+    fingers = singular_fingers(hand, screws)
+    if fingers:
+        raise InvalidInput(
+            "--pose",
+            f"singular grasp: {', '.join(fingers)} at a singular configuration (fully "
+            "stretched or folded; the fingertip Jacobian has no inverse), so the screws J^T "
+            "(eq. 6) are undefined at this pose",
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Compute and print."""
     hand = hand_from_args(args)
@@ -53,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
     closed = (
         screw_jacobian(hand, ik.joint_angles, "closed_form")[0] if has_closed_form(hand) else None
     )
-    difference = float(np.nanmax(np.abs(pinocchio - closed))) if closed is not None else None
+    check_screws(hand, pinocchio if closed is None else np.concatenate([pinocchio, closed]))
+    difference = float(np.abs(pinocchio - closed).max()) if closed is not None else None
     if args.json:
         print_json(
             {

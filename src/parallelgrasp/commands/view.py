@@ -16,6 +16,7 @@ from .options import (
     add_slice_arguments,
     add_statics_arguments,
     design_from_args,
+    finite_float,
     hand_from_args,
     load_from_args,
     method_from_args,
@@ -81,7 +82,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--pose",
         nargs=6,
-        type=float,
+        type=finite_float,
         metavar=("PX", "PY", "PZ", "YAW", "PITCH", "ROLL"),
         help="show this grasp instead of browsing the slice (the slice's cloud stays)",
     )

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -109,36 +111,104 @@ def write_checkpoint(path: str | os.PathLike[str], state: Checkpoint) -> None:
 def read_checkpoint(path: str | os.PathLike[str], identity: dict[str, object]) -> Checkpoint:
     """Read a checkpoint and check it belongs to the run described by ``identity``.
 
+    The file is only read: whatever it holds, it is left as it was.
+
     Raises:
-        InvalidInput: the file is missing or unreadable.
+        InvalidInput: the file is missing, unreadable, or not a checkpoint (not an npz
+            archive, a field missing or of the wrong type or shape).
         ResumeMismatch: the file is not an explore checkpoint, or a value differs.
     """
     name = str(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            contents = {key: data[key] for key in data.files}
-    except FileNotFoundError as e:
-        raise InvalidInput("--resume", f"no such file {name}") from e
-    except (OSError, ValueError, zipfile.BadZipFile) as e:
-        raise InvalidInput("--resume", f"cannot read {name}: {e}") from e
-    kind = str(contents.get("kind", "none"))
+    contents = _read_archive(path)
+    kind = str(contents["kind"]) if "kind" in contents else "none"
     if kind != KIND:
         raise ResumeMismatch(name, "the command", "not 'explore'", "'explore'")
-    if int(contents["version"]) != VERSION:
-        raise ResumeMismatch(name, "the file version", int(contents["version"]), VERSION)
-    saved = {**ADDED_FIELDS, **json.loads(str(contents["identity"]))}
+    version = _scalar(contents, "version", name, int)
+    if version != VERSION:
+        raise ResumeMismatch(name, "the file version", version, VERSION)
+    saved = _json_field(contents, "identity", name)
+    if not isinstance(saved, dict):
+        raise _broken(name, "identity is not a JSON object")
+    saved = {**ADDED_FIELDS, **saved}
     for field, value in identity.items():
         if field not in saved or saved[field] != value:
             raise ResumeMismatch(name, field, _show(saved.get(field)), _show(value))
-    result = str(contents["result"])
-    return Checkpoint(
-        saved,
-        contents["done"].astype(bool),
-        contents["feasible_counts"],
-        contents["total_torques"],
-        float(contents["seconds"]),
-        json.loads(result) if result else None,
-    )
+    grid = identity.get("grid", saved.get("grid"))
+    shape = tuple(len(grid[p]) for p in PARAMETERS) if isinstance(grid, dict) else None
+    done = _array(contents, "done", name, shape[-1:] if shape else None)
+    counts = _array(contents, "feasible_counts", name, shape)
+    torques = _array(contents, "total_torques", name, shape)
+    if not (np.issubdtype(counts.dtype, np.integer) and (counts >= 0).all()):
+        raise _broken(name, "feasible_counts are not counts (non-negative integers)")
+    if not (np.issubdtype(torques.dtype, np.floating) and np.isfinite(torques).all()):
+        raise _broken(name, "total_torques are not finite numbers")
+    seconds = _scalar(contents, "seconds", name, float)
+    if not (math.isfinite(seconds) and seconds >= 0):
+        raise _broken(name, f"seconds is {seconds}")
+    result = _json_field(contents, "result", name) if str(contents.get("result", "")) else None
+    if result is not None and not isinstance(result, dict):
+        raise _broken(name, "result is not a JSON object")
+    return Checkpoint(saved, done.astype(bool), counts, torques, seconds, result)
+
+
+def _broken(name: str, why: str) -> InvalidInput:
+    return InvalidInput("--resume", f"{name} is not a checkpoint of explore: {why}")
+
+
+def _read_archive(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
+    """Every array of an npz file (no pickles), or one clear error."""
+    name = str(path)
+    target = Path(path)
+    if target.is_dir():
+        raise InvalidInput("--resume", f"{name} is a folder, not a checkpoint file")
+    if not target.exists():
+        raise InvalidInput("--resume", f"no such file {name}")
+    try:
+        if not zipfile.is_zipfile(target):
+            raise _broken(name, "not an npz archive")
+        with np.load(target, allow_pickle=False) as data:
+            return {key: data[key] for key in data.files}
+    except InvalidInput:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as e:
+        raise InvalidInput("--resume", f"cannot read {name}: {e}") from e
+
+
+def _field(contents: dict[str, np.ndarray], key: str, name: str) -> np.ndarray:
+    if key not in contents:
+        raise _broken(name, f"no {key!r} field")
+    return contents[key]
+
+
+def _scalar(contents: dict[str, np.ndarray], key: str, name: str, kind: type):
+    value = _field(contents, key, name)
+    try:
+        if value.shape != ():
+            raise ValueError(f"shape {value.shape}")
+        return kind(value)
+    except (TypeError, ValueError) as e:
+        raise _broken(name, f"{key} is not a single number ({e})") from e
+
+
+def _json_field(contents: dict[str, np.ndarray], key: str, name: str) -> object:
+    value = _field(contents, key, name)
+    if value.shape != () or value.dtype.kind != "U":
+        raise _broken(name, f"{key} is not a text")
+    try:
+        return json.loads(str(value))
+    except json.JSONDecodeError as e:
+        raise _broken(name, f"{key} is not JSON ({e.msg})") from e
+
+
+def _array(
+    contents: dict[str, np.ndarray], key: str, name: str, shape: tuple[int, ...] | None
+) -> np.ndarray:
+    value = _field(contents, key, name)
+    if value.dtype.kind not in "biuf" or (shape is not None and value.shape != shape):
+        raise _broken(
+            name, f"{key} has shape {value.shape} and type {value.dtype}, expected {shape}"
+        )
+    return value
 
 
 def _show(value: object) -> str:

@@ -111,13 +111,16 @@ def design_grid(
 
 
 def _split_items(text: str, option: str) -> list[tuple[str, str]]:
-    items = []
+    items: dict[str, str] = {}
     for item in text.split(","):
         name, sep, value = item.partition("=")
-        if not sep or not name.strip() or not value.strip():
+        name, value = name.strip(), value.strip()
+        if not sep or not name or not value:
             raise InvalidInput(option, f"expected NAME=VALUE[,NAME=VALUE...], got {item!r}")
-        items.append((name.strip(), value.strip()))
-    return items
+        if name in items:
+            raise InvalidInput(option, f"{name} given twice ({items[name]!r} and {value!r})")
+        items[name] = value
+    return list(items.items())
 
 
 def parse_steps(text: str) -> dict[str, int]:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InvalidInput
 from ..jsonio import jsonable
 from ..kinematics import resolve_method
 from ..model import HandModel
@@ -339,6 +340,14 @@ def explore(
     )
     _, whole = reachable_grasps(hand, settings.workspace_slice.poses, settings.method, joint_limits)
     chosen = sample_grasps(hand, settings.workspace_slice, whole, sample, stride)
+    if not len(chosen.indices):  # nothing to count: say so before any checkpoint is written
+        total = settings.workspace_slice.sample_count
+        raise InvalidInput(
+            "slice",
+            f"no grasp to search: the sample of the {settings.workspace_slice.name} slice holds "
+            f"no reachable pose ({len(whole.indices)} of the slice's {total} poses are "
+            "reachable); choose a slice that holds grasps or a smaller --sample-stride",
+        )
     identity = settings.identity()
     state, save = _starting_state(identity, settings.grid, save, resume)
     with _progress_bar(state, progress) as bar:

@@ -63,6 +63,14 @@ def _floats(text: str | None, name: str, source: str) -> tuple[float, ...]:
         raise ModelError(source, f"{name}: expected numbers, got {text!r}") from e
 
 
+def _number(text: str | None, name: str, source: str) -> float:
+    """The one finite number of an attribute."""
+    values = _floats(text, name, source)
+    if len(values) != 1 or not math.isfinite(values[0]):
+        raise ModelError(source, f"{name}: expected one finite number, got {text!r}")
+    return values[0]
+
+
 def parse_urdf(urdf: str, source: str) -> tuple[ET.Element, ET.Element]:
     """The ``<robot>`` root and its ``<parallelgrasp>`` element.
 
@@ -106,8 +114,12 @@ def read_springs(ext: ET.Element, source: str) -> tuple[Spring, ...]:
     """The ``<spring>`` elements (stiffness and rest angle default to 0)."""
     springs = []
     for el in ext.findall("spring"):
-        (stiffness,) = _floats(el.get("stiffness", "0"), "stiffness", source)
-        (rest_angle,) = _floats(el.get("rest_angle", "0"), "rest_angle", source)
+        stiffness = _number(el.get("stiffness", "0"), "stiffness", source)
+        rest_angle = _number(el.get("rest_angle", "0"), "rest_angle", source)
+        if stiffness < 0:
+            raise ModelError(
+                source, f"spring of {el.get('joint')}: a stiffness must be >= 0, got {stiffness:g}"
+            )
         springs.append(Spring(el.get("joint", ""), stiffness, rest_angle))
     return tuple(springs)
 
@@ -120,7 +132,7 @@ def read_transmissions(root: ET.Element, source: str) -> tuple[Transmission, ...
         for joint_el in el.findall("joint"):
             text = joint_el.findtext("mechanicalReduction", default="1")
             joints.append(joint_el.get("name", ""))
-            reductions.append(_floats(text, "mechanicalReduction", source)[0])
+            reductions.append(_number(text, "mechanicalReduction", source))
         actuator_el = el.find("actuator")
         actuator = actuator_el.get("name") if actuator_el is not None else el.get("name", "")
         transmissions.append(
@@ -131,7 +143,7 @@ def read_transmissions(root: ET.Element, source: str) -> tuple[Transmission, ...
 
 def read_object(ext: ET.Element, source: str) -> tuple[str, float]:
     """The object's joint name and the friction coefficient (which must be positive)."""
-    (friction,) = _floats(ext.get("friction", "nan"), "friction", source)
+    friction = _number(ext.get("friction", "nan"), "friction", source)
     if not friction > 0:
         raise ModelError(source, f"friction must be positive, got {friction}")
     return ext.get("object_joint", ""), friction

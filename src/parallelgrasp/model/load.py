@@ -60,6 +60,8 @@ def load_hand(
             raise ModelError("<urdf text>", "xacro parameters need a xacro source")
         return load_urdf(text)
     path = Path(text)
+    if path.is_dir():
+        raise ModelError(text, "is a folder; expected a *.urdf.xacro or *.urdf file")
     if not path.is_file():
         raise ModelError(text, "file not found")
     if path.name.endswith(".xacro"):
@@ -67,7 +69,17 @@ def load_hand(
         return load_urdf(generate_urdf(path, values), str(path), values)
     if params:
         raise ModelError(text, "xacro parameters need a xacro source, not plain URDF")
-    return load_urdf(path.read_text(), str(path))
+    return load_urdf(_read_text(path), str(path))
+
+
+def _read_text(path: Path) -> str:
+    """The UTF-8 text of a model file, or a :class:`ModelError` saying why not."""
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ModelError(str(path), f"not a text file (byte {e.start} is not UTF-8)") from e
+    except OSError as e:
+        raise ModelError(str(path), f"cannot read: {e.strerror or e}") from e
 
 
 def load_with_yourdfpy(urdf: str):

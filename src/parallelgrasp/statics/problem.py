@@ -125,7 +125,8 @@ def grasp_matrix(frames: np.ndarray, contact_points: np.ndarray, moments: bool) 
         normals = frames[:, :, :1, :]
         columns.append(np.concatenate([np.zeros_like(normals), normals], axis=3))
     wrenches = np.concatenate(columns, axis=2)  # (N, n, q, 6)
-    return wrenches.reshape(len(frames), -1, 6).transpose(0, 2, 1)
+    batch, n, q = wrenches.shape[:3]  # explicit: an empty batch (N = 0) has no -1 to infer
+    return wrenches.reshape(batch, n * q, 6).transpose(0, 2, 1)
 
 
 def hand_jacobian(

@@ -129,8 +129,8 @@ class StaticsResult:
     def equilibrium_residual(self) -> np.ndarray:
         """``(N,)`` max of |G lambda + F_ext| and |J_h^T lambda - tau|; NaN where unsolved."""
         problem = self.problem
-        q = problem.components
-        wrenches = self.contact_wrenches[..., :q].reshape(len(self.feasible), -1)
+        q, n = problem.components, problem.finger_count
+        wrenches = self.contact_wrenches[..., :q].reshape(len(self.feasible), n * q)
         body = np.einsum("nij,nj->ni", problem.grasp_matrix, wrenches) + self.external_wrench
         joints = np.einsum("nji,nj->ni", problem.hand_jacobian, wrenches) - self.joint_torques
         residual = np.maximum(np.abs(body).max(axis=1), np.abs(joints).max(axis=1))
