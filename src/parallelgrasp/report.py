@@ -10,15 +10,15 @@ import json
 import os
 import shutil
 import sys
-import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InvalidInput
+from .files import make_temporary, release, remove_leftovers
 from .model import HandModel
 from .statics import Load, hand_design
 from .workspace import WorkspaceResult, make_slice, map_workspace, reachable_grasps
@@ -66,14 +66,32 @@ class Progress:
         return value
 
 
+def number_text(value: float | None, spec: str, unit: str = "") -> str:
+    """``value`` formatted, or ``n/a`` when it is undefined (None or NaN)."""
+    if value is None or not np.isfinite(value):
+        return "n/a"
+    return f"{value:{spec}}{unit}"
+
+
+def _same(a: float | None, b: float | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    return abs(a - b) < 1e-9
+
+
+def _gain(better: float, base: float) -> float | None:
+    """``100 (better / base - 1)`` [%]; None (undefined) when ``base`` is 0."""
+    return 100.0 * (better / base - 1.0) if base else None
+
+
 def _row(
-    quantity: str, paper: float | None, ours: float, kinematic: str, load: str
+    quantity: str, paper: float | None, ours: float | None, kinematic: str, load: str
 ) -> dict[str, object]:
     return {
         "quantity": quantity,
         "paper": paper,
         "ours": ours,
-        "difference": None if paper is None else ours - paper,
+        "difference": None if paper is None or ours is None else ours - paper,
         "kinematic_workspace": kinematic,
         "load": load,
     }
@@ -137,7 +155,7 @@ def workspace_tables(
                     _row(
                         f"gain of eq. ({chosen[2:]}) over eq. (14), {name} [%]",
                         PAPER[gain_key],
-                        100.0 * (better / base - 1.0),
+                        _gain(better, base),
                         *where,
                     )
                 )
@@ -238,7 +256,7 @@ def collapse_rows(rows: list[dict]) -> list[dict]:
     merged: list[dict] = []
     for row in rows:
         for other in merged:
-            if other["quantity"] == row["quantity"] and abs(other["ours"] - row["ours"]) < 1e-9:
+            if other["quantity"] == row["quantity"] and _same(other["ours"], row["ours"]):
                 for key in ("kinematic_workspace", "load"):
                     if other[key] != row[key]:
                         other[key] = "either"
@@ -288,7 +306,7 @@ def exploration_section(
                 "paper_set": chosen,
                 "paper_set_parameters": PAPER_DESIGNS[chosen],
                 "paper_set_percent": paper_percent,
-                "paper_set_gain_percent": 100.0 * (paper_percent / result.baseline_percent - 1.0),
+                "paper_set_gain_percent": _gain(paper_percent, result.baseline_percent),
                 "paper_reported_gain": PAPER[f"{name}_gain_{chosen}"],
                 "parameter_sets": grid.parameter_sets,
                 "sample_count": result.sample_count,
@@ -311,9 +329,11 @@ def exploration_section(
     for row in rows:
         lines.append(
             f"| {row['slice']} | {row['load']} | {row['kinematic_workspace']} | "
-            f"{params(row['best'])} | {row['best_percent']:.2f} | {row['gain_percent']:+.2f} % | "
+            f"{params(row['best'])} | {row['best_percent']:.2f} | "
+            f"{number_text(row['gain_percent'], '+.2f', ' %')} | "
             f"eq. ({row['paper_set'][2:]}) | {row['paper_set_percent']:.2f} | "
-            f"{row['paper_set_gain_percent']:+.2f} % | {row['paper_reported_gain']:+.2f} % |"
+            f"{number_text(row['paper_set_gain_percent'], '+.2f', ' %')} | "
+            f"{row['paper_reported_gain']:+.2f} % |"
         )
     return {"title": "Design exploration (Sec. III.B)", "rows": rows, "markdown": "\n".join(lines)}
 
@@ -329,7 +349,7 @@ def _markdown_table(rows: list[dict]) -> str:
         diff = "" if row["difference"] is None else f"{row['difference']:+.2f}"
         lines.append(
             f"| {row['quantity']} | {row['kinematic_workspace']} | {row['load']} | {paper} | "
-            f"{row['ours']:.2f} | {diff} |"
+            f"{number_text(row['ours'], '.2f')} | {diff} |"
         )
     return "\n".join(lines)
 
@@ -380,13 +400,71 @@ def render_markdown(results: dict) -> str:
     return "\n".join(parts) + "\n"
 
 
+STAGING_PREFIX = ".reproduce-"
+
+
+def _existing_folder(out_dir: Path) -> Path:
+    """The nearest folder of ``out_dir`` and its parents that exists (created folders wait)."""
+    folder = out_dir
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise InvalidInput("--out", f"cannot write to {out_dir}: {folder} is a file, not a folder")
+    return folder
+
+
+def check_output_folder(out_dir: str | os.PathLike[str]) -> Path:
+    """The output folder, checked before any work: a name, not a file, in a writable place."""
+    if not str(out_dir).strip():
+        raise InvalidInput("--out", "an empty folder name; give the folder for the report")
+    out = Path(out_dir)
+    folder = _existing_folder(out)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InvalidInput("--out", f"cannot write to {out}: {folder} is not writable")
+    return out
+
+
 def _prepare_output(out_dir: Path) -> Path:
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out_dir))
+    """A staging folder where the outputs will go, without creating ``out_dir`` yet.
+
+    Staging folders of earlier runs that were killed are removed first.
+    """
+    folder = _existing_folder(check_output_folder(out_dir))
+    remove_leftovers(folder, STAGING_PREFIX)
+    try:  # removed by the watcher should this process be killed
+        return make_temporary(folder, STAGING_PREFIX, directory=True, guard=True)[1]
     except OSError as e:
         raise InvalidInput("--out", f"cannot write to {out_dir}: {e.strerror}") from e
-    return staging
+
+
+def check_hand(hand: HandModel, resolutions: Sequence[dict[str, int]]) -> None:
+    """Refuse, before the long work, a hand for which Section III cannot be computed.
+
+    The paper's sets and the design grid's corners must be designs of the hand, and under
+    eq. (14) every slice must hold a feasible grasp at every grid the run uses (the gains and
+    the motors of the actuation comparison are relative to it).
+
+    Raises:
+        ParallelGraspError subclasses: naming what the hand cannot do.
+    """
+    from .design import design_grid
+
+    for values in PAPER_DESIGNS.values():
+        hand_design(hand, values)
+    for corner in (0, -1):
+        hand_design(hand, {k: v[corner] for k, v in design_grid().values.items()})
+    eq14 = hand_design(hand, PAPER_DESIGNS["eq14"])
+    for name in ("orientation", "position"):
+        for resolution in sorted({r[name] for r in resolutions}):
+            result = map_workspace(hand, make_slice(hand, name, resolution), eq14)
+            if not result.feasible_count:
+                grid = "x".join(map(str, result.slice.grid_shape))
+                raise InvalidInput(
+                    "--model",
+                    f"the hand holds no grasp of the {name} slice {grid} under eq. (14) "
+                    f"({result.kinematic_count} of {result.slice.sample_count} poses "
+                    "reachable, none feasible): Section III cannot be reproduced with it",
+                )
 
 
 def reproduce(
@@ -410,16 +488,15 @@ def reproduce(
         The content of results.json.
     """
     started = time.perf_counter()
-    out = Path(out_dir)
+    out = check_output_folder(out_dir)
+    resolution = (
+        QUICK_RESOLUTION
+        if quick
+        else {name: make_slice(hand, name).grid_shape[0] for name in ("orientation", "position")}
+    )
+    check_hand(hand, [resolution, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION])
     staging = _prepare_output(out)
     try:
-        resolution = (
-            QUICK_RESOLUTION
-            if quick
-            else {
-                name: make_slice(hand, name).grid_shape[0] for name in ("orientation", "position")
-            }
-        )
         progress = Progress(total=11 + len(EXPLORATION_RUNS), stream=stream or sys.stderr)
         summaries, rows, maps = workspace_tables(hand, resolution, progress)
         exploration = exploration_section(hand, resolution, quick, progress)
@@ -444,14 +521,17 @@ def reproduce(
             "sections": [exploration, comparison, soft],
         }
         results["seconds"] = time.perf_counter() - started
-        (staging / "results.json").write_text(json.dumps(_clean(results), indent=2))
+        text = json.dumps(_clean(results), indent=2, allow_nan=False)  # strict JSON
+        (staging / "results.json").write_text(text)
         (staging / "report.md").write_text(render_markdown(results))
+        out.mkdir(parents=True, exist_ok=True)
         for item in sorted(staging.iterdir(), key=lambda p: p.name == "report.md"):
             os.replace(item, out / item.name)
     except OSError as e:
         raise InvalidInput("--out", f"cannot write to {out}: {e.strerror}") from e
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+        release(staging)
     return results
 
 

@@ -9,8 +9,10 @@ import sys
 from ..design import design_grid, explore, parse_ranges, parse_steps
 from ..design.grid import DEFAULT_STEPS, PARAMETERS
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
+from ..errors import InvalidInput
 from .budget import BYTES_PER_DESIGN, check_memory
 from .options import (
+    MAX_MAGNITUDE,
     add_load_arguments,
     add_model_arguments,
     add_slice_arguments,
@@ -85,7 +87,11 @@ def run(args: argparse.Namespace) -> int:
         sets * BYTES_PER_DESIGN,
         "give fewer --steps",
     )
-    grid = design_grid(steps, parse_ranges(args.ranges) if args.ranges else None)
+    ranges = parse_ranges(args.ranges) if args.ranges else None
+    for name, bounds in (ranges or {}).items():
+        if max(abs(v) for v in bounds) > MAX_MAGNITUDE:
+            raise InvalidInput("--ranges", f"{name}: magnitudes above {MAX_MAGNITUDE:g} overflow")
+    grid = design_grid(steps, ranges)
     hand = hand_from_args(args)
     load = load_from_args(args)
     workspace_slice = slice_from_args(hand, args)

@@ -27,6 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Generate, check, write."""
     source = Path(args.model) if args.model else default_model_path()
+    if source.is_dir():
+        raise ModelError(str(source), "is a folder; expected a *.urdf.xacro file")
     if not source.is_file():
         raise ModelError(str(source), "file not found")
     if not source.name.endswith(".xacro"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..report import collapse_rows, reproduce
+from ..report import check_output_folder, collapse_rows, number_text, reproduce
 from .options import add_model_arguments, hand_from_args
 
 
@@ -20,13 +20,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run and say where the report is."""
+    check_output_folder(args.out)  # before the model and the work
     hand = hand_from_args(args)
     results = reproduce(hand, args.out, quick=args.quick)
     for row in collapse_rows(results["comparison"]):
         paper = "" if row["paper"] is None else f"paper {row['paper']:.2f}, "
         diff = "" if row["difference"] is None else f" ({row['difference']:+.2f})"
         print(
-            f"{row['quantity']}: {paper}ours {row['ours']:.2f}{diff}  "
+            f"{row['quantity']}: {paper}ours {number_text(row['ours'], '.2f')}{diff}  "
             f"[{row['kinematic_workspace']}; {row['load']}]"
         )
     print(f"report: {Path(args.out) / 'report.md'}  results: {Path(args.out) / 'results.json'}")

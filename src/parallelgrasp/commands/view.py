@@ -10,6 +10,8 @@ import threading
 from pathlib import Path
 
 from ..errors import InvalidInput
+from ..files import owned_prefix, remove_leftovers
+from ..kinematics import as_batch, rotation_matrices
 from ..workspace import map_workspace
 from .options import (
     add_model_arguments,
@@ -23,10 +25,12 @@ from .options import (
     slice_from_args,
     statics_options,
 )
+from .screws import solve_pose
 
 # Samples per swept axis when --resolution is not given: the orientation slice at the
 # workspace default; the position slice coarser (41^3 = 68921 poses keeps the page ~2.5 MB).
 VIEW_RESOLUTION = {"orientation": 181, "position": 41}
+PAGE_PREFIX = "parallelgrasp-view-"  # + pid: the page a screenshot renders
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -54,7 +58,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--port",
         type=int,
-        default=DEFAULT_PORT,
         help=f"web port (default {DEFAULT_PORT}); when busy, the next free one is used",
     )
     parser.add_argument(
@@ -115,6 +118,15 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput("--screenshot", f"expected a .png file name, got {args.screenshot!r}")
     if args.frames < 1:
         raise InvalidInput("--frames", f"need at least 1 configuration, got {args.frames}")
+    serve = not (args.export or args.screenshot)
+    if args.port is not None and not serve:
+        raise InvalidInput(
+            "--port", "applies when serving the page, not with --export/--screenshot"
+        )
+    if args.port is None:
+        from ..viewer.server import DEFAULT_PORT
+
+        args.port = DEFAULT_PORT
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
     load = load_from_args(args)
@@ -122,6 +134,10 @@ def run(args: argparse.Namespace) -> int:
         args.resolution = VIEW_RESOLUTION[args.slice]
     method = method_from_args(hand, args)
     joint_limits = args.joint_limits == "model"
+    if args.pose is not None:  # an unreachable --pose is refused, as by screws and statics
+        pose = as_batch(args.pose, "--pose", (6,))
+        rotation = rotation_matrices(pose[:, 3], pose[:, 4], pose[:, 5])
+        solve_pose(hand, pose[:, :3], rotation, joint_limits=joint_limits)
     result = map_workspace(
         hand,
         slice_from_args(hand, args),
@@ -131,7 +147,6 @@ def run(args: argparse.Namespace) -> int:
         joint_limits=joint_limits,
         **statics_options(args),
     )
-    serve = not (args.export or args.screenshot)
     with GraspViewer(
         hand,
         design,
@@ -149,12 +164,12 @@ def run(args: argparse.Namespace) -> int:
             if e.name == "start":
                 raise InvalidInput("--start", e.detail) from e
             raise
-        # an unreachable pose: a message, and the slice stays browsable
         shown = viewer.show(args.pose) if args.pose is not None else None
         if args.export:
             print(f"wrote {viewer.export(args.export)}")
         if args.screenshot:
-            with tempfile.TemporaryDirectory(prefix="parallelgrasp-view-") as folder:
+            remove_leftovers(tempfile.gettempdir(), PAGE_PREFIX)  # pages of killed runs
+            with tempfile.TemporaryDirectory(prefix=owned_prefix(PAGE_PREFIX)) as folder:
                 page = viewer.export(Path(folder) / "page.html")
                 print(f"wrote {screenshot(page, args.screenshot)}")
         if not serve:

@@ -68,6 +68,7 @@ def save_result(result: WorkspaceResult, path: str) -> None:
                     solved[:, None], np.nan_to_num(result.statics.actuation_torques), 0.0
                 ),
             ),
+            guard=True,
         )
     except OSError as e:
         raise InvalidInput("--save", f"cannot write {path}: {e.strerror}") from e

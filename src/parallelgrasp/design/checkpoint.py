@@ -103,7 +103,7 @@ def write_checkpoint(path: str | os.PathLike[str], state: Checkpoint) -> None:
         )
 
     try:
-        atomic_write(target, write)
+        atomic_write(target, write, guard=True)
     except OSError as e:
         raise InvalidInput("--save", f"cannot write {path}: {e.strerror or e}") from e
 

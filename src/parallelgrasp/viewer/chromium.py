@@ -10,7 +10,10 @@ import time
 from pathlib import Path
 
 from ..errors import ParallelGraspError
+from ..files import owned_prefix, remove_leftovers
 from .devtools import Chromium, DevToolsError, Stalled
+
+PROFILE_PREFIX = "parallelgrasp-chromium-"  # + pid: a browser profile, removed after use
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 WINDOW_SIZE = (1280, 800)
@@ -78,7 +81,8 @@ def _render(
     browser = _browser()
     failure = "no attempt"
     for _ in range(ATTEMPTS):
-        with tempfile.TemporaryDirectory(prefix="parallelgrasp-chromium-") as profile:
+        remove_leftovers(tempfile.gettempdir(), PROFILE_PREFIX)  # profiles of killed runs
+        with tempfile.TemporaryDirectory(prefix=owned_prefix(PROFILE_PREFIX)) as profile:
             command = _chromium_command(browser, profile, size)
             with Chromium(command, time.monotonic() + timeout) as chromium:
                 try:

@@ -12,6 +12,7 @@ from typing import TextIO
 import numpy as np
 
 from ..errors import InvalidInput, ParallelGraspError
+from ..files import atomic_write
 from ..kinematics import as_batch, check_rotations, resolve_method
 from ..model import HandModel, load_hand
 from ..statics import (
@@ -228,7 +229,8 @@ class GraspViewer:
         if target.suffix.lower() not in (".html", ".htm"):
             raise InvalidInput("export", f"expected a .html file name, got {str(path)!r}")
         try:
-            target.write_text(self.static_html(), encoding="utf-8")
+            page = self.static_html().encode("utf-8")
+            atomic_write(target, lambda stream: stream.write(page))  # never half a page
         except OSError as e:
             raise InvalidInput("export", f"cannot write {path}: {e.strerror}") from e
         return target

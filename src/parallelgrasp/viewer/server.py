@@ -27,8 +27,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..errors import ParallelGraspError
+from ..files import owned_prefix, remove_leftovers
 
 LOOPBACK = "127.0.0.1"
+VIEWER_TEMP_PREFIX = "parallelgrasp-viewer-"  # + pid: the folder of the socket and the log
 DEFAULT_PORT = 7000
 PORT_ATTEMPTS = 100  # ports tried upward from the requested one before giving up
 START_TIMEOUT = 30.0  # [s] for the server to report its URLs (imports take ~2 s)
@@ -178,7 +180,9 @@ class ViewerServer:
     def __init__(self, port: int = DEFAULT_PORT, timeout: float = START_TIMEOUT) -> None:
         if not 0 < int(port) < 65536:
             raise ViewerServerError(f"port must be in 1..65535, got {port}")
-        self._directory = tempfile.mkdtemp(prefix="parallelgrasp-viewer-")  # mode 0700
+        # mode 0700; named by our pid so that a later viewer removes it if we are killed
+        remove_leftovers(tempfile.gettempdir(), VIEWER_TEMP_PREFIX)
+        self._directory = tempfile.mkdtemp(prefix=owned_prefix(VIEWER_TEMP_PREFIX))
         if _zmq_has_ipc():
             zmq_url = f"ipc://{self._directory}/meshcat.sock"
         else:

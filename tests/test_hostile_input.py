@@ -1,0 +1,489 @@
+"""Hostile input: every class of bad, huge or broken input gives one clear line and exit 2.
+
+Each class of the hardening issue is a list of cases below. Every case runs in process
+(``main``, output captured at the file-descriptor level, so C-level messages count too) and
+the first case of every class also through the entry point (``python -m parallelgrasp`` in a
+subprocess). A refusal must: exit with status 2, print nothing on stdout, exactly one line on
+stderr starting ``parallelgrasp: error:`` that matches the case's pattern, no traceback, no
+warning, and leave every file it was given as it was. Answers (exit 0) must print no NaN or
+infinity and keep their JSON strict with percentages in [0, 100]. New cases of a class are
+added to its list as they are found.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from parallelgrasp.cli import main
+from parallelgrasp.files import owned_prefix, remove_leftovers
+from parallelgrasp.model import generate_urdf
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+HOME = ["--pose", "0", "0", "1.15", "0", "0", "0"]
+SMALL_STEPS = ["--steps", "K2=2,K3=2,delta2=1,delta3=1,r=2"]
+STRETCHED = ["--pose", "0", "0", "1.5454009188556865", "0", "0", "0"]  # every finger straight
+RESUME = ["explore", "orientation", "--resolution", "7", *SMALL_STEPS, "--resume"]  # good.npz's
+NON_FINITE = re.compile(r"\b(nan|inf|infinity)\b", re.IGNORECASE)
+
+# Refusals, per class: (argv, pattern of the one stderr line). ``{name}`` is a file of FILES.
+REFUSALS: dict[str, list[tuple[list[str], str]]] = {
+    "numbers that look like options": [
+        (["statics", *HOME, "--load", "0", "0", "-inf", "0", "0", "0"], "--load: '-inf' is NaN"),
+        (["screws", "--pose", "0", "0", "-1e-3"], "--pose: expected 6 arguments"),
+        (["workspace", "orientation", "--pitch-range", "-1e-1", "-2e-1"], "empty range"),
+    ],
+    "grids with no reachable grasp": [
+        (["explore", "orientation", "--resolution", "2", *SMALL_STEPS], "no grasp to search"),
+        (["explore", "orientation", "--z", "5", *SMALL_STEPS], "no grasp to search"),
+        (
+            ["explore", "position", "--resolution", "11", "--box", *"5 6 5 6 5 6".split()]
+            + SMALL_STEPS,
+            "no grasp to search",
+        ),
+        (
+            ["explore", "orientation", "--resolution", "7", "--sample-stride", "50", *SMALL_STEPS],
+            r"no grasp to search.*smaller --sample-stride",
+        ),
+    ],
+    "work too large for the machine": [
+        (["workspace", "orientation", "--resolution", "100000"], r"--resolution: .*needs about"),
+        (["workspace", "position", "--resolution", "2000"], r"needs about .* TB .* available"),
+        (["explore", "orientation", "--steps", "K2=100000,K3=100000"], r"--steps: .*needs about"),
+        (["indices", "position", "--resolution", "5000"], "needs about"),
+        (["explore", "position", "--resolution", "3000"], "needs about"),
+        (["view", "--resolution", "100000", "--export", "{tmp}/v.html"], "needs about"),
+        (["workspace", "orientation", "--resolution", str(10**30)], "needs about"),
+    ],
+    "broken checkpoints": [
+        ([*RESUME, "{empty_npz}"], "not an npz"),
+        ([*RESUME, "{npy_npz}"], "not an npz"),
+        ([*RESUME, "{missing_npz}"], "no 'done'"),
+        ([*RESUME, "{json_npz}"], "not JSON"),
+        ([*RESUME, "{shape_npz}"], "has shape"),
+        ([*RESUME, "{text_npz}"], "not an npz"),
+        ([*RESUME, "{tmp}"], "is a folder"),
+        ([*RESUME, "{truncated_npz}"], "not an npz"),
+    ],
+    "files that are not text or not models": [
+        (["info", "--model", "{binary_urdf}"], "not a text file"),
+        (["info", "--model", "{binary_xacro}"], "malformed XML"),
+        (["info", "--model", "{undefined_xacro}"], r"palm_radiusX.* is not defined"),
+        (["info", "--model", "{empty_urdf}"], "malformed XML: no element found"),
+        (["info", "--model", "{tmp}"], "is a folder"),
+        (["model", "--model", "{tmp}"], "is a folder"),
+        (["info", "--model", "{two_stiffness_urdf}"], "stiffness: expected one finite number"),
+        (["info", "--model", "{no_reduction_urdf}"], "mechanicalReduction: expected one"),
+        (["info", "--model", "{infinite_friction_urdf}"], "friction: expected one finite"),
+    ],
+    "singular or overflowing numbers": [
+        (["screws", *STRETCHED], r"singular grasp: finger1, finger2, finger3"),
+        (["statics", *HOME, "--load", "0", "0", "1e160", "0", "0", "0"], "1e160 is too large"),
+        (["statics", *HOME, "--K3", "1e308"], "--K3: 1e308 is too large"),
+        (["statics", *HOME, "--torque-limit", "1e300"], "too large"),
+        (["statics", *HOME, "--K2", "1e999"], "NaN or infinite"),
+        (["workspace", "position", "--box", "0", "1e200", *"0 1 0 1".split()], "too large"),
+        (["workspace", "orientation", "--z", "-1e101"], "too large"),
+        (["info", "--set", "palm_diameter=1e200"], "palm_diameter: magnitudes above"),
+        (["explore", "orientation", "--ranges", "K2=0:1e300"], "--ranges: K2: magnitudes"),
+        (["screws", "--position", "0", "0", "1", "--rotation", *["1e300"] * 9], "too large"),
+    ],
+    "flags that do not apply": [
+        (["workspace", "orientation", "--box", *"0 1 0 1 0 1".split()], "--box: applies to the"),
+        (["workspace", "position", "--z", "0.5"], "--z: applies to the orientation slice"),
+        (["workspace", "position", "--roll-range", "0", ".1"], "--roll-range: applies"),
+        (["indices", "position", "--pitch-range", "0", ".1"], "--pitch-range: applies"),
+        (["explore", "position", "--z", "1"], "--z: applies"),
+        (["view", "--port", "7001", "--export", "{tmp}/v.html"], "--port: applies when"),
+        (["statics", *HOME, "--torsional-friction", "0.1"], "applies to --contact soft only"),
+    ],
+    "inconsistent refusals": [
+        (["view", "--pose", "9", "9", "9", "0", "0", "0", "--export", "{tmp}/v.html"], "outside"),
+        (["reproduce", "--out", ""], "--out: an empty folder name"),
+        (["reproduce", "--out", "{binary_urdf}/out"], "is a file, not a folder"),
+    ],
+    "work that cannot finish": [
+        (
+            ["reproduce", "--quick", "--out", "{tmp}/out", "--set", "proximal_length=0.4"]
+            + ["--set", "distal_length=0.3"],
+            "holds no grasp of the orientation slice",
+        ),
+    ],
+    "smaller things": [
+        (["statics", "--load", "1"], r"^parallelgrasp: error: statics: argument --load: expected"),
+        ([], "^parallelgrasp: error: the following arguments are required: COMMAND$"),
+        (["info", "--set", "palm_diameter=2", "--set", "palm_diameter=2.1"], "given twice"),
+        (["explore", "orientation", "--steps", "K2=3,K2=4"], "--steps: K2 given twice"),
+        (["explore", "orientation", "--ranges", "K2=0:1,K2=0:2"], "--ranges: K2 given twice"),
+        (
+            ["screws", "--position", "0", "0", "1", "--rotation", *"0 1 0 1 0 0 0 0 1".split()],
+            r"det R = -1, a reflection",
+        ),
+        (
+            ["screws", "--position", "0", "0", "1", "--rotation", *"1 0 0 0 1 0 0 0.01 1".split()],
+            r"\|R\^T R - I\| = 1.00e-02, above 1e-06",
+        ),
+        (["info", "--model", "{negative_spring_urdf}"], "a stiffness must be >= 0, got -1"),
+        (["info", "--model", "{tmp}/nothing.urdf"], "file not found"),
+    ],
+}
+
+# Answers (exit 0) to inputs of the same classes: what must hold of their output.
+ANSWERS: list[tuple[list[str], str]] = [
+    (["statics", "--pose", "0.1", "0", "1.0", "0", "0.2", "0", *"--load 0 0 -1e-3 0 0 0".split()],
+     "feasible"),
+    (["screws", "--pose", "0.1", "0", "1.0", "0", "-2E-1", "0"], "J\\^T"),
+    (["statics", *STRETCHED], "singular configuration"),
+    (["workspace", "orientation", "--resolution", "2"], "0 of 4 poses reachable"),
+    (["workspace", "orientation", "--z", "5", "--resolution", "5", "--actuation", "full"],
+     "0 of 25 poses reachable"),
+    (["indices", "position", "--resolution", "3", "--box", *"5 6 5 6 5 6".split()],
+     "0 feasible of 0 reachable"),
+    (["info", "--set", "proximal_length=0.4", "--set", "distal_length=0.3"],
+     r"home grasp p = \(0, 0, 1.15\), R = I: out of reach"),
+    (["info", "--model", "{zero_reduction_urdf}"], "singular actuation"),
+    (["screws", "--position", "0", "0", "1.1", "--rotation",
+      *"0.7071068 -0.7071068 0 0.7071068 0.7071068 0 0 0 1".split()], "J\\^T"),
+]  # fmt: skip
+
+JSON_ANSWERS: list[list[str]] = [
+    ["statics", *STRETCHED],
+    ["statics", *HOME, "--contact", "soft", "--torsional-friction", "0.05"],
+    ["statics", *HOME, "--actuation", "full", "--torque-limit", "0.01"],
+    ["screws", *HOME],
+    ["workspace", "orientation", "--resolution", "2"],
+    ["workspace", "position", "--resolution", "5", "--torque-limit", "0.5"],
+    ["indices", "orientation", "--resolution", "7"],
+    ["indices", "position", "--resolution", "3", "--box", *"5 6 5 6 5 6".split()],
+    ["explore", "orientation", "--resolution", "11", *SMALL_STEPS, "--torque-limit", "1e-6"],
+]
+
+
+# ---------------------------------------------------------------------------------------------
+# the files the cases are given
+
+
+def _checkpoint(folder: Path) -> dict[str, np.ndarray]:
+    good = folder / "good.npz"
+    assert main(["explore", "orientation", "--resolution", "7", *SMALL_STEPS, "--save", str(good),
+                 "--json"]) == 0  # fmt: skip
+    with np.load(good) as data:
+        return {key: data[key] for key in data.files}
+
+
+def _write_files(folder: Path) -> dict[str, str]:
+    rng = np.random.default_rng(11)
+    urdf = generate_urdf()
+    files = {"tmp": folder}
+    binary = rng.integers(128, 256, 300, dtype=np.uint8).tobytes()  # never valid UTF-8 at 0
+    for name, data in (("binary_urdf", binary), ("binary_xacro", binary)):
+        files[name] = folder / ("bin.urdf" if name == "binary_urdf" else "bin.urdf.xacro")
+        files[name].write_bytes(data)
+    files["empty_urdf"] = folder / "empty.urdf"
+    files["empty_urdf"].write_text("")
+    models = Path(__file__).resolve().parents[1] / "models"
+    shutil.copytree(models, folder / "models")
+    source = (models / "three_urs_hand.urdf.xacro").read_text()
+    broken = source.replace("${1.15 * palm_radius}", "${1.15 * palm_radiusX}")
+    assert broken != source
+    files["undefined_xacro"] = folder / "models" / "undefined.urdf.xacro"
+    files["undefined_xacro"].write_text(broken)
+    edits = {
+        "two_stiffness_urdf": (r'stiffness="[^"]*"', 'stiffness="1 2"'),
+        "negative_spring_urdf": (r'stiffness="[^"]*"', 'stiffness="-1"'),
+        "no_reduction_urdf": (r"<mechanicalReduction>[^<]*<", "<mechanicalReduction><"),
+        "zero_reduction_urdf": (r"<mechanicalReduction>[^<]*<", "<mechanicalReduction>0<"),
+        "infinite_friction_urdf": (r'friction="[^"]*"', 'friction="inf"'),
+    }
+    for name, (pattern, replacement) in edits.items():
+        text, count = re.subn(pattern, replacement, urdf, count=1)
+        assert count == 1, name
+        files[name] = folder / f"{name}.urdf"
+        files[name].write_text(text)
+    saved = _checkpoint(folder)
+    files["empty_npz"] = folder / "empty.npz"
+    files["empty_npz"].write_bytes(b"")
+    np.save(folder / "array.npy", np.arange(3))
+    files["npy_npz"] = (folder / "array.npy").rename(folder / "array.npz")
+    variants = {
+        "missing_npz": {k: v for k, v in saved.items() if k != "done"},
+        "json_npz": {**saved, "identity": np.array("{not json")},
+        "shape_npz": {**saved, "feasible_counts": np.zeros((3, 3), np.int64)},
+    }
+    for name, arrays in variants.items():
+        files[name] = folder / f"{name}.npz"
+        np.savez(files[name], **arrays)
+    files["text_npz"] = folder / "text.npz"
+    files["text_npz"].write_text("not an archive")
+    files["truncated_npz"] = folder / "truncated.npz"
+    files["truncated_npz"].write_bytes((folder / "good.npz").read_bytes()[:400])
+    return {name: str(path) for name, path in files.items()}
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    return _write_files(tmp_path_factory.mktemp("hostile"))
+
+
+def _snapshot(folder: str) -> dict[str, str]:
+    """Every file under ``folder`` (names and sha256), to prove none was touched."""
+    out = {}
+    for path in sorted(Path(folder).rglob("*")):
+        out[str(path)] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else "/"
+    return out
+
+
+def _fill(argv: list[str], files: dict[str, str]) -> list[str]:
+    return [a.format(**files) for a in argv]
+
+
+# ---------------------------------------------------------------------------------------------
+# checks
+
+
+def assert_refused(status: int, out: str, err: str, pattern: str) -> None:
+    assert status == 2, (status, out, err)
+    assert out == "", out
+    lines = err.splitlines()
+    assert len(lines) == 1, err  # one line: no traceback, no warning, nothing from C code
+    assert lines[0].startswith("parallelgrasp: error: "), lines[0]
+    assert "parallelgrasp: error: parallelgrasp" not in lines[0]
+    assert re.search(pattern, lines[0]), (pattern, lines[0])
+
+
+def _strict(text: str) -> object:
+    def refuse(constant: str) -> None:
+        raise AssertionError(f"{constant} in JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def percentages(value: object, key: str = "") -> list[tuple[str, float]]:
+    """Every share in a JSON value: ``*_percent`` keys and ``*_percents`` maps (not gains)."""
+    found = []
+    if isinstance(value, dict):
+        for k, v in value.items():
+            found += percentages(v, k if "percent" in k else key)
+    elif isinstance(value, list):
+        for v in value:
+            found += percentages(v, key)
+    elif isinstance(value, (int, float)) and "percent" in key and "gain" not in key:
+        found.append((key, value))
+    return found
+
+
+def entry_point(argv: list[str], cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    return subprocess.run(
+        [sys.executable, "-m", "parallelgrasp", *argv],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=timeout,
+        check=False,
+    )
+
+
+CASES = [
+    pytest.param(kind, argv, pattern, id=f"{kind}: {' '.join(argv)[:70]}")
+    for kind, cases in REFUSALS.items()
+    for argv, pattern in cases
+]
+
+
+@pytest.mark.parametrize(("kind", "argv", "pattern"), CASES)
+def test_every_case_is_one_line_and_exit_2(capfd, files, kind, argv, pattern):
+    before = _snapshot(files["tmp"])
+    status = main(_fill(argv, files))
+    out, err = capfd.readouterr()
+    assert_refused(status, out, err, pattern)
+    assert _snapshot(files["tmp"]) == before  # nothing written, nothing changed
+
+
+def test_every_class_through_the_entry_point(files):
+    """The first case of every class, as a user runs it (2 at a time: startup is ~2 s)."""
+    before = _snapshot(files["tmp"])
+    firsts = {kind: cases[0] for kind, cases in REFUSALS.items()}
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        runs = {
+            kind: pool.submit(entry_point, _fill(argv, files), Path(files["tmp"]))
+            for kind, (argv, _) in firsts.items()
+        }
+    for kind, run in runs.items():
+        done = run.result()
+        assert "Traceback" not in done.stderr, (kind, done.stderr)
+        assert_refused(done.returncode, done.stdout, done.stderr, firsts[kind][1])
+    assert _snapshot(files["tmp"]) == before
+
+
+@pytest.mark.parametrize(("argv", "pattern"), ANSWERS, ids=lambda v: " ".join(v)[:60])
+def test_answers_print_no_nan_and_no_warning(capfd, files, argv, pattern):
+    status = main(_fill(argv, files))
+    out, err = capfd.readouterr()
+    assert status == 0 and err == "", err
+    assert not NON_FINITE.search(out), NON_FINITE.search(out)
+    assert re.search(pattern, out), out
+
+
+@pytest.mark.parametrize("argv", JSON_ANSWERS, ids=lambda v: " ".join(v)[:60])
+def test_json_is_strict_and_percentages_are_shares(capfd, argv):
+    status = main([*argv, "--json"])
+    out, err = capfd.readouterr()
+    assert status == 0 and err == "", err
+    shares = percentages(_strict(out))
+    assert shares or argv[0] in ("statics", "screws")
+    for key, value in shares:
+        assert 0.0 <= value <= 100.0, (key, value)
+
+
+def test_version_comes_from_the_package_metadata():
+    done = entry_point(["--version"], Path.cwd(), timeout=60)
+    assert done.returncode == 0 and done.stderr == ""
+    assert done.stdout.strip() == f"parallelgrasp {version('parallelgrasp')}"
+
+
+def test_top_level_help_speaks_to_users(capfd):
+    with pytest.raises(SystemExit) as exited:
+        main(["--help"])
+    out = capfd.readouterr().out
+    assert exited.value.code == 0
+    assert "thin wrappers" not in out and "Command line:" not in out
+    with pytest.raises(SystemExit):
+        main(["workspace", "--help"])
+    out = capfd.readouterr().out
+    assert "{'orientation'" not in out and "orientation 181, position 61" in out
+
+
+# ---------------------------------------------------------------------------------------------
+# long jobs killed: nothing partial, nothing temporary
+
+
+def _dead_pid() -> int:
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+def _temporaries(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir() if p.name.startswith("."))
+
+
+def _wait_clean(folder: Path, seconds: float = 10.0) -> list[str]:
+    """Hidden entries left in ``folder`` once the killed job's watcher had time to act."""
+    deadline = time.monotonic() + seconds
+    while _temporaries(folder) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return _temporaries(folder)
+
+
+def _kill_when(argv: list[str], folder: Path, ready, timeout: float = 120) -> bool:
+    """Start the command, SIGKILL it once ``ready()`` holds; True if it was killed running."""
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "parallelgrasp", *argv],
+        cwd=folder,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.monotonic() + timeout
+    try:
+        while process.poll() is None and time.monotonic() < deadline:
+            if ready():
+                process.send_signal(signal.SIGKILL)
+                break
+            time.sleep(0.001)
+        process.wait(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    return process.returncode == -signal.SIGKILL
+
+
+def test_killed_explore_leaves_a_checkpoint_or_nothing_and_no_temporary_file(tmp_path, capfd):
+    argv = ["explore", "orientation", "--resolution", "61", "--sample-stride", "2"]
+    argv += ["--steps", "r=40", "--save", "run.npz", "--json"]
+
+    def writing() -> bool:  # a checkpoint being written, or one written
+        names = os.listdir(tmp_path)
+        return any(n.endswith(".tmp") for n in names) or "run.npz" in names
+
+    assert _kill_when(argv, tmp_path, writing)
+    assert _wait_clean(tmp_path) == []
+    if (tmp_path / "run.npz").exists():  # complete, resumable
+        with np.load(tmp_path / "run.npz") as data:
+            assert str(data["result"]) == "" and data["done"].sum() < 40
+
+
+def test_killed_workspace_save_leaves_the_old_file_or_the_new_one(tmp_path):
+    target = tmp_path / "map.npz"
+    target.write_bytes(b"previous")
+    argv = ["workspace", "position", "--resolution", "41", "--save", "map.npz"]
+
+    def writing() -> bool:
+        return any(n.endswith(".tmp") for n in os.listdir(tmp_path))
+
+    killed = _kill_when(argv, tmp_path, writing)
+    assert _wait_clean(tmp_path) == []
+    data = target.read_bytes()
+    if killed and data == b"previous":
+        return  # killed while writing: the previous file stands
+    with np.load(target) as saved:  # or the write had completed: the whole new file
+        assert saved["poses"].shape == (41**3, 6)
+
+
+def test_killed_reproduce_leaves_no_output_folder_and_no_staging(tmp_path):
+    argv = ["reproduce", "--quick", "--out", "out"]
+
+    def staged() -> bool:
+        return any(n.startswith(".reproduce-") for n in os.listdir(tmp_path))
+
+    assert _kill_when(argv, tmp_path, staged)
+    assert _wait_clean(tmp_path) == []
+    assert not (tmp_path / "out").exists()
+
+
+def test_leftovers_of_a_killed_run_are_removed_and_live_ones_kept(tmp_path, capfd):
+    dead = _dead_pid()
+    leftover = tmp_path / f".map.npz.{dead}.abcd1234.tmp"
+    leftover.write_bytes(b"partial")
+    live = tmp_path / f"{owned_prefix('.map.npz.')}live5678.tmp"  # our own: a running writer
+    live.write_bytes(b"in progress")
+    other = tmp_path / f".map.npz.extra.{dead}.abcd1234.tmp"  # another file's name
+    other.write_bytes(b"not ours")
+    staging = tmp_path / f".reproduce-{dead}.wxyz9876"
+    staging.mkdir()
+    (staging / "report.md").write_text("partial")
+    argv = ["workspace", "orientation", "--resolution", "3", "--save", str(tmp_path / "map.npz")]
+    assert main(argv) == 0
+    capfd.readouterr()
+    assert not leftover.exists() and live.exists() and other.exists()
+    assert remove_leftovers(tmp_path, ".reproduce-") == [staging]
+    assert not staging.exists()
+
+
+def test_memory_refusal_names_the_estimate_and_the_limit(capfd):
+    assert main(["workspace", "position", "--resolution", "2000"]) == 2
+    line = capfd.readouterr().err.strip()
+    figures = re.findall(r"([\d.]+) (kB|MB|GB|TB|PB)", line)
+    assert len(figures) == 2, line
+    scale = {"kB": 1e3, "MB": 1e6, "GB": 1e9, "TB": 1e12, "PB": 1e15}
+    estimate, limit = (float(v) * scale[u] for v, u in figures)
+    assert estimate > limit
+    # 2000^3 poses at the stated 5 kiB a pose; three significant digits in the message
+    assert math.isclose(estimate, 2000**3 * 5 * 1024, rel_tol=5e-3)
