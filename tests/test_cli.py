@@ -203,7 +203,7 @@ ERRORS = [
     (["statics", *HOME, "--ratio", "0"], "a transmission ratio must be positive"),
     (["statics", *HOME, "--delta2", "-0.5"], r"delta2: outside the joint limits \[0, 3.14159\]"),
     (["statics", *HOME, "--delta3", "4"], "delta3: outside the joint limits"),
-    (["statics", *HOME, "--load", "0", "0", "nan", "0", "0", "0"], "--load: .nan. is NaN"),
+    (["statics", *HOME, "--load", "0", "0", "nan", "0", "0", "0"], "load: contains NaN"),
     (["workspace", "orientation", "--resolution", "1"], "need an integer >= 2"),
     (["workspace", "orientation", "--resolution", "2.5"], "invalid int value"),
     (["workspace", "position", "--box", "0", "1", "0", "1", "1", "1"], "box z: empty range"),

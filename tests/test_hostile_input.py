@@ -43,7 +43,7 @@ NON_FINITE = re.compile(r"\b(nan|inf|infinity)\b", re.IGNORECASE)
 # Refusals, per class: (argv, pattern of the one stderr line). ``{name}`` is a file of FILES.
 REFUSALS: dict[str, list[tuple[list[str], str]]] = {
     "numbers that look like options": [
-        (["statics", *HOME, "--load", "0", "0", "-inf", "0", "0", "0"], "--load: '-inf' is NaN"),
+        (["statics", *HOME, "--load", "0", "0", "-inf", "0", "0", "0"], "load: contains NaN"),
         (["screws", "--pose", "0", "0", "-1e-3"], "--pose: expected 6 arguments"),
         (["workspace", "orientation", "--pitch-range", "-1e-1", "-2e-1"], "empty range"),
     ],
@@ -56,9 +56,10 @@ REFUSALS: dict[str, list[tuple[list[str], str]]] = {
             "no grasp to search",
         ),
         (
-            ["explore", "orientation", "--resolution", "7", "--sample-stride", "50", *SMALL_STEPS],
+            ["explore", "orientation", "--resolution", "7", "--sample-stride", "7", *SMALL_STEPS],
             r"no grasp to search.*smaller --sample-stride",
         ),
+        (["explore", "orientation", "--sample-stride", str(10**20)], "--sample-stride: 1000"),
     ],
     "work too large for the machine": [
         (["workspace", "orientation", "--resolution", "100000"], r"--resolution: .*needs about"),
@@ -95,7 +96,8 @@ REFUSALS: dict[str, list[tuple[list[str], str]]] = {
         (["statics", *HOME, "--load", "0", "0", "1e160", "0", "0", "0"], "1e160 is too large"),
         (["statics", *HOME, "--K3", "1e308"], "--K3: 1e308 is too large"),
         (["statics", *HOME, "--torque-limit", "1e300"], "too large"),
-        (["statics", *HOME, "--K2", "1e999"], "NaN or infinite"),
+        (["statics", *HOME, "--K2", "1e999"], "invalid value inf for K2: not finite"),
+        (["statics", *HOME, "--contact", "soft", "--torsional-friction", "nan"], "torsional"),
         (["workspace", "position", "--box", "0", "1e200", *"0 1 0 1".split()], "too large"),
         (["workspace", "orientation", "--z", "-1e101"], "too large"),
         (["info", "--set", "palm_diameter=1e200"], "palm_diameter: magnitudes above"),
@@ -113,7 +115,10 @@ REFUSALS: dict[str, list[tuple[list[str], str]]] = {
     ],
     "inconsistent refusals": [
         (["view", "--pose", "9", "9", "9", "0", "0", "0", "--export", "{tmp}/v.html"], "outside"),
-        (["reproduce", "--out", ""], "--out: an empty folder name"),
+        (["reproduce", "--out", ""], "argument --out: an empty value"),
+        (["workspace", "orientation", "--save", ""], "argument --save: an empty value"),
+        (["explore", "orientation", "--steps", ""], "argument --steps: an empty value"),
+        (["model", "-o", ""], "argument -o/--output: an empty value"),
         (["reproduce", "--out", "{binary_urdf}/out"], "is a file, not a folder"),
     ],
     "work that cannot finish": [

@@ -52,6 +52,13 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+def _non_empty(text: str) -> str:
+    """An argparse ``type`` for text values: an empty one (``--save ""``) means nothing."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty value; give a name")
+    return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every command."""
     parser = _Parser(prog="parallelgrasp", description=DESCRIPTION)
@@ -61,6 +68,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     for module in COMMANDS:
         module.register(sub)
+    for command in sub.choices.values():  # no text option takes "" (it would be ignored)
+        for action in command._actions:
+            if action.option_strings and action.type is None and action.nargs is None:
+                if isinstance(action, (argparse._StoreAction, argparse._AppendAction)):
+                    action.type = _non_empty
     return parser
 
 

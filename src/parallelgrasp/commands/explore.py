@@ -52,7 +52,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--sample-stride",
         type=int,
-        default=DEFAULT_STRIDE,
         metavar="S",
         help=f"sample every S-th pose along each axis of the slice (default {DEFAULT_STRIDE})",
     )
@@ -95,6 +94,14 @@ def run(args: argparse.Namespace) -> int:
     hand = hand_from_args(args)
     load = load_from_args(args)
     workspace_slice = slice_from_args(hand, args)
+    if args.sample_stride is None:
+        args.sample_stride = DEFAULT_STRIDE
+    elif args.sample_stride > max(workspace_slice.grid_shape):
+        raise InvalidInput(
+            "--sample-stride",
+            f"{args.sample_stride} is above the slice's {max(workspace_slice.grid_shape)} "
+            "samples per axis",
+        )
     result = explore(
         hand,
         args.slice,

@@ -35,14 +35,16 @@ ROTATION_TOLERANCE = 1e-6
 
 
 def finite_float(text: str) -> float:
-    """An argparse ``type``: a finite float of magnitude at most :data:`MAX_MAGNITUDE`."""
+    """An argparse ``type``: a float of magnitude at most :data:`MAX_MAGNITUDE`.
+
+    NaN and infinities pass: the value's own check names them with what the value must be
+    (``torque limit: need a positive number``, ``--pose: contains NaN or infinite values``).
+    """
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is NaN or infinite; expected a finite number")
-    if abs(value) > MAX_MAGNITUDE:
+        raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
+    if math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
         raise argparse.ArgumentTypeError(
             f"{text} is too large: magnitudes above {MAX_MAGNITUDE:g} overflow the statics"
         )
@@ -133,7 +135,7 @@ def typed_rotation(values: Sequence[float]) -> np.ndarray:
     Raises:
         InvalidInput: not orthonormal to :data:`ROTATION_TOLERANCE`, or a reflection.
     """
-    matrix = np.reshape(np.asarray(values, dtype=float), (3, 3))
+    matrix = as_batch(values, "--rotation", (9,)).reshape(3, 3)
     error = float(np.abs(matrix.T @ matrix - np.eye(3)).max())
     if error > ROTATION_TOLERANCE:
         raise InvalidInput(

@@ -76,7 +76,10 @@ class Chromium:
             message["sessionId"] = session
         data = json.dumps(message).encode() + b"\0"
         while data:
-            written = os.write(self._commands, data)
+            try:
+                written = os.write(self._commands, data)
+            except BrokenPipeError as e:  # it exited before reading: the same early end
+                raise DevToolsError(f"Chromium ended early: {self.log_tail()}") from e
             data = data[written:]
         return self._next_id
 
