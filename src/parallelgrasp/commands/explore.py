@@ -8,11 +8,15 @@ import sys
 
 from ..design import design_grid, design_space, explore, parse_ranges, parse_steps
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
+from ..errors import InvalidInput
+from .budget import BYTES_PER_DESIGN, check_memory
 from .options import (
+    MAX_MAGNITUDE,
     add_load_arguments,
     add_model_arguments,
     add_slice_arguments,
     add_solver_arguments,
+    finite_float,
     hand_from_args,
     load_box_from_args,
     load_from_args,
@@ -48,14 +52,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--sample-stride",
         type=int,
-        default=DEFAULT_STRIDE,
         metavar="S",
         help=f"sample every S-th pose along each axis of the slice (default {DEFAULT_STRIDE})",
     )
-    parser.add_argument("--mu", type=float, help="friction coefficient (default: the model's)")
+    parser.add_argument(
+        "--mu", type=finite_float, help="friction coefficient (default: the model's)"
+    )
     parser.add_argument(
         "--torque-limit",
-        type=float,
+        type=finite_float,
         metavar="T",
         help="per-actuator limit on |actuation torque|; a grasp needing more is not feasible "
         "(default: none)",
@@ -75,16 +80,31 @@ def run(args: argparse.Namespace) -> int:
     """Search and print."""
     hand = hand_from_args(args)
     space = design_space(hand)
-    grid = design_grid(
-        parse_steps(args.steps, space) if args.steps else None,
-        parse_ranges(args.ranges, space) if args.ranges else None,
-        space=space,
+    ranges = parse_ranges(args.ranges, space) if args.ranges else None
+    for name, bounds in (ranges or {}).items():
+        if max(abs(v) for v in bounds) > MAX_MAGNITUDE:
+            raise InvalidInput("--ranges", f"{name}: magnitudes above {MAX_MAGNITUDE:g} overflow")
+    grid = design_grid(parse_steps(args.steps, space) if args.steps else None, ranges, space=space)
+    check_memory(
+        "--steps",
+        f"a design grid of {grid.parameter_sets:,} parameter sets",
+        grid.parameter_sets * BYTES_PER_DESIGN,
+        "give fewer --steps",
     )
     load = load_from_args(args)
+    workspace_slice = slice_from_args(hand, args)
+    if args.sample_stride is None:
+        args.sample_stride = DEFAULT_STRIDE
+    elif args.sample_stride > max(workspace_slice.grid_shape):
+        raise InvalidInput(
+            "--sample-stride",
+            f"{args.sample_stride} is above the slice's {max(workspace_slice.grid_shape)} "
+            "samples per axis",
+        )
     result = explore(
         hand,
         args.slice,
-        workspace_slice=slice_from_args(hand, args),
+        workspace_slice=workspace_slice,
         grid=grid,
         sample=args.sample,
         stride=args.sample_stride,

@@ -107,8 +107,8 @@ def _square_vertices(problem: GraspProblem, box: LoadBox) -> np.ndarray:
     solved = np.repeat(~solution.singular, count)
     test = assess(
         problem,
-        efforts.reshape(batch * count, -1),
-        wrenches.reshape(batch * count, problem.finger_count, -1),
+        efforts.reshape(batch * count, efforts.shape[-1]),
+        wrenches.reshape(batch * count, problem.finger_count, wrenches.shape[-1]),
         solved,
     )
     return test.feasible.reshape(batch, count)

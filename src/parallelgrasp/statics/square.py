@@ -84,8 +84,9 @@ def _check_square(problem: GraspProblem) -> None:
 def _contact_forces(problem: GraspProblem, screws: np.ndarray, joint_torques: np.ndarray):
     """``(N, n, 3, b)`` contact-frame forces ``J_k^-T tau_k`` of joint torques ``(N, m, b)``."""
     batch, n = problem.batch, problem.finger_count
-    force_columns = screws[:, :3, :].reshape(batch, 3, n, -1)
-    torques = joint_torques.reshape(batch, n, -1, joint_torques.shape[-1])
+    s = screws.shape[2] // n  # joints a finger (explicit: N = 0 has no -1 to infer)
+    force_columns = screws[:, :3, :].reshape(batch, 3, n, s)
+    torques = joint_torques.reshape(batch, n, s, joint_torques.shape[-1])
     forces = np.einsum("nikj,nkjb->nkib", force_columns, torques)
     return np.einsum("nkci,nkib->nkcb", problem.frames, forces)
 
