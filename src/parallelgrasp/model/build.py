@@ -103,7 +103,11 @@ def hand_actuators(
                     source, f"transmission {transmission.name}: unknown joint {name!r}"
                 )
         indices = tuple(index_of[name] for name in transmission.joints)
-        actuators.append(Actuator(transmission.actuator, indices, transmission.reductions))
+        actuators.append(
+            Actuator(
+                transmission.actuator, indices, transmission.reductions, transmission.pull_only
+            )
+        )
     driven = [i for a in actuators for i in a.joint_indices]
     if len(driven) != len(set(driven)):
         raise ModelError(source, "a joint is driven by two transmissions")
@@ -134,12 +138,21 @@ def contact_and_base_points(
 
 
 def joint_limits(
-    model, q_indices: np.ndarray, rest: np.ndarray, joint_names: Sequence[str], source: str
+    model,
+    q_indices: np.ndarray,
+    rest: np.ndarray,
+    joint_names: Sequence[str],
+    source: str,
+    stiffness: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper limits ``(m,)`` [rad], which must hold every spring's rest angle."""
+    """Lower and upper limits ``(m,)`` [rad], which must hold every spring's rest angle.
+
+    With ``stiffness``, joints without a spring (K = 0) are not checked.
+    """
     lower = np.array([model.lowerPositionLimit[i] for i in q_indices])
     upper = np.array([model.upperPositionLimit[i] for i in q_indices])
-    for i in np.flatnonzero((rest < lower) | (rest > upper)):
+    sprung = np.ones(len(rest), dtype=bool) if stiffness is None else stiffness > 0
+    for i in np.flatnonzero(sprung & ((rest < lower) | (rest > upper))):
         raise ModelError(
             source,
             f"spring rest angle {rest[i]:g} of {joint_names[i]} is outside its joint limits "
@@ -154,15 +167,23 @@ def build_hand(
     model,
     declaration: HandDeclaration,
     parameters: Mapping[str, str] | None = None,
+    unsprung_rest_free: bool = False,
 ) -> HandModel:
-    """Check the declaration against the Pinocchio model and assemble the hand."""
+    """Check the declaration against the Pinocchio model and assemble the hand.
+
+    ``unsprung_rest_free``: a joint without a spring (K = 0) may have its limits exclude 0
+    (its rest angle is moved into them); otherwise every rest angle must lie within them.
+    """
     fingers = declaration.fingers
     check_fingers(model, fingers, source)
     joint_names, q_indices = finger_joints(model, fingers, source)
     stiffness, rest = spring_arrays(declaration.springs, joint_names, source)
+    sprung_only = stiffness if unsprung_rest_free else None
     actuators = hand_actuators(declaration.transmissions, joint_names, source)
     contacts, bases = contact_and_base_points(model, fingers, declaration.object_joint, source)
-    lower, upper = joint_limits(model, q_indices, rest, joint_names, source)
+    lower, upper = joint_limits(model, q_indices, rest, joint_names, source, sprung_only)
+    if sprung_only is not None:  # a joint without a spring rests anywhere: keep it in range
+        rest = np.where(stiffness > 0, rest, np.clip(rest, lower, upper))
     return HandModel(
         name=declaration.name,
         source=source,

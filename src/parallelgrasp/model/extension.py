@@ -27,12 +27,16 @@ class Spring:
 
 @dataclass(frozen=True)
 class Transmission:
-    """A URDF ``<transmission>``: its actuator drives each joint with ``tau = reduction * e``."""
+    """A URDF ``<transmission>``: its actuator drives each joint with ``tau = reduction * e``.
+
+    ``pull_only``: a cable (effort >= 0); None: a cable when it drives two joints or more.
+    """
 
     name: str | None
     actuator: str
     joints: tuple[str, ...]
     reductions: tuple[float, ...]
+    pull_only: bool | None = None
 
 
 @dataclass(frozen=True)

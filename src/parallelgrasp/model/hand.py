@@ -27,15 +27,22 @@ class Finger:
 
 @dataclass(frozen=True)
 class Actuator:
-    """One actuator and the joints it drives: ``tau_joint = reduction * effort``."""
+    """One actuator and the joints it drives: ``tau_joint = reduction * effort``.
+
+    ``pull_only``: a cable (effort >= 0) or not (a motor, a gear coupling); None: a cable when
+    it couples two joints or more.
+    """
 
     name: str
     joint_indices: tuple[int, ...]
     reductions: tuple[float, ...]
+    pull_only: bool | None = None
 
     @property
     def is_cable(self) -> bool:
-        """True when the actuator couples two or more joints (a pulling cable)."""
+        """True for a pulling cable (by default: an actuator coupling two or more joints)."""
+        if self.pull_only is not None:
+            return self.pull_only
         return len(self.joint_indices) > 1
 
 
@@ -64,6 +71,16 @@ class HandModel:
         tip_frame_ids: ``(n,)`` Pinocchio frame ids of the fingertips.
         object_joint: name of the object's floating joint.
         parameters: the xacro args the model was generated with (empty for plain URDF).
+        home_pose: ``(6,)`` ``PX PY PZ YAW PITCH ROLL`` of the home grasp, palm frame; None:
+            the paper's ``(0, 0, 1.15, 0, 0, 0)``.
+        torque_limit: per-actuator limit on |actuation torque| the hand declares (a sidecar,
+            or its URDF effort limits); None for none.
+        weight: ``(3,)`` the object's weight in the palm frame [N]; None: the paper's unit
+            load ``(0, 0, -1)``.
+        contact_model: ``"point"`` or ``"soft"``, the hand's default; torsional_friction its
+            gamma [length].
+        package_dirs: folders holding the packages of ``package://`` mesh URIs.
+        description: where the hand comes from (one line; empty for the project's models).
     """
 
     name: str
@@ -84,6 +101,13 @@ class HandModel:
     tip_frame_ids: np.ndarray
     object_joint: str
     parameters: Mapping[str, str] = field(default_factory=dict)
+    home_pose: tuple[float, ...] | None = None
+    torque_limit: float | None = None
+    weight: tuple[float, ...] | None = None
+    contact_model: str = "point"
+    torsional_friction: float = 0.0
+    package_dirs: tuple[str, ...] = ()
+    description: str = ""
 
     @property
     def finger_count(self) -> int:
@@ -113,7 +137,7 @@ class HandModel:
         matrix = np.zeros((self.joint_count, len(self.actuators)))
         for column, actuator in enumerate(self.actuators):
             reductions = list(actuator.reductions)
-            if ratio is not None and actuator.is_cable:
+            if ratio is not None and actuator.is_cable and len(reductions) > 1:
                 reductions = [reductions[0]] + [ratio * reductions[0]] * (len(reductions) - 1)
             matrix[list(actuator.joint_indices), column] = reductions
         return matrix
@@ -122,7 +146,7 @@ class HandModel:
     def transmission_ratio(self) -> float:
         """The cable ratio r = r_3 / r_2 of the first cable (1.0 when there is no cable)."""
         for actuator in self.actuators:
-            if actuator.is_cable:
+            if actuator.is_cable and len(actuator.reductions) > 1:
                 return actuator.reductions[1] / actuator.reductions[0]
         return 1.0
 

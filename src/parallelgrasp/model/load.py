@@ -14,9 +14,12 @@ from pathlib import Path
 
 from ..errors import ModelError
 from ..xacro_model import default_model_path, generate_urdf, parameter_text
+from .assemble import load_sidecar
 from .build import build_hand, build_pinocchio_model
 from .extension import parse_urdf, read_declaration
 from .hand import HandModel
+from .registry import BUNDLED, bundled_sidecar
+from .sidecar import SUFFIXES
 
 
 def load_urdf(
@@ -42,15 +45,18 @@ def load_urdf(
 def load_hand(
     source: str | os.PathLike[str] | None = None, params: Mapping[str, object] | None = None
 ) -> HandModel:
-    """Load a hand from a xacro file (with parameters), a URDF file, or URDF text.
+    """Load a hand: a xacro file (with parameters), a URDF file, URDF text, a sidecar file
+    (``*.yaml``, ``*.yml``, ``*.toml``) or the name of a bundled real hand.
 
     Args:
-        source: ``*.xacro`` path, ``*.urdf`` path, or URDF text (starting with ``<``); the
-            paper's hand when omitted.
+        source: ``*.xacro`` path, ``*.urdf`` path, URDF text (starting with ``<``), a sidecar
+            path, or a name of :data:`~parallelgrasp.model.registry.BUNDLED`; the paper's hand
+            when omitted.
         params: xacro args, only for xacro sources.
 
     Raises:
-        ModelError: missing or malformed file; UnknownParameter / InvalidParameter for params.
+        ModelError: missing or malformed file; UnknownParameter / InvalidParameter for params;
+            MissingPackage when a bundled hand's package is not installed.
     """
     if source is None:
         source = default_model_path()
@@ -60,8 +66,14 @@ def load_hand(
             raise ModelError("<urdf text>", "xacro parameters need a xacro source")
         return load_urdf(text)
     path = Path(text)
+    sidecar = bundled_sidecar(text) if not path.is_file() else None
+    if sidecar is not None or path.suffix in SUFFIXES:
+        if params:
+            raise ModelError(text, "xacro parameters go in the sidecar (urdf: args)")
+        return load_sidecar(sidecar or path)
     if not path.is_file():
-        raise ModelError(text, "file not found")
+        names = ", ".join(BUNDLED)
+        raise ModelError(text, f"file not found (and not a bundled hand: {names})")
     if path.name.endswith(".xacro"):
         values = {str(k): parameter_text(v) for k, v in (params or {}).items()}
         return load_urdf(generate_urdf(path, values), str(path), values)

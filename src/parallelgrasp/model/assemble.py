@@ -1,0 +1,301 @@
+"""A hand from its own URDF and a sidecar: the URDF files assembled into one grasp model.
+
+The URDF (or xacro) files are read unmodified. The assembled model adds what the toolkit's
+kinematics needs, all as plain URDF: a root link ``palm`` whose frame is the palm frame (z
+normal to the palm, pointing to the object), the object as a free body on ``object_joint``
+with a ``<finger>_contact`` link at each contact, and a ``<finger>_fingertip`` link at each
+fingertip's contact offset. The result is built like any of the project's models
+(:func:`.build.build_hand`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import ModelError
+from ..xacro_model import generate_urdf
+from .build import build_hand, build_pinocchio_model
+from .extension import HandDeclaration, Transmission, read_transmissions
+from .hand import Finger, HandModel
+from .packages import mesh_package_dirs
+from .sidecar import ObjectSpec, Part, Sidecar, read_sidecar
+
+PALM_LINK = "palm"
+MOUNT_LINK = "mount"
+OBJECT_LINK = "object"
+OBJECT_JOINT = "object_joint"
+OBJECT_RGBA = "0.30 0.75 0.40 0.9"
+
+
+def _fmt(values: Sequence[float]) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def _origin(parent: ET.Element, xyz: Sequence[float], rpy: Sequence[float]) -> None:
+    ET.SubElement(parent, "origin", xyz=_fmt(xyz), rpy=_fmt(rpy))
+
+
+def _fixed_joint(robot: ET.Element, name: str, parent: str, child: str, xyz, rpy) -> None:
+    joint = ET.SubElement(robot, "joint", name=name, type="fixed")
+    ET.SubElement(joint, "parent", link=parent)
+    ET.SubElement(joint, "child", link=child)
+    _origin(joint, xyz, rpy)
+
+
+def _part_root(part: Part, source: str) -> ET.Element:
+    """The ``<robot>`` element of one part, every name prefixed."""
+    if part.path.name.endswith(".xacro"):
+        text = generate_urdf(part.path, part.args)
+    else:
+        text = part.path.read_text()
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        raise ModelError(str(part.path), f"malformed XML: {e}") from e
+    if not part.prefix:
+        return root
+    for el in root.iter():
+        if el.tag in ("link", "joint", "material", "transmission", "actuator") and el.get("name"):
+            el.set("name", part.prefix + el.get("name"))
+        if el.tag in ("parent", "child") and el.get("link"):
+            el.set("link", part.prefix + el.get("link"))
+        if el.tag == "mimic" and el.get("joint"):
+            el.set("joint", part.prefix + el.get("joint"))
+    return root
+
+
+def _root_link(robot: ET.Element, source: str) -> str:
+    links = [el.get("name") for el in robot.findall("link")]
+    children = {el.get("link") for el in robot.iter("child")}
+    roots = [name for name in links if name not in children]
+    if len(roots) != 1:
+        raise ModelError(source, f"the URDF files give {len(roots)} root links: {roots}")
+    return roots[0]
+
+
+def assemble_hand_urdf(sidecar: Sidecar) -> ET.Element:
+    """The parts mounted together: one ``<robot>``, without palm, object or fingertips."""
+    robot = ET.Element("robot", name=sidecar.name)
+    part_roots = []
+    for part in sidecar.parts:
+        root = _part_root(part, sidecar.source)
+        part_roots.append(_root_link(root, str(part.path)))
+        robot.extend(list(root))
+    mounted = len(sidecar.parts) > 1 or any(any(p.xyz) or any(p.rpy) for p in sidecar.parts)
+    if mounted:
+        ET.SubElement(robot, "link", name=MOUNT_LINK)
+        for part, root_link in zip(sidecar.parts, part_roots, strict=True):
+            _fixed_joint(
+                robot, f"{MOUNT_LINK}_to_{root_link}", MOUNT_LINK, root_link, part.xyz, part.rpy
+            )
+    names = [el.get("name") for el in robot if el.tag in ("link", "joint")]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise ModelError(
+            sidecar.source, f"names used twice once assembled: {duplicates} (give each "
+            "urdf part its own prefix)"
+        )  # fmt: skip
+    return robot
+
+
+def _palm_placement(robot: ET.Element, sidecar: Sidecar):
+    """``rootMpalm``: the palm frame in the assembled hand's root link, rigidly attached."""
+    import pinocchio as pin
+
+    model = build_pinocchio_model(ET.tostring(robot, encoding="unicode"), sidecar.source)
+    if not model.existFrame(sidecar.palm_link):
+        raise ModelError(
+            sidecar.source, f"key palm.link: no link named {sidecar.palm_link!r} in the URDF"
+        )
+    frame = model.frames[model.getFrameId(sidecar.palm_link)]
+    if frame.parentJoint != 0:
+        raise ModelError(
+            sidecar.source, f"key palm.link: {sidecar.palm_link!r} moves with joint "
+            f"{model.names[frame.parentJoint]!r}; the palm must be fixed to the root link"
+        )  # fmt: skip
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    offset = pin.SE3(pin.rpy.rpyToMatrix(*sidecar.palm_rpy), np.array(sidecar.palm_xyz))
+    return data.oMf[model.getFrameId(sidecar.palm_link)] * offset
+
+
+def _inertia(obj: ObjectSpec) -> tuple[float, float, float]:
+    """Principal moments of inertia of the uniform solid [kg m^2]."""
+    m = obj.mass
+    if obj.shape == "sphere":
+        value = 0.1 * m * obj.size[0] ** 2
+        return value, value, value
+    if obj.shape == "box":
+        a, b, c = obj.size
+        return m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
+    radius, length = 0.5 * obj.size[0], obj.size[1]
+    side = m * (3 * radius * radius + length * length) / 12
+    return side, side, 0.5 * m * radius * radius
+
+
+def contact_targets(sidecar: Sidecar) -> np.ndarray:
+    """``(n, 3)`` where each fingertip point sits, object frame: the surface contact moved
+    out along the normal by the finger's pad radius."""
+    points = np.array(sidecar.object.contacts, dtype=float)
+    radii = np.array([f.radius for f in sidecar.fingers])
+    normals = points / np.linalg.norm(points, axis=1, keepdims=True)
+    return points + radii[:, None] * normals
+
+
+def _add_object(robot: ET.Element, sidecar: Sidecar) -> None:
+    obj = sidecar.object
+    joint = ET.SubElement(robot, "joint", name=OBJECT_JOINT, type="floating")
+    ET.SubElement(joint, "parent", link=PALM_LINK)
+    ET.SubElement(joint, "child", link=OBJECT_LINK)
+    link = ET.SubElement(robot, "link", name=OBJECT_LINK)
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "mass", value=repr(obj.mass))
+    ixx, iyy, izz = _inertia(obj)
+    ET.SubElement(
+        inertial, "inertia", ixx=repr(ixx), iyy=repr(iyy), izz=repr(izz), ixy="0", ixz="0",
+        iyz="0",
+    )  # fmt: skip
+    visual = ET.SubElement(link, "visual")
+    _origin(visual, (0, 0, 0), (0, 0, 0))
+    geometry = ET.SubElement(visual, "geometry")
+    if obj.shape == "box":
+        ET.SubElement(geometry, "box", size=_fmt(obj.size))
+    elif obj.shape == "sphere":
+        ET.SubElement(geometry, "sphere", radius=repr(0.5 * obj.size[0]))
+    else:
+        ET.SubElement(
+            geometry, "cylinder", radius=repr(0.5 * obj.size[0]), length=repr(obj.size[1])
+        )
+    material = ET.SubElement(visual, "material", name=f"{PALM_LINK}_object_material")
+    ET.SubElement(material, "color", rgba=OBJECT_RGBA)
+    for finger, target in zip(sidecar.fingers, contact_targets(sidecar), strict=True):
+        ET.SubElement(robot, "link", name=f"{finger.name}_contact")
+        _fixed_joint(
+            robot, f"{finger.name}_contact_joint", OBJECT_LINK, f"{finger.name}_contact",
+            target, (0, 0, 0),
+        )  # fmt: skip
+
+
+def grasp_urdf(sidecar: Sidecar) -> str:
+    """The assembled URDF text: hand parts, palm root, object, contacts and fingertips."""
+    import pinocchio as pin
+
+    robot = assemble_hand_urdf(sidecar)
+    link_names = {el.get("name") for el in robot.findall("link")}
+    root_link = _root_link(robot, sidecar.source)
+    palm = _palm_placement(robot, sidecar).inverse()
+    taken = link_names & {PALM_LINK, OBJECT_LINK}
+    for finger in sidecar.fingers:
+        taken |= link_names & {f"{finger.name}_contact", f"{finger.name}_fingertip"}
+    if taken:
+        raise ModelError(sidecar.source, f"the URDF already has links named {sorted(taken)}")
+    ET.SubElement(robot, "link", name=PALM_LINK)
+    _fixed_joint(
+        robot, f"{PALM_LINK}_to_{root_link}", PALM_LINK, root_link, palm.translation,
+        pin.rpy.matrixToRpy(palm.rotation),
+    )  # fmt: skip
+    for k, finger in enumerate(sidecar.fingers):
+        if finger.tip not in link_names:
+            raise ModelError(
+                sidecar.source, f"key fingers[{k}].tip: no link named {finger.tip!r} in the URDF"
+            )
+        ET.SubElement(robot, "link", name=f"{finger.name}_fingertip")
+        _fixed_joint(
+            robot, f"{finger.name}_fingertip_joint", finger.tip, f"{finger.name}_fingertip",
+            finger.contact_offset, (0, 0, 0),
+        )  # fmt: skip
+    _add_object(robot, sidecar)
+    ET.indent(robot)
+    return ET.tostring(robot, encoding="unicode")
+
+
+def _fingers(sidecar: Sidecar, model) -> tuple[Finger, ...]:
+    """The fingers, with the joint limits as the default assembly-mode box."""
+    fingers = []
+    for k, spec in enumerate(sidecar.fingers):
+        for joint in spec.joints:
+            if not model.existJointName(joint):
+                raise ModelError(
+                    sidecar.source, f"key fingers[{k}].joints: no joint named {joint!r}"
+                )
+        q = [model.idx_qs[model.getJointId(j)] for j in spec.joints]
+        lower = spec.ik_lower or tuple(-math.inf for _ in q)
+        upper = spec.ik_upper or tuple(math.inf for _ in q)
+        low = np.maximum(lower, model.lowerPositionLimit[q])
+        high = np.minimum(upper, model.upperPositionLimit[q])
+        middle = np.where(np.isfinite(low + high), 0.5 * (low + high), 0.0)
+        seed = spec.ik_seed or tuple(float(v) for v in middle)
+        fingers.append(
+            Finger(spec.name, spec.joints, f"{spec.name}_fingertip", f"{spec.name}_contact",
+                   seed, tuple(lower), tuple(upper))
+        )  # fmt: skip
+    return tuple(fingers)
+
+
+def _transmissions(sidecar: Sidecar, urdf: str, joints: set[str]) -> tuple[Transmission, ...]:
+    """The sidecar's actuators, or the URDF's ``<transmission>`` elements on finger joints."""
+    if sidecar.transmissions is not None:
+        return sidecar.transmissions
+    found = read_transmissions(ET.fromstring(urdf), sidecar.source)
+    return tuple(t for t in found if set(t.joints) & joints)
+
+
+def _effort_limit(hand: HandModel) -> float | None:
+    """One torque limit for every actuator from the URDF effort limits of their first joints.
+
+    Raises:
+        ModelError: the actuators' limits differ (the statics take one limit).
+    """
+    model = hand.model
+    efforts = {
+        float(model.effortLimit[model.idx_vs[model.getJointId(hand.joint_names[a.joint_indices[0]])]])
+        for a in hand.actuators
+    }
+    efforts = {e for e in efforts if 0 < e < math.inf}
+    if not efforts:
+        return None
+    if len(efforts) > 1:
+        raise ModelError(
+            hand.source, f"the URDF effort limits differ ({sorted(efforts)}); set torque_limit "
+            "in the sidecar (one limit for every actuator)"
+        )  # fmt: skip
+    return efforts.pop()
+
+
+def load_sidecar(path) -> HandModel:
+    """A :class:`HandModel` from a sidecar file and the URDF files it names.
+
+    Raises:
+        ModelError: the sidecar or a URDF is malformed, or they disagree (naming the key).
+        MissingPackage: a ``package://example-robot-data`` file without that package.
+    """
+    sidecar = read_sidecar(path)
+    urdf = grasp_urdf(sidecar)
+    model = build_pinocchio_model(urdf, sidecar.source)
+    fingers = _fingers(sidecar, model)
+    finger_joints = {j for f in fingers for j in f.joint_names}
+    declaration = HandDeclaration(
+        sidecar.name,
+        fingers,
+        sidecar.springs,
+        _transmissions(sidecar, urdf, finger_joints),
+        OBJECT_JOINT,
+        sidecar.friction,
+    )
+    hand = build_hand(urdf, sidecar.source, model, declaration, unsprung_rest_free=True)
+    limit = sidecar.torque_limit if sidecar.torque_limit is not None else _effort_limit(hand)
+    return dataclasses.replace(
+        hand,
+        home_pose=tuple(sidecar.home_pose),
+        torque_limit=limit,
+        weight=tuple(sidecar.object.mass * g for g in sidecar.gravity),
+        contact_model=sidecar.contact_model,
+        torsional_friction=sidecar.torsional_friction,
+        package_dirs=mesh_package_dirs(sidecar.package_dirs),
+        description=sidecar.description,
+    )
