@@ -42,11 +42,15 @@ class IKSolution:
         joint_angles: ``(N, m)`` finger-major joint angles [rad]; NaN where a finger fails.
         contact_points: ``(N, n, 3)`` contact points c_k, palm frame.
         finger_status: ``(N, n)`` status codes (``REACHED``, ``OUT_OF_REACH``, ...).
+        jacobians: ``(N, n, 6, s)`` fingertip Jacobians at the solutions, linear then angular
+            rows, palm axes (NaN where a finger fails), when the numeric path computed them;
+            None from the closed form.
     """
 
     joint_angles: np.ndarray
     contact_points: np.ndarray
     finger_status: np.ndarray
+    jacobians: np.ndarray | None = None
 
     @property
     def reachable(self) -> np.ndarray:
@@ -70,6 +74,7 @@ def inverse_kinematics(
     tolerance: float = 1e-13,
     max_iterations: int = 40,
     joint_limits: bool = True,
+    neighbours: object = None,
 ) -> IKSolution:
     """Joint angles that put every fingertip on its contact point, in the assembly mode.
 
@@ -86,6 +91,8 @@ def inverse_kinematics(
         joint_limits: reject solutions outside the model's joint limits. ``False`` keeps
             every real solution in the assembly mode: the paper's kinematic workspace, which
             discards only non-real solutions (Sec. III.A).
+        neighbours: numeric path, ``(N,)`` for each pose the index of a nearby pose (-1 for
+            none) whose solution warm-starts its IK (a grid's previous sample along an axis).
     """
     method = resolve_method(hand, method)
     positions = as_batch(positions, "position", (3,))
@@ -94,10 +101,17 @@ def inverse_kinematics(
         raise InvalidInput("pose", f"{len(positions)} positions but {len(rotations)} rotations")
     contacts = contact_points(hand, positions, rotations)
     n, s = hand.finger_count, hand.joints_per_finger
+    jacobians = None
     if method == "closed_form":
         angles, in_reach = closed_form_ik(hand, contacts)
     else:
-        angles, in_reach = solve_fingers(hand, contacts, tolerance, max_iterations, joint_limits)
+        if neighbours is not None:
+            neighbours = np.asarray(neighbours)
+            if neighbours.shape != (len(contacts),):
+                raise InvalidInput("neighbours", f"expected shape ({len(contacts)},)")
+        angles, in_reach, jacobians = solve_fingers(
+            hand, contacts, tolerance, max_iterations, joint_limits, neighbours
+        )
     by_finger = angles.reshape(len(angles), n, s)
     with np.errstate(invalid="ignore"):
         within = np.all(
@@ -112,7 +126,9 @@ def inverse_kinematics(
     status[~in_reach] = OUT_OF_REACH if method == "closed_form" else NO_CONVERGENCE
     failed = np.repeat(status != REACHED, s, axis=1)
     angles = np.where(failed, np.nan, angles)
-    return IKSolution(angles, contacts, status)
+    if jacobians is not None:
+        jacobians = np.where((status != REACHED)[..., None, None], np.nan, jacobians)
+    return IKSolution(angles, contacts, status, jacobians)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -14,7 +14,14 @@ import numpy as np
 
 from ..errors import ModelError
 from ..model import HandModel
-from .chains import LIMIT_SLACK, fingertip_jacobians, joint_reach, pinocchio_fingertips
+from .chains import (
+    LIMIT_SLACK,
+    chain_arrays,
+    chain_jacobians,
+    fingertip_jacobians,
+    joint_reach,
+    pinocchio_fingertips,
+)
 
 TABLE_SPACING = np.pi / 16  # [rad] largest step between the numeric IK's seed samples
 SEEDS_PER_HALF_BOX = 8  # numeric IK retries: nearest samples of each half-box
@@ -123,7 +130,8 @@ def _newton(
 
     Unconstrained: a start near the box's edge may converge to a twin solution just outside
     it, which the caller rejects. A finger stops when converged or when its error has not
-    shrunk by 10 % for four steps. Only the fingers of ``solve`` ``(N, n)`` are iterated.
+    shrunk by 10 % for four steps. Only the fingers of ``solve`` ``(N, n)`` are iterated,
+    their chains evaluated in a batch (:func:`~.chains.chain_jacobians`).
 
     Returns:
         Angles ``(N, n, s)``, converged ``(N, n)``, and ``(N, n)`` the fingertip speed per
@@ -135,18 +143,20 @@ def _newton(
     active = solve.copy()
     best = np.full(solve.shape, np.inf)
     stalled = np.zeros(solve.shape, dtype=int)
+    arrays = chain_arrays(hand)
     for _ in range(max_iterations):
         rows = np.flatnonzero(active.any(axis=1))
         if rows.size == 0:
             break
-        jac, tips = fingertip_jacobians(hand, current[rows].reshape(rows.size, -1))
-        lever[rows] = np.where(active[rows], np.linalg.norm(jac[..., 0], axis=-1), lever[rows])
-        error = contacts[rows] - tips
+        moving = active[rows]
+        jac, tips = chain_jacobians(arrays, current[rows], moving)
+        lever[rows] = np.where(moving, np.linalg.norm(jac[..., 0], axis=-1), lever[rows])
+        error = np.where(moving[..., None], contacts[rows] - tips, 0.0)
         size = np.einsum("nki,nki->nk", error, error)
-        now = active[rows] & (size < tolerance * tolerance)
+        now = moving & (size < tolerance * tolerance)
         converged[rows] |= now
         stalled[rows] = np.where(size < 0.81 * best[rows], 0, stalled[rows] + 1)
-        best[rows] = np.minimum(best[rows], size)
+        best[rows] = np.where(moving, np.minimum(best[rows], size), best[rows])
         active[rows] &= ~now & (stalled[rows] < 4)
         # Least-squares step by SVD where J_k is (nearly) singular (theta_3 = 0), without
         # damping, which would stall the linear convergence onto a fold; elsewhere the plain
@@ -157,14 +167,16 @@ def _newton(
             step[moving] = _newton_steps(jac[moving], error[moving])
         norm = np.linalg.norm(step, axis=-1, keepdims=True)
         step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))  # at most 1 rad a step
-        current[rows] = np.where(active[rows][..., None], current[rows] + step, current[rows])
+        current[rows] = np.where(moving[..., None], current[rows] + step, current[rows])
     return current, converged, lever
 
 
 def _ranked_starts(
-    table: _SeedTable, contacts: np.ndarray, per_box: int
+    table: _SeedTable, contacts: np.ndarray, per_box: int, wanted: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Newton seeds from the ``per_box`` nearest samples of every half-box, nearest first.
+
+    Only the fingers of ``wanted`` ``(N, n)`` are looked up (the others get no plausible seed).
 
     Returns:
         Seeds ``(N, n, A, s)`` and ``(N, n, A)`` whether each may lead to a solution (its
@@ -174,13 +186,18 @@ def _ranked_starts(
     boxes, s = len(table.trees[0]), table.angles.shape[-1]
     distance = np.empty((batch, n, boxes * per_box))
     starts = np.empty((batch, n, boxes * per_box, s))
+    distance.fill(np.inf)
+    starts.fill(0.0)
     for k in range(n):
+        rows = np.arange(batch) if wanted is None else np.flatnonzero(wanted[:, k])
+        if not rows.size:
+            continue
         for b in range(boxes):
-            near, nearest = table.trees[k][b].query(contacts[:, k], k=per_box)
+            near, nearest = table.trees[k][b].query(contacts[rows, k], k=per_box)
             columns = slice(b * per_box, (b + 1) * per_box)
-            distance[:, k, columns] = near.reshape(batch, per_box)
-            members = np.flatnonzero(table.half_box == b)[nearest.reshape(batch, per_box)]
-            starts[:, k, columns] = table.angles[members, k]
+            distance[rows, k, columns] = near.reshape(rows.size, per_box)
+            members = np.flatnonzero(table.half_box == b)[nearest.reshape(rows.size, per_box)]
+            starts[rows, k, columns] = table.angles[members, k]
     order = np.argsort(distance, axis=2)
     distance = np.take_along_axis(distance, order, axis=2)
     starts = np.take_along_axis(starts, order[..., None], axis=2)
@@ -199,13 +216,13 @@ def _attempts(
     """Newton from each plausible seed in turn for the fingers of ``wanted`` ``(N, n)``.
 
     Returns:
-        Angles ``(N, n, s)``, solved ``(N, n)`` (a solution inside the box), and near axis
+        Angles ``(N, n, s)``, solved ``(N, n)`` (a solution inside the box), near axis
         ``(N, n)``: some attempt failed with the tip near the first joint's axis (moving
         less than ``NEAR_AXIS`` times the finger's reach per radian of that joint). There the
         finger turned by a half turn reaches nearly the same points: the nearest samples
         may lie on the wrong side and seed a twin solution outside the box, or none.
     """
-    starts, plausible = _ranked_starts(table, contacts, per_box)
+    starts, plausible = _ranked_starts(table, contacts, per_box, wanted)
     batch, n, attempts, s = starts.shape
     solved = np.zeros((batch, n), dtype=bool)
     near_axis = np.zeros((batch, n), dtype=bool)
@@ -226,30 +243,21 @@ def _attempts(
     return angles, solved, near_axis
 
 
-def solve_fingers(
+def _solve_cold(
     hand: HandModel,
+    table: _SeedTable,
     contacts: np.ndarray,
+    fingers: np.ndarray,
     tolerance: float,
     max_iterations: int,
-    joint_limits: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Newton on each fingertip position, multi-started inside the assembly-mode box.
-
-    Contacts farther from a finger's base than its length, or nearer than its folded length,
-    are out of reach. The box (the model's ``ik_lower``/``ik_upper``, narrowed by the joint
-    limits when asked) is split in half along every joint. In each half-box the sample of a
-    precomputed table whose fingertip is nearest the contact seeds one attempt, nearest
-    first; a half-box whose nearest sample is farther than the table's Lipschitz bound holds
-    no solution and is skipped. An attempt counts when it converges to a solution inside the
-    box. A finger that failed near its first joint's axis (see :func:`_attempts`) is tried
-    again from more samples of every half-box.
-    """
-    table = _seed_table(hand, joint_limits)
+    """The multi-start search of :func:`solve_fingers` for the fingers of ``fingers`` (N, n)."""
     # By the triangle inequality the tip stays within the chain's length of the first joint's
     # origin, and no nearer than its longest segment minus all the others.
     distance = np.linalg.norm(contacts - hand.base_points, axis=-1)
     slack = 1e-12 * table.reach[:, 0]
     wanted = (distance <= table.reach[:, 0] + slack) & (distance >= table.inner_reach - slack)
+    wanted &= fingers
     angles, solved, near_axis = _attempts(
         hand, table, contacts, wanted, 1, tolerance, max_iterations
     )
@@ -267,4 +275,91 @@ def solve_fingers(
         )
         angles[rows] = np.where(found[..., None], more, angles[rows])
         solved[rows] |= found
-    return angles.reshape(len(contacts), -1), solved
+    return angles, solved
+
+
+def _levels(neighbours: np.ndarray) -> np.ndarray:
+    """``(N,)`` how many warm starts lead to each pose from one solved cold."""
+    levels = np.zeros(len(neighbours), dtype=int)
+    has = neighbours >= 0
+    for _ in range(len(neighbours)):
+        updated = np.where(has, levels[np.maximum(neighbours, 0)] + 1, 0)
+        if np.array_equal(updated, levels):
+            return levels
+        levels = updated
+    raise ValueError("neighbours form a cycle")
+
+
+def solve_fingers(
+    hand: HandModel,
+    contacts: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+    joint_limits: bool = True,
+    neighbours: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Newton on each fingertip position, multi-started inside the assembly-mode box.
+
+    Contacts farther from a finger's base than its length, or nearer than its folded length,
+    are out of reach. The box (the model's ``ik_lower``/``ik_upper``, narrowed by the joint
+    limits when asked) is split in half along every joint. In each half-box the sample of a
+    precomputed table whose fingertip is nearest the contact seeds one attempt, nearest
+    first; a half-box whose nearest sample is farther than the table's Lipschitz bound holds
+    no solution and is skipped. An attempt counts when it converges to a solution inside the
+    box. A finger that failed near its first joint's axis (see :func:`_attempts`) is tried
+    again from more samples of every half-box.
+
+    With ``neighbours`` ``(N,)`` (the index of a pose solved before, -1 for none: a grid's
+    previous sample along an axis), a finger whose neighbour was solved starts instead from
+    the neighbour's solution moved by one Newton step with the neighbour's Jacobian, and
+    takes the multi-start search only when that fails. Poses are then solved in waves, each
+    seeded by the one before.
+
+    Returns:
+        ``(N, m)`` angles, ``(N, n)`` solved, ``(N, n, 6, s)`` fingertip Jacobians at the
+        solutions (NaN where unsolved).
+    """
+    table = _seed_table(hand, joint_limits)
+    batch, n = contacts.shape[:2]
+    if neighbours is None:
+        angles, solved = _solve_cold(
+            hand, table, contacts, np.ones((batch, n), dtype=bool), tolerance, max_iterations
+        )
+        angles = angles.reshape(batch, -1)
+        return angles, solved, fingertip_jacobians(hand, angles, True, solved)[0]
+    neighbours = np.asarray(neighbours, dtype=int)
+    levels = _levels(neighbours)
+    s = hand.joints_per_finger
+    angles = np.full((batch, n, s), np.nan)
+    solved = np.zeros((batch, n), dtype=bool)
+    jacobians = np.full((batch, n, 6, s), np.nan)
+    for level in range(int(levels.max()) + 1):
+        rows = np.flatnonzero(levels == level)
+        done = np.zeros((rows.size, n), dtype=bool)
+        near = neighbours[rows]
+        warm = (near >= 0)[:, None] & solved[np.maximum(near, 0)]
+        if warm.any():
+            previous = np.where(warm[..., None], angles[np.maximum(near, 0)], 0.0)
+            step = np.zeros_like(previous)
+            jac = jacobians[np.maximum(near, 0), :, :3]
+            error = contacts[rows] - contacts[np.maximum(near, 0)]
+            step[warm] = _newton_steps(jac[warm], error[warm])
+            found, converged, _ = _newton(
+                hand, contacts[rows], previous + step, warm, tolerance, max_iterations
+            )
+            found, inside = _into_box(found, table)
+            done = warm & converged & inside.all(axis=-1)
+            angles[rows] = np.where(done[..., None], found, angles[rows])
+        cold = rows[np.flatnonzero((~done).any(axis=1))]
+        if cold.size:
+            more, found = _solve_cold(
+                hand, table, contacts[cold], ~done[(~done).any(axis=1)], tolerance,
+                max_iterations,
+            )  # fmt: skip
+            angles[cold] = np.where(found[..., None], more, angles[cold])
+            done[(~done).any(axis=1)] |= found
+        solved[rows] = done
+        # Pinocchio's Jacobians at the solutions: the result's, and the next wave's predictor.
+        known = np.where(done[..., None], angles[rows], 0.0).reshape(rows.size, -1)
+        jacobians[rows] = fingertip_jacobians(hand, known, True, done)[0]
+    return angles.reshape(batch, -1), solved, jacobians
