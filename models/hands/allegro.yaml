@@ -1,3 +1,5 @@
+# The right Allegro hand of example-robot-data holding a 70 mm ball with four fingertips.
+description: the right Allegro hand (example-robot-data, BSD-3), four fingertips on a 70 mm ball
 name: allegro
 urdf: package://example-robot-data/robots/allegro_hand_description/urdf/allegro_right_hand.urdf
 palm:

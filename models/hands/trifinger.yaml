@@ -1,3 +1,6 @@
+# TriFinger (edu): three finger_edu fingers of example-robot-data, mounted as the TriFinger
+# platform mounts them (120 degrees apart about a vertical axis, pointing down at a cube).
+description: three finger_edu fingers (example-robot-data, BSD-3) as the TriFinger platform mounts them, holding a 65 mm cube
 name: trifinger
 urdf:
   - file: package://example-robot-data/robots/finger_edu_description/robots/finger_edu.urdf

@@ -1,5 +1,5 @@
 """Sub-commands of ``parallelgrasp``; each module has ``register(subparsers)``."""
 
-from . import explore, indices, info, model, reproduce, screws, statics, view, workspace
+from . import explore, hands, indices, info, model, reproduce, screws, statics, view, workspace
 
-COMMANDS = (info, model, screws, statics, workspace, explore, indices, view, reproduce)
+COMMANDS = (info, hands, model, screws, statics, workspace, explore, indices, view, reproduce)

@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
         parse_ranges(args.ranges) if args.ranges else None,
     )
     hand = hand_from_args(args)
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     result = explore(
         hand,
         args.slice,
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         save=args.save,
         resume=args.resume,
         progress=not args.json and sys.stderr.isatty(),
-        torque_limit=args.torque_limit,
+        torque_limit=None if args.torque_limit == "none" else args.torque_limit,
     )
     summary = result.summary()
     if args.json:

@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_path(args.plot)  # fail before the map, not after it
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     result = map_workspace(
         hand,
         slice_from_args(hand, args),
@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
-        **statics_options(args),
+        **statics_options(args, hand),
     )
     summary = workspace_indices(result).summary()
     if args.plot:

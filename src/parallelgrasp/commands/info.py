@@ -1,4 +1,4 @@
-"""``parallelgrasp info``: a summary of a hand, its home grasp and that grasp's screws."""
+"""``parallelgrasp info``: a summary of a hand, its home grasp and that grasp's statics."""
 
 from __future__ import annotations
 
@@ -7,10 +7,9 @@ import argparse
 import numpy as np
 
 from ..kinematics import has_closed_form, rotation_matrices
-from ..screws import screw_jacobian
-from ..statics import PAPER_LOAD, solve_statics
-from ..workspace import PAPER_Z
-from .options import add_model_arguments, format_matrix, hand_from_args
+from ..statics import solve_statics
+from ..workspace import grasp_jacobians, home_pose
+from .options import add_model_arguments, format_matrix, hand_from_args, model_load
 from .screws import ROWS, solve_pose
 
 
@@ -21,12 +20,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Print the summary."""
-    hand = hand_from_args(args)
+def _describe_hand(hand) -> None:
     print(f"hand {hand.name!r} from {hand.source}")
+    if hand.description:
+        print(f"  {hand.description}")
+    limit = "none" if hand.torque_limit is None else f"{hand.torque_limit:g}"
     print(
         f"  {hand.finger_count} fingers x {hand.joints_per_finger} joints; mu = {hand.friction:g}; "
+        f"{hand.contact_model} contact; torque limit {limit}; "
         f"closed form: {'yes' if has_closed_form(hand) else 'no'}"
     )
     for finger, contact in zip(hand.fingers, hand.contact_points, strict=True):
@@ -46,23 +47,37 @@ def run(args: argparse.Namespace) -> int:
             for j, r in zip(actuator.joint_indices, actuator.reductions, strict=True)
         )
         print(f"  actuator {actuator.name}: {joints}")
-    position = np.array([[0.0, 0.0, PAPER_Z]])
-    rotation = rotation_matrices([0.0], [0.0], [0.0])
+
+
+def run(args: argparse.Namespace) -> int:
+    """Print the summary."""
+    hand = hand_from_args(args)
+    _describe_hand(hand)
+    pose = home_pose(hand)
+    position = pose[None, :3]
+    rotation = rotation_matrices(pose[3:4], pose[4:5], pose[5:6])
     ik = solve_pose(hand, position, rotation)
-    screws, _ = screw_jacobian(hand, ik.joint_angles, "pinocchio")
+    jacobians, screws = grasp_jacobians(hand, ik.joint_angles, "pinocchio")
+    load = model_load(hand)
     statics = solve_statics(
-        hand, ik.joint_angles, screws, position, ik.contact_points, load=PAPER_LOAD
-    )
+        hand, ik.joint_angles, screws, position, ik.contact_points, load=load,
+        jacobians=jacobians, contact=hand.contact_model,
+        torsional_friction=hand.torsional_friction, torque_limit=hand.torque_limit,
+    )  # fmt: skip
     columns = [name.replace("finger", "f").replace("_joint", "j") for name in hand.joint_names]
-    print(f"\nhome grasp p = (0, 0, {PAPER_Z}), R = I; joint angles [rad]:")
+    where = ", ".join(f"{v:g}" for v in pose)
+    print(f"\nhome grasp (PX PY PZ YAW PITCH ROLL) = ({where}); joint angles [rad]:")
     print(
         "  " + "  ".join(f"{c}={v:.4f}" for c, v in zip(columns, ik.joint_angles[0], strict=True))
     )
-    print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
-    print(format_matrix(screws[0], ROWS, columns))
+    if screws is not None:
+        print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
+        print(format_matrix(screws[0], ROWS, columns))
+    else:
+        print(f"no screw Jacobian (fingers of {hand.joints_per_finger} joints)")
     print(
-        f"{PAPER_LOAD.describe()}: actuation "
+        f"{load.describe()}: actuation "
         f"{np.array2string(statics.actuation_torques[0], precision=4)}, "
-        f"feasible: {bool(statics.feasible[0])}"
+        f"feasible: {bool(statics.feasible[0])} ({statics.solver} solver)"
     )
     return 0

@@ -27,7 +27,10 @@ from ..workspace import DEFAULT_RESOLUTION, PAPER_Z, SLICES, WorkspaceSlice, mak
 def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     """``--model PATH`` and repeated ``--set name=value``."""
     parser.add_argument(
-        "--model", metavar="PATH", help="xacro or URDF file (default: the paper's hand)"
+        "--model",
+        metavar="PATH|NAME",
+        help="xacro or URDF file, a sidecar (.yaml/.toml, docs/sidecar.md), or a bundled real "
+        "hand (parallelgrasp hands); default: the paper's hand",
     )
     parser.add_argument(
         "--set",
@@ -112,9 +115,10 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--torque-limit",
-        type=float,
-        metavar="T",
-        help="per-actuator limit on |actuation torque| (default: none)",
+        type=_torque_limit,
+        metavar="T|none",
+        help="per-actuator limit on |actuation torque| (default: the model's, from its "
+        "sidecar or URDF effort limits; none for the paper's hand)",
     )
     add_contact_arguments(parser)
     add_solver_arguments(parser)
@@ -125,8 +129,7 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--contact",
         choices=CONTACT_MODELS,
-        default="point",
-        help="point: the paper's hard finger (default); soft: also a moment about the normal, "
+        help="point: the paper's hard finger (default, or the model's); soft: also a moment about the normal, "
         "|m_n| bounded by the elliptic cone sqrt(|f_t|^2 + (mu m_n / gamma)^2) <= mu f_n",
     )
     parser.add_argument(
@@ -137,18 +140,37 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def statics_options(args: argparse.Namespace) -> dict[str, object]:
-    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags."""
+def _torque_limit(text: str) -> float | str:
+    """``--torque-limit``: a number, or ``none`` for no limit."""
+    if text.strip().lower() == "none":
+        return "none"
+    try:
+        return float(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"expected a number or none, got {text!r}") from e
+
+
+def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> dict[str, object]:
+    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags;
+    the hand's contact model and torque limit where the flags give none."""
+    contact = args.contact
     gamma = args.torsional_friction
-    if gamma is not None and args.contact != "soft":
+    if contact is None:
+        contact = hand.contact_model if hand is not None else "point"
+        if contact == "soft" and gamma is None:
+            gamma = hand.torsional_friction
+    if gamma is not None and contact != "soft":
         raise InvalidInput("--torsional-friction", "applies to --contact soft only")
-    if args.contact == "soft" and gamma is None:
+    if contact == "soft" and gamma is None:
         raise InvalidInput("--contact soft", "needs --torsional-friction GAMMA (a length)")
+    limit = args.torque_limit
+    if limit is None:
+        limit = hand.torque_limit if hand is not None else None
     return {
         "actuation": args.actuation,
-        "contact": args.contact,
+        "contact": contact,
         "torsional_friction": 0.0 if gamma is None else gamma,
-        "torque_limit": args.torque_limit,
+        "torque_limit": None if limit == "none" else limit,
     }
 
 
@@ -158,9 +180,9 @@ def add_load_arguments(parser: argparse.ArgumentParser) -> None:
         "--load",
         nargs=6,
         type=float,
-        default=[0.0, 0.0, -1.0, 0.0, 0.0, 0.0],
         metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
-        help="external wrench on the object (default: the paper's 0 0 -1 0 0 0)",
+        help="external wrench on the object (default: the object's weight from the model's "
+        "sidecar; the paper's 0 0 -1 0 0 0)",
     )
     parser.add_argument(
         "--load-point",
@@ -196,9 +218,19 @@ def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
     return hand_design(hand, overrides)
 
 
-def load_from_args(args: argparse.Namespace) -> Load:
-    """The external wrench of ``--load`` / ``--load-point``."""
+def load_from_args(args: argparse.Namespace, hand: HandModel | None = None) -> Load:
+    """The external wrench of ``--load`` / ``--load-point``; without ``--load`` the object's
+    weight the hand declares, else the paper's ``0 0 -1 0 0 0``."""
+    if args.load is None:
+        return Load(model_load(hand).wrench, args.load_point)
     return Load(np.array(args.load, dtype=float), args.load_point)
+
+
+def model_load(hand: HandModel | None) -> Load:
+    """The object's weight the hand declares, at its centre; else the paper's unit load."""
+    if hand is not None and hand.weight is not None:
+        return Load(np.concatenate([hand.weight, np.zeros(3)]), "object")
+    return Load(np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), "object")
 
 
 def method_from_args(hand: HandModel, args: argparse.Namespace) -> str:
@@ -217,7 +249,12 @@ def add_slice_arguments(parser: argparse.ArgumentParser, optional: bool = False)
         type=int,
         help=f"samples per swept axis, ends included (default: {DEFAULT_RESOLUTION})",
     )
-    parser.add_argument("--z", type=float, default=PAPER_Z, help="orientation slice height")
+    parser.add_argument(
+        "--z",
+        type=float,
+        help=f"orientation slice height (default: the home grasp's, {PAPER_Z} for the paper's "
+        "hand)",
+    )
     parser.add_argument(
         "--pitch-range",
         nargs=2,

@@ -49,7 +49,9 @@ def run(args: argparse.Namespace) -> int:
     hand = hand_from_args(args)
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation)
-    pinocchio, _ = screw_jacobian(hand, ik.joint_angles, "pinocchio")
+    # A screw a joint exists where every finger has three joints (point contacts).
+    square = hand.joints_per_finger == 3
+    pinocchio = screw_jacobian(hand, ik.joint_angles, "pinocchio")[0] if square else None
     closed = (
         screw_jacobian(hand, ik.joint_angles, "closed_form")[0] if has_closed_form(hand) else None
     )
@@ -60,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
                 "joint_names": hand.joint_names,
                 "joint_angles": ik.joint_angles[0].reshape(hand.finger_count, -1),
                 "contact_points": ik.contact_points[0],
-                "screws_pinocchio": pinocchio[0],
+                "screws_pinocchio": pinocchio[0] if pinocchio is not None else None,
                 "screws_closed_form": closed[0] if closed is not None else None,
                 "max_abs_difference": difference,
             }
@@ -71,6 +73,12 @@ def run(args: argparse.Namespace) -> int:
         "joint angles [rad]: "
         + "  ".join(f"{c}={v:.6f}" for c, v in zip(columns, ik.joint_angles[0], strict=True))
     )
+    if pinocchio is None:
+        print(
+            f"\nno screw Jacobian: fingers of {hand.joints_per_finger} joints (a joint has one "
+            "screw only in a three-joint finger; the statics use the general grasp problem)"
+        )
+        return 0
     print("\nJ^T from Pinocchio frame Jacobians (rows: force, moment about the palm origin)")
     print(format_matrix(pinocchio[0], ROWS, columns))
     if closed is not None:

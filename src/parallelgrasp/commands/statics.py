@@ -37,12 +37,12 @@ def run(args: argparse.Namespace) -> int:
     """Solve and print."""
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
     method = method_from_args(hand, args)
     jacobians, screws = grasp_jacobians(hand, ik.joint_angles, method)
-    options = statics_options(args)
+    options = statics_options(args, hand)
     result = solve_statics(
         hand,
         ik.joint_angles,

@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput("--frames", f"need at least 1 configuration, got {args.frames}")
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     if args.resolution is None:
         args.resolution = VIEW_RESOLUTION[args.slice]
     method = method_from_args(hand, args)
@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method,
         joint_limits=joint_limits,
-        **statics_options(args),
+        **statics_options(args, hand),
     )
     serve = not (args.export or args.screenshot)
     with GraspViewer(
@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method=method,
         joint_limits=joint_limits,
-        **statics_options(args),
+        **statics_options(args, hand),
         serve=serve,
         port=args.port,
         max_frames=args.frames,

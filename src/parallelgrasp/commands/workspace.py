@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput("--save", f"expected a .npz file name, got {args.save!r}")
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     workspace_slice = slice_from_args(hand, args)
     result = map_workspace(
         hand,
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
-        **statics_options(args),
+        **statics_options(args, hand),
     )
     summary = result.summary()
     if args.save:

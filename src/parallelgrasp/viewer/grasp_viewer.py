@@ -23,7 +23,7 @@ from ..statics import (
     hand_actuation,
     hand_design,
 )
-from ..workspace import PAPER_Z, WorkspaceResult
+from ..workspace import WorkspaceResult, home_pose
 from . import panel, scene, tracks
 from .frames import (
     GraspFrames,
@@ -108,7 +108,7 @@ class GraspViewer:
         self.server: ViewerServer | None = None
         self.window: SceneWindow | None = None
         self.frames: GraspFrames | None = None
-        self.layout = scene.layout_for(self.hand, PAPER_Z, beside=False)
+        self.layout = scene.layout_for(self.hand, home_pose(self.hand)[2], beside=False)
         self._workspace: WorkspaceResult | None = None
         self._torque_range: tuple[float, float] | None = None
         self._force_scale: float | None = None
@@ -209,7 +209,7 @@ class GraspViewer:
         self.method, self.joint_limits = result.method, result.joint_limits
         self._workspace = result
         self.layout = scene.layout_for(
-            self.hand, PAPER_Z, beside=result.slice.name == "orientation"
+            self.hand, home_pose(self.hand)[2], beside=result.slice.name == "orientation"
         )
         scene.place_camera(self.visualizer, self.layout)
         scene.draw_contacts(self.visualizer, self.hand, self.layout, self.design.friction)
@@ -266,8 +266,9 @@ class GraspViewer:
 
         self.visualizer = import_meshcat().Visualizer(window=self.window)
         visual_model = pin.buildGeomFromUrdfString(
-            self.hand.model, self.hand.urdf, pin.GeometryType.VISUAL
-        )
+            self.hand.model, self.hand.urdf, pin.GeometryType.VISUAL,
+            package_dirs=list(self.hand.package_dirs),
+        )  # fmt: skip
         self._pinocchio = MeshcatVisualizer(self.hand.model, None, visual_model)
         self._pinocchio.initViewer(viewer=self.visualizer)
         self._pinocchio.loadViewerModel(HAND_NODE)
@@ -276,7 +277,7 @@ class GraspViewer:
         scene.draw_contacts(self.visualizer, self.hand, self.layout, self.design.friction)
         saved, self._messages = self._messages, io.StringIO()
         try:  # the home grasp when the hand reaches it, else the model's neutral pose
-            home = self.show([0.0, 0.0, PAPER_Z, 0.0, 0.0, 0.0])
+            home = self.show(home_pose(self.hand))
         except ParallelGraspError:  # e.g. a hand whose statics the solver does not handle
             home = None
         finally:
