@@ -67,8 +67,10 @@ def _check_range(name: str, bounds: Sequence[float]) -> tuple[float, float]:
 
 
 def home_pose(hand: HandModel) -> np.ndarray:
-    """``(6,)`` the hand's home grasp ``PX PY PZ YAW PITCH ROLL``; the paper's
-    ``(0, 0, 1.15, 0, 0, 0)`` for a hand that declares none."""
+    """``(6,)`` the hand's home grasp ``PX PY PZ YAW PITCH ROLL``.
+
+    The paper's ``(0, 0, 1.15, 0, 0, 0)`` for a hand that declares none.
+    """
     if hand.home_pose is None:
         return np.array([0.0, 0.0, PAPER_Z, 0.0, 0.0, 0.0])
     return np.array(hand.home_pose, dtype=float)
@@ -111,8 +113,9 @@ def home_rotation(hand: HandModel) -> np.ndarray:
 
 
 def default_position_box(hand: HandModel) -> tuple[float, ...]:
-    """A box ``(xlo, xhi, ylo, yhi, zlo, zhi)`` holding every reachable position at the home
-    orientation R (R = I for the paper's hand).
+    """A box ``(xlo, xhi, ylo, yhi, zlo, zhi)`` holding every reachable position.
+
+    The orientation is the home grasp's R (R = I for the paper's hand).
 
     Each contact must lie within the finger's reach (the sum of its link lengths) of the
     finger's base, so p lies in the ball of that radius about ``a_k - R c~_k``; the box is
@@ -132,8 +135,10 @@ def position_slice(
     resolution: int = DEFAULT_RESOLUTION["position"],
     box: Sequence[float] | None = None,
 ) -> WorkspaceSlice:
-    """The position slice: the home orientation (R = I for the paper's hand), p on a
-    ``resolution^3`` grid over ``box``."""
+    """The position slice: p on a ``resolution^3`` grid over ``box``, home orientation.
+
+    The home orientation of the paper's hand is R = I.
+    """
     resolution = _check_resolution(resolution)
     box = default_position_box(hand) if box is None else box
     if len(box) != 6:
@@ -195,9 +200,13 @@ class Grasps:
     def rows(self, rows: np.ndarray) -> Grasps:
         """Some of the grasps."""
         return Grasps(
-            self.indices[rows], self.positions[rows], self.rotations[rows],
-            self.joint_angles[rows], self.contact_points[rows],
-            None if self.screws is None else self.screws[rows], self.jacobians[rows],
+            self.indices[rows],
+            self.positions[rows],
+            self.rotations[rows],
+            self.joint_angles[rows],
+            self.contact_points[rows],
+            None if self.screws is None else self.screws[rows],
+            self.jacobians[rows],
         )
 
 
@@ -247,7 +256,9 @@ def grid_neighbours(grid_shape: Sequence[int], stride: int = WARM_STRIDE) -> np.
     previous = np.where(nearest > slab, slab + 1, slab - 1)
     previous[slab == nearest] = -1
     index = np.arange(int(np.prod(shape))).reshape(shape)
-    neighbours = np.where(previous[:, None] >= 0, index[np.maximum(previous, 0)].reshape(shape[0], -1), -1)
+    neighbours = np.where(
+        previous[:, None] >= 0, index[np.maximum(previous, 0)].reshape(shape[0], -1), -1
+    )
     return neighbours.reshape(-1)
 
 
@@ -282,9 +293,7 @@ def reachable_grasps(
     indices = np.flatnonzero(ik.reachable)
     angles = ik.joint_angles[indices]
     known = ik.jacobians[indices] if ik.jacobians is not None else None
-    jacobians, screws = grasp_jacobians(
-        hand, angles, method, known, ik.contact_points[indices]
-    )
+    jacobians, screws = grasp_jacobians(hand, angles, method, known, ik.contact_points[indices])
     return ik, Grasps(
         indices,
         positions[indices],

@@ -129,8 +129,9 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--contact",
         choices=CONTACT_MODELS,
-        help="point: the paper's hard finger (default, or the model's); soft: also a moment about the normal, "
-        "|m_n| bounded by the elliptic cone sqrt(|f_t|^2 + (mu m_n / gamma)^2) <= mu f_n",
+        help="point: the paper's hard finger (default, or the model's); soft: also a moment "
+        "about the normal, |m_n| bounded by the elliptic cone "
+        "sqrt(|f_t|^2 + (mu m_n / gamma)^2) <= mu f_n",
     )
     parser.add_argument(
         "--torsional-friction",
@@ -151,8 +152,10 @@ def _torque_limit(text: str) -> float | str:
 
 
 def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> dict[str, object]:
-    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags;
-    the hand's contact model and torque limit where the flags give none."""
+    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags.
+
+    Where the flags give none: the hand's contact model and torque limit.
+    """
     contact = args.contact
     gamma = args.torsional_friction
     if contact is None:
@@ -219,8 +222,10 @@ def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
 
 
 def load_from_args(args: argparse.Namespace, hand: HandModel | None = None) -> Load:
-    """The external wrench of ``--load`` / ``--load-point``; without ``--load`` the object's
-    weight the hand declares, else the paper's ``0 0 -1 0 0 0``."""
+    """The external wrench of ``--load`` / ``--load-point``.
+
+    Without ``--load``: the object's weight the hand declares, else the paper's ``0 0 -1 0 0 0``.
+    """
     if args.load is None:
         return Load(model_load(hand).wrench, args.load_point)
     return Load(np.array(args.load, dtype=float), args.load_point)

@@ -69,7 +69,9 @@ def finger_chains(hand: HandModel) -> tuple[_FingerChain, ...]:
         order = [reduced.getJointId(j) for j in finger.joint_names]
         if [reduced.idx_qs[j] for j in order] != list(range(len(order))):
             raise ModelError(hand.source, f"finger {finger.name}: joints not base to tip")
-        chains.append(_FingerChain(reduced, reduced.createData(), reduced.getFrameId(finger.tip_frame)))
+        chains.append(
+            _FingerChain(reduced, reduced.createData(), reduced.getFrameId(finger.tip_frame))
+        )
     return tuple(chains)
 
 

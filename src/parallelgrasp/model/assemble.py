@@ -139,8 +139,10 @@ def _inertia(obj: ObjectSpec) -> tuple[float, float, float]:
 
 
 def contact_targets(sidecar: Sidecar) -> np.ndarray:
-    """``(n, 3)`` where each fingertip point sits, object frame: the surface contact moved
-    out along the normal by the finger's pad radius."""
+    """``(n, 3)`` where each fingertip point sits, object frame.
+
+    That is the surface contact moved out along the normal by the finger's pad radius.
+    """
     points = np.array(sidecar.object.contacts, dtype=float)
     radii = np.array([f.radius for f in sidecar.fingers])
     normals = points / np.linalg.norm(points, axis=1, keepdims=True)
@@ -253,7 +255,9 @@ def _effort_limit(hand: HandModel) -> float | None:
     """
     model = hand.model
     efforts = {
-        float(model.effortLimit[model.idx_vs[model.getJointId(hand.joint_names[a.joint_indices[0]])]])
+        float(
+            model.effortLimit[model.idx_vs[model.getJointId(hand.joint_names[a.joint_indices[0]])]]
+        )
         for a in hand.actuators
     }
     efforts = {e for e in efforts if 0 < e < math.inf}

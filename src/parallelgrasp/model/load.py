@@ -45,8 +45,9 @@ def load_urdf(
 def load_hand(
     source: str | os.PathLike[str] | None = None, params: Mapping[str, object] | None = None
 ) -> HandModel:
-    """Load a hand: a xacro file (with parameters), a URDF file, URDF text, a sidecar file
-    (``*.yaml``, ``*.yml``, ``*.toml``) or the name of a bundled real hand.
+    """Load a hand: xacro (with parameters), URDF, a sidecar file or a bundled hand's name.
+
+    A sidecar is a ``*.yaml``, ``*.yml`` or ``*.toml`` file (``docs/sidecar.md``).
 
     Args:
         source: ``*.xacro`` path, ``*.urdf`` path, URDF text (starting with ``<``), a sidecar

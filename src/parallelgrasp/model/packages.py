@@ -59,8 +59,11 @@ def require_robot_data() -> Path:
 
 
 def package_roots(extra: Sequence[str | Path] = ()) -> dict[str, Path]:
-    """Package name -> folder for ``package://`` URIs: example-robot-data when installed, and
-    every folder of ``extra`` (a folder named after its package, as ROS lays them out)."""
+    """Package name -> folder for ``package://`` URIs.
+
+    Example-robot-data when installed, and every folder of ``extra`` (a folder named after
+    its package, as ROS lays them out).
+    """
     roots = {Path(folder).name: Path(folder) for folder in extra}
     share = robot_data_share()
     if share is not None:

@@ -246,7 +246,9 @@ def read_sidecar(path: str | Path) -> Sidecar:
     base = path.resolve().parent
     package_dirs = tuple(
         (base / d).resolve()
-        for d in (reader.names(doc["package_dirs"], "package_dirs") if "package_dirs" in doc else ())
+        for d in (
+            reader.names(doc["package_dirs"], "package_dirs") if "package_dirs" in doc else ()
+        )
     )
     parts = _read_parts(reader, reader.required(doc, "urdf", ""), base, package_dirs)
     palm = reader.table(reader.required(doc, "palm", ""), "palm", ("link", "xyz", "rpy"))
@@ -262,9 +264,7 @@ def read_sidecar(path: str | Path) -> Sidecar:
     if contact_model == "soft" and gamma <= 0:
         raise reader.fail("contact.torsional_friction", "a positive length for a soft contact")
     limit = doc.get("torque_limit")
-    gravity = (
-        reader.numbers(doc["gravity"], "gravity", 3) if "gravity" in doc else (0, 0, -GRAVITY)
-    )
+    gravity = reader.numbers(doc["gravity"], "gravity", 3) if "gravity" in doc else (0, 0, -GRAVITY)
     return Sidecar(
         source=source,
         name=reader.text(doc.get("name", path.stem.split(".")[0]), "name"),
@@ -365,9 +365,7 @@ def _read_object(reader: _Reader, value: object, finger_count: int) -> ObjectSpe
     contacts = reader.items(reader.required(obj, "contacts", "object."), "object.contacts")
     if len(contacts) != finger_count:
         raise reader.fail("object.contacts", f"{finger_count} points, one a finger", len(contacts))
-    points = tuple(
-        reader.numbers(c, f"object.contacts[{k}]", 3) for k, c in enumerate(contacts)
-    )
+    points = tuple(reader.numbers(c, f"object.contacts[{k}]", 3) for k, c in enumerate(contacts))
     for k, point in enumerate(points):
         check_contact(reader, shape, size, point, f"object.contacts[{k}]")
     return ObjectSpec(
@@ -419,8 +417,11 @@ def _read_springs(reader: _Reader, value: object) -> tuple[Spring, ...]:
 
 
 def _read_transmission(reader: _Reader, value: object) -> tuple[Transmission, ...] | None:
-    """``transmission``: ``urdf`` (its ``<transmission>`` elements), ``direct`` (a motor a
-    joint), or a list of actuators ``{name, joints: {joint: reduction}, pull_only}``."""
+    """``transmission``: ``urdf``, ``direct``, or a list of actuators.
+
+    ``urdf``: its ``<transmission>`` elements; ``direct``: a motor a joint; a list:
+    ``{name, joints: {joint: reduction}, pull_only}`` each.
+    """
     if value == "urdf":
         return None
     if value == "direct":
@@ -437,9 +438,7 @@ def _read_transmission(reader: _Reader, value: object) -> tuple[Transmission, ..
         )  # fmt: skip
         if not joints:
             raise reader.fail(f"{key}.joints", "a table joint: reduction with one joint or more")
-        reductions = tuple(
-            reader.number(r, f"{key}.joints.{j}") for j, r in joints.items()
-        )
+        reductions = tuple(reader.number(r, f"{key}.joints.{j}") for j, r in joints.items())
         if any(r == 0 for r in reductions):
             raise reader.fail(f"{key}.joints", "non-zero reductions", list(reductions))
         pull = entry.get("pull_only", len(joints) > 1)

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..kinematics import joint_reach
 from ..model import HandModel
 from ..workspace import WorkspaceResult
 from . import meshes
@@ -56,7 +57,9 @@ def layout_for(hand: HandModel, height: float, beside: bool) -> Layout:
         height: typical object height above the palm.
         beside: leave room for the orientation slice's sphere on the hand's +x side.
     """
-    scale = float(np.linalg.norm(hand.base_points[:, :2], axis=1).max())
+    # The finger bases' ring, or half a finger's length for a hand whose bases sit close.
+    reach = float(joint_reach(hand)[0][:, 0].max())
+    scale = max(float(np.linalg.norm(hand.base_points[:, :2], axis=1).max()), 0.55 * reach)
     sphere_centre = np.array([2.35 * scale, 0.0, 0.55 * height + 0.2 * scale])
     # The orbit centre lies on the palm's x axis: meshcat's orbit controls mix the camera's
     # y-up frame and the palm frame, which agree only there.
