@@ -9,11 +9,11 @@ urdf:
     rpy: [0.0, 0.0, 0.0]
   - file: package://example-robot-data/robots/finger_edu_description/robots/finger_edu.urdf
     prefix: f120_
-    xyz: [0.02275, 0.039404, 0.0]
+    xyz: [0.02275, 0.03940415587219196, 0.0]
     rpy: [0.0, 0.0, -2.0943951023931953]
   - file: package://example-robot-data/robots/finger_edu_description/robots/finger_edu.urdf
     prefix: f240_
-    xyz: [0.02275, -0.039404, 0.0]
+    xyz: [0.02275, -0.03940415587219196, 0.0]
     rpy: [0.0, 0.0, -4.1887902047863905]
 palm:
   link: mount

@@ -25,10 +25,10 @@ from .hand import Finger, HandModel
 from .packages import mesh_package_dirs
 from .sidecar import ObjectSpec, Part, Sidecar, read_sidecar
 
-PALM_LINK = "palm"
+PALM_LINK = "grasp_palm"
 MOUNT_LINK = "mount"
-OBJECT_LINK = "object"
-OBJECT_JOINT = "object_joint"
+OBJECT_LINK = "grasped_object"
+OBJECT_JOINT = "grasped_object_joint"
 OBJECT_RGBA = "0.30 0.75 0.40 0.9"
 
 

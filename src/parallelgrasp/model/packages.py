@@ -85,7 +85,7 @@ def resolve_uri(uri: str, base: Path, extra: Sequence[str | Path], source: str, 
             if package == ROBOT_DATA:
                 raise MissingPackage(ROBOT_DATA, INSTALL_HINT)
             raise ModelError(
-                source, f"{key}: unknown package {package!r} (list its folder in package_dirs)"
+                source, f"key {key}: unknown package {package!r} (list its folder in package_dirs)"
             )
         path = roots[package] / rest
     else:
@@ -93,7 +93,7 @@ def resolve_uri(uri: str, base: Path, extra: Sequence[str | Path], source: str, 
         if not path.is_absolute():
             path = base / path
     if not path.is_file():
-        raise ModelError(source, f"{key}: file not found: {path}")
+        raise ModelError(source, f"key {key}: file not found: {path}")
     return path
 
 
