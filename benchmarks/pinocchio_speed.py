@@ -1,0 +1,58 @@
+"""Speed of the Pinocchio path over orientation slices: the paper's hand, TriFinger, Allegro.
+
+    python benchmarks/pinocchio_speed.py [--resolution N] [--repeat N]
+
+For the paper's hand the closed form and the Pinocchio path without warm start run beside the
+default Pinocchio path (IK warm-started from a grid neighbour); the real hands have only the
+Pinocchio path, shown with and without warm start. Prints wall and CPU seconds and poses per
+second (by CPU time, which other processes on the machine disturb less), best of N runs.
+"""
+
+import argparse
+import time
+
+from parallelgrasp import load_hand, make_slice, map_workspace
+from parallelgrasp.workspace import reachable_grasps
+
+
+def timed(function, repeat):
+    best = None
+    for _ in range(repeat):
+        wall, cpu = time.perf_counter(), time.process_time()
+        result = function()
+        run = (time.perf_counter() - wall, time.process_time() - cpu, result)
+        best = run if best is None or run[1] < best[1] else best
+    return best
+
+
+def cold_map(hand, workspace_slice):
+    """The Pinocchio path with every pose's IK started cold (no grid neighbour)."""
+    _, grasps = reachable_grasps(hand, workspace_slice.poses, "pinocchio")
+    return map_workspace(hand, workspace_slice, method="pinocchio", grasps=grasps)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--resolution", type=int, default=181)
+    parser.add_argument("--repeat", type=int, default=1)
+    args = parser.parse_args()
+    print(f"{'hand':10s} {'path':24s} {'poses':>7s} {'reachable':>9s} {'wall s':>7s} "
+          f"{'cpu s':>7s} {'poses/s':>9s} {'feasible %':>10s}")  # fmt: skip
+    for name in (None, "trifinger", "allegro"):
+        hand = load_hand(name)
+        workspace_slice = make_slice(hand, "orientation", args.resolution)
+        map_workspace(hand, make_slice(hand, "orientation", 3), method="pinocchio")  # tables
+        runs = [("pinocchio, cold", lambda: cold_map(hand, workspace_slice))]
+        runs.append(("pinocchio, warm start", lambda: map_workspace(hand, workspace_slice,
+                                                                    method="pinocchio")))  # fmt: skip
+        if name is None:
+            runs.insert(0, ("closed form", lambda: map_workspace(hand, workspace_slice)))
+        for label, function in runs:
+            wall, cpu, result = timed(function, args.repeat)
+            print(f"{name or 'paper':10s} {label:24s} {workspace_slice.sample_count:7d} "
+                  f"{result.kinematic_count:9d} {wall:7.2f} {cpu:7.2f} "
+                  f"{workspace_slice.sample_count / cpu:9.0f} {result.feasible_percent:10.2f}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
