@@ -42,11 +42,13 @@ def main() -> None:
         hand = load_hand(name)
         workspace_slice = make_slice(hand, "orientation", args.resolution)
         map_workspace(hand, make_slice(hand, "orientation", 3), method="pinocchio")  # tables
-        runs = [("pinocchio, cold", lambda: cold_map(hand, workspace_slice))]
-        runs.append(("pinocchio, warm start", lambda: map_workspace(hand, workspace_slice,
-                                                                    method="pinocchio")))  # fmt: skip
+        s = workspace_slice
+        runs = [
+            ("pinocchio, cold", lambda h=hand, s=s: cold_map(h, s)),
+            ("pinocchio, warm start", lambda h=hand, s=s: map_workspace(h, s, method="pinocchio")),
+        ]
         if name is None:
-            runs.insert(0, ("closed form", lambda: map_workspace(hand, workspace_slice)))
+            runs.insert(0, ("closed form", lambda h=hand, s=s: map_workspace(h, s)))
         for label, function in runs:
             wall, cpu, result = timed(function, args.repeat)
             print(f"{name or 'paper':10s} {label:24s} {workspace_slice.sample_count:7d} "

@@ -240,6 +240,7 @@ def grasp_jacobians(
 
 
 WARM_STRIDE = 16  # a grid slab in this many is solved cold; the others are warm-started
+WARM_MINIMUM = 4096  # poses of a slice from which map_workspace warm-starts the numeric IK
 
 
 def grid_neighbours(grid_shape: Sequence[int], stride: int = WARM_STRIDE) -> np.ndarray:
@@ -438,9 +439,12 @@ def map_workspace(
     method = resolve_method(hand, method)
     design = design or hand_design(hand)
     if grasps is None:
+        # Warm starts pay once the waves are large; a small grid is solved cold at once.
+        large = workspace_slice.sample_count >= WARM_MINIMUM
         _, grasps = reachable_grasps(
-            hand, workspace_slice.poses, method, joint_limits, workspace_slice.grid_shape
-        )
+            hand, workspace_slice.poses, method, joint_limits,
+            workspace_slice.grid_shape if large else None,
+        )  # fmt: skip
     statics = solve_statics(
         hand,
         grasps.joint_angles,

@@ -217,7 +217,15 @@ def chain_jacobians(
         for j in range(s):
             column = directions[j]
             if arrays.revolute[k, j]:
-                column = np.cross(column, position - origins[j])
+                lever = position - origins[j]
+                column = np.stack(
+                    [
+                        column[:, 1] * lever[:, 2] - column[:, 2] * lever[:, 1],
+                        column[:, 2] * lever[:, 0] - column[:, 0] * lever[:, 2],
+                        column[:, 0] * lever[:, 1] - column[:, 1] * lever[:, 0],
+                    ],
+                    axis=-1,
+                )
             jacobians[rows, k, :, j] = column
         tips[rows, k] = position
     return jacobians, tips

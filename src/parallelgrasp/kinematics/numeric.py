@@ -103,15 +103,31 @@ def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.nda
     return wrapped, inside
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` over the last axis (3), for stacks of vectors; cheaper than ``np.cross``."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def _newton_steps(jac: np.ndarray, error: np.ndarray) -> np.ndarray:
-    """Least-squares steps ``(M, s)`` for Jacobians ``(M, 3, s)`` and errors ``(M, 3)``."""
+    """Least-squares steps ``(M, s)`` for Jacobians ``(M, 3, s)`` and errors ``(M, 3)``.
+
+    A square Jacobian far from singular is solved by Cramer's rule (columns ``c_j``,
+    ``det = c_0 . (c_1 x c_2)``), the rest by the pseudo-inverse.
+    """
     if jac.shape[-1] != jac.shape[-2]:
         return (np.linalg.pinv(jac, rcond=1e-15) @ error[..., None])[..., 0]
-    scale = np.prod(np.linalg.norm(jac, axis=-2), axis=-1)
-    regular = np.abs(np.linalg.det(jac)) > 1e-8 * scale  # columns far from dependent
-    steps = np.empty((len(jac), jac.shape[-1]))
-    if regular.any():
-        steps[regular] = np.linalg.solve(jac[regular], error[regular][..., None])[..., 0]
+    c0, c1, c2 = jac[..., 0], jac[..., 1], jac[..., 2]
+    c12 = _cross(c1, c2)
+    det = np.einsum("mi,mi->m", c0, c12)
+    scale = np.sqrt(np.einsum("mij,mij->mj", jac, jac)).prod(axis=-1)
+    regular = np.abs(det) > 1e-8 * scale  # columns far from dependent
+    steps = np.empty((len(jac), 3))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        steps[:, 0] = np.einsum("mi,mi->m", error, c12) / det
+        steps[:, 1] = np.einsum("mi,mi->m", c0, _cross(error, c2)) / det
+        steps[:, 2] = np.einsum("mi,mi->m", c0, _cross(c1, error)) / det
     if not regular.all():
         fold = ~regular
         steps[fold] = (np.linalg.pinv(jac[fold], rcond=1e-15) @ error[fold][..., None])[..., 0]
@@ -313,7 +329,8 @@ def solve_fingers(
     previous sample along an axis), a finger whose neighbour was solved starts instead from
     the neighbour's solution moved by one Newton step with the neighbour's Jacobian, and
     takes the multi-start search only when that fails. Poses are then solved in waves, each
-    seeded by the one before.
+    seeded by the one before; the fingers no warm start solved are searched at the end, in
+    one batch.
 
     Returns:
         ``(N, m)`` angles, ``(N, n)`` solved, ``(N, n, 6, s)`` fingertip Jacobians at the
@@ -333,6 +350,7 @@ def solve_fingers(
     angles = np.full((batch, n, s), np.nan)
     solved = np.zeros((batch, n), dtype=bool)
     jacobians = np.full((batch, n, 6, s), np.nan)
+    deferred = np.zeros((batch, n), dtype=bool)
     for level in range(int(levels.max()) + 1):
         rows = np.flatnonzero(levels == level)
         done = np.zeros((rows.size, n), dtype=bool)
@@ -350,16 +368,27 @@ def solve_fingers(
             found, inside = _into_box(found, table)
             done = warm & converged & inside.all(axis=-1)
             angles[rows] = np.where(done[..., None], found, angles[rows])
-        cold = rows[np.flatnonzero((~done).any(axis=1))]
-        if cold.size:
+        if level == 0:  # the seeds, solved cold; later waves defer their cold work
             more, found = _solve_cold(
-                hand, table, contacts[cold], ~done[(~done).any(axis=1)], tolerance,
-                max_iterations,
-            )  # fmt: skip
-            angles[cold] = np.where(found[..., None], more, angles[cold])
-            done[(~done).any(axis=1)] |= found
+                hand, table, contacts[rows], ~done, tolerance, max_iterations
+            )
+            angles[rows] = np.where(found[..., None], more, angles[rows])
+            done |= found
+        else:
+            deferred[rows] = ~done
         solved[rows] = done
         # Pinocchio's Jacobians at the solutions: the result's, and the next wave's predictor.
         known = np.where(done[..., None], angles[rows], 0.0).reshape(rows.size, -1)
         jacobians[rows] = fingertip_jacobians(hand, known, True, done)[0]
+    # What warm starts missed (unreachable fingers, mostly): one multi-start search for all.
+    cold = np.flatnonzero(deferred.any(axis=1))
+    if cold.size:
+        more, found = _solve_cold(
+            hand, table, contacts[cold], deferred[cold], tolerance, max_iterations
+        )
+        angles[cold] = np.where(found[..., None], more, angles[cold])
+        solved[cold] |= found
+        known = np.where(found[..., None], more, 0.0).reshape(cold.size, -1)
+        fresh = fingertip_jacobians(hand, known, True, found)[0]
+        jacobians[cold] = np.where(found[..., None, None], fresh, jacobians[cold])
     return angles.reshape(batch, -1), solved, jacobians
