@@ -51,9 +51,9 @@ def main() -> None:
             runs.insert(0, ("closed form", lambda h=hand, s=s: map_workspace(h, s)))
         for label, function in runs:
             wall, cpu, result = timed(function, args.repeat)
-            print(f"{name or 'paper':10s} {label:24s} {workspace_slice.sample_count:7d} "
-                  f"{result.kinematic_count:9d} {wall:7.2f} {cpu:7.2f} "
-                  f"{workspace_slice.sample_count / cpu:9.0f} {result.feasible_percent:10.2f}")  # fmt: skip
+            count = workspace_slice.sample_count
+            print(f"{name or 'paper':10s} {label:24s} {count:7d} {result.kinematic_count:9d} "
+                  f"{wall:7.2f} {cpu:7.2f} {count / cpu:9.0f} {result.feasible_percent:10.2f}")  # fmt: skip
 
 
 if __name__ == "__main__":
