@@ -53,7 +53,7 @@ def main() -> None:
             wall, cpu, result = timed(function, args.repeat)
             count = workspace_slice.sample_count
             print(f"{name or 'paper':10s} {label:24s} {count:7d} {result.kinematic_count:9d} "
-                  f"{wall:7.2f} {cpu:7.2f} {count / cpu:9.0f} {result.feasible_percent:10.2f}")  # fmt: skip
+                  f"{wall:7.2f} {cpu:7.2f} {count / cpu:9.0f} {result.feasible_percent:10.2f}")
 
 
 if __name__ == "__main__":
