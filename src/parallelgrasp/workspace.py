@@ -15,6 +15,7 @@ from .kinematics import (
     joint_reach,
     poses_to_transforms,
     resolve_method,
+    rotation_matrices,
 )
 from .model import HandModel
 from .screws import closed_form_screws, finger_jacobians, screws_from_jacobians
@@ -75,13 +76,29 @@ def _check_range(name: str, bounds: Sequence[float]) -> tuple[float, float]:
     return float(values[0]), float(values[1])
 
 
+def home_pose(hand: HandModel) -> np.ndarray:
+    """``(6,)`` the hand's home grasp ``PX PY PZ YAW PITCH ROLL``.
+
+    The paper's ``(0, 0, 1.15, 0, 0, 0)`` for a hand that declares none.
+    """
+    if hand.home_pose is None:
+        return np.array([0.0, 0.0, PAPER_Z, 0.0, 0.0, 0.0])
+    return np.array(hand.home_pose, dtype=float)
+
+
 def orientation_slice(
     resolution: int = DEFAULT_RESOLUTION["orientation"],
     z: float = PAPER_Z,
     pitch_range: Sequence[float] = (-HALF_PI, HALF_PI),
     roll_range: Sequence[float] = (-HALF_PI, HALF_PI),
+    centre: Sequence[float] = (0.0, 0.0),
+    yaw: float = 0.0,
 ) -> WorkspaceSlice:
-    """The orientation slice: p = (0, 0, z), yaw 0, pitch and roll swept, ends included."""
+    """The orientation slice: p = (x, y, z), a fixed yaw, pitch and roll swept, ends included.
+
+    ``centre`` is (x, y) of the object's position, ``yaw`` its fixed yaw [rad]; the paper's
+    slice has both 0.
+    """
     resolution = _check_resolution(resolution)
     if not np.isfinite(z):
         raise InvalidInput("z", "not finite")
@@ -89,7 +106,9 @@ def orientation_slice(
     roll = np.linspace(*_check_range("roll range", roll_range), resolution)
     pp, rr = np.meshgrid(pitch, roll, indexing="ij")
     poses = np.zeros((resolution * resolution, 6))
+    poses[:, :2] = centre
     poses[:, 2] = z
+    poses[:, 3] = yaw
     poses[:, 4] = pp.reshape(-1)
     poses[:, 5] = rr.reshape(-1)
     return WorkspaceSlice(
@@ -97,18 +116,27 @@ def orientation_slice(
     )
 
 
+def home_rotation(hand: HandModel) -> np.ndarray:
+    """``(3, 3)`` the home grasp's orientation R (the identity for the paper's hand)."""
+    pose = home_pose(hand)
+    return rotation_matrices(pose[3:4], pose[4:5], pose[5:6])[0]
+
+
 def default_position_box(hand: HandModel) -> tuple[float, ...]:
-    """A box ``(xlo, xhi, ylo, yhi, zlo, zhi)`` holding every reachable position at R = I.
+    """A box ``(xlo, xhi, ylo, yhi, zlo, zhi)`` holding every reachable position.
+
+    The orientation is the home grasp's R (R = I for the paper's hand).
 
     Each contact must lie within the finger's reach (the sum of its link lengths) of the
-    finger's base, so p lies in the ball of that radius about ``a_k - c~_k``; the box is the
-    intersection of those balls' bounding boxes, cut at the palm plane.
+    finger's base, so p lies in the ball of that radius about ``a_k - R c~_k``; the box is
+    the intersection of those balls' bounding boxes, cut at the palm plane.
     """
     reach = joint_reach(hand)[0][:, :1]  # chain length from each finger's first joint
-    centres = hand.base_points - hand.contact_points
+    contacts = hand.contact_points @ home_rotation(hand).T
+    centres = hand.base_points - contacts
     lower = (centres - reach).max(axis=0)
     upper = (centres + reach).min(axis=0)
-    lower[2] = max(lower[2], -hand.contact_points[:, 2].min())
+    lower[2] = max(lower[2], -contacts[:, 2].min())
     return (lower[0], upper[0], lower[1], upper[1], lower[2], upper[2])
 
 
@@ -117,7 +145,10 @@ def position_slice(
     resolution: int = DEFAULT_RESOLUTION["position"],
     box: Sequence[float] | None = None,
 ) -> WorkspaceSlice:
-    """The position slice: R = I, p on a ``resolution^3`` grid over ``box``."""
+    """The position slice: p on a ``resolution^3`` grid over ``box``, home orientation.
+
+    The home orientation of the paper's hand is R = I.
+    """
     resolution = _check_resolution(resolution)
     box = default_position_box(hand) if box is None else box
     if len(box) != 6:
@@ -129,17 +160,27 @@ def position_slice(
     grid = np.stack(np.meshgrid(axes["x"], axes["y"], axes["z"], indexing="ij"), axis=-1)
     poses = np.zeros((resolution**3, 6))
     poses[:, :3] = grid.reshape(-1, 3)
+    poses[:, 3:] = home_pose(hand)[3:]
     return WorkspaceSlice("position", poses, (resolution,) * 3, axes)
 
 
 def make_slice(
     hand: HandModel, name: str, resolution: int | None = None, **options
 ) -> WorkspaceSlice:
-    """Build the named slice with its default resolution unless one is given."""
+    """Build the named slice with its default resolution unless one is given.
+
+    The orientation slice is taken at the hand's home position and yaw (``z`` from the home
+    pose when not given or None).
+    """
     if name not in SLICES:
         raise InvalidInput("slice", f"expected one of {', '.join(SLICES)}, got {name!r}")
     resolution = DEFAULT_RESOLUTION[name] if resolution is None else resolution
     if name == "orientation":
+        home = home_pose(hand)
+        if options.get("z") is None:
+            options["z"] = home[2]
+        options.setdefault("centre", tuple(home[:2]))
+        options.setdefault("yaw", float(home[3]))
         return orientation_slice(resolution, **options)
     return position_slice(hand, resolution, **options)
 
@@ -153,7 +194,8 @@ class Grasps:
         positions: ``(N, 3)``, rotations ``(N, 3, 3)``: object poses, palm frame.
         joint_angles: ``(N, m)`` [rad].
         contact_points: ``(N, n, 3)``, palm frame.
-        screws: ``(N, 6, m)`` J^T, moments about the palm origin.
+        screws: ``(N, 6, m)`` J^T, moments about the palm origin; None unless every finger
+            has three joints.
         jacobians: ``(N, n, 6, s)`` fingertip Jacobians, linear then angular rows, palm axes.
     """
 
@@ -162,7 +204,7 @@ class Grasps:
     rotations: np.ndarray
     joint_angles: np.ndarray
     contact_points: np.ndarray
-    screws: np.ndarray
+    screws: np.ndarray | None
     jacobians: np.ndarray
 
     def rows(self, rows: np.ndarray) -> Grasps:
@@ -173,32 +215,70 @@ class Grasps:
             self.rotations[rows],
             self.joint_angles[rows],
             self.contact_points[rows],
-            self.screws[rows],
+            None if self.screws is None else self.screws[rows],
             self.jacobians[rows],
         )
 
 
 def grasp_jacobians(
-    hand: HandModel, joint_angles: np.ndarray, method: str
-) -> tuple[np.ndarray, np.ndarray]:
+    hand: HandModel,
+    joint_angles: np.ndarray,
+    method: str,
+    jacobians: np.ndarray | None = None,
+    tips: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray | None]:
     """Fingertip Jacobians ``(N, n, 6, s)`` and screws J^T ``(N, 6, m)`` of grasps.
 
-    ``method`` ``"pinocchio"`` derives both from Pinocchio's frame Jacobians; ``"closed_form"``
-    uses the U-R-S Jacobians and eq. (12).
+    ``method`` ``"pinocchio"`` derives both from Pinocchio's frame Jacobians (``jacobians``
+    and fingertips ``(N, n, 3)`` when the IK has them: its contact points, within its
+    tolerance); ``"closed_form"`` uses the U-R-S Jacobians and eq. (12). The screws are None
+    unless every finger has three joints (a joint a screw).
     """
+    s = hand.joints_per_finger
     if not len(joint_angles):
-        return (
-            np.zeros((0, hand.finger_count, 6, hand.joints_per_finger)),
-            np.zeros((0, 6, hand.joint_count)),
+        return np.zeros((0, hand.finger_count, 6, s)), (
+            np.zeros((0, 6, hand.joint_count)) if s == 3 else None
         )
-    jacobians, tips = finger_jacobians(hand, joint_angles, method)
     if method == "pinocchio":
+        if jacobians is None or tips is None:
+            jacobians, tips = finger_jacobians(hand, joint_angles, method)
+        if s != 3:
+            return jacobians, None
         return jacobians, screws_from_jacobians(jacobians[:, :, :3], tips)[0]
+    jacobians, _ = finger_jacobians(hand, joint_angles, method)
     return jacobians, closed_form_screws(hand, joint_angles)[0]
 
 
+WARM_STRIDE = 16  # a grid slab in this many is solved cold; the others are warm-started
+WARM_MINIMUM = 4096  # poses of a slice from which map_workspace warm-starts the numeric IK
+
+
+def grid_neighbours(grid_shape: Sequence[int], stride: int = WARM_STRIDE) -> np.ndarray:
+    """``(N,)`` for each sample of a C-ordered grid the sample whose IK warm-starts its own.
+
+    Along the first axis one slab in ``stride`` is solved cold (-1); every other slab takes
+    its neighbour toward the nearest such slab, so the IK runs in about ``stride / 2`` waves
+    of many poses rather than one wave a slab.
+    """
+    shape = tuple(int(v) for v in grid_shape)
+    slab = np.arange(shape[0])
+    seeds = np.arange(min(stride // 2, shape[0] - 1), shape[0], stride)
+    nearest = seeds[np.argmin(np.abs(slab[:, None] - seeds[None, :]), axis=1)]
+    previous = np.where(nearest > slab, slab + 1, slab - 1)
+    previous[slab == nearest] = -1
+    index = np.arange(int(np.prod(shape))).reshape(shape)
+    neighbours = np.where(
+        previous[:, None] >= 0, index[np.maximum(previous, 0)].reshape(shape[0], -1), -1
+    )
+    return neighbours.reshape(-1)
+
+
 def reachable_grasps(
-    hand: HandModel, poses: np.ndarray, method: str = "closed_form", joint_limits: bool = True
+    hand: HandModel,
+    poses: np.ndarray,
+    method: str = "closed_form",
+    joint_limits: bool = True,
+    grid_shape: Sequence[int] | None = None,
 ) -> tuple[IKSolution, Grasps]:
     """IK over every pose, then the screws of the reachable ones.
 
@@ -207,13 +287,24 @@ def reachable_grasps(
         poses: ``(N, 6)`` object poses.
         method: ``"closed_form"``, ``"pinocchio"`` or ``"auto"`` for the IK and the screws.
         joint_limits: see :func:`parallelgrasp.kinematics.inverse_kinematics`.
+        grid_shape: the poses form this C-ordered grid: the numeric IK warm-starts each pose
+            from its predecessor along the first axis.
     """
     method = resolve_method(hand, method)
     positions, rotations = poses_to_transforms(poses)
-    ik = inverse_kinematics(hand, positions, rotations, method=method, joint_limits=joint_limits)
+    neighbours = None
+    if grid_shape is not None and method == "pinocchio":
+        if int(np.prod(grid_shape)) != len(positions):
+            raise InvalidInput("grid_shape", f"{tuple(grid_shape)} does not hold {len(poses)}")
+        neighbours = grid_neighbours(grid_shape)
+    ik = inverse_kinematics(
+        hand, positions, rotations, method=method, joint_limits=joint_limits,
+        neighbours=neighbours,
+    )  # fmt: skip
     indices = np.flatnonzero(ik.reachable)
     angles = ik.joint_angles[indices]
-    jacobians, screws = grasp_jacobians(hand, angles, method)
+    known = ik.jacobians[indices] if ik.jacobians is not None else None
+    jacobians, screws = grasp_jacobians(hand, angles, method, known, ik.contact_points[indices])
     return ik, Grasps(
         indices,
         positions[indices],
@@ -385,7 +476,12 @@ def map_workspace(
     method = resolve_method(hand, method)
     design = design or hand_design(hand)
     if grasps is None:
-        _, grasps = reachable_grasps(hand, workspace_slice.poses, method, joint_limits)
+        # Warm starts pay once the waves are large; a small grid is solved cold at once.
+        large = workspace_slice.sample_count >= WARM_MINIMUM
+        _, grasps = reachable_grasps(
+            hand, workspace_slice.poses, method, joint_limits,
+            workspace_slice.grid_shape if large else None,
+        )  # fmt: skip
     statics = solve_statics(
         hand,
         grasps.joint_angles,

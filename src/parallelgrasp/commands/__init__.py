@@ -2,6 +2,7 @@
 
 from . import (
     explore,
+    hands,
     indices,
     info,
     model,
@@ -13,4 +14,16 @@ from . import (
     workspace,
 )
 
-COMMANDS = (info, model, screws, statics, quality, workspace, explore, indices, view, reproduce)
+COMMANDS = (
+    info,
+    hands,
+    model,
+    screws,
+    statics,
+    quality,
+    workspace,
+    explore,
+    indices,
+    view,
+    reproduce,
+)
