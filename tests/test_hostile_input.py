@@ -159,7 +159,7 @@ ANSWERS: list[tuple[list[str], str]] = [
     (["indices", "position", "--resolution", "3", "--box", *"5 6 5 6 5 6".split()],
      "0 feasible of 0 reachable"),
     (["info", "--set", "proximal_length=0.4", "--set", "distal_length=0.3"],
-     r"home grasp p = \(0, 0, 1.15\), R = I: out of reach"),
+     r"home grasp \(PX PY PZ YAW PITCH ROLL\) = \(0, 0, 1.15, 0, 0, 0\): out of reach"),
     (["info", "--model", "{zero_reduction_urdf}"], "singular actuation"),
     (["screws", "--position", "0", "0", "1.1", "--rotation",
       *"0.7071068 -0.7071068 0 0.7071068 0.7071068 0 0 0 1".split()], "J\\^T"),

@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         grid.parameter_sets * BYTES_PER_DESIGN,
         "give fewer --steps",
     )
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     workspace_slice = slice_from_args(hand, args)
     if args.sample_stride is None:
         args.sample_stride = DEFAULT_STRIDE
@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
         save=args.save,
         resume=args.resume,
         progress=not args.json and sys.stderr.isatty(),
-        torque_limit=args.torque_limit,
+        torque_limit=None if args.torque_limit == "none" else args.torque_limit,
         load_box=load_box_from_args(args),
     )
     summary = result.summary()

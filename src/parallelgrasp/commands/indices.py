@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_path(args.plot)  # fail before the map, not after it
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     result = map_workspace(
         hand,
         slice_from_args(hand, args),
@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
         load_box=load_box_from_args(args),
-        **statics_options(args),
+        **statics_options(args, hand),
     )
     summary = workspace_indices(
         result, quality=args.quality, cone_edges=args.cone_edges, torque_scale=args.torque_scale

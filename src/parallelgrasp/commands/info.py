@@ -1,4 +1,4 @@
-"""``parallelgrasp info``: a summary of a hand, its home grasp and that grasp's screws."""
+"""``parallelgrasp info``: a summary of a hand, its home grasp and that grasp's statics."""
 
 from __future__ import annotations
 
@@ -8,10 +8,9 @@ import numpy as np
 
 from ..errors import UnreachablePose
 from ..kinematics import has_closed_form, rotation_matrices
-from ..screws import screw_jacobian
-from ..statics import PAPER_LOAD, solve_statics
-from ..workspace import PAPER_Z
-from .options import add_model_arguments, format_matrix, hand_from_args
+from ..statics import solve_statics
+from ..workspace import grasp_jacobians, home_pose
+from .options import add_model_arguments, format_matrix, hand_from_args, model_load
 from .screws import ROWS, singular_fingers, solve_pose
 
 
@@ -22,12 +21,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Print the summary."""
-    hand = hand_from_args(args)
+def _describe_hand(hand) -> None:
     print(f"hand {hand.name!r} from {hand.source}")
+    if hand.description:
+        print(f"  {hand.description}")
+    limit = "none" if hand.torque_limit is None else f"{hand.torque_limit:g}"
     print(
         f"  {hand.finger_count} fingers x {hand.joints_per_finger} joints; mu = {hand.friction:g}; "
+        f"{hand.contact_model} contact; torque limit {limit}; "
         f"closed form: {'yes' if has_closed_form(hand) else 'no'}"
     )
     for finger, contact in zip(hand.fingers, hand.contact_points, strict=True):
@@ -47,40 +48,53 @@ def run(args: argparse.Namespace) -> int:
             for j, r in zip(actuator.joint_indices, actuator.reductions, strict=True)
         )
         print(f"  actuator {actuator.name}: {joints}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Print the summary."""
+    hand = hand_from_args(args)
+    _describe_hand(hand)
     _print_home_grasp(hand)
     return 0
 
 
 def _print_home_grasp(hand) -> None:
     """The home grasp's joint angles, screws and statics, or why there are none."""
-    position = np.array([[0.0, 0.0, PAPER_Z]])
-    rotation = rotation_matrices([0.0], [0.0], [0.0])
-    where = f"home grasp p = (0, 0, {PAPER_Z}), R = I"
+    pose = home_pose(hand)
+    position = pose[None, :3]
+    rotation = rotation_matrices(pose[3:4], pose[4:5], pose[5:6])
+    where = f"home grasp (PX PY PZ YAW PITCH ROLL) = ({', '.join(f'{v:g}' for v in pose)})"
     try:
         ik = solve_pose(hand, position, rotation)
     except UnreachablePose as e:
         print(f"\n{where}: out of reach ({e.detail})")
         return
-    screws, _ = screw_jacobian(hand, ik.joint_angles, "pinocchio")
+    jacobians, screws = grasp_jacobians(hand, ik.joint_angles, "pinocchio")
     columns = [name.replace("finger", "f").replace("_joint", "j") for name in hand.joint_names]
     print(f"\n{where}; joint angles [rad]:")
     print(
         "  " + "  ".join(f"{c}={v:.4f}" for c, v in zip(columns, ik.joint_angles[0], strict=True))
     )
-    singular = singular_fingers(hand, screws)
-    if singular:
-        print(f"singular grasp: {', '.join(singular)} at a singular configuration; no screws")
-        return
+    if screws is None:
+        print(f"no screw Jacobian (fingers of {hand.joints_per_finger} joints)")
+    else:
+        singular = singular_fingers(hand, screws)
+        if singular:
+            print(f"singular grasp: {', '.join(singular)} at a singular configuration; no screws")
+            return
+        print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
+        print(format_matrix(screws[0], ROWS, columns))
+    load = model_load(hand)
     statics = solve_statics(
-        hand, ik.joint_angles, screws, position, ik.contact_points, load=PAPER_LOAD
-    )
-    print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
-    print(format_matrix(screws[0], ROWS, columns))
+        hand, ik.joint_angles, screws, position, ik.contact_points, load=load,
+        jacobians=jacobians, contact=hand.contact_model,
+        torsional_friction=hand.torsional_friction, torque_limit=hand.torque_limit,
+    )  # fmt: skip
     if statics.singular[0]:
-        print(f"{PAPER_LOAD.describe()}: singular actuation (det J_a^T ~ 0), no unique torques")
+        print(f"{load.describe()}: singular actuation (det J_a^T ~ 0), no unique torques")
         return
     print(
-        f"{PAPER_LOAD.describe()}: actuation "
+        f"{load.describe()}: actuation "
         f"{np.array2string(statics.actuation_torques[0], precision=4)}, "
-        f"feasible: {bool(statics.feasible[0])}"
+        f"feasible: {bool(statics.feasible[0])} ({statics.solver} solver)"
     )

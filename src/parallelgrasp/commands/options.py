@@ -58,7 +58,10 @@ def finite_float(text: str) -> float:
 def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     """``--model PATH`` and repeated ``--set name=value``."""
     parser.add_argument(
-        "--model", metavar="PATH", help="xacro or URDF file (default: the paper's hand)"
+        "--model",
+        metavar="PATH|NAME",
+        help="xacro or URDF file, a sidecar (.yaml/.toml, docs/sidecar.md), or a bundled real "
+        "hand (parallelgrasp hands); default: the paper's hand",
     )
     parser.add_argument(
         "--set",
@@ -176,9 +179,10 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--torque-limit",
-        type=finite_float,
-        metavar="T",
-        help="per-actuator limit on |actuation torque| (default: none)",
+        type=_torque_limit,
+        metavar="T|none",
+        help="per-actuator limit on |actuation torque| (default: the model's, from its "
+        "sidecar or URDF effort limits; none for the paper's hand)",
     )
     add_contact_arguments(parser)
     add_solver_arguments(parser)
@@ -189,9 +193,9 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--contact",
         choices=CONTACT_MODELS,
-        default="point",
-        help="point: the paper's hard finger (default); soft: also a moment about the normal, "
-        "|m_n| bounded by the elliptic cone sqrt(|f_t|^2 + (mu m_n / gamma)^2) <= mu f_n",
+        help="point: the paper's hard finger (default, or the model's); soft: also a moment "
+        "about the normal, |m_n| bounded by the elliptic cone "
+        "sqrt(|f_t|^2 + (mu m_n / gamma)^2) <= mu f_n",
     )
     parser.add_argument(
         "--torsional-friction",
@@ -201,18 +205,40 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def statics_options(args: argparse.Namespace) -> dict[str, object]:
-    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags."""
+def _torque_limit(text: str) -> float | str:
+    """``--torque-limit``: a number, or ``none`` for no limit."""
+    if text.strip().lower() == "none":
+        return "none"
+    try:
+        float(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"expected a number or none, got {text!r}") from e
+    return finite_float(text)
+
+
+def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> dict[str, object]:
+    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags.
+
+    Where the flags give none: the hand's contact model and torque limit.
+    """
+    contact = args.contact
     gamma = args.torsional_friction
-    if gamma is not None and args.contact != "soft":
+    if contact is None:
+        contact = hand.contact_model if hand is not None else "point"
+        if contact == "soft" and gamma is None:
+            gamma = hand.torsional_friction
+    if gamma is not None and contact != "soft":
         raise InvalidInput("--torsional-friction", "applies to --contact soft only")
-    if args.contact == "soft" and gamma is None:
+    if contact == "soft" and gamma is None:
         raise InvalidInput("--contact soft", "needs --torsional-friction GAMMA (a length)")
+    limit = args.torque_limit
+    if limit is None:
+        limit = hand.torque_limit if hand is not None else None
     return {
         "actuation": args.actuation,
-        "contact": args.contact,
+        "contact": contact,
         "torsional_friction": 0.0 if gamma is None else gamma,
-        "torque_limit": args.torque_limit,
+        "torque_limit": None if limit == "none" else limit,
     }
 
 
@@ -222,9 +248,9 @@ def add_load_arguments(parser: argparse.ArgumentParser) -> None:
         "--load",
         nargs=6,
         type=finite_float,
-        default=[0.0, 0.0, -1.0, 0.0, 0.0, 0.0],
         metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
-        help="external wrench on the object (default: the paper's 0 0 -1 0 0 0)",
+        help="external wrench on the object (default: the object's weight from the model's "
+        "sidecar; the paper's 0 0 -1 0 0 0)",
     )
     parser.add_argument(
         "--load-point",
@@ -268,8 +294,13 @@ def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
     return hand_design(hand, overrides)
 
 
-def load_from_args(args: argparse.Namespace) -> Load:
-    """The external wrench of ``--load`` / ``--load-point``."""
+def load_from_args(args: argparse.Namespace, hand: HandModel | None = None) -> Load:
+    """The external wrench of ``--load`` / ``--load-point``.
+
+    Without ``--load``: the object's weight the hand declares, else the paper's ``0 0 -1 0 0 0``.
+    """
+    if args.load is None:
+        return Load(model_load(hand).wrench, args.load_point)
     return Load(np.array(args.load, dtype=float), args.load_point)
 
 
@@ -281,6 +312,13 @@ def load_box_from_args(args: argparse.Namespace) -> LoadBox | None:
         return LoadBox(np.array(args.load_box, dtype=float))
     except InvalidInput as e:
         raise InvalidInput("--load-box", e.detail) from e
+
+
+def model_load(hand: HandModel | None) -> Load:
+    """The object's weight the hand declares, at its centre; else the paper's unit load."""
+    if hand is not None and hand.weight is not None:
+        return Load(np.concatenate([hand.weight, np.zeros(3)]), "object")
+    return Load(np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), "object")
 
 
 def method_from_args(hand: HandModel, args: argparse.Namespace) -> str:
@@ -353,9 +391,8 @@ def slice_from_args(
     resolution = DEFAULT_RESOLUTION[args.slice] if args.resolution is None else args.resolution
     poses = resolution ** (2 if args.slice == "orientation" else 3) if resolution > 0 else 0
     if bytes_per_pose is None:
-        bytes_per_pose = map_bytes(
-            getattr(args, "actuation", "cable"), getattr(args, "contact", "point")
-        )
+        contact = getattr(args, "contact", None) or hand.contact_model  # the model's by default
+        bytes_per_pose = map_bytes(getattr(args, "actuation", None) or "cable", contact)
     check_memory(
         "--resolution",
         f"the {args.slice} slice at {resolution} samples per axis ({poses:,} poses)",

@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
         args.port = DEFAULT_PORT
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
-    load = load_from_args(args)
+    load = load_from_args(args, hand)
     if args.resolution is None:
         args.resolution = VIEW_RESOLUTION[args.slice]
     method = method_from_args(hand, args)
@@ -147,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
         method,
         joint_limits=joint_limits,
         load_box=load_box_from_args(args),
-        **statics_options(args),
+        **statics_options(args, hand),
     )
     with GraspViewer(
         hand,
@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
         load,
         method=method,
         joint_limits=joint_limits,
-        **statics_options(args),
+        **statics_options(args, hand),
         serve=serve,
         port=args.port,
         max_frames=args.frames,
