@@ -21,7 +21,15 @@ from .ik import (
     loop_residual,
 )
 from .methods import METHODS, resolve_method
-from .poses import as_batch, check_rotations, contact_points, poses_to_transforms, rotation_matrices
+from .poses import (
+    as_batch,
+    check_rotations,
+    contact_points,
+    euler_angles,
+    poses_to_transforms,
+    rotation_matrices,
+    transforms_to_poses,
+)
 from .urs import URSGeometry, has_closed_form, urs_fingertips, urs_geometry
 
 __all__ = [
@@ -39,6 +47,7 @@ __all__ = [
     "check_rotations",
     "contact_constraint_residual",
     "contact_points",
+    "euler_angles",
     "fingertip_jacobians",
     "fingertip_positions",
     "forward_kinematics",
@@ -49,6 +58,7 @@ __all__ = [
     "poses_to_transforms",
     "resolve_method",
     "rotation_matrices",
+    "transforms_to_poses",
     "urs_fingertips",
     "urs_geometry",
 ]

@@ -74,3 +74,27 @@ def check_rotations(rotations: object, tolerance: float = 1e-9) -> np.ndarray:
 def contact_points(hand: HandModel, positions: np.ndarray, rotations: np.ndarray) -> np.ndarray:
     """Eq. (9): ``c_k = p + R c~_k``, ``(N, n, 3)`` in the palm frame."""
     return positions[:, None, :] + np.einsum("nij,kj->nki", rotations, hand.contact_points)
+
+
+def euler_angles(rotations: object) -> np.ndarray:
+    """``(N, 3)`` yaw, pitch, roll of ``(N, 3, 3)`` rotations, ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+
+    The inverse of :func:`rotation_matrices` for pitch in [-pi/2, pi/2] (at pitch = +-pi/2
+    only yaw - roll, or yaw + roll, is defined; roll is then 0).
+    """
+    rotations = check_rotations(rotations)
+    pitch = np.arctan2(-rotations[:, 2, 0], np.hypot(rotations[:, 0, 0], rotations[:, 1, 0]))
+    locked = np.hypot(rotations[:, 0, 0], rotations[:, 1, 0]) < 1e-12
+    yaw = np.where(
+        locked,
+        np.arctan2(-rotations[:, 0, 1], rotations[:, 1, 1]),
+        np.arctan2(rotations[:, 1, 0], rotations[:, 0, 0]),
+    )
+    roll = np.where(locked, 0.0, np.arctan2(rotations[:, 2, 1], rotations[:, 2, 2]))
+    return np.stack([yaw, pitch, roll], axis=1)
+
+
+def transforms_to_poses(positions: object, rotations: object) -> np.ndarray:
+    """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` from p ``(N, 3)`` and R ``(N, 3, 3)``."""
+    positions = as_batch(positions, "position", (3,))
+    return np.concatenate([positions, euler_angles(rotations)], axis=1)

@@ -1,0 +1,125 @@
+"""What a manipulation is computed under, actuator coordinates, and the object's pose metric.
+
+Actuator coordinates come from the transmission: a linear transmission ``a_tau = T e`` does
+virtual work ``e . ds = a_tau . dtheta``, so the coordinate paired with the efforts is
+``s = T^T theta`` (zero at theta = 0). For the paper's hand ``T`` has per finger a column
+``(1, 0, 0)`` (the base drive) and ``(0, 1, r)`` (the cable), so ``s = (theta_k1,
+theta_k2 + r theta_k3)``; for a motor a joint (``actuation="full"``) ``T = I`` and the
+coordinates are the joint angles. Nothing here knows the paper's hand: ``T`` is the model's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kinematics import as_batch, resolve_method, rotation_matrices
+from ..model import HandModel
+from ..statics import PAPER_LOAD, Actuation, Design, Load, hand_actuation, hand_design
+
+HOME_POSE = (0.0, 0.0, 1.15, 0.0, 0.0, 0.0)  # the paper's home grasp: p = (0, 0, 1.15), R = I
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """How grasps along a manipulation are solved: the statics' settings and the IK's.
+
+    Attributes:
+        design: springs, ratio, mu; ``None``: the model's (see :meth:`for_hand`).
+        load: the external wrench.
+        actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
+        contact: ``"point"`` or ``"soft"``; torsional_friction: a soft finger's gamma.
+        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        method: ``"auto"``, ``"closed_form"`` or ``"pinocchio"`` (IK, Jacobians, screws).
+        joint_limits: grasps must respect the model's joint limits.
+    """
+
+    design: Design | None = None
+    load: Load = PAPER_LOAD
+    actuation: str = "cable"
+    contact: str = "point"
+    torsional_friction: float = 0.0
+    torque_limit: float | None = None
+    method: str = "auto"
+    joint_limits: bool = True
+
+    def for_hand(self, hand: HandModel) -> Conditions:
+        """A copy with the model's design filled in and the method resolved for ``hand``."""
+        return dataclasses.replace(
+            self,
+            design=self.design if self.design is not None else hand_design(hand),
+            method=resolve_method(hand, self.method),
+        )
+
+    def actuators(self, hand: HandModel) -> Actuation:
+        """The actuation of these conditions (its ``coupling`` is the transmission T)."""
+        ratio = None if self.design is None else self.design.ratio
+        return hand_actuation(hand, self.actuation, ratio)
+
+    def statics_options(self) -> dict[str, object]:
+        """Keyword arguments of :func:`parallelgrasp.statics.solve_statics`."""
+        return {
+            "actuation": self.actuation,
+            "contact": self.contact,
+            "torsional_friction": self.torsional_friction,
+            "torque_limit": self.torque_limit,
+        }
+
+
+def actuator_coordinates(actuation: Actuation, joint_angles: object) -> np.ndarray:
+    """``(N, a)`` actuator coordinates ``s = T^T theta`` of joint angles ``(N, m)`` [rad]."""
+    joint_angles = np.asarray(joint_angles, dtype=float)
+    return joint_angles @ actuation.coupling
+
+
+def contact_radius(hand: HandModel) -> float:
+    """The largest distance of a contact point from the object's origin (object frame)."""
+    return float(np.linalg.norm(hand.contact_points, axis=1).max())
+
+
+def rotation_angles(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """``(N,)`` angle [rad] of the relative rotation ``first^T second``, ``(N, 3, 3)`` each."""
+    trace = np.einsum("nji,nji->n", first, second)
+    return np.arccos(np.clip(0.5 * (trace - 1.0), -1.0, 1.0))
+
+
+def pose_distance(hand: HandModel, first: object, second: object) -> np.ndarray:
+    """``(N,)`` ``|dp| + rho theta`` between poses ``(N, 6)``, rho = :func:`contact_radius`.
+
+    It bounds how far any contact point moves: ``|dc_k| = |dp + dR c~_k| <= |dp| + theta
+    |c~_k|``. The path's step bound is stated in this metric [model length].
+    """
+    first, second = as_batch(first, "pose", (6,)), as_batch(second, "pose", (6,))
+    r1 = rotation_matrices(first[:, 3], first[:, 4], first[:, 5])
+    r2 = rotation_matrices(second[:, 3], second[:, 4], second[:, 5])
+    shift = np.linalg.norm(second[:, :3] - first[:, :3], axis=1)
+    return shift + contact_radius(hand) * rotation_angles(r1, r2)
+
+
+def interpolate_poses(start: object, goal: object, fractions: object) -> np.ndarray:
+    """Poses ``(K, 6)`` on the straight path: p linear, R along the geodesic (slerp).
+
+    Args:
+        start: ``(6,)`` ``[px, py, pz, yaw, pitch, roll]``.
+        goal: ``(6,)``, likewise.
+        fractions: ``(K,)`` in [0, 1]; 0 gives ``start``, 1 ``goal`` (exactly).
+    """
+    from scipy.spatial.transform import Rotation
+
+    from ..kinematics import euler_angles
+
+    start = as_batch(start, "pose", (6,))[0]
+    goal = as_batch(goal, "pose", (6,))[0]
+    t = np.asarray(fractions, dtype=float).reshape(-1)
+    r0 = rotation_matrices(start[3], start[4], start[5])[0]
+    r1 = rotation_matrices(goal[3], goal[4], goal[5])[0]
+    rotvec = Rotation.from_matrix(r0.T @ r1).as_rotvec()
+    relative = Rotation.from_rotvec(t[:, None] * rotvec).as_matrix()
+    poses = np.empty((len(t), 6))
+    poses[:, :3] = start[:3] + t[:, None] * (goal[:3] - start[:3])
+    poses[:, 3:] = euler_angles(np.einsum("ij,njk->nik", r0, relative))
+    poses[t == 0.0] = start  # the ends exactly as given (Euler angles are not unique)
+    poses[t == 1.0] = goal
+    return poses

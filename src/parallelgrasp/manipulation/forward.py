@@ -1,0 +1,255 @@
+"""The forward problem: the object pose that given actuator coordinates put it at.
+
+With as many actuator coordinates as the object has DoF the hand is a non-redundant parallel
+robot and the motors' positions fix the object's pose, up to the branch of solutions. The
+closed chain's equations (:mod:`.loop`) are solved by Newton from the grasp of a nearby pose
+(``near``): directly when that converges within the trust region, otherwise by continuation,
+moving the targets from the near grasp's actuator coordinates to the given ones in steps that
+shrink where Newton struggles. The solution returned is on the branch of the near grasp.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInput, UnreachablePose
+from ..kinematics import (
+    as_batch,
+    contact_points,
+    inverse_kinematics,
+    poses_to_transforms,
+    transforms_to_poses,
+)
+from ..model import HandModel
+from ..statics import StaticsResult
+from .conditions import HOME_POSE, Conditions, actuator_coordinates
+from .evaluate import grasp_statics, limit_reasons, statics_reasons
+from .loop import SINGULAR_RATIO, ClosedLoop, ForwardFailure, NewtonResult
+
+DIRECT_ITERATIONS = 12  # a direct solve from a neighbouring grasp converges in 2-4
+MIN_CONTINUATION_STEP = 1e-3  # smallest share of the way from the near grasp per stage
+CONTINUATION_ITERATIONS = 8
+STAGE_TOLERANCE = 1e-8  # intermediate stages need only stay on the branch
+
+
+@dataclass(frozen=True)
+class LoopSolution:
+    """A closed-loop configuration with the given actuator coordinates.
+
+    Attributes:
+        q: Pinocchio's configuration (fingers and the object's free joint).
+        joint_angles: ``(m,)`` [rad].
+        position: ``(3,)``; rotation ``(3, 3)``: the object pose, palm frame.
+        actuator_positions: ``(a,)`` the actuator coordinates solved for.
+        loop_residual: max over fingers of |fingertip - contact point| [model length].
+        actuator_residual: max |T^T theta - s| [rad].
+        singular_ratio: sigma_min / sigma_max of the equations' Jacobian at the solution.
+        iterations: Newton steps in all.
+        stages: continuation stages (1: a direct solve).
+    """
+
+    q: np.ndarray
+    joint_angles: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    actuator_positions: np.ndarray
+    loop_residual: float
+    actuator_residual: float
+    singular_ratio: float
+    iterations: int
+    stages: int
+
+    @property
+    def pose(self) -> np.ndarray:
+        """``(6,)`` ``[px, py, pz, yaw, pitch, roll]``."""
+        return transforms_to_poses(self.position, self.rotation[None])[0]
+
+
+def near_configuration(
+    loop: ClosedLoop, hand: HandModel, near: object | None, conditions: Conditions
+) -> np.ndarray:
+    """Pinocchio's q of the grasp of pose ``near`` ``(6,)`` (the home grasp when ``None``).
+
+    Raises:
+        UnreachablePose: the pose is outside the kinematic workspace.
+    """
+    pose = as_batch(HOME_POSE if near is None else near, "near", (6,))
+    position, rotation = poses_to_transforms(pose)
+    ik = inverse_kinematics(
+        hand, position, rotation, method=conditions.method, joint_limits=conditions.joint_limits
+    )
+    if not ik.reachable[0]:
+        names = tuple(f.name for f in hand.fingers)
+        failing = [names[k] for k in np.flatnonzero(ik.finger_status[0])]
+        where = "the home grasp" if near is None else "the --near pose"
+        raise UnreachablePose(failing, f"{where}: " + "; ".join(ik.failures(0, names)))
+    return loop.configuration(ik.joint_angles[0], position[0], rotation[0])
+
+
+def _continue(loop: ClosedLoop, q: np.ndarray, start: np.ndarray, targets: np.ndarray):
+    """Continuation from ``start`` (the coordinates of q) to ``targets``; None when it stalls."""
+    done, share, iterations, stages = 0.0, 0.5, 0, 0
+    while done < 1.0:
+        share = min(share, 1.0 - done)
+        last = done + share >= 1.0
+        tolerance = None if last else STAGE_TOLERANCE
+        goal = start + (done + share) * (targets - start)
+        options = {} if tolerance is None else {"tolerance": tolerance}
+        trial = loop.newton(q, goal, max_iterations=CONTINUATION_ITERATIONS, **options)
+        iterations += trial.iterations
+        stages += 1
+        # An overdetermined system's intermediate targets need not be consistent: there a
+        # least-squares point keeps the branch as well as a root does.
+        if trial.converged or (not last and trial.stationary):
+            q, done = trial.q, done + share
+            share *= 2.0
+        else:
+            share *= 0.5
+            if share < MIN_CONTINUATION_STEP:
+                return None, trial, iterations, stages
+    # polish the last stage to the full tolerance
+    final = loop.newton(q, targets)
+    return final if final.converged else None, final, iterations + final.iterations, stages
+
+
+def solve_loop(loop: ClosedLoop, actuator_positions: object, start: np.ndarray) -> LoopSolution:
+    """The closed-loop configuration with these actuator coordinates, from configuration q.
+
+    Args:
+        loop: the closed chain and its actuation.
+        actuator_positions: ``(a,)`` the coordinates ``s`` [rad].
+        start: Pinocchio's configuration to start from (a grasp, ideally a neighbouring one).
+
+    Raises:
+        ForwardFailure: no solution (Newton and the continuation stall, or an overdetermined
+            system is inconsistent), or the Jacobian is singular where it ends.
+    """
+    targets = as_batch(actuator_positions, "actuators", (loop.actuation.count,))[0]
+    result = loop.newton(start, targets, max_iterations=DIRECT_ITERATIONS)
+    iterations, stages = result.iterations, 1
+    if not result.converged:
+        theta = start[loop.hand.q_indices]
+        begin = actuator_coordinates(loop.actuation, theta)
+        found, last, more, stages = _continue(loop, start, begin, targets)
+        iterations += more
+        if found is None:
+            _raise_failure(loop, last)
+        result = found
+    if result.singular_ratio < SINGULAR_RATIO:
+        raise ForwardFailure(
+            "singular Jacobian",
+            f"the solution is not isolated (sigma_min / sigma_max = {result.singular_ratio:.1e}):"
+            " a direct-kinematic singularity, where det J_a^T = 0",
+        )
+    joint_angles, position, rotation = loop.split(result.q)
+    residual = result.residual
+    return LoopSolution(
+        q=result.q,
+        joint_angles=joint_angles,
+        position=position,
+        rotation=rotation,
+        actuator_positions=targets,
+        loop_residual=float(loop.loop_gaps(residual).max()),
+        actuator_residual=float(np.abs(residual[loop.loop_rows :]).max()),
+        singular_ratio=result.singular_ratio,
+        iterations=iterations,
+        stages=stages,
+    )
+
+
+def _raise_failure(loop: ClosedLoop, last: NewtonResult) -> None:
+    size = float(np.abs(last.residual).max())
+    if last.singular_ratio < 1e3 * SINGULAR_RATIO:
+        raise ForwardFailure(
+            "singular Jacobian",
+            f"Newton stalls at a configuration where the loop and actuator equations are "
+            f"singular (sigma_min / sigma_max = {last.singular_ratio:.1e}, residual "
+            f"{size:.2e}): the actuator coordinates lie past a direct-kinematic singularity "
+            "seen from the start",
+        )
+    overdetermined = loop.equation_count > loop.model.nv
+    raise ForwardFailure(
+        "no solution",
+        "no closed-loop configuration on the start's branch has these actuator coordinates "
+        f"(residual {size:.2e} where Newton and the continuation stall)"
+        + (
+            "; with more actuators than the object's DoF they must be consistent"
+            if overdetermined
+            else ""
+        ),
+    )
+
+
+@dataclass(frozen=True)
+class ForwardResult:
+    """The forward problem's solution with the statics of its grasp.
+
+    Attributes:
+        solution: the closed-loop configuration.
+        actuator_names: ``(a,)``.
+        statics: the statics of the grasp (one row).
+        reasons: why the grasp is not feasible (empty when it is).
+        conditions: what the statics were solved under.
+    """
+
+    solution: LoopSolution
+    actuator_names: tuple[str, ...]
+    statics: StaticsResult
+    reasons: tuple[str, ...]
+    conditions: Conditions
+
+    @property
+    def feasible(self) -> bool:
+        """Inside the limits, in equilibrium with pulling cables, forces in their cones."""
+        return not self.reasons
+
+
+def forward(
+    hand: HandModel,
+    actuator_positions: object,
+    near: object | None = None,
+    conditions: Conditions | None = None,
+) -> ForwardResult:
+    """The object pose, joint angles and statics for given actuator coordinates.
+
+    Args:
+        hand: the hand.
+        actuator_positions: ``(a,)`` coordinates ``s = T^T theta`` of the conditions'
+            actuation [rad] (for the paper's hand per finger theta_k1 and theta_k2 +
+            r theta_k3).
+        near: ``(6,)`` a pose whose grasp starts the solve and picks the branch; the home
+            grasp when omitted.
+        conditions: actuation, statics settings, IK method (defaults when omitted).
+
+    Raises:
+        ForwardFailure: no solution, or a singular Jacobian.
+        UnreachablePose: ``near`` is outside the kinematic workspace.
+        InvalidInput: not one coordinate per actuator.
+    """
+    conditions = (conditions or Conditions()).for_hand(hand)
+    actuation = conditions.actuators(hand)
+    values = np.asarray(actuator_positions, dtype=float).reshape(-1)
+    if values.size != actuation.count:
+        raise InvalidInput(
+            "actuators",
+            f"expected {actuation.count} coordinates ({', '.join(actuation.names)}), "
+            f"got {values.size}",
+        )
+    loop = ClosedLoop(hand, actuation)
+    solution = solve_loop(loop, values, near_configuration(loop, hand, near, conditions))
+    return forward_statics(hand, solution, conditions)
+
+
+def forward_statics(
+    hand: HandModel, solution: LoopSolution, conditions: Conditions
+) -> ForwardResult:
+    """The statics of a solved configuration and why it is not feasible (resolved conditions)."""
+    position, rotation = solution.position[None], solution.rotation[None]
+    contacts = contact_points(hand, position, rotation)
+    statics = grasp_statics(hand, solution.joint_angles[None], position, contacts, conditions)
+    reasons = limit_reasons(hand, solution.joint_angles, contacts[0], conditions.joint_limits)
+    reasons += statics_reasons(hand, statics, 0)
+    names = conditions.actuators(hand).names
+    return ForwardResult(solution, names, statics, tuple(reasons), conditions)

@@ -1,0 +1,240 @@
+"""The closed hand-object chain in Pinocchio: loop and actuator equations, and Newton on them.
+
+Unknown: Pinocchio's configuration q of the whole model, the fingers' joints and the object's
+free joint. Equations, ``F(q) = 0``:
+
+- loop: ``tip_k(q) - contact_k(q) = 0`` for every finger (3 a finger, tip frame): the
+  fingertip frame sits on the object's contact frame;
+- actuators: ``T^T theta(q) - s = 0``: the actuator coordinates are the given ``s``.
+
+The loop equations are Pinocchio's rigid contact constraints (``RigidConstraintModel``,
+CONTACT_3D, one a finger, in the fingertip frame) with their Jacobian
+(``getConstraintJacobian``) over the whole velocity vector; the actuator rows are ``T^T`` on
+the finger joints. Steps
+are integrated on the configuration manifold (``pinocchio.integrate``: SE(3) for the object).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParallelGraspError
+from ..model import HandModel
+from ..statics import Actuation
+
+TOLERANCE = 1e-12  # [model length, rad] max |F| of a converged solve
+# Newton steps longer than this (in the norm of Pinocchio's velocity vector: rad and model
+# lengths) are shortened: a full step from far away may jump to another branch of solutions.
+TRUST_RADIUS = 0.25
+MAX_ITERATIONS = 30
+# sigma_min / sigma_max of the equations' Jacobian below this: the solution is not isolated (a
+# direct-kinematic singularity of the parallel robot, where det J_a^T = 0) or not a solution.
+SINGULAR_RATIO = 1e-9
+POLISHED = 1e-2  # below POLISHED * TOLERANCE no further step is tried
+STATIONARY_STEP = 1e-10  # a Newton step this short: Gauss-Newton has stopped moving
+
+
+class ForwardFailure(ParallelGraspError):
+    """The forward problem has no solution near the start, or its Jacobian is singular there.
+
+    Attributes:
+        kind: ``"no solution"`` or ``"singular Jacobian"``.
+        detail: what was seen.
+    """
+
+    def __init__(self, kind: str, detail: str) -> None:
+        self.kind = kind
+        self.detail = detail
+        super().__init__(f"forward problem: {kind}: {detail}")
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    """The end of a Newton solve.
+
+    Attributes:
+        q: Pinocchio's configuration where it stopped.
+        converged: max |F| <= the tolerance.
+        residual: ``(3 n + a,)`` F there (loop rows first, in each tip frame, then actuators).
+        iterations: Newton steps taken.
+        singular_ratio: sigma_min / sigma_max of the Jacobian there.
+        stationary: the last Newton step was below ``STATIONARY_STEP``: a least-squares
+            point (of an overdetermined system whose targets are not consistent).
+    """
+
+    q: np.ndarray
+    converged: bool
+    residual: np.ndarray
+    iterations: int
+    singular_ratio: float
+    stationary: bool = False
+
+
+def contact_constraints(hand: HandModel) -> list[tuple[object, object]]:
+    """Per finger a Pinocchio ``RigidConstraintModel`` (CONTACT_3D) and its data.
+
+    Each ties the fingertip frame to the object's contact frame (the finger's ``tip_frame``
+    and ``contact_frame``), as :func:`parallelgrasp.kinematics.contact_constraint_residual`
+    does: the residual is ``-c1Mc2.translation`` in the tip frame and
+    ``pinocchio.getConstraintJacobian`` its Jacobian.
+    """
+    import pinocchio as pin
+
+    model = hand.model
+    constraints = []
+    for finger in hand.fingers:
+        tip = model.frames[model.getFrameId(finger.tip_frame)]
+        contact = model.frames[model.getFrameId(finger.contact_frame)]
+        constraint = pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_3D,
+            model,
+            tip.parentJoint,
+            tip.placement,
+            contact.parentJoint,
+            contact.placement,
+            pin.LOCAL,
+        )
+        constraints.append((constraint, constraint.createData()))
+    return constraints
+
+
+class ClosedLoop:
+    """The loop and actuator equations of a hand holding its object, for one configuration.
+
+    Args:
+        hand: the hand (its Pinocchio model includes the object's free joint).
+        actuation: the actuators; ``actuation.coupling`` is the transmission T.
+    """
+
+    def __init__(self, hand: HandModel, actuation: Actuation) -> None:
+        model = hand.model
+        self.hand = hand
+        self.actuation = actuation
+        self.model = model
+        self.data = model.createData()
+        self.constraints = contact_constraints(hand)
+        self._coupling_t = np.ascontiguousarray(actuation.coupling.T)
+        joint = model.getJointId(hand.object_joint)
+        self.object_q = slice(model.idx_qs[joint], model.idx_qs[joint] + 7)
+        finger_v = [model.idx_vs[model.getJointId(name)] for name in hand.joint_names]
+        self.actuator_rows = np.zeros((actuation.count, model.nv))
+        self.actuator_rows[:, finger_v] = actuation.coupling.T
+        self.loop_rows = 3 * hand.finger_count
+        self._jacobian = np.empty((self.loop_rows + actuation.count, model.nv))
+        self._jacobian[self.loop_rows :] = self.actuator_rows
+
+    @property
+    def equation_count(self) -> int:
+        """Rows of F: 3 a finger and one an actuator."""
+        return len(self._jacobian)
+
+    def configuration(
+        self, joint_angles: np.ndarray, position: np.ndarray, rotation: np.ndarray
+    ) -> np.ndarray:
+        """Pinocchio's q of finger joint angles ``(m,)`` and an object pose (p, R)."""
+        import pinocchio as pin
+
+        quaternion = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()  # x, y, z, w
+        return self.hand.configuration(joint_angles, np.concatenate([position, quaternion]))
+
+    def split(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint angles ``(m,)``, object position ``(3,)`` and rotation ``(3, 3)`` of q."""
+        import pinocchio as pin
+
+        placement = pin.XYZQUATToSE3(q[self.object_q])
+        return q[self.hand.q_indices].copy(), placement.translation.copy(), placement.rotation
+
+    def evaluate(self, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """F(q) ``(3 n + a,)`` and its Jacobian ``(3 n + a, nv)`` for actuator coordinates.
+
+        Loop rows of finger k are in its fingertip frame: ``R_tip^T (tip_k - contact_k)``.
+        """
+        import pinocchio as pin
+
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)  # runs the forward kinematics too
+        residual = np.empty(self.equation_count)
+        jacobian = self._jacobian.copy()
+        for k, (constraint, constraint_data) in enumerate(self.constraints):
+            constraint.calc(model, data, constraint_data)
+            rows = slice(3 * k, 3 * k + 3)
+            residual[rows] = constraint_data.c1Mc2.translation
+            jacobian[rows] = pin.getConstraintJacobian(model, data, constraint, constraint_data)
+        residual[: self.loop_rows] *= -1.0  # c1Mc2 places the contact in the tip's frame
+        residual[self.loop_rows :] = self._coupling_t @ q[self.hand.q_indices] - targets
+        return residual, jacobian
+
+    def loop_gaps(self, residual: np.ndarray) -> np.ndarray:
+        """``(n,)`` |tip_k - contact_k| of a residual of :meth:`evaluate`."""
+        return np.linalg.norm(residual[: self.loop_rows].reshape(-1, 3), axis=1)
+
+    def newton(
+        self,
+        q: np.ndarray,
+        targets: np.ndarray,
+        tolerance: float = TOLERANCE,
+        max_iterations: int = MAX_ITERATIONS,
+        trust_radius: float = TRUST_RADIUS,
+    ) -> NewtonResult:
+        """Gauss-Newton on F(q) = 0 from q, steps shortened to ``trust_radius``.
+
+        Square systems are solved directly, others in the least-squares sense (an
+        overdetermined but consistent system: several fingers' cables for six DoF). After
+        reaching the tolerance it polishes while the residual still halves.
+        """
+        import pinocchio as pin
+
+        previous, length = np.inf, np.inf
+        kept = None
+        for iteration in range(max_iterations + 1):
+            residual, jacobian = self.evaluate(q, targets)
+            size = float(np.abs(residual).max())
+            if kept is None or size < kept[1]:
+                kept = (q, size, residual, jacobian, iteration)
+            if size <= POLISHED * tolerance or (size <= tolerance and size > 0.5 * previous):
+                break  # converged and polished (the residual no longer halves)
+            if iteration == max_iterations:
+                break
+            previous = size
+            step = _step(jacobian, residual)
+            length = float(np.linalg.norm(step))
+            if not np.isfinite(length):
+                break
+            if length > trust_radius:
+                step *= trust_radius / length
+            q = pin.integrate(self.model, q, step)
+        q, size, residual, jacobian, _ = kept
+        return NewtonResult(
+            q, size <= tolerance, residual, iteration, _singular_ratio(jacobian),
+            bool(length < STATIONARY_STEP),
+        )  # fmt: skip
+
+
+def _step(jacobian: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """The Newton step ``-J^+ F`` (a direct solve when J is square and regular)."""
+    if jacobian.shape[0] == jacobian.shape[1]:
+        try:
+            return -np.linalg.solve(jacobian, residual)
+        except np.linalg.LinAlgError:
+            pass
+    return -np.linalg.lstsq(jacobian, residual, rcond=None)[0]
+
+
+def _singular_ratio(jacobian: np.ndarray) -> float:
+    """sigma_min / sigma_max over the rank a regular J has (min of its two sizes).
+
+    A square J is first bounded cheaply, ``sigma_min / sigma_max >= 1 / (|J|_F |J^-1|_F)``;
+    the SVD is taken only where that bound does not clear ``SINGULAR_RATIO``.
+    """
+    if jacobian.shape[0] == jacobian.shape[1]:
+        try:
+            inverse = np.linalg.inv(jacobian)
+        except np.linalg.LinAlgError:
+            return 0.0
+        bound = 1.0 / (np.linalg.norm(jacobian) * np.linalg.norm(inverse))
+        if bound >= SINGULAR_RATIO:
+            return float(bound)
+    values = np.linalg.svd(jacobian, compute_uv=False)
+    return float(values[min(jacobian.shape) - 1] / values[0]) if values[0] > 0 else 0.0
