@@ -1,5 +1,20 @@
 """Sub-commands of ``parallelgrasp``; each module has ``register(subparsers)``."""
 
-from . import explore, indices, info, model, reproduce, screws, statics, view, workspace
+from . import (
+    explore,
+    forward,
+    indices,
+    info,
+    manipulate,
+    model,
+    reproduce,
+    screws,
+    statics,
+    view,
+    workspace,
+)
 
-COMMANDS = (info, model, screws, statics, workspace, explore, indices, view, reproduce)
+COMMANDS = (
+    info, model, screws, statics, workspace, explore, indices, view, reproduce, forward,
+    manipulate,
+)  # fmt: skip

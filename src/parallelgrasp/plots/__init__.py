@@ -15,6 +15,7 @@ from .figures import (
     workspace_figure,
 )
 from .output import DPI, PANEL_SIZE, MissingDependency, check_output_path, new_figure, save_figure
+from .path import path_figure
 from .soft_contact import soft_contact_figure
 
 __all__ = [
@@ -32,6 +33,7 @@ __all__ = [
     "feasible_figure",
     "kinematic_figure",
     "new_figure",
+    "path_figure",
     "plot_torque_determinant",
     "plot_workspace",
     "save_figure",

@@ -218,6 +218,43 @@ class GraspViewer:
         self._display(shown, int(start), panel.slice_title(result))
         return shown
 
+    def show_path(self, path, start: int = 0) -> GraspFrames:
+        """Play a manipulation path: one configuration a step, with meshcat's animation.
+
+        Hand, object, cones and force arrows follow the steps (play, scrub or step with the
+        panel, whose numbers follow the step); steps without a grasp are left out.
+
+        Args:
+            path: a :class:`parallelgrasp.manipulation.ManipulationPath` of this hand.
+            start: the step shown first.
+
+        Returns:
+            The configurations played.
+        """
+        rows = np.flatnonzero(path.statics_rows >= 0)
+        if rows.size == 0:
+            raise InvalidInput("path", "no step of the path has a grasp to show")
+        if path.joint_angles.shape[1] != self.hand.joint_count:
+            raise InvalidInput("path", "the path is of another hand")
+        frames = GraspFrames(
+            path.poses[rows],
+            path.positions[rows],
+            path.rotations[rows],
+            path.joint_angles[rows],
+            path.contact_points[rows],
+            path.statics.rows(path.statics_rows[rows]),
+            np.full(rows.size, -1),
+        )
+        first = int(np.clip(np.searchsorted(rows, int(start)), 0, rows.size - 1))
+        self.design, self.load = path.conditions.design, path.conditions.load
+        self._force_scale = tracks.force_scale(frames, self.layout.force_length)
+        steps = path.count - 1
+        status = "reached" if path.reached else "not reached"
+        title = f"{path.planner} path, {steps} steps (step bound {path.step_bound:.3g}), {status}"
+        labels = [f"step {int(r)} of {steps}" for r in rows]
+        self._display(frames, first, title, labels)
+        return frames
+
     def static_html(self) -> str:
         """The page as one self-contained HTML document (it needs no server, no network)."""
         return self.window.get_scene()
@@ -284,7 +321,9 @@ class GraspViewer:
         if home is None:
             self._pinocchio.display(pin.neutral(self.hand.model))
 
-    def _display(self, frames: GraspFrames, start: int, title: str) -> None:
+    def _display(
+        self, frames: GraspFrames, start: int, title: str, labels: list[str] | None = None
+    ) -> None:
         self.frames = frames
         node_tracks = tracks.contact_tracks(self.hand, frames, self.layout, self._force_scale)
         if self._workspace is not None:
@@ -298,7 +337,8 @@ class GraspViewer:
             1.0 / self._force_scale,
             tracks.MAX_ARROW * self.layout.force_length,
         )
-        texts = [panel.frame_html(self.hand, frames, k) for k in range(frames.count)]
+        labels = labels or [None] * frames.count
+        texts = [panel.frame_html(self.hand, frames, k, labels[k]) for k in range(frames.count)]
         target = float(self.layout.camera_target[0])
         control = panel.browse_control(
             title, texts, legend, tracks.FRAMES_PER_SECOND, start, target

@@ -110,11 +110,14 @@ def slice_title(result: WorkspaceResult) -> str:
     )
 
 
-def frame_html(hand: HandModel, frames: GraspFrames, row: int) -> str:
-    """The panel text of configuration ``row``: pose, feasibility, torques and forces."""
+def frame_html(hand: HandModel, frames: GraspFrames, row: int, label: str | None = None) -> str:
+    """The panel text of configuration ``row``: pose, feasibility, torques and forces.
+
+    ``label`` names the configuration (``"step 3 of 100"``); by default its slice sample.
+    """
     statics, p = frames.statics, frames.poses[row]
     index = int(frames.slice_indices[row])
-    origin = f"slice sample {index}" if index >= 0 else "pose"
+    origin = label or (f"slice sample {index}" if index >= 0 else "pose")
     lines = [
         f"<div>{origin}: p = ({p[0]:+.3f}, {p[1]:+.3f}, {p[2]:+.3f}) &middot; "
         f"yaw {_degrees(p[3])} &middot; pitch {_degrees(p[4])} &middot; roll {_degrees(p[5])}</div>"

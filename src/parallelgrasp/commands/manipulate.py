@@ -1,0 +1,224 @@
+"""``parallelgrasp manipulate``: move the object from one grasp to another, or play motors.
+
+Plans a path of feasible grasps (the straight one when it holds, else a roadmap search in the
+six-dimensional pose space, or a search on a workspace map's graph) and reports what the
+motors do along it; or plays a CSV of actuator coordinates forward and reports where the
+object goes and the first step at which the grasp fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..manipulation import (
+    PLANNERS,
+    ManipulationPath,
+    plan_on_map,
+    plan_path,
+    play_actuators,
+    read_actuator_csv,
+    write_path_csv,
+)
+from ..manipulation.planner import DEFAULT_SAMPLES, DEFAULT_STEPS, describe_block
+from ..workspace import SLICES, make_slice, map_workspace
+from .forward import conditions_from_args
+from .options import add_model_arguments, add_statics_arguments, hand_from_args, print_json
+
+POSE = ("PX", "PY", "PZ", "YAW", "PITCH", "ROLL")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser(
+        "manipulate",
+        help="a path of feasible grasps between two poses, or play an actuator trajectory",
+        description=__doc__.split("\n\n")[1].replace("\n", " "),
+    )
+    add_model_arguments(parser)
+    parser.add_argument("--from", dest="from_pose", nargs=6, type=float, metavar=POSE,
+                        help="start pose, palm frame [rad]")  # fmt: skip
+    parser.add_argument("--to", dest="to_pose", nargs=6, type=float, metavar=POSE,
+                        help="goal pose")  # fmt: skip
+    parser.add_argument(
+        "--actuator-path",
+        metavar="FILE.csv",
+        help="play these actuator coordinates (columns <actuator>_position) instead",
+    )
+    parser.add_argument("--near", nargs=6, type=float, metavar=POSE,
+                        help="with --actuator-path: pose near step 0 (default: home)")  # fmt: skip
+    parser.add_argument("--steps", type=int, default=DEFAULT_STEPS,
+                        help=f"steps of the straight path (default {DEFAULT_STEPS})")  # fmt: skip
+    parser.add_argument(
+        "--max-step",
+        type=float,
+        metavar="D",
+        help="step bound |dp| + rho theta [model length] (default: the straight path's step)",
+    )
+    parser.add_argument("--planner", choices=PLANNERS, default="auto",
+                        help="auto: straight, else the roadmap search")  # fmt: skip
+    parser.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
+                        help=f"poses the roadmap samples (default {DEFAULT_SAMPLES})")  # fmt: skip
+    parser.add_argument("--seed", type=int, default=0, help="the roadmap's random seed")
+    parser.add_argument("--map", choices=SLICES, help="search this workspace map's graph")
+    parser.add_argument("--map-resolution", type=int, metavar="N",
+                        help="samples per axis of the map (default: the slice's)")  # fmt: skip
+    parser.add_argument("--out", metavar="FILE.csv", help="write the path, one row a step")
+    parser.add_argument("--figure", metavar="FILE.png",
+                        help="plot actuator coordinates and efforts along the path")  # fmt: skip
+    parser.add_argument("--export", metavar="FILE.html",
+                        help="write the viewer page playing the path")  # fmt: skip
+    parser.add_argument("--screenshot", metavar="FILE.png",
+                        help="render that page in headless Chromium")  # fmt: skip
+    add_statics_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    for flag, value, suffixes in (
+        ("--out", args.out, (".csv",)),
+        ("--figure", args.figure, (".png",)),
+        ("--export", args.export, (".html", ".htm")),
+        ("--screenshot", args.screenshot, (".png",)),
+    ):
+        if value is not None and Path(value).suffix.lower() not in suffixes:
+            raise InvalidInput(flag, f"expected a {suffixes[0]} file name, got {value!r}")
+        if value is not None and not Path(value).resolve().parent.is_dir():
+            raise InvalidInput(flag, f"cannot write {value}: its directory does not exist")
+
+
+def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
+    """The path the flags ask for."""
+    conditions = conditions_from_args(hand, args)
+    if args.actuator_path is not None:
+        if args.from_pose is not None or args.to_pose is not None:
+            raise InvalidInput("--actuator-path", "give either --actuator-path or --from/--to")
+        names = conditions.for_hand(hand).actuators(hand).names
+        targets = read_actuator_csv(args.actuator_path, names)
+        return play_actuators(hand, targets, args.near, conditions)
+    if args.from_pose is None or args.to_pose is None:
+        raise InvalidInput("--from", "need --from and --to poses (or --actuator-path FILE.csv)")
+    if args.map is not None:
+        resolved = conditions.for_hand(hand)
+        result = map_workspace(
+            hand,
+            make_slice(hand, args.map, args.map_resolution),
+            resolved.design,
+            resolved.load,
+            resolved.method,
+            joint_limits=resolved.joint_limits,
+            **resolved.statics_options(),
+        )
+        return plan_on_map(hand, result, args.from_pose, args.to_pose, args.max_step)
+    return plan_path(
+        hand, args.from_pose, args.to_pose, conditions, steps=args.steps,
+        max_step=args.max_step, planner=args.planner, samples=args.samples, seed=args.seed,
+    )  # fmt: skip
+
+
+def path_json(hand, path: ManipulationPath) -> dict[str, object]:
+    """The JSON object of a path."""
+    return {
+        "poses": path.poses,
+        "actuator_positions": path.actuator_positions,
+        "actuator_efforts": path.actuator_efforts,
+        "feasible": path.feasible,
+        "reached": path.reached,
+        "actuator_names": path.actuator_names,
+        "joint_names": hand.joint_names,
+        "joint_angles": path.joint_angles,
+        "friction_margin": path.friction_margin,
+        "max_torque": path.max_torque,
+        "reasons": [list(r) for r in path.reasons],
+        "first_failure": path.first_failure,
+        "blocked_by": path.blocked_by,
+        "planner": path.planner,
+        "step_bound": path.step_bound,
+        "largest_step": float(np.nanmax(path.step_lengths)) if path.count > 1 else 0.0,
+        "parameters": _parameters(path),
+    }
+
+
+def _parameters(path: ManipulationPath) -> dict[str, object]:
+    conditions = path.conditions
+    return {
+        **conditions.design.describe(),
+        "load": list(conditions.load.wrench),
+        "load_point": conditions.load.point,
+        "method": conditions.method,
+        "actuation": conditions.actuation,
+        "contact_model": conditions.contact,
+        "torsional_friction": conditions.torsional_friction,
+        "torque_limit": conditions.torque_limit,
+    }
+
+
+def _print_text(path: ManipulationPath) -> None:
+    steps = path.count - 1
+    largest = float(np.nanmax(path.step_lengths)) if steps > 0 else 0.0
+    print(
+        f"{path.planner} path: {steps} steps, largest step {largest:.4g} (bound "
+        f"{path.step_bound:.4g}, |dp| + rho theta), {int(path.feasible.sum())} of "
+        f"{path.count} grasps feasible"
+    )
+    if path.planner == "actuators":
+        first = path.first_failure
+        print(
+            "every step holds"
+            if first is None
+            else f"first failing step {first}: {'; '.join(path.reasons[first])}"
+        )
+    elif path.reached:
+        print("reached the goal, every step feasible")
+    else:
+        print(f"no path: {path.blocked_by or describe_block(path)}")
+    torque = np.nanmax(path.max_torque) if np.isfinite(path.max_torque).any() else np.nan
+    margin = np.nanmin(path.friction_margin) if np.isfinite(path.friction_margin).any() else np.nan
+    print(f"largest |actuation torque| {torque:.4g}; smallest friction margin {margin:.3g}")
+
+
+def _write_outputs(hand, path: ManipulationPath, args: argparse.Namespace) -> None:
+    if args.out:
+        print(f"wrote {write_path_csv(hand, path, args.out)}")
+    if args.figure:
+        from ..plots import path_figure, save_figure
+
+        print(f"wrote {save_figure(path_figure(path), args.figure)}")
+    if args.export or args.screenshot:
+        from ..viewer import GraspViewer
+        from ..viewer.chromium import screenshot
+
+        with GraspViewer(hand, path.conditions.design, path.conditions.load, serve=False,
+                         method=path.conditions.method,
+                         **path.conditions.statics_options()) as viewer:  # fmt: skip
+            viewer.show_path(path)
+            if args.export:
+                print(f"wrote {viewer.export(args.export)}")
+            if args.screenshot:
+                with tempfile.TemporaryDirectory(prefix="parallelgrasp-path-") as folder:
+                    page = viewer.export(Path(folder) / "page.html")
+                    print(f"wrote {screenshot(page, args.screenshot)}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan or play, print, write what was asked; exit status 1 when the goal is not reached."""
+    _check_outputs(args)
+    hand = hand_from_args(args)
+    path = compute_path(hand, args)
+    if args.json:
+        print_json(path_json(hand, path))
+        # outputs after the JSON would break it: write them quietly
+        import contextlib
+        import io
+
+        with contextlib.redirect_stdout(io.StringIO()):
+            _write_outputs(hand, path, args)
+    else:
+        _print_text(path)
+        _write_outputs(hand, path, args)
+    return 0 if path.reached else 1
