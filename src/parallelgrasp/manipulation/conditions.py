@@ -80,9 +80,13 @@ def contact_radius(hand: HandModel) -> float:
 
 
 def rotation_angles(first: np.ndarray, second: np.ndarray) -> np.ndarray:
-    """``(N,)`` angle [rad] of the relative rotation ``first^T second``, ``(N, 3, 3)`` each."""
-    trace = np.einsum("nji,nji->n", first, second)
-    return np.arccos(np.clip(0.5 * (trace - 1.0), -1.0, 1.0))
+    """``(N,)`` angle [rad] of the relative rotation ``first^T second``, ``(N, 3, 3)`` each.
+
+    From ``|R1 - R2|_F = 2 sqrt(2) sin(theta / 2)``: exact to rounding near theta = 0, where
+    the arccos of the trace loses half the digits (1e-8 for equal rotations).
+    """
+    chord = np.linalg.norm(first - second, axis=(1, 2)) / (2.0 * np.sqrt(2.0))
+    return 2.0 * np.arcsin(np.clip(chord, 0.0, 1.0))
 
 
 def pose_distance(hand: HandModel, first: object, second: object) -> np.ndarray:

@@ -290,7 +290,9 @@ def plan_on_map(
 
 
 def _attach(hand: HandModel, poses: np.ndarray, end: int) -> np.ndarray:
-    """Edges from pose ``end`` to its nearest map poses (``poses[2:]``)."""
+    """Edges from pose ``end`` to its nearest map poses (``poses[2:]``), or to itself there."""
     distance = pose_distance(hand, np.repeat(poses[end][None], len(poses) - 2, 0), poses[2:])
-    nearest = np.argsort(distance)[:NEIGHBOURS] + 2
+    order = np.argsort(distance)
+    # an end on the map is that map pose: the path then runs on the grid from its first step
+    nearest = order[:1] + 2 if distance[order[0]] < 1e-12 else order[:NEIGHBOURS] + 2
     return np.stack([np.full(len(nearest), end), nearest], axis=1)

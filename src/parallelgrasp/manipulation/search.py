@@ -26,7 +26,8 @@ def edge_poses(
     Evenly spaced, at most ``step_bound`` apart in :func:`.conditions.pose_distance`.
     """
     length = float(pose_distance(hand, first, second)[0])
-    pieces = max(1, int(np.ceil(length / step_bound))) if step_bound > 0 else 1
+    # 1e-9: an edge as long as the bound (recomputed, rounded differently) stays one step
+    pieces = max(1, int(np.ceil(length / step_bound - 1e-9))) if step_bound > 0 else 1
     return interpolate_poses(first, second, np.arange(1, pieces) / pieces)
 
 

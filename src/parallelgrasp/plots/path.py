@@ -24,8 +24,9 @@ def _shade_failures(ax, path: ManipulationPath) -> None:
 def path_figure(path: ManipulationPath) -> Figure:
     """Three panels over the steps: actuator coordinates, efforts, friction margin and torque.
 
-    The coordinates s = T^T theta [rad] are drawn as their change from step 0, the efforts e (a_tau = T e); the last panel has
-    the friction margin and the largest |actuation torque|. Infeasible steps are shaded.
+    The coordinates s = T^T theta [rad] are drawn as their change from step 0, then the
+    efforts e (a_tau = T e); the last panel has the friction margin and the largest
+    |actuation torque|. Infeasible steps are shaded.
     """
     figure = new_figure(2, 1)
     steps = np.arange(path.count)
