@@ -2,9 +2,11 @@
 
 from . import (
     explore,
+    forward,
     hands,
     indices,
     info,
+    manipulate,
     model,
     quality,
     reproduce,
@@ -25,5 +27,7 @@ COMMANDS = (
     explore,
     indices,
     view,
+    forward,
+    manipulate,
     reproduce,
 )

@@ -15,6 +15,7 @@ from .figures import (
     workspace_figure,
 )
 from .output import DPI, PANEL_SIZE, MissingDependency, check_output_path, new_figure, save_figure
+from .path import path_figure
 from .robust import margin_figure
 from .soft_contact import soft_contact_figure
 
@@ -34,6 +35,7 @@ __all__ = [
     "kinematic_figure",
     "margin_figure",
     "new_figure",
+    "path_figure",
     "plot_torque_determinant",
     "plot_workspace",
     "save_figure",
