@@ -13,6 +13,15 @@ ARGUMENTS = {
     "generate_variants.py": lambda tmp: [str(tmp / "variants")],
     "validate_screws.py": lambda tmp: ["200"],
     "browse_grasps.py": lambda tmp: [str(tmp / "grasps.html")],
+    "synthesis_literature.py": lambda tmp: [
+        "--quick",
+        "--workers",
+        "0",
+        "--data",
+        str(tmp / "data"),
+        "--out",
+        str(tmp / "s.md"),
+    ],
 }
 
 

@@ -7,6 +7,7 @@ import pytest
 
 from parallelgrasp.errors import InvalidInput
 from parallelgrasp.kinematics import inverse_kinematics, poses_to_transforms
+from parallelgrasp.model import load_hand
 from parallelgrasp.statics import PAPER_LOAD, Load
 from parallelgrasp.workspace import (
     DEFAULT_RESOLUTION,
@@ -214,3 +215,13 @@ def test_every_reported_solution_of_a_map_is_in_equilibrium(point):
         assert np.all(statics.equilibrium_residual()[reported] < 1e-9)
         assert np.all(statics.fingertip_wrench_residual()[reported] < 1e-9)
         assert np.all(np.isnan(statics.actuation_torques[~reported]))
+
+
+@pytest.mark.parametrize("actuation", ["cable", "full"])
+def test_a_hand_that_reaches_no_pose_maps_to_empty_workspaces(actuation):
+    # a palm so wide that no finger reaches the orientation slice's object (a sweep's edge)
+    hand = load_hand(params={"palm_diameter": 3.6, "object_diameter": 0.5})
+    result = map_workspace(hand, make_slice(hand, "orientation", 7), actuation=actuation)
+    assert result.kinematic_count == 0 and result.feasible_count == 0
+    assert result.feasible_percent == 0.0
+    assert result.statics.equilibrium_residual().shape == (0,)

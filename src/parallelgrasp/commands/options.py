@@ -188,12 +188,19 @@ def add_solver_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+DESIGN_FLAGS = ("K1", "K2", "K3", "delta1", "delta2", "delta3")
+
+
+def design_overrides_from_args(args: argparse.Namespace) -> dict[str, float | None]:
+    """The design flags as :func:`parallelgrasp.statics.hand_design` overrides (None: unset)."""
+    overrides = {name: getattr(args, name) for name in DESIGN_FLAGS}
+    overrides.update(r=args.ratio, mu=args.mu)
+    return overrides
+
+
 def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
     """The model's design with the command-line overrides."""
-    names = ("K1", "K2", "K3", "delta1", "delta2", "delta3")
-    overrides = {name: getattr(args, name) for name in names}
-    overrides.update(r=args.ratio, mu=args.mu)
-    return hand_design(hand, overrides)
+    return hand_design(hand, design_overrides_from_args(args))
 
 
 def load_from_args(args: argparse.Namespace) -> Load:
@@ -206,9 +213,13 @@ def method_from_args(hand: HandModel, args: argparse.Namespace) -> str:
     return resolve_method(hand, args.method)
 
 
-def add_slice_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:
-    """The slice and its grid."""
-    if optional:
+def add_slice_arguments(
+    parser: argparse.ArgumentParser, optional: bool = False, flag: bool = False
+) -> None:
+    """The slice and its grid; ``flag`` names the slice with ``--slice`` (default orientation)."""
+    if flag:
+        parser.add_argument("--slice", choices=SLICES, default="orientation")
+    elif optional:
         parser.add_argument("slice", choices=SLICES, nargs="?", default="orientation")
     else:
         parser.add_argument("slice", choices=SLICES)
@@ -241,18 +252,23 @@ def add_slice_arguments(parser: argparse.ArgumentParser, optional: bool = False)
     )
 
 
+def slice_options_from_args(args: argparse.Namespace) -> dict[str, object]:
+    """The slice options as :func:`parallelgrasp.workspace.make_slice` keywords (its name too)."""
+    if args.slice == "orientation":
+        return {
+            "name": "orientation",
+            "resolution": args.resolution,
+            "z": args.z,
+            "pitch_range": tuple(args.pitch_range),
+            "roll_range": tuple(args.roll_range),
+        }
+    box = None if args.box is None else tuple(args.box)
+    return {"name": "position", "resolution": args.resolution, "box": box}
+
+
 def slice_from_args(hand: HandModel, args: argparse.Namespace) -> WorkspaceSlice:
     """The pose grid of the slice options."""
-    if args.slice == "orientation":
-        return make_slice(
-            hand,
-            "orientation",
-            args.resolution,
-            z=args.z,
-            pitch_range=args.pitch_range,
-            roll_range=args.roll_range,
-        )
-    return make_slice(hand, "position", args.resolution, box=args.box)
+    return make_slice(hand, **slice_options_from_args(args))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -166,14 +166,16 @@ def affine_statics(
     actuation = effort * first_reduction[None, :, None]
 
     force_columns = screws[:, :3, :].reshape(batch, 3, n, s)
-    forces = np.einsum("nikj,nkjb->nkib", force_columns, joint_torques.reshape(batch, n, s, -1))
+    forces = np.einsum(
+        "nikj,nkjb->nkib", force_columns, joint_torques.reshape(batch, n, s, spring.shape[0])
+    )
     inward = positions[:, None, :] - contact_points
     normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
     first, second = tangent_frames(normals)
     normal_force = np.einsum("nki,nkib->nkb", normals, forces)
     tangential = np.stack(
         [np.einsum("nki,nkib->nkb", t, forces) for t in (first, second)], axis=2
-    ).reshape(batch, 2 * n, -1)
+    ).reshape(batch, 2 * n, spring.shape[0])
 
     cables = hand_actuation(hand, "cable").pull_only
     coefficients = np.concatenate([effort[:, cables], actuation, normal_force, tangential], axis=1)

@@ -65,7 +65,7 @@ def solve_general(problem: GraspProblem) -> StaticsResult:
             blocked[lost] = _strictly_feasible(free, x0[lost], null[lost], scale[lost])
     solution *= scale[:, None]
     c = problem.finger_count * problem.components
-    wrenches = solution[:, :c].reshape(problem.batch, problem.finger_count, -1)
+    wrenches = solution[:, :c].reshape(problem.batch, problem.finger_count, problem.components)
     return assemble(
         problem, solution[:, c:], wrenches, ~regular, solved, "conic", limit_blocks=blocked
     )
@@ -77,8 +77,8 @@ def _pieces(problem: GraspProblem, x0: np.ndarray, null: np.ndarray):
     c = n * q
     scales = problem.contact.cone_scales()
     cone = (
-        (x0[:, :c].reshape(-1, n, q) * scales),
-        (null[:, :c].reshape(len(x0), n, q, -1) * scales[:, None]),
+        (x0[:, :c].reshape(len(x0), n, q) * scales),
+        (null[:, :c].reshape(len(x0), n, q, null.shape[-1]) * scales[:, None]),
     )
     actuation = problem.actuation
     pulls = np.flatnonzero(actuation.pull_only)

@@ -130,7 +130,8 @@ def grasp_matrix(frames: np.ndarray, contact_points: np.ndarray, moments: bool) 
         normals = frames[:, :, :1, :]
         columns.append(np.concatenate([np.zeros_like(normals), normals], axis=3))
     wrenches = np.concatenate(columns, axis=2)  # (N, n, q, 6)
-    return wrenches.reshape(len(frames), -1, 6).transpose(0, 2, 1)
+    batch, fingers, rows = wrenches.shape[:3]  # explicit: -1 is ambiguous for no grasps
+    return wrenches.reshape(batch, fingers * rows, 6).transpose(0, 2, 1)
 
 
 def hand_jacobian(

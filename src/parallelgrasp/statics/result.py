@@ -135,7 +135,9 @@ class StaticsResult:
         """``(N,)`` max of |G lambda + F_ext| and |J_h^T lambda - tau|; NaN where unsolved."""
         problem = self.problem
         q = problem.components
-        wrenches = self.contact_wrenches[..., :q].reshape(len(self.feasible), -1)
+        wrenches = self.contact_wrenches[..., :q].reshape(
+            len(self.feasible), problem.finger_count * q
+        )
         body = np.einsum("nij,nj->ni", problem.grasp_matrix, wrenches) + self.external_wrench
         joints = np.einsum("nji,nj->ni", problem.hand_jacobian, wrenches) - self.joint_torques
         residual = np.maximum(np.abs(body).max(axis=1), np.abs(joints).max(axis=1))

@@ -42,7 +42,8 @@ def screw_jacobians(screws: np.ndarray, finger_count: int) -> np.ndarray:
     unknown (zero) and unused by point contacts. NaN screws give NaN Jacobians.
     """
     batch, _, m = screws.shape
-    forces = screws[:, :3, :].reshape(batch, 3, finger_count, -1).transpose(0, 2, 1, 3)
+    forces = screws[:, :3, :].reshape(batch, 3, finger_count, m // finger_count)
+    forces = forces.transpose(0, 2, 1, 3)
     finite = np.all(np.isfinite(forces), axis=(2, 3))
     safe = np.where(finite[..., None, None], forces, np.eye(3))
     finite &= np.linalg.cond(safe) < 1e10  # a degenerate force block: no finger Jacobian

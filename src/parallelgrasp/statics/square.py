@@ -66,8 +66,9 @@ def solve_square(problem: GraspProblem) -> StaticsResult:
     efforts, regular = solve_nonsingular(ja, rhs[..., None])
     singular = ~finite | ~regular
     joint_torques = efforts[..., 0] @ problem.transmission.T + problem.spring_torques
-    force_columns = screws_safe[:, :3, :].reshape(batch, 3, n, -1)
-    forces = np.einsum("nikj,nkj->nki", force_columns, joint_torques.reshape(batch, n, -1))
+    s = screws.shape[2] // n  # explicit sizes: -1 is ambiguous for an empty batch
+    force_columns = screws_safe[:, :3, :].reshape(batch, 3, n, s)
+    forces = np.einsum("nikj,nkj->nki", force_columns, joint_torques.reshape(batch, n, s))
     wrenches = np.einsum("nkci,nki->nkc", problem.frames, forces)
     det_ja = np.where(finite, np.linalg.det(ja), np.nan)
     return assemble(problem, efforts[..., 0], wrenches, singular, ~singular, "square", det_ja)

@@ -1,0 +1,135 @@
+"""The Dask side: a LocalCluster on this machine or an existing cluster, warmed before work.
+
+The compiled loops are cached on disk by numba (``cache=True``); many processes compiling the
+same loop at once race on that cache. The sweep therefore runs one small evaluation before any
+worker starts (in this process, which fills the cache the local workers then only read) and,
+on an existing cluster, on one worker per host before the others get work.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import logging
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from ..design.kernel import worker_count
+from ..errors import InvalidInput
+
+CONNECT_TIMEOUT = "20s"
+
+
+@dataclass(frozen=True)
+class ClusterInfo:
+    """Where the work runs.
+
+    Attributes:
+        scheduler: the scheduler's address.
+        workers: worker processes when the work started; ``threads`` their threads in all.
+        dashboard: the dashboard's link, or a sentence saying why there is none.
+        local: a LocalCluster started for this sweep.
+    """
+
+    scheduler: str
+    workers: int
+    threads: int
+    dashboard: str
+    local: bool
+
+
+def has_bokeh() -> bool:
+    """The Dask dashboard needs bokeh."""
+    return importlib.util.find_spec("bokeh") is not None
+
+
+def default_workers(pending: int) -> int:
+    """One single-thread worker per usable CPU, no more than there are geometries."""
+    return max(1, min(worker_count(), pending))
+
+
+def _dashboard(client, local: bool) -> str:
+    if not has_bokeh():
+        return "no dashboard: bokeh is not installed (pip install 'bokeh>=3.1')"
+    link = client.dashboard_link
+    return link if local else f"{link} (served by the scheduler if it has bokeh)"
+
+
+def _warm_remote(client, warm) -> None:
+    """Run ``warm`` on one worker per host, then on the others (they then read the cache)."""
+    workers = client.scheduler_info(n_workers=-1)["workers"]
+    first_per_host: dict[str, str] = {}
+    for address, info in sorted(workers.items()):
+        first_per_host.setdefault(info.get("host", address), address)
+    leaders = sorted(first_per_host.values())
+    others = sorted(set(workers) - set(leaders))
+    for group in (leaders, others):
+        futures = [
+            client.submit(warm, key=f"parallelgrasp-warm-{address}", workers=[address], pure=False)
+            for address in group
+        ]
+        client.gather(futures)
+
+
+@contextlib.contextmanager
+def dask_client(
+    scheduler: str | None, workers: int | None, warm
+) -> Iterator[tuple[object, ClusterInfo]]:
+    """A client of a LocalCluster (``scheduler`` None) or of the cluster at ``scheduler``.
+
+    Args:
+        scheduler: ``tcp://host:8786`` of an existing cluster, or None for a LocalCluster of
+            single-thread worker processes bound to 127.0.0.1.
+        workers: worker processes of the LocalCluster (default: one per usable CPU).
+        warm: a no-argument callable that runs a tiny evaluation; on an existing cluster it
+            is run on the workers before any work (see the module's docstring).
+
+    Raises:
+        InvalidInput: the scheduler cannot be reached or has no workers; a bad worker count.
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler is None:
+        count = worker_count() if workers is None else int(workers)
+        if count < 1:
+            raise InvalidInput("--workers", f"need at least 1 worker, got {count}")
+        # NUMBA_NUM_THREADS sizes numba's pool in each worker process to its one thread.
+        env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+        cluster = LocalCluster(
+            n_workers=count,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0" if has_bokeh() else None,
+            env=env,
+            silence_logs=logging.ERROR,
+        )
+        try:
+            with Client(cluster) as client:
+                info = ClusterInfo(cluster.scheduler_address, count, count, "", True)
+                yield client, _with_dashboard(info, client)
+        finally:
+            cluster.close()
+        return
+    if workers is not None:
+        raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError, ValueError) as e:
+        raise InvalidInput("--scheduler", f"cannot reach a Dask scheduler at {scheduler}") from e
+    try:
+        workers_info = client.scheduler_info(n_workers=-1)["workers"]
+        if not workers_info:
+            raise InvalidInput("--scheduler", f"the cluster at {scheduler} has no workers")
+        threads = sum(int(w.get("nthreads", 1)) for w in workers_info.values())
+        info = ClusterInfo(scheduler, len(workers_info), threads, "", False)
+        _warm_remote(client, warm)
+        yield client, _with_dashboard(info, client)
+    finally:
+        client.close()
+
+
+def _with_dashboard(info: ClusterInfo, client) -> ClusterInfo:
+    return ClusterInfo(
+        info.scheduler, info.workers, info.threads, _dashboard(client, info.local), info.local
+    )

@@ -1,0 +1,239 @@
+"""``synthesize``: evaluate every geometry of a sweep on Dask and store each as it finishes.
+
+Order of work: check every geometry's xacro arguments (an impossible one is recorded as
+invalid, not computed); evaluate the first valid one at a tiny resolution in this process
+(it checks every setting at once and fills the compiled-code cache before any worker
+starts); create or reopen the store; submit the pending geometries; write each result the
+moment it arrives. A worker lost mid-task makes the scheduler run that task again elsewhere;
+results do not depend on where or in what order the geometries run.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..design.checkpoint import digest
+from ..errors import InvalidInput, ParallelGraspError
+from .cluster import ClusterInfo, dask_client, default_workers
+from .evaluate import Settings, evaluate, evaluate_task, load_geometry, model_reference
+from .store import STORE_NAME, SweepStore
+from .sweep import Sweep
+
+
+class GeometryFailed(ParallelGraspError):
+    """A geometry's task failed on the cluster (a bug, or workers lost too often)."""
+
+    def __init__(self, values: dict[str, float], detail: str) -> None:
+        self.values = values
+        self.detail = detail
+        text = ", ".join(f"{k}={v:g}" for k, v in values.items())
+        super().__init__(f"geometry {text} failed on the cluster: {detail}")
+
+
+@dataclass(frozen=True)
+class SynthesisRun:
+    """What a call of :func:`synthesize` did.
+
+    Attributes:
+        sweep: the geometries; ``settings`` how each was evaluated.
+        store: the store holding the results (``store.dataset()`` reads them).
+        computed: geometries evaluated by this call (not those found in a resumed store).
+        seconds: wall time of this call's evaluations (cluster start included).
+        work_seconds: from the first geometry submitted to the last stored (no start-up).
+        cluster: where the work ran (None when nothing was pending or it ran in-process).
+        model_digest: a digest of the first valid geometry's URDF (identifies the model).
+    """
+
+    sweep: Sweep
+    settings: Settings
+    store: SweepStore
+    computed: int
+    seconds: float
+    cluster: ClusterInfo | None
+    model_digest: str = field(default="")
+    work_seconds: float = 0.0
+
+    @property
+    def geometries_per_second(self) -> float:
+        """Geometries computed by this call over its work time (0 when none were)."""
+        if not self.computed or self.work_seconds <= 0:
+            return 0.0
+        return self.computed / self.work_seconds
+
+
+def _first_valid(sweep: Sweep, reasons: dict[tuple[int, ...], str]) -> tuple[int, ...]:
+    for index in sweep.indices():
+        if index not in reasons:
+            return index
+    first = next(iter(reasons.values()))
+    raise InvalidInput("--vary", f"every geometry of the sweep is invalid, e.g. {first}")
+
+
+def _identity(sweep: Sweep, settings: Settings, model_digest: str) -> dict[str, object]:
+    return {
+        "command": "synthesize",
+        "model": model_reference(sweep.model),
+        "model URDF (first valid geometry)": model_digest,
+        "fixed parameters": dict(sweep.fixed),
+        "varied parameters": {v.name: list(v.values) for v in sweep.varied},
+        "settings": settings.describe(),
+    }
+
+
+def prepare(
+    sweep: Sweep, settings: Settings, out: str | Path, resume: bool
+) -> tuple[SweepStore, str, Callable[[], object], Callable[[], None]]:
+    """Check everything, warm the compiled loops, check the store to create or resume.
+
+    Returns:
+        The store, the model digest, the warm-up callable (for an existing cluster) and a
+        callable that creates the store (or reopens it) and records the invalid geometries.
+
+    Raises:
+        ParallelGraspError subclasses: a bad setting, every geometry invalid, an existing
+            store without ``resume`` (or none with it), a store of another sweep.
+    """
+    folder = Path(out)
+    reasons = {}
+    for index in sweep.indices():
+        reason = sweep.invalid_reason(index)
+        if reason is not None:
+            reasons[index] = reason
+    first = _first_valid(sweep, reasons)
+    reference = model_reference(sweep.model)
+    parameters = sweep.parameters_at(first)
+    hand = load_geometry(reference, parameters)
+    warm_settings = settings.warm(hand)
+    warm = functools.partial(evaluate_task, reference, parameters, warm_settings)
+    evaluate(reference, parameters, warm_settings)  # raises on a bad setting, fills the cache
+    design_names = None
+    if settings.search == "springs":
+        from ..design import design_space
+
+        design_names = design_space(hand).names
+    store = SweepStore(folder, sweep, design_names)
+    model_digest = digest(hand.urdf)
+    identity = _identity(sweep, settings, model_digest)
+    if resume:
+        store.open_existing(identity)
+    elif store.path.exists():
+        raise InvalidInput(
+            "--out", f"{folder} already holds {STORE_NAME}: add --resume or choose another"
+        )
+
+    def open_store() -> None:
+        if not resume:
+            store.create(identity)
+        for index, reason in reasons.items():
+            store.mark_invalid(index, reason)
+
+    return store, model_digest, warm, open_store
+
+
+def synthesize(
+    sweep: Sweep,
+    settings: Settings,
+    out: str | Path,
+    *,
+    resume: bool = False,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = False,
+    stream=None,
+    on_result: Callable[[tuple[int, ...], dict, object], None] | None = None,
+) -> SynthesisRun:
+    """Evaluate every geometry of ``sweep`` and store the results in ``out``.
+
+    Args:
+        sweep: the geometries.
+        settings: how each is mapped (and searched).
+        out: the output folder (the store is ``out/synthesis.zarr``).
+        resume: continue the sweep stored in ``out``, computing only what it lacks.
+        scheduler: address of an existing Dask scheduler; None starts a LocalCluster.
+        workers: LocalCluster worker processes (default: one per usable CPU, at most one per
+            pending geometry); ``0`` evaluates in this process, without Dask.
+        progress: a progress bar and the dashboard link on ``stream``.
+        stream: where progress goes (stderr by default).
+        on_result: called after each stored geometry with its index, record and the Dask
+            client (None in-process); for tests and tools.
+
+    Raises:
+        ParallelGraspError subclasses: see :func:`prepare`; GeometryFailed when a task fails.
+    """
+    stream = stream or sys.stderr
+    if workers is not None and scheduler is not None:
+        raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")
+    if workers is not None and workers < 0:
+        raise InvalidInput("--workers", f"need 0 (in this process) or more, got {workers}")
+    store, model_digest, warm, open_store = prepare(sweep, settings, out, resume)
+    started = time.perf_counter()
+    cluster, work = None, 0.0
+    if workers == 0 or (resume and not store.pending()):
+        open_store()
+        pending = store.pending()
+        work = _run_inline(sweep, settings, store, pending, progress, stream, on_result)
+    else:
+        pending = store.pending() if resume else list(sweep.indices())  # invalid ones too
+        count = default_workers(len(pending)) if workers is None and scheduler is None else workers
+        with dask_client(scheduler, count, warm) as (client, cluster):
+            open_store()  # only once the cluster is up: a failed start leaves no store
+            pending = store.pending()
+            if progress:
+                print(f"dask: {cluster.workers} workers; {cluster.dashboard}", file=stream)
+            work = _run_on_cluster(
+                client, sweep, settings, store, pending, progress, stream, on_result
+            )
+    store.mark_complete()
+    seconds = time.perf_counter() - started
+    return SynthesisRun(sweep, settings, store, len(pending), seconds, cluster, model_digest, work)
+
+
+def _bar(total: int, progress: bool, stream):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="geometries", unit="g", file=stream, disable=not progress)
+
+
+def _run_inline(sweep, settings, store, pending, progress, stream, on_result) -> float:
+    started = time.perf_counter()
+    reference = model_reference(sweep.model)
+    with _bar(len(pending), progress, stream) as bar:
+        for index in pending:
+            record = evaluate_task(reference, sweep.parameters_at(index), settings)
+            store.write(index, record)
+            bar.update()
+            if on_result is not None:
+                on_result(index, record, None)
+    return time.perf_counter() - started
+
+
+def _run_on_cluster(client, sweep, settings, store, pending, progress, stream, on_result) -> float:
+    from distributed import as_completed
+
+    started = time.perf_counter()
+    reference = model_reference(sweep.model)
+    token = digest(repr((reference, sweep, settings)))
+    futures = {}
+    for index in pending:
+        key = f"parallelgrasp-geometry-{token}-{'-'.join(map(str, index))}"
+        future = client.submit(
+            evaluate_task, reference, sweep.parameters_at(index), settings, key=key, pure=False
+        )
+        futures[future.key] = (future, index)
+    with _bar(len(pending), progress, stream) as bar:
+        for future in as_completed([f for f, _ in futures.values()]):
+            index = futures[future.key][1]
+            try:
+                record = future.result()
+            except Exception as e:  # KilledWorker, a bug in a worker: name the geometry
+                raise GeometryFailed(sweep.values_at(index), f"{type(e).__name__}: {e}") from e
+            store.write(index, record)
+            bar.update()
+            if on_result is not None:
+                on_result(index, record, client)
+    return time.perf_counter() - started
