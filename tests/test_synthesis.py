@@ -118,13 +118,19 @@ def test_command_line_errors_are_one_line(capfd, tmp_path):
 
 
 def test_every_cell_equals_workspace_and_explore_run_alone(capfd, tmp_path):
+    from distributed import LocalCluster
+
     out = tmp_path / "sweep"
-    summary = run_json(
-        capfd, "synthesize", *VARY, *SMALL, *SPRINGS, "--out", str(out), "--workers", "2"
-    )
+    # an existing cluster, reached by --scheduler (the warm-up then runs on its workers)
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                      dashboard_address=None) as cluster:  # fmt: skip
+        address = cluster.scheduler_address
+        summary = run_json(capfd, "synthesize", *VARY, *SMALL, *SPRINGS, "--out", str(out),
+                           "--scheduler", address)  # fmt: skip
     assert summary["parameters"] == ["palm_diameter", "object_diameter"]
     assert summary["values"] == [[1.8, 2.4], [0.75, 2.1]]
-    assert summary["geometries"] == 4 and summary["computed"] == 3 and summary["workers"] == 2
+    assert summary["geometries"] == 4 and summary["computed"] == 3
+    assert summary["workers"] == 2 and summary["scheduler"] == address
     assert [item["values"] for item in summary["invalid"]] == [
         {"palm_diameter": 1.8, "object_diameter": 2.1}]  # fmt: skip
     assert "wider than the palm" in summary["invalid"][0]["reason"]
@@ -268,3 +274,10 @@ def test_a_lost_worker_is_replaced_and_the_dataset_is_the_same(tmp_path, referen
     assert any(worker["hits"] >= 1 for worker in report["stats"].values())
     assert report["killed"]["pid"] not in {w["pid"] for w in report["stats"].values()}
     assert stored(out).identical(reference)
+
+
+def test_without_bokeh_the_dashboard_is_said_to_be_absent(monkeypatch):
+    from parallelgrasp.synthesis import cluster
+
+    monkeypatch.setattr(cluster, "has_bokeh", lambda: False)
+    assert "bokeh is not installed" in cluster._dashboard(None, True)

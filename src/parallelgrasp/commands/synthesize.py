@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shlex
 import sys
 from pathlib import Path
@@ -17,6 +18,7 @@ from ..model import load_hand
 from ..synthesis import SEARCHES, Settings, make_sweep, parse_vary, synthesize
 from ..synthesis.figures import write_heat_maps
 from ..synthesis.summary import sweep_summary
+from ..workspace import PAPER_Z
 from .options import (
     add_model_arguments,
     add_slice_arguments,
@@ -117,6 +119,14 @@ def view_command(args: argparse.Namespace, best: dict) -> str:
         words += ["--set", f"{name}={value}"]
     if args.resolution is not None:
         words += ["--resolution", str(args.resolution)]
+    options = slice_options_from_args(args)
+    if options.get("box") is not None:
+        words += ["--box", *(f"{v:g}" for v in options["box"])]
+    for flag, key in (("--pitch-range", "pitch_range"), ("--roll-range", "roll_range")):
+        if key in options and tuple(options[key]) != (-0.5 * math.pi, 0.5 * math.pi):
+            words += [flag, *(f"{v:.17g}" for v in options[key])]
+    if options.get("z", PAPER_Z) != PAPER_Z:
+        words += ["--z", f"{options['z']:.17g}"]
     design = best.get("best_design") or {
         k: v for k, v in design_overrides_from_args(args).items() if v is not None
     }
@@ -167,6 +177,7 @@ def run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         workers=args.workers,
         progress=not args.json and sys.stderr.isatty(),
+        announce=not args.json,
     )
     dataset = result.store.dataset()
     summary = sweep_summary(result, dataset)

@@ -144,6 +144,7 @@ def synthesize(
     scheduler: str | None = None,
     workers: int | None = None,
     progress: bool = False,
+    announce: bool = False,
     stream=None,
     on_result: Callable[[tuple[int, ...], dict, object], None] | None = None,
 ) -> SynthesisRun:
@@ -157,7 +158,8 @@ def synthesize(
         scheduler: address of an existing Dask scheduler; None starts a LocalCluster.
         workers: LocalCluster worker processes (default: one per usable CPU, at most one per
             pending geometry); ``0`` evaluates in this process, without Dask.
-        progress: a progress bar and the dashboard link on ``stream``.
+        progress: a progress bar on ``stream``.
+        announce: print the workers and the dashboard link (or why there is none) there.
         stream: where progress goes (stderr by default).
         on_result: called after each stored geometry with its index, record and the Dask
             client (None in-process); for tests and tools.
@@ -183,7 +185,7 @@ def synthesize(
         with dask_client(scheduler, count, warm) as (client, cluster):
             open_store()  # only once the cluster is up: a failed start leaves no store
             pending = store.pending()
-            if progress:
+            if announce or progress:
                 print(f"dask: {cluster.workers} workers; {cluster.dashboard}", file=stream)
             work = _run_on_cluster(
                 client, sweep, settings, store, pending, progress, stream, on_result
