@@ -42,7 +42,8 @@ def main() -> None:
         shutil.copyfile(data / link, target.parent / name)
         markdown = markdown.replace(f"]({link})", f"]({name})")
     seconds = time.perf_counter() - started
-    block = f"{BEGIN}\n## {section['title']}\n\n{markdown}\n\nComputed in {seconds:.0f} s.\n{END}"
+    note = f"This run: {seconds:.0f} s (sweeps already stored in --data are resumed, not redone)."
+    block = f"{BEGIN}\n## {section['title']}\n\n{markdown}\n\n{note}\n{END}"
     text = target.read_text() if target.exists() else "# Dimensional synthesis\n\n" + BEGIN + END
     if BEGIN not in text or END not in text:
         raise SystemExit(f"{target} has no {BEGIN} ... {END} markers")

@@ -3,7 +3,8 @@
 The compiled loops are cached on disk by numba (``cache=True``); many processes compiling the
 same loop at once race on that cache. The sweep therefore runs one small evaluation before any
 worker starts (in this process, which fills the cache the local workers then only read) and,
-on an existing cluster, on one worker per host before the others get work.
+on an existing cluster, on one worker per host before the others. Every worker runs that
+evaluation once before the sweep's work, so imports and cache loads are not counted as work.
 """
 
 from __future__ import annotations
@@ -53,6 +54,16 @@ def _dashboard(client, local: bool) -> str:
         return "no dashboard: bokeh is not installed (pip install 'bokeh>=3.1')"
     link = client.dashboard_link
     return link if local else f"{link} (served by the scheduler if it has bokeh)"
+
+
+def _warm_all(client, warm) -> None:
+    """Run ``warm`` on every worker at once (imports and the cached loops load before work)."""
+    addresses = sorted(client.scheduler_info(n_workers=-1)["workers"])
+    futures = [
+        client.submit(warm, key=f"parallelgrasp-warm-{address}", workers=[address], pure=False)
+        for address in addresses
+    ]
+    client.gather(futures)
 
 
 def _warm_remote(client, warm) -> None:
@@ -106,6 +117,8 @@ def dask_client(
         )
         try:
             with Client(cluster) as client:
+                # the cache is warm: the workers only import and load it, all at once
+                _warm_all(client, warm)
                 info = ClusterInfo(cluster.scheduler_address, count, count, "", True)
                 yield client, _with_dashboard(info, client)
         finally:

@@ -133,6 +133,7 @@ def palm_rows(study: StudySweep, finger_length: float) -> list[dict[str, object]
         for measure in MEASURES:
             best = _argmax(_values(study.dataset, measure)[:, j])
             row[measure] = None if best is None else float(palms[best])
+            row[f"{measure}_at_edge"] = best in (0, len(palms) - 1)
         rows.append(row)
     return rows
 
@@ -161,20 +162,29 @@ def link_rows(study: StudySweep) -> list[dict[str, object]]:
             values = _values(study.dataset, measure)[cells[:, 0], cells[:, 1]]
             best = _argmax(values)
             row[measure] = None if best is None else float(ratios[best])
+            row[f"{measure}_at_edge"] = best is not None and ratios[best] in (
+                ratios.min(),
+                ratios.max(),
+            )
         rows.append(row)
     return rows
 
 
-def _palm_verdict(row: dict) -> str:
-    found = row["kinematic_count"]
+EDGE = " (at the sweep's edge)"
+
+
+def _palm_verdict(row: dict, measure: str = "kinematic_count") -> str:
+    found = row[measure]
     if found is None:
         return "no reachable geometry"
     if abs(found - row["predicted"]) <= row["tolerance"] + 1e-9:
         return "agrees"
-    return "larger palm" if found > row["predicted"] else "smaller palm"
+    text = "larger palm" if found > row["predicted"] else "smaller palm"
+    return text + (EDGE if row[f"{measure}_at_edge"] else "")
 
 
-def _ratio_verdict(found: float | None, ratios: list[float]) -> str:
+def _ratio_verdict(row: dict, measure: str) -> str:
+    found, ratios = row[measure], row["ratios"]
     if found is None:
         return "no reachable geometry"
     lo, hi = RATIO_CLAIM
@@ -183,7 +193,8 @@ def _ratio_verdict(found: float | None, ratios: list[float]) -> str:
     near = inside or [min(ratios, key=lambda r: min(abs(r - lo), abs(r - hi)))]
     if lo <= found <= hi or found in near:
         return "agrees"
-    return "longer distal" if found > hi else "shorter distal"
+    text = "longer distal" if found > hi else "shorter distal"
+    return text + (EDGE if row[f"{measure}_at_edge"] else "")
 
 
 def _fmt(value: float | None, digits: str = ".3g") -> str:
@@ -207,14 +218,15 @@ def section_markdown(rows: list[dict], finger_length: float, quick: bool) -> str
         "kinematic workspace lies within one grid step of D_o + L.",
         "",
         "| slice | D_o | D_o + L | best D_b: kinematic | best D_b: feasible | best D_b: share "
-        "| verdict (kinematic) |",
-        "|---|---:|---:|---:|---:|---:|---|",
+        "| verdict (kinematic) | verdict (feasible) |",
+        "|---|---:|---:|---:|---:|---:|---|---|",
     ]
     for row in (r for r in rows if r["claim"] == "palm"):
         lines.append(
             f"| {row['slice']} | {row['object_diameter']:.3g} | {row['predicted']:.3g} | "
             f"{_fmt(row['kinematic_count'])} | {_fmt(row['feasible_count'])} | "
-            f"{_fmt(row['feasible_percent'])} | {_palm_verdict(row)} |"
+            f"{_fmt(row['feasible_percent'])} | {_palm_verdict(row)} | "
+            f"{_palm_verdict(row, 'feasible_count')} |"
         )
     lines += [
         "",
@@ -231,8 +243,7 @@ def section_markdown(rows: list[dict], finger_length: float, quick: bool) -> str
             f"| {row['slice']} | {row['total_length']:.3g} | {grid} | "
             f"{_fmt(row['kinematic_count'])} | {_fmt(row['feasible_count'])} | "
             f"{_fmt(row['feasible_percent'])} | "
-            f"{_ratio_verdict(row['kinematic_count'], row['ratios'])} | "
-            f"{_ratio_verdict(row['feasible_count'], row['ratios'])} |"
+            f"{_ratio_verdict(row, 'kinematic_count')} | {_ratio_verdict(row, 'feasible_count')} |"
         )
     lines += ["", summary_sentences(rows)]
     return "\n".join(lines)
@@ -244,17 +255,21 @@ def summary_sentences(rows: list[dict]) -> str:
     for slice_name in ("orientation", "position"):
         palm = [r for r in rows if r["claim"] == "palm" and r["slice"] == slice_name]
         links = [r for r in rows if r["claim"] == "links" and r["slice"] == slice_name]
-        agree = sum(_palm_verdict(r) == "agrees" for r in palm)
-        verdicts = {_palm_verdict(r) for r in palm} - {"agrees"}
-        sentences.append(
-            f"{slice_name.capitalize()} slice, palm: {agree} of {len(palm)} object sizes agree "
-            "with D_o + L" + (f"; otherwise {', '.join(sorted(verdicts))}." if verdicts else ".")
-        )
+        for measure in ("kinematic_count", "feasible_count"):
+            agree = sum(_palm_verdict(r, measure) == "agrees" for r in palm)
+            verdicts = {_palm_verdict(r, measure) for r in palm} - {"agrees"}
+            found = [r[measure] - r["object_diameter"] for r in palm if r[measure] is not None]
+            offsets = f" (best D_b - D_o: {', '.join(f'{v:.2g}' for v in found)})"
+            sentences.append(
+                f"{slice_name.capitalize()} slice, palm ({MEASURES[measure]}): {agree} of "
+                f"{len(palm)} object sizes agree with D_o + L{offsets}"
+                + (f"; otherwise {', '.join(sorted(verdicts))}." if verdicts else ".")
+            )
         for measure in ("kinematic_count", "feasible_count"):
             found = [r[measure] for r in links if r[measure] is not None]
             if not found:
                 continue
-            inside = sum(_ratio_verdict(r[measure], r["ratios"]) == "agrees" for r in links)
+            inside = sum(_ratio_verdict(r, measure) == "agrees" for r in links)
             sentences.append(
                 f"{slice_name.capitalize()} slice, links ({MEASURES[measure]}): best d/l from "
                 f"{min(found):.2f} to {max(found):.2f} over the finger lengths; {inside} of "
