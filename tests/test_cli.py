@@ -84,6 +84,7 @@ def test_every_method_option_offers_the_kinematics_vocabulary():
         "explore",
         "indices",
         "view",
+        "synthesize",
         "forward",
         "manipulate",
     }

@@ -12,6 +12,7 @@ from . import (
     reproduce,
     screws,
     statics,
+    synthesize,
     view,
     workspace,
 )
@@ -29,5 +30,6 @@ COMMANDS = (
     view,
     forward,
     manipulate,
+    synthesize,
     reproduce,
 )

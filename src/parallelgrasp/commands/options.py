@@ -286,12 +286,19 @@ def add_solver_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+DESIGN_FLAGS = ("K1", "K2", "K3", "delta1", "delta2", "delta3")
+
+
+def design_overrides_from_args(args: argparse.Namespace) -> dict[str, float | None]:
+    """The design flags as :func:`parallelgrasp.statics.hand_design` overrides (None: unset)."""
+    overrides = {name: getattr(args, name) for name in DESIGN_FLAGS}
+    overrides.update(r=args.ratio, mu=args.mu)
+    return overrides
+
+
 def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
     """The model's design with the command-line overrides."""
-    names = ("K1", "K2", "K3", "delta1", "delta2", "delta3")
-    overrides = {name: getattr(args, name) for name in names}
-    overrides.update(r=args.ratio, mu=args.mu)
-    return hand_design(hand, overrides)
+    return hand_design(hand, design_overrides_from_args(args))
 
 
 def load_from_args(args: argparse.Namespace, hand: HandModel | None = None) -> Load:
@@ -326,9 +333,13 @@ def method_from_args(hand: HandModel, args: argparse.Namespace) -> str:
     return resolve_method(hand, args.method)
 
 
-def add_slice_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:
-    """The slice and its grid."""
-    if optional:
+def add_slice_arguments(
+    parser: argparse.ArgumentParser, optional: bool = False, flag: bool = False
+) -> None:
+    """The slice and its grid; ``flag`` names the slice with ``--slice`` (default orientation)."""
+    if flag:
+        parser.add_argument("--slice", choices=SLICES, default="orientation")
+    elif optional:
         parser.add_argument("slice", choices=SLICES, nargs="?", default="orientation")
     else:
         parser.add_argument("slice", choices=SLICES)
@@ -365,6 +376,26 @@ SLICE_OPTIONS = {
 }
 
 
+def slice_options_from_args(args: argparse.Namespace) -> dict[str, object]:
+    """The slice options as :func:`parallelgrasp.workspace.make_slice` keywords (its name too).
+
+    Raises:
+        InvalidInput: an option of the other slice.
+    """
+    options: dict[str, object] = {"name": args.slice}
+    for name, options_of in SLICE_OPTIONS.items():
+        for dest, flag in options_of.items():
+            value = getattr(args, dest, None)
+            if value is None:
+                continue
+            if name != args.slice:
+                raise InvalidInput(flag, f"applies to the {name} slice, not the {args.slice} one")
+            options[dest] = tuple(value) if isinstance(value, list) else value
+    resolution = DEFAULT_RESOLUTION[args.slice] if args.resolution is None else args.resolution
+    options["resolution"] = resolution
+    return options
+
+
 def slice_from_args(
     hand: HandModel, args: argparse.Namespace, bytes_per_pose: int | None = None
 ) -> WorkspaceSlice:
@@ -379,16 +410,8 @@ def slice_from_args(
     Raises:
         InvalidInput: an option of the other slice, or a grid too large for the memory.
     """
-    options = {}
-    for name, options_of in SLICE_OPTIONS.items():
-        for dest, flag in options_of.items():
-            value = getattr(args, dest, None)
-            if value is None:
-                continue
-            if name != args.slice:
-                raise InvalidInput(flag, f"applies to the {name} slice, not the {args.slice} one")
-            options[dest] = value
-    resolution = DEFAULT_RESOLUTION[args.slice] if args.resolution is None else args.resolution
+    options = slice_options_from_args(args)
+    resolution = options["resolution"]
     poses = resolution ** (2 if args.slice == "orientation" else 3) if resolution > 0 else 0
     if bytes_per_pose is None:
         contact = getattr(args, "contact", None) or hand.contact_model  # the model's by default
@@ -399,7 +422,7 @@ def slice_from_args(
         poses * bytes_per_pose,
         "use a coarser --resolution",
     )
-    return make_slice(hand, args.slice, resolution, **options)
+    return make_slice(hand, **options)
 
 
 # ---------------------------------------------------------------------------------------------
