@@ -187,7 +187,7 @@ class ClosedLoop:
         import pinocchio as pin
 
         previous, length = np.inf, np.inf
-        kept = None
+        kept, factor = None, None
         for iteration in range(max_iterations + 1):
             residual, jacobian = self.evaluate(q, targets)
             size = float(np.abs(residual).max())
@@ -198,8 +198,8 @@ class ClosedLoop:
             if iteration == max_iterations:
                 break
             previous = size
-            step = _step(jacobian, residual)
-            length = float(np.linalg.norm(step))
+            step, factor = _step(jacobian, residual)
+            length = float(np.sqrt(step @ step))
             if not np.isfinite(length):
                 break
             if length > trust_radius:
@@ -207,34 +207,40 @@ class ClosedLoop:
             q = pin.integrate(self.model, q, step)
         q, size, residual, jacobian, _ = kept
         return NewtonResult(
-            q, size <= tolerance, residual, iteration, _singular_ratio(jacobian),
+            q, size <= tolerance, residual, iteration, _singular_ratio(jacobian, factor),
             bool(length < STATIONARY_STEP),
         )  # fmt: skip
 
 
-def _step(jacobian: np.ndarray, residual: np.ndarray) -> np.ndarray:
-    """The Newton step ``-J^+ F`` (a direct solve when J is square and regular)."""
+def _step(jacobian: np.ndarray, residual: np.ndarray) -> tuple[np.ndarray, tuple | None]:
+    """The Newton step ``-J^+ F`` and, for a square J, its LU factors and 1-norm.
+
+    A square regular J is solved by LAPACK's ``dgesv`` directly (numpy's ``solve`` costs
+    several times more for a 15 x 15 system); anything else in the least-squares sense.
+    """
+    from scipy.linalg import lapack
+
     if jacobian.shape[0] == jacobian.shape[1]:
-        try:
-            return -np.linalg.solve(jacobian, residual)
-        except np.linalg.LinAlgError:
-            pass
-    return -np.linalg.lstsq(jacobian, residual, rcond=None)[0]
+        lu, _, solution, info = lapack.dgesv(jacobian, -residual)
+        if info == 0:
+            return solution, (lu, float(np.abs(jacobian).sum(axis=0).max()))
+    return -np.linalg.lstsq(jacobian, residual, rcond=None)[0], None
 
 
-def _singular_ratio(jacobian: np.ndarray) -> float:
+def _singular_ratio(jacobian: np.ndarray, factor: tuple | None = None) -> float:
     """sigma_min / sigma_max over the rank a regular J has (min of its two sizes).
 
-    A square J is first bounded cheaply, ``sigma_min / sigma_max >= 1 / (|J|_F |J^-1|_F)``;
-    the SVD is taken only where that bound does not clear ``SINGULAR_RATIO``.
+    ``factor``: the LU factors and 1-norm of the Jacobian of the last Newton step (within the
+    last step of this one): LAPACK's ``dgecon`` estimates its reciprocal 1-norm condition,
+    which is within a factor of the size of the 2-norm ratio. Only where that estimate does
+    not clear ``SINGULAR_RATIO`` by the factor is the SVD of this J taken.
     """
-    if jacobian.shape[0] == jacobian.shape[1]:
-        try:
-            inverse = np.linalg.inv(jacobian)
-        except np.linalg.LinAlgError:
-            return 0.0
-        bound = 1.0 / (np.linalg.norm(jacobian) * np.linalg.norm(inverse))
-        if bound >= SINGULAR_RATIO:
-            return float(bound)
+    from scipy.linalg import lapack
+
+    size = min(jacobian.shape)
+    if factor is not None:
+        rcond, info = lapack.dgecon(*factor)
+        if info == 0 and rcond / size >= 10.0 * SINGULAR_RATIO:
+            return float(rcond / size)
     values = np.linalg.svd(jacobian, compute_uv=False)
-    return float(values[min(jacobian.shape) - 1] / values[0]) if values[0] > 0 else 0.0
+    return float(values[size - 1] / values[0]) if values[0] > 0 else 0.0
