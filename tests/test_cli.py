@@ -78,7 +78,9 @@ def test_every_method_option_offers_the_kinematics_vocabulary():
         for action in command._actions
         if action.dest == "method" and tuple(action.choices) == METHODS
     }
-    assert offering == {"statics", "workspace", "explore", "indices", "view"}
+    assert offering == {
+        "statics", "workspace", "explore", "indices", "view", "forward", "manipulate",
+    }  # fmt: skip
 
 
 def test_screws_json_has_exactly_the_documented_keys(capfd):
