@@ -86,12 +86,12 @@ def test_unwritable_output_is_one_line_and_exit_2(tmp_path, capsys):
 
 def test_existing_report_survives_a_failed_run(tmp_path, monkeypatch, capsys):
     (tmp_path / "report.md").write_text("previous report\n")
-    from parallelgrasp import report
+    from parallelgrasp.report import job  # where the job looks the figure writer up
 
     def broken(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(report, "write_figures", broken)
+    monkeypatch.setattr(job, "write_figures", broken)
     assert main(["reproduce", "--out", str(tmp_path), "--quick"]) == 2
     assert (tmp_path / "report.md").read_text() == "previous report\n"
     assert not any(p.name.startswith(".reproduce-") for p in tmp_path.iterdir())

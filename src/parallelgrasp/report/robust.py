@@ -19,12 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .design import PAPER_DESIGNS, design_grid, design_space, explore
-from .indices import grasp_indices, roc_auc
-from .model import HandModel
-from .quality import grasp_quality
-from .statics import PAPER_LOAD, LoadBox, hand_design
-from .workspace import make_slice, map_workspace, reachable_grasps
+from ..design import PAPER_DESIGNS, design_grid, design_space, explore
+from ..indices import grasp_indices, roc_auc
+from ..model import HandModel
+from ..quality import grasp_quality
+from ..statics import PAPER_LOAD, LoadBox, hand_design
+from ..workspace import make_slice, map_workspace, reachable_grasps
 
 BOX = LoadBox(np.array([0.2, 0.2, 0.2, 0.0, 0.0, 0.0]))  # 20 % of the weight on every axis
 RESOLUTION = {"orientation": 91, "position": 31}
@@ -200,7 +200,7 @@ def _markdown(map_rows, prediction, search) -> str:
 
 def robust_section(hand: HandModel, quick: bool, progress, folder: Path) -> dict[str, object]:
     """The section: maps under the load box, robust search, index prediction, one figure."""
-    from . import plots
+    from .. import plots
 
     progress.total += STEPS
     resolution = QUICK_RESOLUTION if quick else RESOLUTION
