@@ -206,6 +206,17 @@ def test_forward_from_the_home_grasp_by_default():
     np.testing.assert_allclose(result.statics.efforts, path.statics.efforts, atol=1e-9)
 
 
+def test_forward_starts_from_the_model_own_home_grasp():
+    from parallelgrasp import load_hand
+    from parallelgrasp.workspace import home_pose
+
+    hand = load_hand("trifinger")  # its home grasp is far from the paper's (0, 0, 1.15)
+    pose = home_pose(hand) + np.array([0.0025, 0.0, 0.0, 0.0, 0.0, 0.02])
+    path = evaluate_path(hand, pose[None])
+    result = forward(hand, path.actuator_positions[0])
+    np.testing.assert_allclose(result.solution.pose, pose, atol=1e-10)
+
+
 def test_forward_says_no_solution_or_singular():
     hand = paper_hand()
     with pytest.raises(ForwardFailure, match="no solution") as info:

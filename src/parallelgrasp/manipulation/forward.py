@@ -24,7 +24,8 @@ from ..kinematics import (
 )
 from ..model import HandModel
 from ..statics import StaticsResult
-from .conditions import HOME_POSE, Conditions, actuator_coordinates
+from ..workspace import home_pose
+from .conditions import Conditions, actuator_coordinates
 from .evaluate import grasp_statics, limit_reasons, statics_reasons
 from .loop import SINGULAR_RATIO, ClosedLoop, ForwardFailure, NewtonResult
 
@@ -75,7 +76,7 @@ def near_configuration(
     Raises:
         UnreachablePose: the pose is outside the kinematic workspace.
     """
-    pose = as_batch(HOME_POSE if near is None else near, "near", (6,))
+    pose = as_batch(home_pose(hand) if near is None else near, "near", (6,))
     position, rotation = poses_to_transforms(pose)
     ik = inverse_kinematics(
         hand, position, rotation, method=conditions.method, joint_limits=conditions.joint_limits
