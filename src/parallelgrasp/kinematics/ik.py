@@ -186,6 +186,33 @@ def loop_residual(hand: HandModel, joint_angles: object, method: str = "pinocchi
     return np.sum((tips[:, i] - tips[:, j]) ** 2, axis=-1) - target
 
 
+def contact_constraints(hand: HandModel) -> list[tuple[object, object]]:
+    """Per finger a Pinocchio ``RigidConstraintModel`` (CONTACT_3D) and its data.
+
+    Each ties the fingertip frame to the object's contact frame (the finger's ``tip_frame``
+    and ``contact_frame``): the residual is ``-c1Mc2.translation`` in the tip frame and
+    ``pinocchio.getConstraintJacobian`` its Jacobian.
+    """
+    import pinocchio as pin
+
+    model = hand.model
+    constraints = []
+    for finger in hand.fingers:
+        tip = model.frames[model.getFrameId(finger.tip_frame)]
+        contact = model.frames[model.getFrameId(finger.contact_frame)]
+        constraint = pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_3D,
+            model,
+            tip.parentJoint,
+            tip.placement,
+            contact.parentJoint,
+            contact.placement,
+            pin.LOCAL,
+        )
+        constraints.append((constraint, constraint.createData()))
+    return constraints
+
+
 def contact_constraint_residual(
     hand: HandModel, joint_angles: object, positions: object, rotations: object
 ) -> np.ndarray:
@@ -206,20 +233,7 @@ def contact_constraint_residual(
     rotations = check_rotations(rotations)
     model = hand.model
     data = model.createData()
-    constraints = []
-    for finger in hand.fingers:
-        tip = model.frames[model.getFrameId(finger.tip_frame)]
-        contact = model.frames[model.getFrameId(finger.contact_frame)]
-        constraint = pin.RigidConstraintModel(
-            pin.ContactType.CONTACT_3D,
-            model,
-            tip.parentJoint,
-            tip.placement,
-            contact.parentJoint,
-            contact.placement,
-            pin.LOCAL,
-        )
-        constraints.append((constraint, constraint.createData()))
+    constraints = contact_constraints(hand)
     gaps = np.empty((len(joint_angles), hand.finger_count, 3))
     for i, (angles, p, rotation) in enumerate(zip(joint_angles, positions, rotations, strict=True)):
         quaternion = pin.Quaternion(rotation).coeffs()  # x, y, z, w

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParallelGraspError
+from ..kinematics.ik import contact_constraints
 from ..model import HandModel
 from ..statics import Actuation
 
@@ -70,34 +71,6 @@ class NewtonResult:
     iterations: int
     singular_ratio: float
     stationary: bool = False
-
-
-def contact_constraints(hand: HandModel) -> list[tuple[object, object]]:
-    """Per finger a Pinocchio ``RigidConstraintModel`` (CONTACT_3D) and its data.
-
-    Each ties the fingertip frame to the object's contact frame (the finger's ``tip_frame``
-    and ``contact_frame``), as :func:`parallelgrasp.kinematics.contact_constraint_residual`
-    does: the residual is ``-c1Mc2.translation`` in the tip frame and
-    ``pinocchio.getConstraintJacobian`` its Jacobian.
-    """
-    import pinocchio as pin
-
-    model = hand.model
-    constraints = []
-    for finger in hand.fingers:
-        tip = model.frames[model.getFrameId(finger.tip_frame)]
-        contact = model.frames[model.getFrameId(finger.contact_frame)]
-        constraint = pin.RigidConstraintModel(
-            pin.ContactType.CONTACT_3D,
-            model,
-            tip.parentJoint,
-            tip.placement,
-            contact.parentJoint,
-            contact.placement,
-            pin.LOCAL,
-        )
-        constraints.append((constraint, constraint.createData()))
-    return constraints
 
 
 class ClosedLoop:

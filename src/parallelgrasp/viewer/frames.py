@@ -45,13 +45,6 @@ def statics_rows(statics: StaticsResult, rows: np.ndarray) -> StaticsResult:
     return statics.rows(rows)
 
 
-def euler_zyx(rotations: np.ndarray) -> np.ndarray:
-    """``(N, 3)`` yaw, pitch, roll with ``R = Rz(yaw) Ry(pitch) Rx(roll)`` [rad]."""
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_matrix(rotations).as_euler("ZYX")
-
-
 def pose_frames(
     hand: HandModel,
     poses: np.ndarray,

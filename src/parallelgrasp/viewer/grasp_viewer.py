@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InvalidInput, ParallelGraspError
 from ..files import atomic_write
-from ..kinematics import as_batch, check_rotations, resolve_method
+from ..kinematics import as_batch, check_rotations, resolve_method, transforms_to_poses
 from ..model import HandModel, load_hand
 from ..statics import (
     PAPER_LOAD,
@@ -30,7 +30,6 @@ from .frames import (
     GraspFrames,
     browse_indices,
     central_frame,
-    euler_zyx,
     pose_frames,
     workspace_frames,
 )
@@ -149,7 +148,7 @@ class GraspViewer:
             poses = as_batch(pose, "pose", (6,))
         else:
             position = as_batch(pose, "position", (3,))
-            poses = np.hstack([position, euler_zyx(check_rotations(rotation))])
+            poses = transforms_to_poses(position, check_rotations(rotation))
         if len(poses) != 1:
             raise InvalidInput("pose", f"show() takes one pose, got {len(poses)}")
         frames, reasons = pose_frames(
