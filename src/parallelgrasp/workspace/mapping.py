@@ -1,0 +1,113 @@
+"""Mapping a slice: the IK, the statics of every reachable grasp and the load box."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..kinematics import (
+    resolve_method,
+)
+from ..model import HandModel
+from ..statics import (
+    PAPER_LOAD,
+    Design,
+    Load,
+    LoadBox,
+    hand_design,
+    robust_feasibility,
+    solve_statics,
+)
+from .grasps import WARM_MINIMUM, Grasps, reachable_grasps
+from .result import WorkspaceResult
+from .slices import WorkspaceSlice
+
+
+def map_workspace(
+    hand: HandModel,
+    workspace_slice: WorkspaceSlice,
+    design: Design | None = None,
+    load: Load = PAPER_LOAD,
+    method: str = "closed_form",
+    grasps: Grasps | None = None,
+    joint_limits: bool = True,
+    actuation: str = "cable",
+    torque_limit: float | None = None,
+    contact: str = "point",
+    torsional_friction: float = 0.0,
+    load_box: LoadBox | None = None,
+) -> WorkspaceResult:
+    """Kinematic and feasible workspace of a slice.
+
+    Args:
+        hand: the hand.
+        workspace_slice: the pose grid.
+        design: springs, ratio, mu (the model's when omitted).
+        load: external wrench.
+        method: ``"closed_form"`` (eqs. 9-12), ``"pinocchio"`` (numeric IK, frame Jacobians)
+            or ``"auto"`` (the closed form where the hand has one); the result holds the
+            resolved name.
+        grasps: reachable grasps of this slice computed before (re-used, e.g. across designs).
+        joint_limits: the kinematic workspace respects the model's joint limits; ``False`` is
+            the paper's definition (every real IK solution in the assembly mode).
+        actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
+        torque_limit: per-actuator limit on |actuation torque| [torque]; None for none.
+        contact: ``"point"`` or ``"soft"``.
+        torsional_friction: a soft finger's gamma [length].
+        load_box: half-widths around ``load`` (in its reading); a grasp is feasible only if
+            it holds every load of the box (:func:`parallelgrasp.statics.robust_feasibility`).
+    """
+    started = time.perf_counter()
+    method = resolve_method(hand, method)
+    design = design or hand_design(hand)
+    if grasps is None:
+        # Warm starts pay once the waves are large; a small grid is solved cold at once.
+        large = workspace_slice.sample_count >= WARM_MINIMUM
+        _, grasps = reachable_grasps(
+            hand, workspace_slice.poses, method, joint_limits,
+            workspace_slice.grid_shape if large else None,
+        )  # fmt: skip
+    statics = solve_statics(
+        hand,
+        grasps.joint_angles,
+        grasps.screws,
+        grasps.positions,
+        grasps.contact_points,
+        design,
+        load,
+        actuation=actuation,
+        contact=contact,
+        torsional_friction=torsional_friction,
+        torque_limit=torque_limit,
+        jacobians=grasps.jacobians,
+    )
+    robust = None if load_box is None else robust_feasibility(statics, load_box)
+    count = workspace_slice.sample_count
+    kinematic = np.zeros(count, dtype=bool)
+    kinematic[grasps.indices] = True
+    nominal = np.zeros(count, dtype=bool)
+    nominal[grasps.indices] = statics.feasible
+    feasible = nominal.copy()
+    if robust is not None:
+        feasible[grasps.indices] = robust.feasible
+    singular = np.zeros(count, dtype=bool)
+    singular[grasps.indices] = statics.singular
+    torque = np.full(count, np.nan)
+    torque[grasps.indices] = statics.max_actuation_torque
+    return WorkspaceResult(
+        workspace_slice,
+        kinematic,
+        feasible,
+        singular,
+        torque,
+        grasps,
+        statics,
+        design,
+        load,
+        method,
+        joint_limits,
+        time.perf_counter() - started,
+        robust,
+        nominal,
+    )
