@@ -9,7 +9,7 @@ decreases it; a line search takes longer steps where they decrease it more), t g
 :data:`GROWTH` at each centre. Every iterate is strictly
 feasible; on the central path the objective is within ``nu / t`` of the optimum
 (``nu = r + 2 K``). The loop over problems is compiled and runs on threads: a problem of the
-sizes met here takes about 50 to 70 Newton steps of a few microseconds.
+sizes met here takes about 40 Newton steps of about two microseconds.
 """
 
 from __future__ import annotations
@@ -21,12 +21,15 @@ import numpy as np
 
 RUNNING, CONVERGED, BELOW, ABOVE, STALLED = 0, 1, 2, 3, 4
 CENTERED = 1e-7  # Newton decrement^2 / 2 at which a point counts as centred
-GROWTH = 16.0  # t grows by this factor from one centre to the next
+# t grows by this factor from one centre to the next. Phase II Newton steps per grasp of the
+# 181^2 orientation slice with the other choices here (full actuation; soft fingers, gamma 0.05):
+# 16: 45, 46; 32: 40, 42; 64: 37, 39 (benchmarks/statics_speed.py prints the times).
+GROWTH = 64.0
 # Away from the centre a Newton step is the longest of 1, 1/2, 1/4, ... that lowers the barrier
 # by ARMIJO x step x lambda^2 (a backtracking line search), but never shorter than the
-# damped step 1 / (1 + lambda), whose decrease the theory guarantees. On the grasp problems
-# met here this takes 64 instead of 166 Newton steps (full actuation) and 48 instead of 86
-# (soft fingers) to the same optimum.
+# damped step 1 / (1 + lambda), whose decrease the theory guarantees: on the grasp problems
+# met here, 64 instead of 166 Newton steps (full actuation) and 48 instead of 86 (soft
+# fingers) to the same optimum, before the other choices here.
 ARMIJO = 0.1
 
 
@@ -43,6 +46,12 @@ class ConeProgram:
     linear_offset: np.ndarray
     cones: np.ndarray
     cone_offset: np.ndarray
+
+    def take(self, rows: np.ndarray) -> ConeProgram:
+        """The problems ``rows``."""
+        return ConeProgram(
+            self.linear[rows], self.linear_offset[rows], self.cones[rows], self.cone_offset[rows]
+        )
 
     @property
     def parameter(self) -> int:
@@ -112,7 +121,8 @@ def _inside(L, l, M, h, z):  # noqa: D103
 
 
 @numba.njit(cache=True, nogil=True)
-def _newton(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps):  # noqa: D103
+def _derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps):  # noqa: D103
+    # gradient and lower-triangle Hessian of t z[-1] + barrier at z; slacks and cone gaps kept
     r, p = L.shape
     grad[:] = 0.0
     hess[:, :] = 0.0
@@ -151,10 +161,15 @@ def _newton(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, g
                     signed += M[c, a, j] * M[c, a, k] * (1.0 if a == 0 else -1.0)
                 hess[j, k] += 4.0 * direction[j] * direction[k] - 2.0 * signed / gap
     grad[p - 1] += t
+
+
+@numba.njit(cache=True, nogil=True)
+def _factor(hess):  # noqa: D103  Cholesky in place, lightly regularised; False if not positive
+    p = hess.shape[0]
     largest = 0.0
     for j in range(p):
         largest = max(largest, abs(hess[j, j]))
-    for j in range(p):  # Cholesky of the lower triangle, lightly regularised
+    for j in range(p):
         hess[j, j] += 1e-13 * largest
         for k in range(j + 1):
             total = hess[j, k]
@@ -162,29 +177,75 @@ def _newton(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, g
                 total -= hess[j, m] * hess[k, m]
             if j == k:
                 if total <= 0.0:
-                    return -1.0
+                    return False
                 hess[j, j] = np.sqrt(total)
             else:
                 hess[j, k] = total / hess[k, k]
-    for j in range(p):  # solve L L^T d = -g
-        total = -grad[j]
-        for m in range(j):
-            total -= hess[j, m] * direction[m]
-        direction[j] = total / hess[j, j]
-    for j in range(p - 1, -1, -1):
-        total = direction[j]
-        for m in range(j + 1, p):
-            total -= hess[m, j] * direction[m]
-        direction[j] = total / hess[j, j]
-    decrement = 0.0
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _solve_factored(factor, rhs, out):  # noqa: D103  L L^T out = rhs
+    p = factor.shape[0]
     for j in range(p):
-        decrement -= grad[j] * direction[j]
+        total = rhs[j]
+        for m in range(j):
+            total -= factor[j, m] * out[m]
+        out[j] = total / factor[j, j]
+    for j in range(p - 1, -1, -1):
+        total = out[j]
+        for m in range(j + 1, p):
+            total -= factor[m, j] * out[m]
+        out[j] = total / factor[j, j]
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps):  # noqa: D103
+    # the Newton step in direction, its decrement lambda^2 returned (-1: Hessian not positive)
+    _derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps)
+    if not _factor(hess):
+        return -1.0
+    for j in range(len(grad)):
+        grad[j] = -grad[j]
+    _solve_factored(hess, grad, direction)
+    decrement = 0.0
+    for j in range(len(grad)):
+        decrement += grad[j] * direction[j]
     return decrement
 
 
 @numba.njit(cache=True, nogil=True)
+def _first_weight(L, l, M, h, z, grad, hess, cone_w, reflected, direction, slack, gaps, unit):
+    # the t at which z is nearest to centred, argmin_t |t c + g|_(H^-1) = -c.H^-1 g / c.H^-1 c
+    # with c = e_last (Boyd and Vandenberghe, sec. 11.3.1); 0 if that is not positive
+    p = len(z)
+    _derivatives(L, l, M, h, z, 0.0, grad, hess, cone_w, reflected, direction, slack, gaps)
+    if not _factor(hess):
+        return 0.0
+    _solve_factored(hess, grad, direction)  # H^-1 g
+    unit[:] = 0.0
+    unit[p - 1] = 1.0
+    _solve_factored(hess, unit.copy(), unit)  # H^-1 c
+    weight = -direction[p - 1] / unit[p - 1]
+    return weight if weight > 0.0 else 0.0
+
+
+@numba.njit(cache=True, nogil=True)
 def _minimise_one(  # noqa: D103
-    L, l, M, h, z, nu, relative_gap, stop, stop_below, certify, certify_above, max_steps
+    L,
+    l,
+    M,
+    h,
+    z,
+    nu,
+    relative_gap,
+    stop,
+    stop_below,
+    certify,
+    certify_above,
+    max_steps,
+    taken,
+    centred,
 ):
     p = L.shape[1]
     grad = np.empty(p)
@@ -197,8 +258,15 @@ def _minimise_one(  # noqa: D103
     gaps = np.empty(M.shape[0])
     linear_rate = np.empty(L.shape[0])
     cone_rate = np.empty((M.shape[0], M.shape[1]))
-    t = nu / max(1.0, abs(z[p - 1]))
-    for _ in range(max_steps):
+    t = 0.0
+    if centred:
+        t = _first_weight(
+            L, l, M, h, z, grad, hess, cone_w, reflected, direction, slack, gaps, trial
+        )
+    if not t > 0.0:
+        t = nu / max(1.0, abs(z[p - 1]))
+    for step_count in range(max_steps):
+        taken[0] = step_count + 1
         decrement = _newton(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps)
         if decrement < 0.0:
             return STALLED
@@ -235,7 +303,21 @@ def _minimise_one(  # noqa: D103
 
 @numba.njit(cache=True, nogil=True, parallel=True)
 def _minimise_all(  # noqa: D103
-    L, l, M, h, z, status, nu, relative_gap, stop, stop_below, certify, certify_above, steps
+    L,
+    l,
+    M,
+    h,
+    z,
+    status,
+    nu,
+    relative_gap,
+    stop,
+    stop_below,
+    certify,
+    certify_above,
+    steps,
+    taken,
+    centred,
 ):
     for b in numba.prange(len(z)):
         status[b] = _minimise_one(
@@ -251,6 +333,8 @@ def _minimise_all(  # noqa: D103
             certify,
             certify_above,
             steps,
+            taken[b : b + 1],
+            centred,
         )
 
 
@@ -261,6 +345,8 @@ def minimise(
     stop_below: float | None = None,
     certify_above: float | None = None,
     max_steps: int = 400,
+    steps_taken: np.ndarray | None = None,
+    centred_start: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Minimise ``z[-1]`` of every problem from strictly feasible starts.
 
@@ -273,6 +359,10 @@ def minimise(
         certify_above: stop a problem once a centred point proves its optimum above this
             (``z[-1] - nu / t > certify_above``).
         max_steps: Newton steps per problem at most.
+        steps_taken: ``(B,)`` integers, if given: filled with the Newton steps each problem took.
+        centred_start: start t where the start is nearest to centred (an optimisation from a
+            good point); otherwise at ``nu / max(1, |z[-1]|)``, whose long first steps suit a
+            phase I that only wants some strictly feasible point.
 
     Returns:
         ``z (B, p)`` and a status per problem: ``CONVERGED``, ``BELOW``, ``ABOVE`` or
@@ -280,6 +370,7 @@ def minimise(
     """
     z = np.array(start, dtype=float)
     status = np.zeros(len(z), dtype=np.int8)
+    taken = np.zeros(len(z), dtype=np.int64)
     if not len(z):
         return z, status
     _minimise_all(
@@ -296,5 +387,58 @@ def minimise(
         certify_above is not None,
         0.0 if certify_above is None else float(certify_above),
         int(max_steps),
+        taken,
+        bool(centred_start),
     )
+    if steps_taken is not None:
+        steps_taken[:] = taken
     return z, status
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _entries(L, l, M, h, inner, outer, alpha, smallest, iterations):  # noqa: D103
+    for b in numba.prange(len(inner)):
+        point = np.empty(inner.shape[1])
+        low, high = smallest, 1.0
+        for step in range(iterations + 1):
+            middle = smallest if step == 0 else np.sqrt(low * high)  # bisect log(alpha)
+            for j in range(len(point)):
+                point[j] = outer[b, j] + middle * (inner[b, j] - outer[b, j])
+            if _inside(L[b], l[b], M[b], h[b], point):
+                high = middle
+                if step == 0:
+                    break
+            else:
+                low = middle
+        alpha[b] = high
+
+
+def entry(
+    program: ConeProgram,
+    inner: np.ndarray,
+    outer: np.ndarray,
+    smallest: float = 1e-12,
+    iterations: int = 12,
+) -> np.ndarray:
+    """``(B,)`` about where the segment from ``outer`` to a strictly feasible ``inner`` enters.
+
+    The feasible part of the segment ``outer + alpha (inner - outer)`` is an interval that
+    ends at ``alpha = 1`` (the feasible set is convex). Its start, or ``smallest`` if that is
+    already inside, is bracketed by bisecting ``log alpha``: after ``iterations`` halvings the
+    bracket is a factor ``smallest^(-2^-iterations)`` wide (1.007 by default); its upper end
+    is returned, so the point is inside.
+    """
+    alpha = np.ones(len(inner))
+    if len(inner):
+        _entries(
+            np.ascontiguousarray(program.linear, dtype=float),
+            np.ascontiguousarray(program.linear_offset, dtype=float),
+            np.ascontiguousarray(program.cones, dtype=float),
+            np.ascontiguousarray(program.cone_offset, dtype=float),
+            np.ascontiguousarray(inner, dtype=float),
+            np.ascontiguousarray(outer, dtype=float),
+            alpha,
+            float(smallest),
+            int(iterations),
+        )
+    return alpha

@@ -31,6 +31,11 @@ PHASE_ONE_SLACK = 1e-6
 # barrier no centre). The square solver calls a grasp singular at the same scale
 # (cond(J_a^T) > 1e6): beyond it no equilibrium could be promised to 1e-9 either.
 SEARCH_BOUND = 1e6
+# Phase II starts at this multiple of the smallest multiple of phase I's point that is
+# feasible (at most the point itself). Phase II Newton steps per full-actuation grasp of the
+# orientation slice (at GROWTH 16) with 1.5, 2 or 3: 51, 51, 51 without the first-weight
+# rule, 45, 47, 50 with it; from the point itself, 67.
+PULL_BACK = 1.5
 
 
 def solve_general(problem: GraspProblem) -> StaticsResult:
@@ -98,12 +103,25 @@ def _feasible_points(
     """Phase I then phase II; returns which grasps are feasible and their y (zeros elsewhere)."""
     cone, cables, torques, limit = _pieces(problem, x0, null, scale)
     batch, d = null.shape[0], null.shape[2]
-    found, z = _phase_one_solve(cone, cables, torques, limit)
+    found, z, program = _phase_one_solve(cone, cables, torques, limit)
     y = np.zeros((batch, d))
     rows = np.flatnonzero(found)
     if rows.size:
-        y[rows] = _phase_two(z[rows, :d], cone, cables, torques, limit, rows)
+        start = _pulled_back(program.take(rows), z[rows, :d])
+        y[rows] = _phase_two(start, cone, cables, torques, limit, rows)
     return found, y
+
+
+def _pulled_back(program: barrier.ConeProgram, y: np.ndarray) -> np.ndarray:
+    """Phase I's points moved toward y = 0 to :data:`PULL_BACK` times where they enter.
+
+    Phase I stops at its first strictly feasible point, often a single Newton step that
+    squeezes the internal forces to near :data:`SEARCH_BOUND`; from there phase II would
+    spend its first centring steps coming back.
+    """
+    inner = np.c_[y, np.zeros(len(y))]  # s = 0: phase I's constraints unrelaxed
+    alpha = barrier.entry(program, inner, np.zeros_like(inner))
+    return np.minimum(1.0, PULL_BACK * alpha)[:, None] * y
 
 
 def _phase_one_solve(cone, cables, torques, limit):
@@ -111,7 +129,7 @@ def _phase_one_solve(cone, cables, torques, limit):
     program, start = _phase_one(cone, cables, torques, limit)
     z, status = barrier.minimise(program, start, stop_below=-PHASE_ONE_SLACK, certify_above=0.0)
     found = (status == barrier.BELOW) | ((status == barrier.CONVERGED) & (z[:, -1] < 0))
-    return found, z
+    return found, z, program
 
 
 def _strictly_feasible(problem, x0, null, scale) -> np.ndarray:
@@ -189,5 +207,5 @@ def _phase_two(y, cone, cables, torques, limit, rows):
     start_t = largest + slack
     if limit is not None:
         start_t = np.minimum(start_t, 0.5 * (largest + limit[rows]))
-    z, _ = barrier.minimise(program, np.c_[y, start_t])
+    z, _ = barrier.minimise(program, np.c_[y, start_t], centred_start=True)
     return z[:, :d]

@@ -1,0 +1,58 @@
+"""The batched barrier method's own pieces: where a segment enters, and the start of phase II."""
+
+import numpy as np
+
+from parallelgrasp.statics import barrier
+
+
+def _disc_program(batch, rng):
+    """min z1 subject to a disc of radius rho about (cx, cy) (one cone) and z0 > -10 (a row)."""
+    centre = rng.uniform(-1.0, 1.0, size=(batch, 2))
+    radius = rng.uniform(0.2, 2.0, size=batch)
+    cones = np.zeros((batch, 1, 3, 2))
+    cones[:, 0, 1, 0] = 1.0  # w = (rho, z0 - cx, z1 - cy)
+    cones[:, 0, 2, 1] = 1.0
+    offset = np.stack([radius, -centre[:, 0], -centre[:, 1]], axis=1)[:, None, :]
+    linear = np.zeros((batch, 1, 2))
+    linear[:, 0, 0] = 1.0
+    program = barrier.ConeProgram(linear, np.full((batch, 1), 10.0), cones, offset)
+    return program, centre, radius
+
+
+def _inside(program, points):
+    slack = np.einsum("brp,bp->br", program.linear, points) + program.linear_offset
+    w = np.einsum("bkqp,bp->bkq", program.cones, points) + program.cone_offset
+    return (slack > 0).all(1) & (w[..., 0] > np.linalg.norm(w[..., 1:], axis=2)).all(1)
+
+
+def test_entry_brackets_where_a_segment_enters_the_feasible_set():
+    rng = np.random.default_rng(3)
+    program, centre, radius = _disc_program(500, rng)
+    inner = centre.copy()  # the disc's centre: strictly inside
+    outer = centre + (radius * rng.uniform(1.5, 40.0, size=500))[:, None] * np.array([1.0, 0.0])
+    alpha = barrier.entry(program, inner, outer)
+    # the segment enters the disc where |outer - centre| (1 - alpha) = rho
+    exact = 1.0 - radius / np.abs(outer[:, 0] - centre[:, 0])
+    assert _inside(program, outer + alpha[:, None] * (inner - outer)).all()
+    assert (alpha >= exact).all()
+    assert (alpha <= exact * 1.0068).all()  # the documented bracket factor 1e12^(1/4096)
+    # an outer point already inside: the smallest alpha, not a bisection
+    assert (barrier.entry(program, inner, inner + 0.1 * radius[:, None]) == 1e-12).all()
+
+
+def test_centred_start_reaches_the_same_optimum():
+    rng = np.random.default_rng(4)
+    program, centre, radius = _disc_program(300, rng)
+    start = centre + 0.5 * radius[:, None] * rng.uniform(-1.0, 1.0, size=(300, 2)) / np.sqrt(2)
+    steps = {}
+    optimum = {}
+    for centred in (False, True):
+        taken = np.zeros(300, dtype=np.int64)
+        z, status = barrier.minimise(program, start, centred_start=centred, steps_taken=taken)
+        assert (status == barrier.CONVERGED).all()
+        optimum[centred], steps[centred] = z, taken
+    # the optimum of min z1 over the disc is its lowest point (cx, cy - rho)
+    lowest = centre - np.c_[np.zeros(300), radius]
+    for z in optimum.values():
+        assert np.abs(z[:, 1] - lowest[:, 1]).max() < 1e-8  # relative_gap 1e-9 on |z1| <= 3
+    assert (steps[True] > 0).all() and (steps[False] > 0).all()
