@@ -25,6 +25,7 @@ from parallelgrasp.manipulation import (
 from parallelgrasp.workspace import make_slice, map_workspace
 
 from .builders import paper_hand, random_reachable_poses, variant_hand
+from .paths import check_path
 
 HOME = np.array([0.0, 0.0, 1.15, 0.0, 0.0, 0.0])
 HANDS = {
@@ -241,22 +242,6 @@ def test_forward_marks_a_solution_beyond_the_palm_as_not_feasible():
 # paths
 
 
-def check_path(hand, path, tolerance=1e-12):
-    """Every step feasible and within the stated bound, and the motors replay the poses."""
-    assert path.reached and path.feasible.all()
-    lengths = pose_distance(hand, path.poses[:-1], path.poses[1:])
-    # the stated bound holds for every step; 1e-12 covers the rounding of the interpolation
-    assert lengths.max() <= path.step_bound + tolerance
-    np.testing.assert_allclose(lengths, path.step_lengths, atol=1e-12)
-    played = play_actuators(hand, path.actuator_positions, near=path.poses[0],
-                            conditions=path.conditions)  # fmt: skip
-    # 1e-8: the issue's bound for poses replayed from the path's actuator coordinates
-    assert np.abs(played.positions - path.positions).max() < 1e-8
-    assert np.abs(played.rotations - path.rotations).max() < 1e-8
-    assert played.reached and played.first_failure is None
-    return lengths
-
-
 def test_straight_path_when_it_is_feasible():
     hand = paper_hand()
     goal = [0.05, 0.02, 1.1, 0.1, 0.2, -0.1]
@@ -333,7 +318,7 @@ def test_a_path_on_the_map_is_found_between_any_two_poses_of_one_region():
     for _ in range(6):
         a, b = rng.choice(nodes.size, 2, replace=False)
         start, goal = result.slice.poses[nodes[[a, b]]]
-        path = plan_on_map(hand, result, start, goal)
+        path = plan_on_map(hand, result, start, goal, shortcut_path=False)
         assert (labels[a] == labels[b]) == path.reached
         if path.reached:
             assert path.planner == "map"

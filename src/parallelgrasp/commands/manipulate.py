@@ -64,6 +64,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
                         help=f"poses the roadmap samples (default {DEFAULT_SAMPLES})")  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="the roadmap's random seed")
+    parser.add_argument("--no-shortcut", dest="shortcut", action="store_false",
+                        help="keep a searched path as found (no shortcutting)")  # fmt: skip
     parser.add_argument("--map", choices=SLICES, help="search this workspace map's graph")
     parser.add_argument("--map-resolution", type=int, metavar="N",
                         help="samples per axis of the map (default: the slice's)")  # fmt: skip
@@ -114,10 +116,12 @@ def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
             joint_limits=resolved.joint_limits,
             **resolved.statics_options(),
         )
-        return plan_on_map(hand, result, args.from_pose, args.to_pose, args.max_step)
+        return plan_on_map(hand, result, args.from_pose, args.to_pose, args.max_step,
+                           shortcut_path=args.shortcut)  # fmt: skip
     return plan_path(
         hand, args.from_pose, args.to_pose, conditions, steps=args.steps,
         max_step=args.max_step, planner=args.planner, samples=args.samples, seed=args.seed,
+        shortcut_path=args.shortcut,
     )  # fmt: skip
 
 
@@ -140,6 +144,8 @@ def path_json(hand, path: ManipulationPath) -> dict[str, object]:
         "planner": path.planner,
         "step_bound": path.step_bound,
         "largest_step": float(np.nanmax(path.step_lengths)) if path.count > 1 else 0.0,
+        "path_length": path.path_length,
+        "raw_path_length": path.path_length if path.raw_length is None else path.raw_length,
         "parameters": _parameters(path),
     }
 
@@ -166,6 +172,9 @@ def _print_text(path: ManipulationPath) -> None:
         f"{path.step_bound:.4g}, |dp| + rho theta), {int(path.feasible.sum())} of "
         f"{path.count} grasps feasible"
     )
+    if path.raw_length is not None:
+        print(f"length {path.path_length:.4g} (the search's path before shortcuts "
+              f"{path.raw_length:.4g}, |dp| + rho theta)")  # fmt: skip
     if path.planner == "actuators":
         first = path.first_failure
         print(

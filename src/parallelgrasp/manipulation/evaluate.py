@@ -129,6 +129,9 @@ class ManipulationPath:
             ``"given"``, ``"actuators"``).
         blocked_by: when not reached, the message naming the blocking region.
         conditions: what the grasps were solved under.
+        raw_length: a searched path's length before shortcutting (see :attr:`path_length`);
+            ``None`` when the poses were not shortcut (straight, given, played, or a search
+            with shortcutting off).
     """
 
     poses: np.ndarray
@@ -152,6 +155,7 @@ class ManipulationPath:
     planner: str
     blocked_by: str | None
     conditions: Conditions
+    raw_length: float | None = None
 
     @property
     def count(self) -> int:
@@ -163,6 +167,14 @@ class ManipulationPath:
         """The first step that is not feasible, ``None`` when all are."""
         bad = np.flatnonzero(~self.feasible)
         return int(bad[0]) if bad.size else None
+
+    @property
+    def path_length(self) -> float:
+        """The sum of the step lengths in :func:`.conditions.pose_distance` [model length].
+
+        Steps without a grasp at either end are left out.
+        """
+        return float(np.nansum(self.step_lengths))
 
     def blocking_kinds(self) -> list[str]:
         """The kinds of blocking region met along the path, in order of first appearance."""
@@ -209,55 +221,32 @@ def assemble_path(
     count = len(positions)
     solved = np.ones(count, dtype=bool)
     solved[list(unsolved)] = False
-    rows = np.flatnonzero(solved)
-    actuation = conditions.actuators(hand)
-    contacts = np.full((count, hand.finger_count, 3), np.nan)
     if poses is None:
-        poses = np.full((count, 6), np.nan)
-        poses[rows, :3] = positions[rows]
-        poses[rows, 3:] = euler_angles(rotations[rows]) if rows.size else np.zeros((0, 3))
-    per_step = {name: np.full((count, actuation.count), np.nan) for name in ("e", "t")}
-    margin, torque = np.full(count, np.nan), np.full(count, np.nan)
-    feasible = np.zeros(count, dtype=bool)
-    statics_rows = np.full(count, -1)
-    reasons: list[tuple[str, ...]] = [tuple(unsolved.get(i, ())) for i in range(count)]
-    statics = None
-    if rows.size:
-        contacts[rows] = object_contacts(hand, positions[rows], rotations[rows])
-        statics = grasp_statics(hand, joint_angles[rows], positions[rows], contacts[rows],
-                                conditions)  # fmt: skip
-        per_step["e"][rows] = statics.efforts
-        per_step["t"][rows] = statics.actuation_torques
-        margin[rows], torque[rows] = statics.friction_margin, statics.max_actuation_torque
-        statics_rows[rows] = np.arange(rows.size)
-        extra = extra_reasons or {}
-        for i, row in enumerate(rows):
-            found = list(extra.get(int(row), [])) + statics_reasons(hand, statics, i)
-            reasons[row] = tuple(found)
-            feasible[row] = bool(statics.feasible[i]) and not found
-    lengths = np.full(max(count - 1, 0), np.nan)
-    both = solved[1:] & solved[:-1]
-    if both.any():
-        pairs = np.flatnonzero(both)
-        lengths[pairs] = pose_distance(hand, poses[pairs], poses[pairs + 1])
+        poses = poses_of(positions, rotations, solved)
+    grasps = step_statics(hand, positions, rotations, joint_angles, solved, conditions,
+                          extra_reasons or {})  # fmt: skip
+    reasons = tuple(grasps.reasons.get(i, tuple(unsolved.get(i, ()))) for i in range(count))
+    lengths = step_lengths(hand, poses, solved)
     if step_bound is None:
         step_bound = float(np.nanmax(lengths)) if np.isfinite(lengths).any() else 0.0
+    feasible = grasps.feasible
+    actuation = conditions.actuators(hand)
     return ManipulationPath(
         poses=poses,
         positions=positions,
         rotations=rotations,
         joint_angles=joint_angles,
-        contact_points=contacts,
+        contact_points=grasps.contacts,
         actuator_names=actuation.names,
         actuator_positions=actuator_coordinates(actuation, joint_angles),
-        actuator_efforts=per_step["e"],
-        actuation_torques=per_step["t"],
-        friction_margin=margin,
-        max_torque=torque,
+        actuator_efforts=grasps.efforts,
+        actuation_torques=grasps.torques,
+        friction_margin=grasps.margin,
+        max_torque=grasps.max_torque,
         feasible=feasible,
-        reasons=tuple(reasons),
-        statics=statics,
-        statics_rows=statics_rows,
+        reasons=reasons,
+        statics=grasps.statics,
+        statics_rows=grasps.rows,
         step_lengths=lengths,
         step_bound=float(step_bound),
         reached=bool(feasible.all() and count > 0) if reached is None else bool(reached),
@@ -265,6 +254,86 @@ def assemble_path(
         blocked_by=blocked_by,
         conditions=conditions,
     )
+
+
+def poses_of(positions: np.ndarray, rotations: np.ndarray, solved: np.ndarray) -> np.ndarray:
+    """``(K, 6)`` poses of positions ``(K, 3)`` and rotations ``(K, 3, 3)``; NaN unless solved."""
+    poses = np.full((len(positions), 6), np.nan)
+    rows = np.flatnonzero(solved)
+    poses[rows, :3] = positions[rows]
+    poses[rows, 3:] = euler_angles(rotations[rows]) if rows.size else np.zeros((0, 3))
+    return poses
+
+
+def step_lengths(hand: HandModel, poses: np.ndarray, solved: np.ndarray) -> np.ndarray:
+    """``(K - 1,)`` :func:`.conditions.pose_distance` of consecutive poses, NaN beside unsolved."""
+    lengths = np.full(max(len(poses) - 1, 0), np.nan)
+    pairs = np.flatnonzero(solved[1:] & solved[:-1])
+    if pairs.size:
+        lengths[pairs] = pose_distance(hand, poses[pairs], poses[pairs + 1])
+    return lengths
+
+
+@dataclass
+class StepStatics:
+    """The statics of a path's solved steps, spread over all K steps (NaN, infeasible elsewhere).
+
+    Attributes are as :class:`ManipulationPath`'s of the same names; ``rows`` is its
+    ``statics_rows`` and ``reasons`` maps each solved step to why it fails.
+    """
+
+    contacts: np.ndarray
+    efforts: np.ndarray
+    torques: np.ndarray
+    margin: np.ndarray
+    max_torque: np.ndarray
+    feasible: np.ndarray
+    rows: np.ndarray
+    reasons: dict[int, tuple[str, ...]]
+    statics: StaticsResult | None = None
+
+    @classmethod
+    def empty(cls, hand: HandModel, count: int, actuators: int) -> StepStatics:
+        """K steps without a grasp."""
+        nan = np.full((count, actuators), np.nan)
+        return cls(
+            contacts=np.full((count, hand.finger_count, 3), np.nan),
+            efforts=nan,
+            torques=nan.copy(),
+            margin=np.full(count, np.nan),
+            max_torque=np.full(count, np.nan),
+            feasible=np.zeros(count, dtype=bool),
+            rows=np.full(count, -1),
+            reasons={},
+        )
+
+
+def step_statics(
+    hand: HandModel,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    joint_angles: np.ndarray,
+    solved: np.ndarray,
+    conditions: Conditions,
+    extra_reasons: dict[int, list[str]],
+) -> StepStatics:
+    """The statics of the ``solved`` steps ``(K,)`` of K configurations, and their reasons."""
+    out = StepStatics.empty(hand, len(positions), conditions.actuators(hand).count)
+    rows = np.flatnonzero(solved)
+    if not rows.size:
+        return out
+    out.contacts[rows] = object_contacts(hand, positions[rows], rotations[rows])
+    statics = grasp_statics(hand, joint_angles[rows], positions[rows], out.contacts[rows],
+                            conditions)  # fmt: skip
+    out.efforts[rows], out.torques[rows] = statics.efforts, statics.actuation_torques
+    out.margin[rows], out.max_torque[rows] = statics.friction_margin, statics.max_actuation_torque
+    out.rows[rows] = np.arange(rows.size)
+    out.statics = statics
+    for i, row in enumerate(rows):
+        found = list(extra_reasons.get(int(row), [])) + statics_reasons(hand, statics, i)
+        out.reasons[int(row)] = tuple(found)
+        out.feasible[row] = bool(statics.feasible[i]) and not found
+    return out
 
 
 def evaluate_path(

@@ -4,11 +4,14 @@
 fails, it searches a probabilistic roadmap in the six-dimensional pose space: feasible poses
 sampled around the two ends, each joined to its nearest neighbours, edges checked lazily
 (:mod:`.search`). :func:`plan_on_map` searches the graph of a workspace map instead: its
-feasible grid poses, joined to their grid neighbours.
+feasible grid poses, joined to their grid neighbours. Either search's path is then shortcut
+(:func:`.search.shortcut`: a sub-path replaced by the straight edge between its ends where
+every step of that edge is feasible) and cut into steps no longer than the step bound.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -19,13 +22,15 @@ from ..model import HandModel
 from ..workspace import WorkspaceResult
 from .conditions import Conditions, contact_radius, interpolate_poses, pose_distance
 from .evaluate import ManipulationPath, evaluate_path, feasible_poses
-from .search import densify, edge_checker, lazy_shortest_path
+from .search import densify, edge_checker, lazy_shortest_path, polyline_length, shortcut
 
 DEFAULT_STEPS = 100
 DEFAULT_SAMPLES = 2000
 NEIGHBOURS = 12
-POSITION_MARGIN = 0.15  # [model length] the sampled box reaches this far past both ends
-ANGLE_MARGIN = 0.35  # [rad] and the sampled Euler angles this far
+# The sampled box reaches this many contact radii past both ends (0.15 for the paper's hand,
+# whose contact radius is 0.375; 13 mm for the TriFinger's 65 mm cube) ...
+POSITION_MARGIN = 0.4
+ANGLE_MARGIN = 0.35  # [rad] ... and the sampled Euler angles this far
 PLANNERS = ("auto", "straight", "sampling")
 
 
@@ -84,11 +89,16 @@ def describe_block(
 
 
 def sample_poses(
-    start: np.ndarray, goal: np.ndarray, count: int, rng: np.random.Generator
+    hand: HandModel, start: np.ndarray, goal: np.ndarray, count: int, rng: np.random.Generator
 ) -> np.ndarray:
-    """``(count, 6)`` poses uniform in the box around both ends (positions and Euler angles)."""
-    low = np.minimum(start, goal) - np.r_[[POSITION_MARGIN] * 3, [ANGLE_MARGIN] * 3]
-    high = np.maximum(start, goal) + np.r_[[POSITION_MARGIN] * 3, [ANGLE_MARGIN] * 3]
+    """``(count, 6)`` poses uniform in the box around both ends (positions and Euler angles).
+
+    The box reaches :data:`POSITION_MARGIN` contact radii (:func:`.conditions.contact_radius`)
+    and :data:`ANGLE_MARGIN` past the ends: the hand's own scale, whatever its length unit.
+    """
+    margin = np.r_[[POSITION_MARGIN * contact_radius(hand)] * 3, [ANGLE_MARGIN] * 3]
+    low = np.minimum(start, goal) - margin
+    high = np.maximum(start, goal) + margin
     return rng.uniform(low, high, (count, 6))
 
 
@@ -120,7 +130,7 @@ def roadmap_path(
     from scipy.spatial import cKDTree
 
     rng = np.random.default_rng(seed)
-    candidates = sample_poses(start, goal, samples, rng)
+    candidates = sample_poses(hand, start, goal, samples, rng)
     nodes = np.vstack([start, goal, candidates[feasible_poses(hand, candidates, conditions)]])
     tree = cKDTree(_embedding(hand, nodes))
     k = min(NEIGHBOURS + 1, len(nodes))
@@ -145,6 +155,7 @@ def plan_path(
     planner: str = "auto",
     samples: int = DEFAULT_SAMPLES,
     seed: int = 0,
+    shortcut_path: bool = True,
 ) -> ManipulationPath:
     """A path of feasible grasps from ``start`` to ``goal`` ``(6,)``, or why there is none.
 
@@ -161,6 +172,8 @@ def plan_path(
             holds) or ``"auto"`` (straight, the roadmap where it fails).
         samples: poses the roadmap samples.
         seed: its random seed.
+        shortcut_path: shortcut the roadmap's path (:func:`.search.shortcut`); its length
+            before is the path's ``raw_length``.
 
     Returns:
         The path; when it does not reach, the straight path with ``blocked_by`` naming the
@@ -192,15 +205,40 @@ def plan_path(
             "feasible) found no feasible way round"
         )
         return _blocked(straight, describe_block(straight, searched))
-    path = evaluate_path(
-        hand, densify(hand, polyline, bound), conditions, planner="sampling", step_bound=bound
-    )
+    return searched_path(hand, polyline, conditions, bound, "sampling", shortcut_path)
+
+
+def searched_path(
+    hand: HandModel,
+    polyline: np.ndarray,
+    conditions: Conditions,
+    step_bound: float,
+    planner: str,
+    shortcut_path: bool = True,
+) -> ManipulationPath:
+    """The evaluated path along a searched polyline ``(k, 6)``, shortcut first if asked.
+
+    The polyline's edges were checked at ``step_bound``; shortcutting keeps only edges checked
+    the same way, and both are cut into steps no longer than it (:func:`.search.densify`).
+    Where the evaluation of the shortcut path finds a step that does not hold after all (its
+    grasps are solved again, as a whole), the polyline as found is returned instead.
+    ``raw_length`` is the searched polyline's length either way.
+    """
+    raw = densify(hand, polyline, step_bound)
+    raw_length = polyline_length(hand, raw)
+    if shortcut_path and len(polyline) > 2:
+        smooth = shortcut(hand, polyline, conditions, step_bound)
+        if len(smooth) < len(polyline):
+            path = evaluate_path(hand, densify(hand, smooth, step_bound), conditions,
+                                 planner=planner, step_bound=step_bound)  # fmt: skip
+            if path.reached:
+                return dataclasses.replace(path, raw_length=raw_length)
+    path = evaluate_path(hand, raw, conditions, planner=planner, step_bound=step_bound)
+    path = dataclasses.replace(path, raw_length=raw_length)
     return path if path.reached else _blocked(path, describe_block(path, what="the path"))
 
 
 def _blocked(path: ManipulationPath, message: str) -> ManipulationPath:
-    import dataclasses
-
     return dataclasses.replace(path, reached=False, blocked_by=message)
 
 
@@ -251,15 +289,18 @@ def plan_on_map(
     start: object,
     goal: object,
     max_step: float | None = None,
+    shortcut_path: bool = True,
 ) -> ManipulationPath:
     """A path through the feasible grasps of a workspace map, from ``start`` to ``goal``.
 
     Each end is joined to its nearest feasible map pose (the straight edge between them
     checked at the step bound); in between the path runs over grid neighbours. Without
-    ``max_step`` the steps are the grid's (the step bound is the longest grid edge used)
-    and every step is a map pose, so a path is found whenever the two nearest poses are
-    connected on the map's graph; with it, edges are cut into steps no longer than it and
-    each cut edge is checked.
+    ``max_step`` the search runs over the grid's own steps (the step bound is the longest
+    grid edge), so a path is found whenever the two nearest poses are connected on the map's
+    graph; with it, edges are cut into steps no longer than it and each cut edge is checked.
+    The path found is then shortcut (:func:`searched_path`; its steps stay within the bound
+    but are no longer all map poses); with ``shortcut_path=False`` and no ``max_step``
+    every step is a map pose.
     """
     start, goal = _ends(start, goal)
     conditions = map_conditions(result).for_hand(hand)
@@ -284,9 +325,7 @@ def plan_on_map(
             ends, "the start and the goal are not connected on the map's graph of feasible grasps"
         )
     # grid edges are no longer than the bound without max_step: only the ends' edges are cut
-    polyline = densify(hand, poses[route], bound)
-    path = evaluate_path(hand, polyline, conditions, planner="map", step_bound=bound)
-    return path if path.reached else _blocked(path, describe_block(path, what="the path"))
+    return searched_path(hand, poses[route], conditions, bound, "map", shortcut_path)
 
 
 def _attach(hand: HandModel, poses: np.ndarray, end: int) -> np.ndarray:

@@ -3,6 +3,8 @@
 Lazy search: Dijkstra on the graph whose unchecked edges are assumed free; the edges of the
 path found are checked (their interior poses, at most one step bound apart, must be
 feasible); failing ones are removed and the search repeats until a path checks out.
+:func:`shortcut` then smooths the path found: a sub-path is replaced by the straight edge
+between its ends wherever every pose of that edge is feasible.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from .conditions import Conditions, interpolate_poses, pose_distance
 from .evaluate import feasible_poses
 
 MAX_ROUNDS = 500
+SHORTCUT_CHUNK = 8  # candidate edges of one batched feasibility check while shortcutting
 
 
 def edge_poses(
@@ -106,3 +109,51 @@ def lazy_shortest_path(
             known[e] = bool(ok)
             alive[e] = bool(ok)
     return None
+
+
+def polyline_length(hand: HandModel, poses: np.ndarray) -> float:
+    """The length of the polyline through poses ``(K, 6)`` in :func:`.conditions.pose_distance`."""
+    if len(poses) < 2:
+        return 0.0
+    return float(pose_distance(hand, poses[:-1], poses[1:]).sum())
+
+
+def shortcut(
+    hand: HandModel,
+    poses: np.ndarray,
+    conditions: Conditions,
+    step_bound: float,
+    chunk: int = SHORTCUT_CHUNK,
+) -> np.ndarray:
+    """Shortcut a feasible polyline ``(K, 6)``: the polyline of some of its vertices ``(k, 6)``.
+
+    Greedy, from the start: from each kept vertex, the farthest later vertex whose straight
+    edge has every interior pose (at most ``step_bound`` apart, :func:`edge_poses`) feasible
+    is kept next; the sub-path in between is replaced by that edge. Candidates are checked
+    farthest first, ``chunk`` edges to one batched check; where none holds, the next vertex
+    is kept (the polyline's own edge, feasible by assumption). The metric is a metric (the
+    triangle inequality holds for ``|dp|`` and for the rotation angle), so the result is never
+    longer than ``poses``; its ends are ``poses``' ends.
+
+    Args:
+        hand: the hand.
+        poses: ``(K, 6)`` the polyline's vertices; its edges checked at ``step_bound`` already.
+        conditions: resolved conditions of the grasps.
+        step_bound: the step bound the edges are checked at [model length].
+        chunk: candidate edges a batched check holds.
+    """
+    check = edge_checker(hand, poses, conditions, step_bound)
+    kept = [0]
+    last = len(poses) - 1
+    while kept[-1] < last:
+        anchor = kept[-1]
+        following = anchor + 1
+        candidates = list(range(last, anchor + 1, -1))  # farthest first, the next one excluded
+        for begin in range(0, len(candidates), chunk):
+            group = candidates[begin : begin + chunk]
+            good = check([(anchor, j) for j in group])
+            if good.any():
+                following = group[int(np.argmax(good))]
+                break
+        kept.append(following)
+    return poses[kept]
