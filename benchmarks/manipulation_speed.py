@@ -6,7 +6,9 @@ Lines: the closed-form IK + statics of one pose (baseline); one forward solve fr
 neighbouring step of a K-step path (per solve, over the path; target < 1 ms); the K-step path
 evaluated with its statics (straight plan: IK, Jacobians, statics of every step; target
 < 1 s for 100 steps); the same path played back from its actuator coordinates (K forward
-solves and the statics). Best of N after a warm-up.
+solves and the statics); the roadmap search round the blocked straight path of
+docs/manipulation.md (50 steps), without and with its shortcutting, best of
+min(N, 2). Best of N after a warm-up.
 """
 
 import argparse
@@ -27,6 +29,8 @@ from parallelgrasp.manipulation import (
 
 START = [0.0, 0.0, 1.15, 0.0, 0.0, 0.0]
 GOAL = [0.08, -0.04, 1.05, 0.15, 0.3, -0.2]
+# two samples of the 15^3 position map whose straight path leaves the feasible workspace
+BLOCKED = ([-0.6996, 0, 0.7144, 0, 0, 0], [0.3274, 0.1608, 0.2381, 0, 0, 0])
 
 
 def best(function, repeat):
@@ -63,6 +67,12 @@ def main() -> None:
                    args.repeat)  # fmt: skip
     played = best(lambda: play_actuators(hand, path.actuator_positions, START, conditions),
                   args.repeat)  # fmt: skip
+    searches = {
+        shortcut: best(lambda shortcut=shortcut: plan_path(hand, *BLOCKED, conditions, steps=50,
+                                                           shortcut_path=shortcut),
+                       min(args.repeat, 2))
+        for shortcut in (False, True)
+    }  # fmt: skip
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"paper hand, {args.steps}-step straight path, best of {args.repeat} "
           f"(load average {load:.2f} on {os.cpu_count()} CPUs)")  # fmt: skip
@@ -71,6 +81,8 @@ def main() -> None:
         ("forward solve from the neighbouring step", solves, 1e-3),
         (f"{args.steps}-step path with its statics (plan)", planned, 1.0),
         (f"{args.steps}-step motor playback (forward + statics)", played, None),
+        ("roadmap round a blocked path (search)", searches[False], None),
+        ("roadmap round a blocked path (search + shortcuts)", searches[True], None),
     ]
     print(f"{'':52s} {'ms':>9s} {'x baseline':>10s} {'target':>8s}")
     for label, seconds, target in rows:

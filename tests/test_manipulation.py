@@ -22,6 +22,7 @@ from parallelgrasp.manipulation import (
     solve_loop,
     straight_path,
 )
+from parallelgrasp.manipulation.search import edge_checker, polyline_length, shortcut
 from parallelgrasp.workspace import make_slice, map_workspace
 
 from .builders import paper_hand, random_reachable_poses, variant_hand
@@ -270,6 +271,22 @@ def test_a_blocked_straight_path_names_the_region_and_the_sampling_search_goes_r
     np.testing.assert_allclose(path.poses[[0, -1]], [start, goal], atol=0)
     # edges are cut at the straight path's step: the 1e-9 slack is edge_poses' rounding
     check_path(hand, path, tolerance=1e-9 * path.step_bound + 1e-12)
+    # the roadmap's path is shortcut: shorter than the search found it (1e-12: sums' rounding)
+    assert path.path_length == pytest.approx(np.sum(path.step_lengths), abs=1e-12)
+    assert path.path_length < path.raw_length - 1e-12
+
+
+def test_shortcut_replaces_a_detour_by_the_straight_edge_where_it_holds():
+    hand = paper_hand()
+    conditions = Conditions().for_hand(hand)
+    goal = HOME + [0.05, 0.02, -0.05, 0.1, 0.2, -0.1]
+    detour = np.array([HOME, HOME + [0.08, 0, 0, 0, 0, 0], HOME + [0.08, 0.06, 0, 0, 0.1, 0], goal])
+    bound = 0.02
+    # a feasible polyline, its edges checked at the bound as the searches check theirs
+    assert edge_checker(hand, detour, conditions, bound)([(0, 1), (1, 2), (2, 3)]).all()
+    short = shortcut(hand, detour, conditions, bound)
+    np.testing.assert_array_equal(short, detour[[0, 3]])  # the straight edge holds here
+    assert polyline_length(hand, short) < polyline_length(hand, detour)
 
 
 def test_no_path_names_the_blocking_region():
