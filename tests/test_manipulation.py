@@ -22,7 +22,7 @@ from parallelgrasp.manipulation import (
     solve_loop,
     straight_path,
 )
-from parallelgrasp.manipulation.search import edge_checker, polyline_length, shortcut
+from parallelgrasp.manipulation.search import densify, edge_checker, polyline_length, shortcut
 from parallelgrasp.workspace import make_slice, map_workspace
 
 from .builders import paper_hand, random_reachable_poses, variant_hand
@@ -287,6 +287,28 @@ def test_shortcut_replaces_a_detour_by_the_straight_edge_where_it_holds():
     short = shortcut(hand, detour, conditions, bound)
     np.testing.assert_array_equal(short, detour[[0, 3]])  # the straight edge holds here
     assert polyline_length(hand, short) < polyline_length(hand, detour)
+
+
+def test_a_shortcut_path_that_does_not_hold_falls_back_to_the_path_found(monkeypatch):
+    # should the shortcut path's evaluation find a step that does not hold, the raw path is
+    # returned: a stand-in shortcut through a pose whose forces leave their cones
+    from parallelgrasp.manipulation import planner
+
+    hand = paper_hand()
+    conditions = Conditions().for_hand(hand)
+    goal = HOME + [0.05, 0.02, -0.05, 0.1, 0.2, -0.1]
+    found = np.array([HOME, HOME + [0.08, 0, 0, 0, 0, 0], HOME + [0.08, 0.06, 0, 0, 0.1, 0], goal])
+    tilted = HOME + [0, 0, 0, 0, 0.9, 0]
+    monkeypatch.setattr(planner, "shortcut", lambda *args: np.array([HOME, tilted, goal]))
+    path = planner.searched_path(hand, found, conditions, 0.02, "sampling")
+    check_path(hand, path, tolerance=1e-9 * path.step_bound + 1e-12)
+    assert path.path_length == pytest.approx(path.raw_length, rel=1e-12)
+    np.testing.assert_allclose(path.poses, densify(hand, found, 0.02), atol=0)
+    # without the stand-in the straight edge holds here and the path is shortened
+    monkeypatch.undo()
+    short = planner.searched_path(hand, found, conditions, 0.02, "sampling")
+    assert short.path_length < short.raw_length
+    check_path(hand, short, tolerance=1e-9 * short.step_bound + 1e-12)
 
 
 def test_no_path_names_the_blocking_region():
