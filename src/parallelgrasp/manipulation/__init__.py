@@ -2,8 +2,8 @@
 
 ``conditions`` (settings, actuator coordinates s = T^T theta, the pose metric) <- ``loop``
 (the closed chain's equations in Pinocchio, Newton) and ``evaluate`` (statics along poses) <-
-``forward`` <- ``playback``; ``evaluate`` <- ``search`` <- ``planner``; ``trajectory`` reads
-and writes the CSV files.
+``forward`` <- ``playback``; ``evaluate`` <- ``search`` (graph search, shortcutting) <-
+``planner``; ``trajectory`` reads and writes the CSV files.
 """
 
 from .conditions import (
@@ -19,6 +19,7 @@ from .forward import ForwardResult, LoopSolution, forward, solve_loop
 from .loop import ClosedLoop, ForwardFailure
 from .planner import PLANNERS, map_graph, plan_on_map, plan_path, straight_path
 from .playback import play_actuators
+from .search import shortcut
 from .trajectory import read_actuator_csv, write_path_csv
 
 __all__ = [
@@ -43,6 +44,7 @@ __all__ = [
     "play_actuators",
     "pose_distance",
     "read_actuator_csv",
+    "shortcut",
     "solve_loop",
     "straight_path",
     "write_path_csv",
