@@ -22,9 +22,11 @@ from parallelgrasp.manipulation import (
     solve_loop,
     straight_path,
 )
+from parallelgrasp.manipulation.search import densify, edge_checker, polyline_length, shortcut
 from parallelgrasp.workspace import make_slice, map_workspace
 
 from .builders import paper_hand, random_reachable_poses, variant_hand
+from .paths import check_path
 
 HOME = np.array([0.0, 0.0, 1.15, 0.0, 0.0, 0.0])
 HANDS = {
@@ -241,22 +243,6 @@ def test_forward_marks_a_solution_beyond_the_palm_as_not_feasible():
 # paths
 
 
-def check_path(hand, path, tolerance=1e-12):
-    """Every step feasible and within the stated bound, and the motors replay the poses."""
-    assert path.reached and path.feasible.all()
-    lengths = pose_distance(hand, path.poses[:-1], path.poses[1:])
-    # the stated bound holds for every step; 1e-12 covers the rounding of the interpolation
-    assert lengths.max() <= path.step_bound + tolerance
-    np.testing.assert_allclose(lengths, path.step_lengths, atol=1e-12)
-    played = play_actuators(hand, path.actuator_positions, near=path.poses[0],
-                            conditions=path.conditions)  # fmt: skip
-    # 1e-8: the issue's bound for poses replayed from the path's actuator coordinates
-    assert np.abs(played.positions - path.positions).max() < 1e-8
-    assert np.abs(played.rotations - path.rotations).max() < 1e-8
-    assert played.reached and played.first_failure is None
-    return lengths
-
-
 def test_straight_path_when_it_is_feasible():
     hand = paper_hand()
     goal = [0.05, 0.02, 1.1, 0.1, 0.2, -0.1]
@@ -285,6 +271,44 @@ def test_a_blocked_straight_path_names_the_region_and_the_sampling_search_goes_r
     np.testing.assert_allclose(path.poses[[0, -1]], [start, goal], atol=0)
     # edges are cut at the straight path's step: the 1e-9 slack is edge_poses' rounding
     check_path(hand, path, tolerance=1e-9 * path.step_bound + 1e-12)
+    # the roadmap's path is shortcut: shorter than the search found it (1e-12: sums' rounding)
+    assert path.path_length == pytest.approx(np.sum(path.step_lengths), abs=1e-12)
+    assert path.path_length < path.raw_length - 1e-12
+
+
+def test_shortcut_replaces_a_detour_by_the_straight_edge_where_it_holds():
+    hand = paper_hand()
+    conditions = Conditions().for_hand(hand)
+    goal = HOME + [0.05, 0.02, -0.05, 0.1, 0.2, -0.1]
+    detour = np.array([HOME, HOME + [0.08, 0, 0, 0, 0, 0], HOME + [0.08, 0.06, 0, 0, 0.1, 0], goal])
+    bound = 0.02
+    # a feasible polyline, its edges checked at the bound as the searches check theirs
+    assert edge_checker(hand, detour, conditions, bound)([(0, 1), (1, 2), (2, 3)]).all()
+    short = shortcut(hand, detour, conditions, bound)
+    np.testing.assert_array_equal(short, detour[[0, 3]])  # the straight edge holds here
+    assert polyline_length(hand, short) < polyline_length(hand, detour)
+
+
+def test_a_shortcut_path_that_does_not_hold_falls_back_to_the_path_found(monkeypatch):
+    # should the shortcut path's evaluation find a step that does not hold, the raw path is
+    # returned: a stand-in shortcut through a pose whose forces leave their cones
+    from parallelgrasp.manipulation import planner
+
+    hand = paper_hand()
+    conditions = Conditions().for_hand(hand)
+    goal = HOME + [0.05, 0.02, -0.05, 0.1, 0.2, -0.1]
+    found = np.array([HOME, HOME + [0.08, 0, 0, 0, 0, 0], HOME + [0.08, 0.06, 0, 0, 0.1, 0], goal])
+    tilted = HOME + [0, 0, 0, 0, 0.9, 0]
+    monkeypatch.setattr(planner, "shortcut", lambda *args: np.array([HOME, tilted, goal]))
+    path = planner.searched_path(hand, found, conditions, 0.02, "sampling")
+    check_path(hand, path, tolerance=1e-9 * path.step_bound + 1e-12)
+    assert path.path_length == pytest.approx(path.raw_length, rel=1e-12)
+    np.testing.assert_allclose(path.poses, densify(hand, found, 0.02), atol=0)
+    # without the stand-in the straight edge holds here and the path is shortened
+    monkeypatch.undo()
+    short = planner.searched_path(hand, found, conditions, 0.02, "sampling")
+    assert short.path_length < short.raw_length
+    check_path(hand, short, tolerance=1e-9 * short.step_bound + 1e-12)
 
 
 def test_no_path_names_the_blocking_region():
@@ -333,7 +357,7 @@ def test_a_path_on_the_map_is_found_between_any_two_poses_of_one_region():
     for _ in range(6):
         a, b = rng.choice(nodes.size, 2, replace=False)
         start, goal = result.slice.poses[nodes[[a, b]]]
-        path = plan_on_map(hand, result, start, goal)
+        path = plan_on_map(hand, result, start, goal, shortcut_path=False)
         assert (labels[a] == labels[b]) == path.reached
         if path.reached:
             assert path.planner == "map"
