@@ -1,5 +1,5 @@
-"""Real hands from their own URDF: sidecars, the bundled TriFinger and Allegro, their IK,
-screws and statics, the ``hands`` command and the loading errors."""
+"""Real hands from their own URDF: sidecars, the bundled TriFinger, Allegro and G1 hand, their
+IK, screws and statics, the ``hands`` command and the loading errors."""
 
 import json
 import math
@@ -10,6 +10,7 @@ import pytest
 from parallelgrasp.cli import main
 from parallelgrasp.errors import ModelError, UnreachablePose
 from parallelgrasp.kinematics import (
+    NO_CONVERGENCE,
     fingertip_jacobians,
     fingertip_positions,
     inverse_kinematics,
@@ -68,13 +69,23 @@ def test_bundled_hands_are_read_from_example_robot_data():
 def test_ik_of_every_bundled_hand_puts_the_fingertips_on_the_contacts(bundled, spread):
     positions, rotations = home(bundled) if spread == 0 else near_home(bundled, 12, 1, spread)
     ik = inverse_kinematics(bundled, positions, rotations, method="pinocchio")
-    assert ik.reachable[0]
-    solved = ik.reachable
-    assert solved.sum() >= (1 if spread == 0 else 6)
-    tips = fingertip_positions(bundled, ik.joint_angles[solved])  # Pinocchio's FK
-    assert np.abs(tips - ik.contact_points[solved]).max() < 1e-10
-    angles = ik.joint_angles[solved]
-    assert np.all(angles >= bundled.lower - 1e-12) and np.all(angles <= bundled.upper + 1e-12)
+    assert ik.reachable[0] or (spread and min(bundled.finger_joint_counts) < 3)
+    reached = ik.finger_status == 0  # (N, n)
+    # A finger of three or more joints reaches many nearby contacts; a two-joint one only the
+    # contacts on its 2-D fingertip surface (at the home grasp; at random poses almost never).
+    for k, joints in enumerate(bundled.finger_joint_counts):
+        if spread == 0:
+            assert reached[0, k]
+        elif joints >= 3:
+            assert reached[:, k].sum() >= 4
+        else:
+            assert (ik.finger_status[~reached[:, k], k] == NO_CONVERGENCE).all()
+    tips = fingertip_positions(bundled, np.nan_to_num(ik.joint_angles))  # Pinocchio's FK
+    assert np.abs(tips - ik.contact_points)[reached].max() < 1e-10
+    for k, columns in enumerate(bundled.finger_columns):
+        angles = ik.joint_angles[reached[:, k]][:, columns]
+        assert np.all(angles >= bundled.lower[columns] - 1e-12)
+        assert np.all(angles <= bundled.upper[columns] + 1e-12)
 
 
 def test_a_pose_out_of_reach_names_the_finger(capsys):
@@ -170,18 +181,22 @@ def test_batched_chains_match_pinocchio(bundled):
     rng = np.random.default_rng(5)
     angles = rng.uniform(bundled.lower, bundled.upper, (7, bundled.joint_count))
     expected, tips = fingertip_jacobians(bundled, angles)
-    found, found_tips = chain_jacobians(
-        chain_arrays(bundled), angles.reshape(7, bundled.finger_count, -1)
-    )
-    np.testing.assert_allclose(found, expected, atol=1e-13)
-    np.testing.assert_allclose(found_tips, tips, atol=1e-13)
+    for fingers, group in bundled.finger_groups():  # the batched chains: one joint count
+        columns = np.concatenate([bundled.finger_columns[k] for k in fingers])
+        found, found_tips = chain_jacobians(
+            chain_arrays(group), angles[:, columns].reshape(7, len(fingers), -1)
+        )
+        s = group.joints_per_finger
+        np.testing.assert_allclose(found, expected[:, list(fingers), :, :s], atol=1e-13)
+        np.testing.assert_allclose(found_tips, tips[:, list(fingers)], atol=1e-13)
+        assert not expected[:, list(fingers), :, s:].any()  # a shorter finger's padding
 
 
 def test_home_grasps_are_held_through_the_general_problem(bundled):
     positions, rotations = home(bundled)
     ik = inverse_kinematics(bundled, positions, rotations, method="pinocchio")
     jacobians, screws = grasp_jacobians(bundled, ik.joint_angles, "pinocchio")
-    assert (screws is None) == (bundled.joints_per_finger != 3)
+    assert (screws is None) == (bundled.uniform_joints != 3)
     weight = np.concatenate([bundled.weight, np.zeros(3)])
     from parallelgrasp.statics import Load
 
@@ -192,7 +207,7 @@ def test_home_grasps_are_held_through_the_general_problem(bundled):
     assert result.solver == "conic"  # a motor a joint: not the square problem
     assert result.feasible[0]
     assert np.abs(result.equilibrium_residual()).max() < 1e-8 * np.abs(weight).max()
-    assert result.max_actuation_torque[0] <= bundled.torque_limit
+    assert np.all(np.abs(result.actuation_torques[0]) <= result.problem.limits)
 
 
 def test_warm_started_workspace_equals_the_cold_one():
@@ -210,7 +225,7 @@ def test_warm_started_workspace_equals_the_cold_one():
     np.testing.assert_allclose(warm.jacobians, cold.jacobians, atol=1e-9)
 
 
-@pytest.mark.parametrize("model", [None, "trifinger", "allegro"])
+@pytest.mark.parametrize("model", [None, "trifinger", "allegro", "g1"])
 def test_screws_json_keys_are_the_same_for_every_model(capsys, model):
     hand = load_hand(model)
     args = ["screws", "--json", "--pose", *map(str, home_pose(hand))]
@@ -225,6 +240,9 @@ def test_screws_json_keys_are_the_same_for_every_model(capsys, model):
     else:
         assert out["screws_closed_form"] is None and out["max_abs_difference"] is None
     assert (out["screws_pinocchio"] is None) == (model == "allegro")
+    if model == "g1":  # the thumb's three columns exist, the two-joint fingers' are null
+        columns = np.array(out["screws_pinocchio"], dtype=float)
+        assert np.isfinite(columns[:, :3]).all() and np.isnan(columns[:, 3:]).all()
 
 
 def test_hands_json_lists_every_bundled_hand(capsys):
@@ -252,5 +270,5 @@ def test_a_bundled_sidecar_is_shipped_for_every_name():
     for name in BUNDLED:
         assert bundled_sidecar(name).is_file()
     assert bundled_sidecar("nonexistent") is None
-    with pytest.raises(ModelError, match="not a bundled hand: trifinger, allegro"):
+    with pytest.raises(ModelError, match="not a bundled hand: trifinger, allegro, g1"):
         load_hand("nonexistent")

@@ -51,6 +51,34 @@ def screws_from_jacobians(
     return _assemble(forces, points), singular.any(axis=1)
 
 
+def finger_screws(
+    hand: HandModel, jacobians: np.ndarray, points: np.ndarray
+) -> tuple[np.ndarray | None, np.ndarray]:
+    """J^T of the fingers that have one (three joints), NaN columns for the others.
+
+    Args:
+        hand: the hand.
+        jacobians: ``(N, n, 3 or 6, s)`` fingertip Jacobians, palm axes (a finger of fewer
+            joints in its first columns).
+        points: ``(N, n, 3)`` contact points, palm frame.
+
+    Returns:
+        J^T ``(N, 6, m)`` (None when no finger has three joints) with NaN in the columns of
+        fingers of two or four joints and of singular fingers; and ``(N,)`` whether a
+        three-joint finger is singular.
+    """
+    counts = hand.finger_joint_counts
+    three = [k for k, s in enumerate(counts) if s == 3]
+    batch = len(jacobians)
+    if not three:
+        return None, np.zeros(batch, dtype=bool)
+    square, singular = screws_from_jacobians(jacobians[:, three, :3, :3], points[:, three])
+    screws = np.full((batch, 6, hand.joint_count), np.nan)
+    columns = np.concatenate([hand.finger_columns[k] for k in three])
+    screws[:, :, columns] = square
+    return screws, singular
+
+
 def finger_jacobians(
     hand: HandModel, joint_angles: object, method: str = "pinocchio"
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -7,8 +7,8 @@ import argparse
 import numpy as np
 
 from ..errors import UnreachablePose
-from ..kinematics import has_closed_form, rotation_matrices
-from ..statics import solve_statics
+from ..kinematics import grasp_mobility, has_closed_form, rotation_matrices
+from ..statics import limit_text, solve_statics
 from ..workspace import grasp_jacobians, home_pose
 from .options import add_model_arguments, format_matrix, hand_from_args, model_load
 from .screws import ROWS, singular_fingers, solve_pose
@@ -25,9 +25,10 @@ def _describe_hand(hand) -> None:
     print(f"hand {hand.name!r} from {hand.source}")
     if hand.description:
         print(f"  {hand.description}")
-    limit = "none" if hand.torque_limit is None else f"{hand.torque_limit:g}"
+    limit = limit_text(hand.torque_limit)
+    joints = "+".join(str(s) for s in hand.finger_joint_counts)
     print(
-        f"  {hand.finger_count} fingers x {hand.joints_per_finger} joints; mu = {hand.friction:g}; "
+        f"  {hand.finger_count} fingers ({joints} joints); mu = {hand.friction:g}; "
         f"{hand.contact_model} contact; torque limit {limit}; "
         f"closed form: {'yes' if has_closed_form(hand) else 'no'}"
     )
@@ -75,8 +76,10 @@ def _print_home_grasp(hand) -> None:
     print(
         "  " + "  ".join(f"{c}={v:.4f}" for c, v in zip(columns, ik.joint_angles[0], strict=True))
     )
+    print_mobility(hand, jacobians[0], ik.contact_points[0], position[0])
     if screws is None:
-        print(f"no screw Jacobian (fingers of {hand.joints_per_finger} joints)")
+        joints = "+".join(str(s) for s in hand.finger_joint_counts)
+        print(f"no screw Jacobian (fingers of {joints} joints; a screw a joint needs three)")
     else:
         singular = singular_fingers(hand, screws)
         if singular:
@@ -98,3 +101,45 @@ def _print_home_grasp(hand) -> None:
         f"{np.array2string(statics.actuation_torques[0], precision=4)}, "
         f"feasible: {bool(statics.feasible[0])} ({statics.solver} solver)"
     )
+
+
+def print_mobility(hand, jacobians: np.ndarray, contacts: np.ndarray, position: np.ndarray) -> None:
+    """The grasp's mobility: Grubler's count, the constraint rank, what each finger does.
+
+    Args:
+        hand: the hand.
+        jacobians: ``(n, 6, s)`` fingertip Jacobians at the grasp, palm axes.
+        contacts: ``(n, 3)`` contact points, palm frame.
+        position: ``(3,)`` the object's centre, palm frame.
+    """
+    mobility = grasp_mobility(jacobians, hand.finger_joint_counts, contacts, position)
+    n, m = hand.finger_count, hand.joint_count
+    print(
+        f"mobility (point contacts as spherical pairs): Grubler count 6 - 3 x {n} + {m} = "
+        f"{mobility.grubler}; the {3 * n} x {m + 6} constraint system has rank "
+        f"{mobility.constraint_rank} here: {mobility.mobility} DoF, the object "
+        f"{mobility.object_dof}, finger self-motions {mobility.self_motions}"
+    )
+    if mobility.constraint_rank < 3 * n:
+        print(
+            f"  the contact constraints are dependent at this grasp (rank "
+            f"{mobility.constraint_rank} < {3 * n}): the object keeps more DoF than the count"
+        )
+    for finger, part in zip(hand.fingers, mobility.fingers, strict=True):
+        text = f"  {finger.name} ({part.joints} joints, Jacobian rank {part.rank}): "
+        if len(part.constrained):
+            directions = "; ".join(
+                np.array2string(np.round(u, 3) + 0.0, precision=3) for u in part.constrained
+            )
+            text += (
+                f"constrains its contact along {directions} (palm frame): a constraint wrench "
+                "no motor controls (the structure carries it)"
+            )
+        elif part.self_motions:
+            text += (
+                f"redundant, {part.self_motions} self-motion(s) that move no fingertip "
+                "(balanced by its motors, springs or a coupling)"
+            )
+        else:
+            text += "every contact force component is balanced by its joints"
+        print(text)

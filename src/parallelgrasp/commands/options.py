@@ -158,15 +158,20 @@ def typed_rotation(values: Sequence[float]) -> np.ndarray:
 def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
     """Design overrides, the load, the computation path."""
     group = parser.add_argument_group("design (defaults: the model's values)")
-    for name, help_text in (
-        ("K1", "stiffness of joint 1"),
-        ("K2", "stiffness of joint 2"),
-        ("K3", "stiffness of joint 3"),
-        ("delta1", "rest angle of joint 1 [rad]"),
-        ("delta2", "rest angle of joint 2 [rad]"),
-        ("delta3", "rest angle of joint 3 [rad]"),
-    ):
-        group.add_argument(f"--{name}", type=finite_float, help=help_text)
+    for j in range(1, SPRING_JOINTS + 1):
+        group.add_argument(f"--K{j}", type=finite_float, help=f"stiffness of joint {j}")
+    for j in range(1, SPRING_JOINTS + 1):
+        group.add_argument(
+            f"--delta{j}", type=finite_float, help=f"rest angle of joint {j} [rad]"
+        )
+    group.add_argument(
+        "--spring",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="a spring override by name (K<j> or delta<j>, joint j of every finger that has "
+        "one), repeatable; a name the model has not is refused",
+    )
     group.add_argument("--ratio", type=finite_float, help="cable transmission ratio r = r3 / r2")
     group.add_argument("--mu", type=finite_float, help="friction coefficient")
     add_load_arguments(parser)
@@ -180,8 +185,9 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--torque-limit",
         type=_torque_limit,
-        metavar="T|none",
-        help="per-actuator limit on |actuation torque| (default: the model's, from its "
+        metavar="T|T1,...,Ta|none",
+        help="limit on |actuation torque|: one for every actuator, or one an actuator "
+        "(comma-separated, in the order of the actuators) (default: the model's, from its "
         "sidecar or URDF effort limits; none for the paper's hand)",
     )
     add_contact_arguments(parser)
@@ -205,15 +211,19 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _torque_limit(text: str) -> float | str:
-    """``--torque-limit``: a number, or ``none`` for no limit."""
+def _torque_limit(text: str) -> float | tuple[float, ...] | str:
+    """``--torque-limit``: a number, numbers separated by commas, or ``none`` for no limit."""
     if text.strip().lower() == "none":
         return "none"
+    parts = [part.strip() for part in text.split(",")]
     try:
-        float(text)
+        [float(part) for part in parts]
     except ValueError as e:
-        raise argparse.ArgumentTypeError(f"expected a number or none, got {text!r}") from e
-    return finite_float(text)
+        raise argparse.ArgumentTypeError(
+            f"expected a number, numbers separated by commas, or none, got {text!r}"
+        ) from e
+    values = tuple(finite_float(part) for part in parts)
+    return values[0] if len(values) == 1 else values
 
 
 def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> dict[str, object]:
@@ -231,15 +241,45 @@ def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> 
         raise InvalidInput("--torsional-friction", "applies to --contact soft only")
     if contact == "soft" and gamma is None:
         raise InvalidInput("--contact soft", "needs --torsional-friction GAMMA (a length)")
-    limit = args.torque_limit
-    if limit is None:
-        limit = hand.torque_limit if hand is not None else None
     return {
         "actuation": args.actuation,
         "contact": contact,
         "torsional_friction": 0.0 if gamma is None else gamma,
-        "torque_limit": None if limit == "none" else limit,
+        "torque_limit": torque_limit_from_args(args, hand),
     }
+
+
+def torque_limit_from_args(
+    args: argparse.Namespace, hand: HandModel | None
+) -> float | tuple[float, ...] | None:
+    """``--torque-limit``, else the hand's; a per-actuator list checked against the actuators.
+
+    Raises:
+        InvalidInput: a list whose length is not the number of actuators of ``--actuation``.
+    """
+    limit = args.torque_limit
+    given = limit is not None
+    if limit is None:
+        limit = hand.torque_limit if hand is not None else None
+    if limit == "none" or limit is None:
+        return None
+    if isinstance(limit, tuple) and hand is not None:
+        full = getattr(args, "actuation", "cable") == "full"
+        count = hand.joint_count if full else len(hand.actuators)
+        if len(limit) != count:
+            if not given:
+                raise InvalidInput(
+                    "--torque-limit",
+                    f"the model's limits are one an actuator of its transmission "
+                    f"({len(limit)}); give --torque-limit for the {count} motors of "
+                    "--actuation full",
+                )
+            raise InvalidInput(
+                "--torque-limit",
+                f"expected one number or {count} (one an actuator of --actuation "
+                f"{args.actuation}), got {len(limit)}",
+            )
+    return limit
 
 
 def add_load_arguments(parser: argparse.ArgumentParser) -> None:
@@ -286,12 +326,32 @@ def add_solver_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-DESIGN_FLAGS = ("K1", "K2", "K3", "delta1", "delta2", "delta3")
+SPRING_JOINTS = 4  # --K<j>/--delta<j> flags for j up to this (a sidecar finger has 2 to 4)
+DESIGN_FLAGS = tuple(f"K{j}" for j in range(1, SPRING_JOINTS + 1)) + tuple(
+    f"delta{j}" for j in range(1, SPRING_JOINTS + 1)
+)
 
 
 def design_overrides_from_args(args: argparse.Namespace) -> dict[str, float | None]:
-    """The design flags as :func:`parallelgrasp.statics.hand_design` overrides (None: unset)."""
-    overrides = {name: getattr(args, name) for name in DESIGN_FLAGS}
+    """The design flags and ``--spring`` as :func:`~parallelgrasp.statics.hand_design` overrides.
+
+    None: unset. A name the model has not is refused by ``hand_design``.
+
+    Raises:
+        InvalidInput: a ``--spring`` item that is not NAME=VALUE, or a name given twice.
+    """
+    overrides = {name: getattr(args, name, None) for name in DESIGN_FLAGS}
+    for item in getattr(args, "spring", None) or []:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InvalidInput("--spring", f"expected NAME=VALUE, got {item!r}")
+        if overrides.get(name) is not None:
+            raise InvalidInput("--spring", f"{name} given twice")
+        try:
+            overrides[name] = finite_float(text.strip())
+        except argparse.ArgumentTypeError as e:
+            raise InvalidInput("--spring", f"{name}: {e}") from None
     overrides.update(r=args.ratio, mu=args.mu)
     return overrides
 

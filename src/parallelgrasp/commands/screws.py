@@ -9,7 +9,7 @@ import numpy as np
 from ..errors import InvalidInput, UnreachablePose
 from ..kinematics import has_closed_form, inverse_kinematics, resolve_method
 from ..model import HandModel
-from ..screws import screw_jacobian
+from ..screws import finger_screws, screw_jacobian
 from .options import (
     add_model_arguments,
     add_pose_arguments,
@@ -45,14 +45,19 @@ def solve_pose(
 
 
 def singular_fingers(hand: HandModel, screws: np.ndarray) -> list[str]:
-    """Names of the fingers whose screws ``(N, 6, m)`` are not finite (a singular finger).
+    """Names of the three-joint fingers whose screws ``(N, 6, m)`` are not finite (singular).
 
-    ``None`` (fingers without a square Jacobian have no screws) names none.
+    ``None`` (fingers without a square Jacobian have no screws) names none; fingers of two or
+    four joints have no screws and are never named.
     """
     if screws is None:
         return []
-    finite = np.isfinite(screws).all(axis=(0, 1)).reshape(hand.finger_count, -1).all(axis=1)
-    return [f.name for f, ok in zip(hand.fingers, finite, strict=True) if not ok]
+    finite = np.isfinite(screws).all(axis=(0, 1))
+    return [
+        f.name
+        for f, columns in zip(hand.fingers, hand.finger_columns, strict=True)
+        if len(columns) == 3 and not finite[columns].all()
+    ]
 
 
 def check_screws(hand: HandModel, screws: np.ndarray) -> None:
@@ -76,9 +81,11 @@ def run(args: argparse.Namespace) -> int:
     hand = hand_from_args(args)
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation)
-    # A screw a joint exists where every finger has three joints (point contacts).
-    square = hand.joints_per_finger == 3
-    pinocchio = screw_jacobian(hand, ik.joint_angles, "pinocchio")[0] if square else None
+    # A screw a joint exists in a three-joint finger (point contacts); the others' are null.
+    if hand.uniform_joints == 3:
+        pinocchio = screw_jacobian(hand, ik.joint_angles, "pinocchio")[0]
+    else:
+        pinocchio = finger_screws(hand, ik.jacobians, ik.contact_points)[0]
     closed = (
         screw_jacobian(hand, ik.joint_angles, "closed_form")[0] if has_closed_form(hand) else None
     )
@@ -88,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(
             {
                 "joint_names": hand.joint_names,
-                "joint_angles": ik.joint_angles[0].reshape(hand.finger_count, -1),
+                "joint_angles": [ik.joint_angles[0][c] for c in hand.finger_columns],
                 "contact_points": ik.contact_points[0],
                 "screws_pinocchio": pinocchio[0] if pinocchio is not None else None,
                 "screws_closed_form": closed[0] if closed is not None else None,
@@ -101,14 +108,21 @@ def run(args: argparse.Namespace) -> int:
         "joint angles [rad]: "
         + "  ".join(f"{c}={v:.6f}" for c, v in zip(columns, ik.joint_angles[0], strict=True))
     )
+    joints = "+".join(str(s) for s in hand.finger_joint_counts)
     if pinocchio is None:
         print(
-            f"\nno screw Jacobian: fingers of {hand.joints_per_finger} joints (a joint has one "
-            "screw only in a three-joint finger; the statics use the general grasp problem)"
+            f"\nno screw Jacobian: fingers of {joints} joints (a joint has one screw only in a "
+            "three-joint finger; the statics use the general grasp problem)"
         )
         return 0
     print("\nJ^T from Pinocchio frame Jacobians (rows: force, moment about the palm origin)")
     print(format_matrix(pinocchio[0], ROWS, columns))
+    others = [f.name for f in hand.fingers if len(f.joint_names) != 3]
+    if others:
+        print(
+            f"no screws (nan) for {', '.join(others)}: fingers of {joints} joints, a screw a "
+            "joint only in a three-joint finger (null in --json)"
+        )
     if closed is not None:
         print("\nJ^T in closed form, eq. (12)")
         print(format_matrix(closed[0], ROWS, columns))

@@ -6,7 +6,13 @@ import argparse
 
 import numpy as np
 
-from ..statics import disturbance_margin, hand_actuation, robust_feasibility, solve_statics
+from ..statics import (
+    disturbance_margin,
+    hand_actuation,
+    limit_text,
+    robust_feasibility,
+    solve_statics,
+)
 from ..statics.margin import TOLERANCE
 from ..workspace import grasp_jacobians
 from .options import (
@@ -40,72 +46,28 @@ def run(args: argparse.Namespace) -> int:
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
-    position, rotation = pose_from_args(args)
-    ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
     method = method_from_args(hand, args)
-    jacobians, screws = grasp_jacobians(hand, ik.joint_angles, method)
-    options = statics_options(args, hand)
-    result = solve_statics(
-        hand,
-        ik.joint_angles,
-        screws,
-        position,
-        ik.contact_points,
-        design,
-        load,
-        jacobians=jacobians,
-        **options,
-    )
-    actuation = hand_actuation(hand, args.actuation, design.ratio)
+    ik, result = _solve(hand, design, load, method, args)
     box = load_box_from_args(args)
     robust = None if box is None else robust_feasibility(result, box)
     margin = disturbance_margin(result)
-    out = {
-        "joint_names": hand.joint_names,
-        "joint_angles": ik.joint_angles[0],
-        "actuation": result.actuation,
-        "contact_model": result.contact_model.name,
-        "torsional_friction": result.contact_model.torsional_friction,
-        "actuator_names": actuation.names,
-        "actuation_torques": _per_finger(result.actuation_torques[0], actuation.owner),
-        "joint_torques": result.joint_torques[0],
-        "contact_wrenches": result.contact_wrenches[0],
-        "fingertip_forces": result.fingertip_forces[0],
-        "normal_forces": result.normal_forces[0],
-        "tangential_forces": result.tangential_forces[0],
-        "cable_tension_positive": result.cable_positive[0],
-        "in_friction_cone": result.in_friction_cone[0],
-        "within_torque_limit": bool(result.within_limit[0]),
-        "feasible": bool(result.feasible[0] if robust is None else robust.feasible[0]),
-        "singular": bool(result.singular[0]),
-        "torque_limit_blocks": bool(result.limit_blocks[0]),
-        "solver": result.solver,
-        "equilibrium_residual": result.equilibrium_residual()[0],
-        "det_Ja": result.det_ja[0],
-        "parameters": {
-            **design.describe(),
-            "load": list(load.wrench),
-            "load_point": load.point,
-            "method": method,
-            **result.describe(),
-        },
-        "load": load.describe(),
-        "disturbance_margin": {
+    if args.json:
+        out = _json_entry(hand, design, load, method, ik, result, args.actuation)
+        out["feasible"] = bool(result.feasible[0] if robust is None else robust.feasible[0])
+        out["disturbance_margin"] = {
             "force": margin.force[0],
             "moment": margin.moment[0],
             "cone_jacobian_index": margin.cone_jacobian[0],
             "load_point": load.point,
             "method": margin.method,
             "relative_tolerance": TOLERANCE,
-        },
-    }
-    if robust is not None:
-        out["load_box"] = {
-            **robust.describe(load),
-            "vertex_feasible": robust.vertex_feasible[0],
-            "nominal_feasible": bool(result.feasible[0]),
         }
-    if args.json:
+        if robust is not None:
+            out["load_box"] = {
+                **robust.describe(load),
+                "vertex_feasible": robust.vertex_feasible[0],
+                "nominal_feasible": bool(result.feasible[0]),
+            }
         print_json(out)
         return 0
     _print_text(hand, design, load, result)
@@ -123,9 +85,71 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _solve(hand, design, load, method: str, args: argparse.Namespace):
+    """The IK of the pose and its statics under the command's options."""
+    position, rotation = pose_from_args(args)
+    ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
+    jacobians, screws = grasp_jacobians(hand, ik.joint_angles, method)
+    result = solve_statics(
+        hand, ik.joint_angles, screws, position, ik.contact_points, design, load,
+        jacobians=jacobians, **statics_options(args, hand),
+    )  # fmt: skip
+    return ik, result
+
+
+def _json_entry(hand, design, load, method: str, ik, result, actuation_name: str) -> dict:
+    """The JSON object of one grasp's statics (without margin and load box)."""
+    actuation = hand_actuation(hand, actuation_name, design.ratio)
+    return {
+        "joint_names": hand.joint_names,
+        "joint_angles": ik.joint_angles[0],
+        "actuation": result.actuation,
+        "contact_model": result.contact_model.name,
+        "torsional_friction": result.contact_model.torsional_friction,
+        "actuator_names": actuation.names,
+        "actuation_torques": _per_finger(result.actuation_torques[0], actuation.owner),
+        "joint_torques": result.joint_torques[0],
+        "contact_wrenches": result.contact_wrenches[0],
+        "fingertip_forces": result.fingertip_forces[0],
+        "normal_forces": result.normal_forces[0],
+        "tangential_forces": result.tangential_forces[0],
+        "cable_tension_positive": result.cable_positive[0],
+        "in_friction_cone": result.in_friction_cone[0],
+        "within_torque_limit": bool(result.within_limit[0]),
+        "feasible": bool(result.feasible[0]),
+        "singular": bool(result.singular[0]),
+        "torque_limit_blocks": bool(result.limit_blocks[0]),
+        "solver": result.solver,
+        "equilibrium_residual": result.equilibrium_residual()[0],
+        "det_Ja": result.det_ja[0],
+        "parameters": {
+            **design.describe(),
+            "load": list(load.wrench),
+            "load_point": load.point,
+            "method": method,
+            **result.describe(),
+        },
+        "load": load.describe(),
+    }
+
+
 def _per_finger(values: np.ndarray, owner: np.ndarray) -> list[np.ndarray]:
     """Per finger, the values of its actuators."""
     return [values[owner == k] for k in range(int(owner.max()) + 1)]
+
+
+def _limit_blocks_text(hand, result) -> str:
+    """Why the torque limit makes the grasp infeasible, naming the actuators over theirs."""
+    if result.solver != "square":
+        return "infeasible because of the torque limit: without it the grasp is feasible"
+    names = hand_actuation(hand, result.actuation).names
+    limits = result.problem.limits
+    over = result.over_limit()[0]
+    torques = np.abs(result.actuation_torques[0])
+    parts = [
+        f"{names[i]} {torques[i]:.4g} above {limits[i]:g}" for i in np.flatnonzero(over > 0)
+    ]
+    return "infeasible because of the torque limit: the grasp needs " + ", ".join(parts)
 
 
 def _print_text(hand, design, load, result) -> None:
@@ -135,19 +159,14 @@ def _print_text(hand, design, load, result) -> None:
     limit = how["torque_limit"]
     print(
         f"{how['actuation']} actuation, {result.contact_model.describe()}, "
-        + ("no torque limit" if limit is None else f"torque limit {limit:g}")
+        + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
         + f"; {how['solver']} solver"
     )
     if result.singular[0]:
         print("singular configuration: det(J_a^T) ~ 0, no unique actuation")
         return
     if result.limit_blocks[0]:
-        print(
-            f"infeasible because of the torque limit: the grasp needs an actuation torque of "
-            f"{result.max_actuation_torque[0]:.4g}, above {limit:g}"
-            if result.solver == "square"
-            else "infeasible because of the torque limit: without it the grasp is feasible"
-        )
+        print(_limit_blocks_text(hand, result))
     if np.isnan(result.actuation_torques[0]).all():
         print(
             "no actuation holds the object: equilibrium, friction cones, pull-only cables and "

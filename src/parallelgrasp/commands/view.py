@@ -12,7 +12,7 @@ from pathlib import Path
 from ..errors import InvalidInput
 from ..files import owned_prefix, remove_leftovers
 from ..kinematics import as_batch, rotation_matrices
-from ..workspace import map_workspace
+from ..workspace import deficient_mobility, home_pose, map_workspace
 from .options import (
     add_model_arguments,
     add_slice_arguments,
@@ -135,6 +135,8 @@ def run(args: argparse.Namespace) -> int:
         args.resolution = VIEW_RESOLUTION[args.slice]
     method = method_from_args(hand, args)
     joint_limits = args.joint_limits == "model"
+    if args.pose is None and deficient_mobility(hand) is not None:  # a slice: measure zero
+        args.pose = [float(v) for v in home_pose(hand)]  # so the page shows the home grasp
     if args.pose is not None:  # an unreachable --pose is refused, as by screws and statics
         pose = as_batch(args.pose, "--pose", (6,))
         rotation = rotation_matrices(pose[:, 3], pose[:, 4], pose[:, 5])

@@ -11,7 +11,8 @@ import numpy as np
 from ..errors import InvalidInput
 from ..files import atomic_write
 from ..jsonio import jsonable
-from ..workspace import WorkspaceResult, map_workspace
+from ..statics import limit_text
+from ..workspace import WorkspaceResult, deficient_mobility, map_workspace
 from .options import (
     add_model_arguments,
     add_slice_arguments,
@@ -80,13 +81,33 @@ def how_made(result: WorkspaceResult) -> str:
     limit = result.torque_limit
     text = (
         f"{result.actuation} actuation, {result.statics.contact_model.describe()}, "
-        + ("no torque limit" if limit is None else f"torque limit {limit:g}")
+        + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
         + f"; {result.statics.solver} solver"
     )
     blocked = int(result.statics.limit_blocks.sum())
     if blocked:
         text += f"; {blocked} reachable poses infeasible only because of the torque limit"
     return text
+
+
+def refuse_measure_zero(hand) -> None:
+    """Refuse, in one line, a hand whose object has fewer than six DoF at its home grasp.
+
+    Its poses form a manifold of that dimension in the 6-D pose space, which a 2-D slice
+    (orientation or position) meets in a set of measure zero: the map would be empty.
+
+    Raises:
+        InvalidInput: naming the DoF and what to run instead.
+    """
+    mobility = deficient_mobility(hand)
+    if mobility is not None:
+        raise InvalidInput(
+            "workspace",
+            f"{hand.name} holds its object with {mobility.object_dof} DoF at its home grasp "
+            "(fingers of fewer than three joints): a 2-D slice of the 6-D pose space meets its "
+            "workspace in a set of measure zero, so there is no map to draw (see info for its "
+            "mobility)",
+        )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -98,6 +119,7 @@ def run(args: argparse.Namespace) -> int:
     if args.save and Path(args.save).suffix != ".npz":
         raise InvalidInput("--save", f"expected a .npz file name, got {args.save!r}")
     hand = hand_from_args(args)
+    refuse_measure_zero(hand)
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
     workspace_slice = slice_from_args(hand, args)

@@ -19,7 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numba
 import numpy as np
 
-from ..statics import check_torque_limit
+from ..statics import uniform_torque_limit
 from .affine import AffineStatics
 
 CHUNKS = 16  # fixed partition of the grasps: the torque sums do not depend on the thread count
@@ -287,7 +287,7 @@ def count_feasible(
     torques = np.zeros((chunks, len(k2g), len(k3g)))
     layout = (affine.cable_count, affine.actuator_count, affine.finger_count)
     mu2 = affine.friction**2
-    limit = check_torque_limit(torque_limit)
+    limit = uniform_torque_limit(torque_limit, "the design kernel")
     limit = np.inf if limit is None else limit
 
     box = None

@@ -2,7 +2,8 @@
 
 ``poses`` (pose batches, eq. 9) <- ``chains`` (Pinocchio fingertips, Jacobians, reach) <-
 ``numeric`` (Newton IK); ``poses`` <- ``urs`` (the closed form of eqs. 9-11) <- ``methods``
-(``auto | closed_form | pinocchio``); ``ik`` imports ``numeric``, ``urs`` and ``methods``.
+(``auto | closed_form | pinocchio``); ``ik`` imports ``numeric``, ``urs`` and ``methods``;
+``mobility`` (the grasp's DoF from its Jacobians) stands alone.
 """
 
 from .chains import LIMIT_SLACK, fingertip_jacobians, joint_reach
@@ -21,6 +22,7 @@ from .ik import (
     loop_residual,
 )
 from .methods import METHODS, resolve_method
+from .mobility import FingerMobility, Mobility, grasp_mobility
 from .poses import (
     as_batch,
     check_rotations,
@@ -41,7 +43,9 @@ __all__ = [
     "OUT_OF_REACH",
     "REACHED",
     "STATUS_TEXT",
+    "FingerMobility",
     "IKSolution",
+    "Mobility",
     "URSGeometry",
     "as_batch",
     "check_rotations",
@@ -51,6 +55,7 @@ __all__ = [
     "fingertip_jacobians",
     "fingertip_positions",
     "forward_kinematics",
+    "grasp_mobility",
     "has_closed_form",
     "inverse_kinematics",
     "joint_reach",

@@ -21,7 +21,8 @@ def joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Reach of each finger joint, whether it is revolute, and each finger's folded length.
 
     Returns:
-        ``(n, s)`` the chain length from each joint's origin to the fingertip (the distance
+        ``(n, s)`` (``s`` the most joints of a finger; a shorter finger's extra entries are 0
+        and not revolute) the chain length from each joint's origin to the fingertip (the distance
         from a revolute joint's axis to the tip never exceeds it, so it bounds
         |d tip / d theta_j|); ``(n, s)`` revolute joints; ``(n,)`` the longest segment minus
         the others (at least 0), which the tip's distance from the first joint never falls
@@ -39,6 +40,9 @@ def joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         reach.append([sum(segments[j:]) for j in range(len(ids))])
         periodic.append([model.joints[j].shortname().startswith("JointModelR") for j in ids])
         inner.append(max(0.0, 2.0 * max(segments) - sum(segments)))
+    width = max(len(r) for r in reach)  # a shorter finger is padded: no reach, not revolute
+    reach = [r + [0.0] * (width - len(r)) for r in reach]
+    periodic = [p + [False] * (width - len(p)) for p in periodic]
     return np.array(reach), np.array(periodic), np.array(inner)
 
 
@@ -90,31 +94,33 @@ def fingertip_jacobians(
 
     Returns:
         ``J`` ``(N, n, 3, s)`` (``(N, n, 6, s)``, linear then angular, with ``angular``)
-        columns for the finger's own joints, palm axes, and fingertip positions
-        ``(N, n, 3)``, palm frame.
+        columns for the finger's own joints, palm axes (``s`` the most joints of a finger: a
+        finger of fewer joints fills its first columns, the others are zero; NaN for the
+        fingers not computed), and fingertip positions ``(N, n, 3)``, palm frame.
     """
     import pinocchio as pin
 
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
-    n, s = hand.finger_count, hand.joints_per_finger
+    n, s = hand.finger_count, hand.max_joints
     batch = len(joint_angles)
-    angles = joint_angles.reshape(batch, n, s)
     rows = 6 if angular else 3
     world = pin.LOCAL_WORLD_ALIGNED
-    jacobians = np.full((batch, n, rows, s), np.nan)
+    jacobians = np.zeros((batch, n, rows, s))  # a shorter finger's extra columns stay zero
     tips = np.full((batch, n, 3), np.nan)
     jacobian, place = pin.computeFrameJacobian, pin.updateFramePlacement
-    for k, chain in enumerate(finger_chains(hand)):
+    chains = zip(finger_chains(hand), hand.finger_columns, strict=True)
+    for k, (chain, columns) in enumerate(chains):
         model, data, frame = chain.model, chain.data, chain.tip
         todo = np.arange(batch) if active is None else np.flatnonzero(np.asarray(active)[:, k])
+        jacobians[np.setdiff1d(np.arange(batch), todo), k, :, : len(columns)] = np.nan
         if not todo.size:
             continue
         found_jacobians, found_tips = [], []
-        for q in angles[todo, k]:
+        for q in joint_angles[todo][:, columns]:
             # computeFrameJacobian runs the forward kinematics that the placement reads.
             found_jacobians.append(jacobian(model, data, q, frame, world))
             found_tips.append(place(model, data, frame).translation)
-        jacobians[todo, k] = np.array(found_jacobians)[:, :rows]
+        jacobians[todo, k, :, : len(columns)] = np.array(found_jacobians)[:, :rows]
         tips[todo, k] = np.array(found_tips)
     return jacobians, tips
 

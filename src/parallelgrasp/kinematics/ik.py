@@ -100,7 +100,7 @@ def inverse_kinematics(
     if len(positions) != len(rotations):
         raise InvalidInput("pose", f"{len(positions)} positions but {len(rotations)} rotations")
     contacts = contact_points(hand, positions, rotations)
-    n, s = hand.finger_count, hand.joints_per_finger
+    n = hand.finger_count
     jacobians = None
     if method == "closed_form":
         angles, in_reach = closed_form_ik(hand, contacts)
@@ -109,26 +109,47 @@ def inverse_kinematics(
             neighbours = np.asarray(neighbours)
             if neighbours.shape != (len(contacts),):
                 raise InvalidInput("neighbours", f"expected shape ({len(contacts)},)")
-        angles, in_reach, jacobians = solve_fingers(
+        angles, in_reach, jacobians = _numeric_ik(
             hand, contacts, tolerance, max_iterations, joint_limits, neighbours
         )
-    by_finger = angles.reshape(len(angles), n, s)
     with np.errstate(invalid="ignore"):
-        within = np.all(
-            (by_finger >= (hand.lower - LIMIT_SLACK).reshape(n, s))
-            & (by_finger <= (hand.upper + LIMIT_SLACK).reshape(n, s)),
-            axis=2,
-        )
+        inside = (angles >= hand.lower - LIMIT_SLACK) & (angles <= hand.upper + LIMIT_SLACK)
+    within = np.stack([inside[:, c].all(axis=1) for c in hand.finger_columns], axis=1)
     status = np.full((len(angles), n), REACHED, dtype=np.int8)
     status[contacts[..., 2] < -LIMIT_SLACK] = BELOW_PALM
     if joint_limits:
         status[~within] = JOINT_LIMIT
     status[~in_reach] = OUT_OF_REACH if method == "closed_form" else NO_CONVERGENCE
-    failed = np.repeat(status != REACHED, s, axis=1)
+    failed = np.repeat(status != REACHED, hand.finger_joint_counts, axis=1)
     angles = np.where(failed, np.nan, angles)
     if jacobians is not None:
         jacobians = np.where((status != REACHED)[..., None, None], np.nan, jacobians)
     return IKSolution(angles, contacts, status, jacobians)
+
+
+def _numeric_ik(hand, contacts, tolerance, max_iterations, joint_limits, neighbours):
+    """:func:`.numeric.solve_fingers` on each group of fingers of one joint count.
+
+    Returns:
+        ``(N, m)`` angles, ``(N, n)`` solved, ``(N, n, 6, s)`` fingertip Jacobians (``s`` the
+        most joints of a finger; a shorter finger's extra columns are zero).
+    """
+    groups = hand.finger_groups()
+    if len(groups) == 1:
+        return solve_fingers(hand, contacts, tolerance, max_iterations, joint_limits, neighbours)
+    batch = len(contacts)
+    angles = np.full((batch, hand.joint_count), np.nan)
+    solved = np.zeros((batch, hand.finger_count), dtype=bool)
+    jacobians = np.zeros((batch, hand.finger_count, 6, hand.max_joints))
+    for fingers, sub in groups:
+        found, ok, jac = solve_fingers(
+            sub, contacts[:, list(fingers)], tolerance, max_iterations, joint_limits, neighbours
+        )
+        columns = np.concatenate([hand.finger_columns[k] for k in fingers])
+        angles[:, columns] = found
+        solved[:, list(fingers)] = ok
+        jacobians[:, list(fingers), :, : sub.max_joints] = jac
+    return angles, solved, jacobians
 
 
 # ---------------------------------------------------------------------------------------------

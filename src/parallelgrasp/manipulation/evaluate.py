@@ -15,7 +15,7 @@ import numpy as np
 from ..kinematics import LIMIT_SLACK, euler_angles, inverse_kinematics, poses_to_transforms
 from ..kinematics import contact_points as object_contacts
 from ..model import HandModel
-from ..statics import StaticsResult, solve_statics
+from ..statics import StaticsResult, limit_text, solve_statics
 from ..workspace import grasp_jacobians
 from .conditions import Conditions, actuator_coordinates, pose_distance
 
@@ -60,7 +60,8 @@ def statics_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
         return [f"{SINGULAR}: det(J_a^T) ~ 0, no unique actuation"]
     if np.isnan(statics.efforts[row]).all():  # the conic solver found no admissible member
         if statics.limit_blocks[row]:
-            return [f"{TORQUE_LIMIT}: every admissible actuation exceeds {statics.torque_limit:g}"]
+            limit = limit_text(statics.torque_limit)
+            return [f"{TORQUE_LIMIT}: every admissible actuation exceeds {limit}"]
         return [f"{NO_ACTUATION}: equilibrium, cones and pulling cables cannot all be met"]
     reasons = []
     for k, finger in enumerate(hand.fingers):
@@ -71,7 +72,7 @@ def statics_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
     if statics.limit_blocks[row]:
         reasons.append(
             f"{TORQUE_LIMIT}: |actuation torque| {statics.max_actuation_torque[row]:.4g} above "
-            f"{statics.torque_limit:g}"
+            f"{limit_text(statics.torque_limit)}"
         )
     return reasons
 

@@ -57,6 +57,8 @@ def _part_root(part: Part, source: str) -> ET.Element:
         root = ET.fromstring(text)
     except ET.ParseError as e:
         raise ModelError(str(part.path), f"malformed XML: {e}") from e
+    if part.root is not None:
+        root = _subtree(root, part.root, source)
     if not part.prefix:
         return root
     for el in root.iter():
@@ -67,6 +69,41 @@ def _part_root(part: Part, source: str) -> ET.Element:
         if el.tag == "mimic" and el.get("joint"):
             el.set("joint", part.prefix + el.get("joint"))
     return root
+
+
+def _subtree(robot: ET.Element, link: str, source: str) -> ET.Element:
+    """The links under ``link`` (itself included), the joints between them, the rest kept.
+
+    Transmissions and ``<gazebo>`` elements that name a dropped joint or link are dropped too.
+    """
+    if link not in {el.get("name") for el in robot.findall("link")}:
+        raise ModelError(source, f"key urdf.root: no link named {link!r} in the URDF")
+    below: dict[str, list[ET.Element]] = {}
+    for joint in robot.findall("joint"):
+        parent = joint.find("parent")
+        if parent is not None:
+            below.setdefault(parent.get("link"), []).append(joint)
+    links, joints, todo = {link}, set(), [link]
+    while todo:
+        for joint in below.get(todo.pop(), []):
+            child = joint.find("child")
+            if child is not None and child.get("link") not in links:
+                joints.add(joint.get("name"))
+                links.add(child.get("link"))
+                todo.append(child.get("link"))
+    kept = ET.Element("robot", robot.attrib)
+    for el in robot:
+        names_joint = {j.get("name") for j in el.iter("joint")} - {None}
+        if el.tag == "link" and el.get("name") not in links:
+            continue
+        if el.tag == "joint" and el.get("name") not in joints:
+            continue
+        if el.tag == "transmission" and not names_joint <= joints:
+            continue
+        if el.tag == "gazebo" and el.get("reference") not in links | joints | {None}:
+            continue
+        kept.append(el)
+    return kept
 
 
 def _root_link(robot: ET.Element, source: str) -> str:
@@ -247,28 +284,32 @@ def _transmissions(sidecar: Sidecar, urdf: str, joints: set[str]) -> tuple[Trans
     return tuple(t for t in found if set(t.joints) & joints)
 
 
-def _effort_limit(hand: HandModel) -> float | None:
-    """One torque limit for every actuator from the URDF effort limits of their first joints.
+def _effort_limit(hand: HandModel) -> float | tuple[float, ...] | None:
+    """The actuators' torque limits from the URDF effort limits of their first joints.
 
-    Raises:
-        ModelError: the actuators' limits differ (the statics take one limit).
+    One number when they agree, one an actuator when they differ; None when the URDF gives
+    none (a zero or missing effort limit on any actuator's joint).
     """
     model = hand.model
-    efforts = {
+    efforts = [
         float(
             model.effortLimit[model.idx_vs[model.getJointId(hand.joint_names[a.joint_indices[0]])]]
         )
         for a in hand.actuators
-    }
-    efforts = {e for e in efforts if 0 < e < math.inf}
-    if not efforts:
+    ]
+    if not efforts or not all(0 < e < math.inf for e in efforts):
         return None
-    if len(efforts) > 1:
+    return efforts[0] if len(set(efforts)) == 1 else tuple(efforts)
+
+
+def _check_limit(sidecar: Sidecar, hand: HandModel) -> None:
+    """A list ``torque_limit`` has one value an actuator."""
+    limit = sidecar.torque_limit
+    if isinstance(limit, tuple) and len(limit) != len(hand.actuators):
         raise ModelError(
-            hand.source, f"the URDF effort limits differ ({sorted(efforts)}); set torque_limit "
-            "in the sidecar (one limit for every actuator)"
+            sidecar.source, f"key torque_limit: expected one number or {len(hand.actuators)} "
+            f"(one an actuator), got {len(limit)}"
         )  # fmt: skip
-    return efforts.pop()
 
 
 def load_sidecar(path) -> HandModel:
@@ -292,7 +333,10 @@ def load_sidecar(path) -> HandModel:
         sidecar.friction,
     )
     hand = build_hand(urdf, sidecar.source, model, declaration, unsprung_rest_free=True)
+    _check_limit(sidecar, hand)
     limit = sidecar.torque_limit if sidecar.torque_limit is not None else _effort_limit(hand)
+    if isinstance(limit, tuple) and len(set(limit)) == 1:
+        limit = limit[0]
     return dataclasses.replace(
         hand,
         home_pose=tuple(sidecar.home_pose),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -73,8 +75,9 @@ class HandModel:
         parameters: the xacro args the model was generated with (empty for plain URDF).
         home_pose: ``(6,)`` ``PX PY PZ YAW PITCH ROLL`` of the home grasp, palm frame; None:
             the paper's ``(0, 0, 1.15, 0, 0, 0)``.
-        torque_limit: per-actuator limit on |actuation torque| the hand declares (a sidecar,
-            or its URDF effort limits); None for none.
+        torque_limit: limit on |actuation torque| the hand declares (a sidecar, or its URDF
+            effort limits): one number for every actuator, or a tuple, one an actuator (in
+            the order of ``actuators``) where they differ; None for none.
         weight: ``(3,)`` the object's weight in the palm frame [N]; None: the paper's unit
             load ``(0, 0, -1)``.
         contact_model: ``"point"`` or ``"soft"``, the hand's default; torsional_friction its
@@ -102,7 +105,7 @@ class HandModel:
     object_joint: str
     parameters: Mapping[str, str] = field(default_factory=dict)
     home_pose: tuple[float, ...] | None = None
-    torque_limit: float | None = None
+    torque_limit: float | tuple[float, ...] | None = None
     weight: tuple[float, ...] | None = None
     contact_model: str = "point"
     torsional_friction: float = 0.0
@@ -120,9 +123,51 @@ class HandModel:
         return len(self.joint_names)
 
     @property
+    def finger_joint_counts(self) -> tuple[int, ...]:
+        """``(n,)`` joints s_k of each finger."""
+        return tuple(len(f.joint_names) for f in self.fingers)
+
+    @property
+    def uniform_joints(self) -> int | None:
+        """Joints a finger when every finger has the same number s, else None."""
+        counts = set(self.finger_joint_counts)
+        return counts.pop() if len(counts) == 1 else None
+
+    @property
     def joints_per_finger(self) -> int:
-        """Joints per finger s (every finger has the same number)."""
-        return len(self.fingers[0].joint_names)
+        """Joints per finger s, for a hand whose fingers all have the same number.
+
+        Raises:
+            ModelError: the fingers have different joint counts (use
+                :attr:`finger_joint_counts`).
+        """
+        s = self.uniform_joints
+        if s is None:
+            from ..errors import ModelError
+
+            counts = "+".join(str(c) for c in self.finger_joint_counts)
+            raise ModelError(self.source, f"fingers of {counts} joints: no one joint count")
+        return s
+
+    @property
+    def max_joints(self) -> int:
+        """The most joints of any finger (the padded width of per-finger Jacobian arrays)."""
+        return max(self.finger_joint_counts)
+
+    @property
+    def finger_columns(self) -> tuple[np.ndarray, ...]:
+        """Per finger, the indices of its joints in the finger-major joint arrays ``(m,)``."""
+        ends = np.cumsum((0,) + self.finger_joint_counts)
+        return tuple(np.arange(a, b) for a, b in zip(ends[:-1], ends[1:], strict=True))
+
+    def finger_groups(self) -> tuple[tuple[tuple[int, ...], HandModel], ...]:
+        """The fingers grouped by joint count: ``((finger indices, sub-hand), ...)``.
+
+        Each sub-hand holds only its fingers (same Pinocchio model, joints, limits, fingertip
+        frames and contacts of those fingers) so that code written for one joint count per
+        finger runs on it; a hand of one joint count is its own single group. Cached.
+        """
+        return _finger_groups(self)
 
     def coupling_matrix(self, ratio: float | None = None) -> np.ndarray:
         """Joint torques from actuator efforts, ``a_tau = C @ effort``.
@@ -166,3 +211,33 @@ class HandModel:
             start = self.model.idx_qs[joint_id]
             q[start : start + 7] = object_pose
         return q
+
+
+@functools.lru_cache(maxsize=32)
+def _finger_groups(hand: HandModel) -> tuple[tuple[tuple[int, ...], HandModel], ...]:
+    counts = hand.finger_joint_counts
+    if len(set(counts)) == 1:
+        groups = ((tuple(range(len(counts))), hand),)
+    else:
+        groups = []
+        for s in sorted(set(counts), reverse=True):
+            fingers = tuple(k for k, c in enumerate(counts) if c == s)
+            joints = np.concatenate([hand.finger_columns[k] for k in fingers])
+            sub = dataclasses.replace(
+                hand,
+                fingers=tuple(hand.fingers[k] for k in fingers),
+                joint_names=tuple(hand.joint_names[j] for j in joints),
+                q_indices=hand.q_indices[joints],
+                lower=hand.lower[joints],
+                upper=hand.upper[joints],
+                stiffness=hand.stiffness[joints],
+                rest_angles=hand.rest_angles[joints],
+                actuators=(),
+                contact_points=hand.contact_points[list(fingers)],
+                base_points=hand.base_points[list(fingers)],
+                tip_frame_ids=hand.tip_frame_ids[list(fingers)],
+                torque_limit=None,
+            )
+            groups.append((fingers, sub))
+        groups = tuple(groups)
+    return groups

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..xacro_model import models_dir
 
-BUNDLED = ("trifinger", "allegro")
+BUNDLED = ("trifinger", "allegro", "g1")
 
 
 def bundled_sidecar(name: str) -> Path | None:

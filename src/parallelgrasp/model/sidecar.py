@@ -35,6 +35,8 @@ class Part:
         prefix: put before every link, joint and material name of the file ('' for none).
         xyz, rpy: placement of the file's root link in the mount link [m, rad].
         args: xacro args (xacro files only).
+        root: keep only the subtree under this link of the file (its own name, before the
+            prefix): a hand inside a whole robot; None keeps every link.
     """
 
     path: Path
@@ -42,6 +44,7 @@ class Part:
     xyz: Vector
     rpy: Vector
     args: Mapping[str, str]
+    root: str | None = None
 
 
 @dataclass(frozen=True)
@@ -103,7 +106,8 @@ class Sidecar:
         object: the object.
         springs: joint springs.
         transmissions: the actuators; None: the URDF's ``<transmission>`` elements.
-        torque_limit: per-actuator limit on |actuation torque|; None: the URDF effort limits.
+        torque_limit: limit on |actuation torque|, one for every actuator or one an actuator
+            (in the order of the transmission); None: the URDF effort limits.
         friction: Coulomb coefficient mu; contact_model ``"point"`` or ``"soft"``;
         torsional_friction: a soft contact's gamma [m].
         gravity: ``(3,)`` gravity in the palm frame [m/s^2] (the load is mass x gravity).
@@ -122,7 +126,7 @@ class Sidecar:
     object: ObjectSpec
     springs: tuple[Spring, ...]
     transmissions: tuple[Transmission, ...] | None
-    torque_limit: float | None
+    torque_limit: float | tuple[float, ...] | None
     friction: float
     contact_model: str
     torsional_friction: float
@@ -263,7 +267,7 @@ def read_sidecar(path: str | Path) -> Sidecar:
     gamma = reader.number(contact.get("torsional_friction", 0.0), "contact.torsional_friction", 0)
     if contact_model == "soft" and gamma <= 0:
         raise reader.fail("contact.torsional_friction", "a positive length for a soft contact")
-    limit = doc.get("torque_limit")
+    limit = _read_limit(reader, doc.get("torque_limit"))
     gravity = reader.numbers(doc["gravity"], "gravity", 3) if "gravity" in doc else (0, 0, -GRAVITY)
     return Sidecar(
         source=source,
@@ -278,7 +282,7 @@ def read_sidecar(path: str | Path) -> Sidecar:
         object=obj,
         springs=_read_springs(reader, doc.get("springs", [])),
         transmissions=_read_transmission(reader, doc.get("transmission", "urdf")),
-        torque_limit=None if limit is None else reader.number(limit, "torque_limit", positive=True),
+        torque_limit=limit,
         friction=reader.number(contact.get("friction", 0.7), "contact.friction", positive=True),
         contact_model=contact_model,
         torsional_friction=gamma,
@@ -293,7 +297,7 @@ def _read_parts(reader: _Reader, value: object, base: Path, package_dirs) -> tup
     parts = []
     for i, entry in enumerate(entries):
         key = "urdf" if isinstance(value, str) else f"urdf[{i}]"
-        entry = reader.table(entry, key, ("file", "prefix", "xyz", "rpy", "args"))
+        entry = reader.table(entry, key, ("file", "prefix", "xyz", "rpy", "args", "root"))
         file_key = key if isinstance(value, str) else f"{key}.file"
         uri = reader.text(reader.required(entry, "file", f"{key}."), file_key)
         path = resolve_uri(uri, base, package_dirs, reader.source, file_key)
@@ -307,6 +311,7 @@ def _read_parts(reader: _Reader, value: object, base: Path, package_dirs) -> tup
                 xyz=reader.numbers(entry.get("xyz", [0, 0, 0]), f"{key}.xyz", 3),
                 rpy=reader.numbers(entry.get("rpy", [0, 0, 0]), f"{key}.rpy", 3),
                 args={str(k): str(v) for k, v in args.items()},
+                root=reader.text(entry["root"], f"{key}.root") if "root" in entry else None,
             )
         )
     return tuple(parts)
@@ -345,12 +350,23 @@ def _read_fingers(reader: _Reader, value: object) -> tuple[FingerSpec, ...]:
         )
     if len(fingers) < 3:
         raise reader.fail("fingers", "at least 3 fingers (a precision grasp)", len(fingers))
-    if len({len(f.joints) for f in fingers}) != 1:
-        raise reader.fail("fingers", "the same number of joints in every finger")
     names = [f.name for f in fingers]
     if len(set(names)) != len(names):
         raise reader.fail("fingers", "distinct finger names", names)
     return tuple(fingers)
+
+
+def _read_limit(reader: _Reader, value: object) -> float | tuple[float, ...] | None:
+    """``torque_limit``: one positive number, or a list of them (one an actuator)."""
+    if value is None:
+        return None
+    if isinstance(value, (list, tuple)):
+        limits = reader.numbers(value, "torque_limit")
+        for i, v in enumerate(limits):
+            if v <= 0:
+                raise reader.fail(f"torque_limit[{i}]", "a positive number", v)
+        return limits
+    return reader.number(value, "torque_limit", positive=True)
 
 
 def _read_object(reader: _Reader, value: object, finger_count: int) -> ObjectSpec:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InvalidInput
+from ..statics import limit_text
 from ..workspace import WorkspaceResult
 from .output import check_output_path, new_figure, save_figure
 
@@ -80,7 +81,7 @@ def describe_design(result: WorkspaceResult) -> str:
     torque = (
         "no torque limit"
         if result.torque_limit is None
-        else (f"torque limit {result.torque_limit:g}")
+        else (f"torque limit {limit_text(result.torque_limit)}")
     )
     how = f"{result.actuation} actuation, {result.statics.contact_model.describe()}, {torque}"
     return f"{design}\n{result.load.describe()}; {limits}; {result.method.replace('_', ' ')}; {how}"

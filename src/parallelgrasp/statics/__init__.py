@@ -12,10 +12,14 @@ from .square import SINGULAR_CONDITION
 from .transmission import (
     ACTUATIONS,
     Actuation,
+    TorqueLimit,
+    actuator_limits,
     check_torque_limit,
     finger_joint_positions,
     hand_actuation,
     joint_fingers,
+    limit_text,
+    uniform_torque_limit,
 )
 
 __all__ = [
@@ -34,6 +38,8 @@ __all__ = [
     "LoadBox",
     "RobustFeasibility",
     "StaticsResult",
+    "TorqueLimit",
+    "actuator_limits",
     "build_problem",
     "check_torque_limit",
     "contact_frames",
@@ -43,9 +49,11 @@ __all__ = [
     "hand_actuation",
     "hand_design",
     "joint_fingers",
+    "limit_text",
     "robust_feasibility",
     "solve_problem",
     "solve_statics",
     "spring_torques",
     "tangent_frames",
+    "uniform_torque_limit",
 ]

@@ -87,8 +87,11 @@ def _pieces(problem: GraspProblem, x0: np.ndarray, null: np.ndarray, scale: np.n
     pulls = np.flatnonzero(actuation.pull_only)
     cables = (x0[:, c + pulls], null[:, c + pulls])
     reduction = actuation.first_reduction
+    limit = problem.limits
+    if limit is not None:  # torques in units of the largest limit: then one bound for all
+        reduction = reduction * (limit.max() / limit)  # (exactly 1 where they are equal)
+        limit = limit.max() / scale
     torques = (x0[:, c:] * reduction, null[:, c:] * reduction[:, None])
-    limit = None if problem.torque_limit is None else problem.torque_limit / scale
     return cone, cables, torques, limit
 
 

@@ -30,7 +30,7 @@ from ..model import HandModel
 from .contact import ContactModel, contact_frames
 from .design import Design, spring_torques
 from .load import Load
-from .transmission import Actuation, check_torque_limit, joint_fingers
+from .transmission import Actuation, TorqueLimit, actuator_limits, collapsed_limit, joint_fingers
 
 
 @dataclass(frozen=True)
@@ -49,9 +49,13 @@ class GraspProblem:
         actuation: the actuators (names, pull-only cables, reductions, fingers).
         contact: the contact model (``q = contact.solved_components``).
         load: the load, as given (its reading of the moment).
-        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        torque_limit: limit on |actuation torque|: one number for every actuator, or a
+            tuple, one an actuator, where they differ (:attr:`limits` gives the vector);
+            None for none.
         screws: ``(N, 6, m)`` the paper's J^T where the caller has it (the square fast
             path), else None.
+        finger_joints: ``(n,)`` joints of each finger (for the square test); empty: unknown,
+            the joints split evenly.
     """
 
     grasp_matrix: np.ndarray
@@ -65,8 +69,14 @@ class GraspProblem:
     actuation: Actuation
     contact: ContactModel
     load: Load
-    torque_limit: float | None = None
+    torque_limit: TorqueLimit = None
     screws: np.ndarray | None = None
+    finger_joints: tuple[int, ...] = ()
+
+    @property
+    def limits(self) -> np.ndarray | None:
+        """``(a,)`` each actuator's limit on |actuation torque|, None for no limit."""
+        return actuator_limits(self.torque_limit, self.actuation.count)
 
     def rows(self, rows: np.ndarray) -> GraspProblem:
         """The problem of some grasps."""
@@ -103,7 +113,8 @@ class GraspProblem:
     def is_square(self) -> bool:
         """Point-like contacts, square J_h blocks and one actuator per object DoF."""
         q, m = self.components, self.hand_jacobian.shape[2]
-        return q == 3 and self.finger_count * q == m and self.actuation.count == 6
+        fingers = self.finger_joints or (m / self.finger_count,) * self.finger_count
+        return q == 3 and all(s == 3 for s in fingers) and self.actuation.count == 6
 
     def equality_system(self) -> tuple[np.ndarray, np.ndarray]:
         """``A (N, 6 + m, n q + a)`` and ``b (N, 6 + m)`` with ``A [lambda; e] = b``."""
@@ -140,6 +151,7 @@ def hand_jacobian(
     """``(N, n q, m)`` J_h from fingertip Jacobians ``(N, n, 6, s)`` and contact frames.
 
     Row ``d . v_k`` for a force direction d of contact k, ``n_k . omega_k`` for its moment.
+    A finger of ``s_k`` joints reads the first ``s_k`` columns of its Jacobian.
     """
     batch, n = frames.shape[:2]
     q = 4 if moments else 3
@@ -147,11 +159,10 @@ def hand_jacobian(
     rows = np.zeros((batch, n, q, hand.joint_count))
     for k in range(n):
         columns = np.flatnonzero(fingers == k)
-        rows[:, k, :3][..., columns] = np.einsum("nij,njs->nis", frames[:, k], jacobians[:, k, :3])
+        own = jacobians[:, k, :, : columns.size]
+        rows[:, k, :3][..., columns] = np.einsum("nij,njs->nis", frames[:, k], own[:, :3])
         if moments:
-            rows[:, k, 3][..., columns] = np.einsum(
-                "ni,nis->ns", frames[:, k, 0], jacobians[:, k, 3:]
-            )
+            rows[:, k, 3][..., columns] = np.einsum("ni,nis->ns", frames[:, k, 0], own[:, 3:])
     return rows.reshape(batch, n * q, hand.joint_count)
 
 
@@ -173,7 +184,7 @@ def build_problem(
     load: Load,
     actuation: Actuation,
     contact: ContactModel,
-    torque_limit: float | None = None,
+    torque_limit: TorqueLimit | object = None,
     screws: np.ndarray | None = None,
 ) -> GraspProblem:
     """The grasp problem of N grasps.
@@ -189,18 +200,25 @@ def build_problem(
         load: the external wrench.
         actuation: the actuators (:func:`.transmission.hand_actuation`).
         contact: the contact model.
-        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        torque_limit: limit on |actuation torque|: a number for every actuator or a
+            sequence, one an actuator; None for none.
         screws: ``(N, 6, m)`` J^T for the square fast path, when known.
+
+    Raises:
+        InvalidInput: arrays of the wrong shape, a bad limit or one of the wrong length.
     """
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
     positions = as_batch(positions, "position", (3,))
     contacts = as_batch(contact_points, "contact_points", (hand.finger_count, 3))
     batch = len(joint_angles)
     jacobians = np.asarray(jacobians, dtype=float)
-    if jacobians.shape[:3] != (batch, hand.finger_count, 6):
+    if jacobians.shape[:3] != (batch, hand.finger_count, 6) or (
+        jacobians.shape[3] < hand.max_joints
+    ):
         raise InvalidInput(
             "jacobians",
-            f"expected shape ({batch}, {hand.finger_count}, 6, s), got {jacobians.shape}",
+            f"expected shape ({batch}, {hand.finger_count}, 6, {hand.max_joints}), got "
+            f"{jacobians.shape}",
         )
     check_screws(hand, batch, screws)
     frames = contact_frames(positions, contacts)
@@ -217,6 +235,7 @@ def build_problem(
         actuation=actuation,
         contact=contact,
         load=load,
-        torque_limit=check_torque_limit(torque_limit),
+        torque_limit=collapsed_limit(actuator_limits(torque_limit, actuation.count)),
         screws=None if screws is None else np.asarray(screws, dtype=float),
+        finger_joints=hand.finger_joint_counts,
     )

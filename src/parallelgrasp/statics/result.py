@@ -27,7 +27,7 @@ class Feasibility:
     Attributes:
         cable_positive: ``(N, n)`` every cable of the finger pulls (effort > 0).
         in_friction_cone: ``(N, n)`` the contact wrench is inside its cone (eq. 8).
-        within_limit: ``(N,)`` every |actuation torque| <= the torque limit.
+        within_limit: ``(N,)`` every |actuation torque| <= its actuator's torque limit.
         feasible: ``(N,)`` solved, non-singular, all of the above.
         limit_blocks: ``(N,)`` feasible but for the torque limit.
     """
@@ -47,11 +47,11 @@ def assess(
     with np.errstate(invalid="ignore"):
         pulling = (efforts > 0) | ~actuation.pull_only
         torques = np.abs(actuation.torques(efforts))
-        limit = problem.torque_limit
+        limits = problem.limits
         within = (
             np.ones(len(efforts), dtype=bool)
-            if limit is None
-            else (torques.max(axis=1, initial=0.0) <= limit)
+            if limits is None
+            else (torques <= limits).all(axis=1)
         )
     cables = (
         np.stack(
@@ -94,7 +94,8 @@ class StaticsResult:
         load_point: where the load's moment is taken (``"object"`` or ``"palm"``).
         actuation: ``"cable"`` or ``"full"``.
         contact_model: the contact model.
-        torque_limit: the per-actuator limit, None for none.
+        torque_limit: the limit on |actuation torque|: one number, or a tuple one an
+            actuator where they differ; None for none.
         solver: ``"square"`` (eq. 6) or ``"conic"`` (the general grasp problem).
         problem: the grasp problem solved.
     """
@@ -121,7 +122,7 @@ class StaticsResult:
     load_point: str
     actuation: str
     contact_model: ContactModel
-    torque_limit: float | None
+    torque_limit: float | tuple[float, ...] | None
     solver: str
     problem: GraspProblem
 
@@ -158,6 +159,17 @@ class StaticsResult:
     def max_actuation_torque(self) -> np.ndarray:
         """``(N,)`` max_i |actuation torque i|."""
         return np.abs(self.actuation_torques).max(axis=1)
+
+    def over_limit(self) -> np.ndarray:
+        """``(N, a)`` each |actuation torque| minus its actuator's limit (> 0: over it).
+
+        All -inf without a limit; NaN where unsolved.
+        """
+        limits = self.problem.limits
+        torques = np.abs(self.actuation_torques)
+        if limits is None:
+            return np.where(np.isnan(torques), np.nan, -np.inf)
+        return torques - limits
 
     @property
     def friction_margin(self) -> np.ndarray:

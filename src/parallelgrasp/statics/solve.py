@@ -65,7 +65,7 @@ def solve_statics(
     actuation: str = "cable",
     contact: str = "point",
     torsional_friction: float = 0.0,
-    torque_limit: float | None = None,
+    torque_limit: object = None,
     jacobians: np.ndarray | None = None,
     solver: str = "auto",
 ) -> StaticsResult:
@@ -83,7 +83,8 @@ def solve_statics(
         actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
         contact: ``"point"`` or ``"soft"``.
         torsional_friction: gamma of a soft contact [length].
-        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        torque_limit: limit on |actuation torque|: a number for every actuator, or a
+            sequence one an actuator; None for none.
         jacobians: ``(N, n, 6, s)`` fingertip Jacobians
             (:func:`parallelgrasp.screws.finger_jacobians`); derived from the screws for
             point contacts when omitted.

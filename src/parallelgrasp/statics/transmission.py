@@ -7,6 +7,7 @@ over several joints pulls only (``e >= 0``); a motor pushes and pulls.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,11 +90,87 @@ def hand_actuation(hand: HandModel, name: str = "cable", ratio: float | None = N
     raise InvalidInput("actuation", f"expected one of {', '.join(ACTUATIONS)}, got {name!r}")
 
 
-def check_torque_limit(torque_limit: float | None) -> float | None:
-    """Validate ``--torque-limit``: positive and finite, or None for no limit."""
+TorqueLimit = float | tuple[float, ...] | None
+
+
+def check_torque_limit(torque_limit: object) -> TorqueLimit:
+    """Validate a torque limit: one positive finite number, or one an actuator.
+
+    Args:
+        torque_limit: a number (every actuator), a sequence of numbers (one an actuator), or
+            None for no limit.
+
+    Returns:
+        None, a float (a number given), or a tuple of floats (a sequence given).
+
+    Raises:
+        InvalidInput: a value that is not positive and finite, or an empty sequence.
+    """
     if torque_limit is None:
         return None
-    value = float(torque_limit)
-    if not np.isfinite(value) or value <= 0:
-        raise InvalidInput("torque limit", f"need a positive number, got {torque_limit}")
-    return value
+    if isinstance(torque_limit, (str, bytes)) or not np.ndim(torque_limit):
+        values = (torque_limit,)
+    else:
+        values = tuple(np.ravel(np.asarray(torque_limit, dtype=object)))
+    if not values:
+        raise InvalidInput("torque limit", "need a positive number, got an empty list")
+    numbers = []
+    for value in values:
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            number = math.nan
+        if not np.isfinite(number) or number <= 0:
+            raise InvalidInput("torque limit", f"need a positive number, got {value}")
+        numbers.append(number)
+    return numbers[0] if np.ndim(torque_limit) == 0 else tuple(numbers)
+
+
+def actuator_limits(torque_limit: TorqueLimit, count: int) -> np.ndarray | None:
+    """``(a,)`` the limit of each of ``count`` actuators, None for no limit.
+
+    Raises:
+        InvalidInput: a per-actuator limit of another length.
+    """
+    limit = check_torque_limit(torque_limit)
+    if limit is None:
+        return None
+    if isinstance(limit, tuple):
+        if len(limit) != count:
+            raise InvalidInput(
+                "torque limit",
+                f"expected one number or {count} (one an actuator), got {len(limit)}",
+            )
+        return np.array(limit)
+    return np.full(count, limit)
+
+
+def collapsed_limit(limits: np.ndarray | None) -> TorqueLimit:
+    """Per-actuator limits ``(a,)`` as one number when they are equal, else a tuple."""
+    if limits is None:
+        return None
+    values = tuple(float(v) for v in limits)
+    return values[0] if len(set(values)) == 1 else values
+
+
+def uniform_torque_limit(torque_limit: TorqueLimit, where: str) -> float | None:
+    """The one limit of every actuator, for code that takes one (``where`` names it).
+
+    Raises:
+        InvalidInput: limits that differ per actuator.
+    """
+    limit = check_torque_limit(torque_limit)
+    if isinstance(limit, tuple):
+        raise InvalidInput(
+            "torque limit", f"{where} takes one limit for every actuator, got {len(limit)}"
+        )
+    return limit
+
+
+def limit_text(torque_limit: TorqueLimit) -> str:
+    """``"0.36"``, or ``"2.45, 1.4, ..."`` one an actuator; ``"none"`` for no limit."""
+    if torque_limit is None:
+        return "none"
+    if isinstance(torque_limit, tuple):
+        return "(" + ", ".join(f"{v:g}" for v in torque_limit) + ") per actuator"
+    return f"{torque_limit:g}"

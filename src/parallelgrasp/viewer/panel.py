@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import HandModel
-from ..statics import Design, Load, StaticsResult, hand_actuation
+from ..statics import Design, Load, StaticsResult, hand_actuation, limit_text
 from ..workspace import WorkspaceResult
 from .frames import GraspFrames
 from .meshes import (
@@ -75,7 +75,8 @@ def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
         return ["singular configuration: det(J_a^T) ~ 0, no unique actuation"]
     if np.isnan(statics.efforts[row]).all():  # the conic solver found no admissible member
         if statics.limit_blocks[row]:
-            return [f"every admissible actuation needs a torque above {statics.torque_limit:g}"]
+            limit = limit_text(statics.torque_limit)
+            return [f"every admissible actuation needs a torque above {limit}"]
         return ["no actuation meets equilibrium, the cones and the pulling cables together"]
     reasons = []
     for k, finger in enumerate(hand.fingers):
@@ -84,7 +85,7 @@ def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[s
         if not statics.in_friction_cone[row, k]:
             reasons.append(f"{finger.name}: force outside its friction cone")
     if statics.limit_blocks[row]:
-        reasons.append(f"an actuation torque above the limit {statics.torque_limit:g}")
+        reasons.append(f"an actuation torque above the limit {limit_text(statics.torque_limit)}")
     return reasons
 
 
@@ -99,7 +100,7 @@ def how_made(statics: StaticsResult) -> str:
     return (
         f"{statics.actuation} actuation &middot; {html.escape(statics.contact_model.describe())}"
         f" &middot; load: {load} &middot; "
-        + ("no torque limit" if limit is None else f"torque limit {limit:g}")
+        + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
     )
 
 

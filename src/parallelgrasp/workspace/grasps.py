@@ -10,12 +10,15 @@ import numpy as np
 from ..errors import InvalidInput
 from ..kinematics import (
     IKSolution,
+    Mobility,
+    grasp_mobility,
     inverse_kinematics,
     poses_to_transforms,
     resolve_method,
 )
 from ..model import HandModel
 from ..screws import closed_form_screws, finger_jacobians, screws_from_jacobians
+from .slices import home_pose
 
 
 @dataclass(frozen=True)
@@ -65,17 +68,18 @@ def grasp_jacobians(
     ``method`` ``"pinocchio"`` derives both from Pinocchio's frame Jacobians (``jacobians``
     and fingertips ``(N, n, 3)`` when the IK has them: its contact points, within its
     tolerance); ``"closed_form"`` uses the U-R-S Jacobians and eq. (12). The screws are None
-    unless every finger has three joints (a joint a screw).
+    unless every finger has three joints (a joint a screw). ``s`` is the most joints of a
+    finger; a shorter finger fills the first columns of its Jacobian.
     """
-    s = hand.joints_per_finger
+    square = hand.uniform_joints == 3
     if not len(joint_angles):
-        return np.zeros((0, hand.finger_count, 6, s)), (
-            np.zeros((0, 6, hand.joint_count)) if s == 3 else None
+        return np.zeros((0, hand.finger_count, 6, hand.max_joints)), (
+            np.zeros((0, 6, hand.joint_count)) if square else None
         )
     if method == "pinocchio":
         if jacobians is None or tips is None:
             jacobians, tips = finger_jacobians(hand, joint_angles, method)
-        if s != 3:
+        if not square:
             return jacobians, None
         return jacobians, screws_from_jacobians(jacobians[:, :, :3], tips)[0]
     jacobians, _ = finger_jacobians(hand, joint_angles, method)
@@ -147,3 +151,23 @@ def reachable_grasps(
         screws,
         jacobians,
     )
+
+
+def deficient_mobility(hand: HandModel) -> Mobility | None:
+    """The mobility of the home grasp when the object has fewer than six DoF there, else None.
+
+    Only a hand with a finger of fewer than three joints can lack them (a finger of three or
+    more joints reaches every nearby contact point unless singular), so the others return None
+    without any IK. None too when the home grasp is out of reach.
+    """
+    if min(hand.finger_joint_counts) >= 3:
+        return None
+    pose = home_pose(hand)
+    positions, rotations = poses_to_transforms(pose[None])
+    ik = inverse_kinematics(hand, positions, rotations, method="pinocchio")
+    if not ik.reachable[0]:
+        return None
+    mobility = grasp_mobility(
+        ik.jacobians[0], hand.finger_joint_counts, ik.contact_points[0], positions[0]
+    )
+    return mobility if mobility.object_dof < 6 else None
