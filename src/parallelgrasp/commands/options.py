@@ -161,9 +161,7 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
     for j in range(1, SPRING_JOINTS + 1):
         group.add_argument(f"--K{j}", type=finite_float, help=f"stiffness of joint {j}")
     for j in range(1, SPRING_JOINTS + 1):
-        group.add_argument(
-            f"--delta{j}", type=finite_float, help=f"rest angle of joint {j} [rad]"
-        )
+        group.add_argument(f"--delta{j}", type=finite_float, help=f"rest angle of joint {j} [rad]")
     group.add_argument(
         "--spring",
         metavar="NAME=VALUE",

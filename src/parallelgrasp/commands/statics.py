@@ -146,9 +146,7 @@ def _limit_blocks_text(hand, result) -> str:
     limits = result.problem.limits
     over = result.over_limit()[0]
     torques = np.abs(result.actuation_torques[0])
-    parts = [
-        f"{names[i]} {torques[i]:.4g} above {limits[i]:g}" for i in np.flatnonzero(over > 0)
-    ]
+    parts = [f"{names[i]} {torques[i]:.4g} above {limits[i]:g}" for i in np.flatnonzero(over > 0)]
     return "infeasible because of the torque limit: the grasp needs " + ", ".join(parts)
 
 

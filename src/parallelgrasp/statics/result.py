@@ -49,9 +49,7 @@ def assess(
         torques = np.abs(actuation.torques(efforts))
         limits = problem.limits
         within = (
-            np.ones(len(efforts), dtype=bool)
-            if limits is None
-            else (torques <= limits).all(axis=1)
+            np.ones(len(efforts), dtype=bool) if limits is None else (torques <= limits).all(axis=1)
         )
     cables = (
         np.stack(
