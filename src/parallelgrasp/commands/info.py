@@ -27,8 +27,13 @@ def _describe_hand(hand) -> None:
         print(f"  {hand.description}")
     limit = limit_text(hand.torque_limit)
     joints = "+".join(str(s) for s in hand.finger_joint_counts)
+    fingers = (
+        f"{hand.finger_count} fingers x {hand.uniform_joints} joints"
+        if hand.uniform_joints
+        else f"{hand.finger_count} fingers ({joints} joints)"
+    )
     print(
-        f"  {hand.finger_count} fingers ({joints} joints); mu = {hand.friction:g}; "
+        f"  {fingers}; mu = {hand.friction:g}; "
         f"{hand.contact_model} contact; torque limit {limit}; "
         f"closed form: {'yes' if has_closed_form(hand) else 'no'}"
     )

@@ -292,7 +292,7 @@ def read_sidecar(path: str | Path) -> Sidecar:
 
 
 def _read_parts(reader: _Reader, value: object, base: Path, package_dirs) -> tuple[Part, ...]:
-    """``urdf``: one file name, or a list of parts ``{file, prefix, xyz, rpy, args}``."""
+    """``urdf``: one file name, or a list of parts ``{file, prefix, xyz, rpy, args, root}``."""
     entries = [{"file": value}] if isinstance(value, str) else reader.items(value, "urdf")
     parts = []
     for i, entry in enumerate(entries):
