@@ -146,10 +146,12 @@ def chain_arrays(hand: HandModel) -> ChainArrays:
     """The fingers' chains as arrays, checked against Pinocchio's fingertips and Jacobians.
 
     Raises:
-        ModelError: a joint is neither revolute nor prismatic about a fixed axis.
+        ModelError: a joint is neither revolute nor prismatic about a fixed axis, or the
+            fingers have different joint counts (take each of ``hand.finger_groups()``).
     """
     import pinocchio as pin
 
+    hand.joints_per_finger  # noqa: B018  one joint count (a mixed hand: its finger_groups)
     placements, axes, revolute = [], [], []
     for finger, chain in zip(hand.fingers, finger_chains(hand), strict=True):
         model, data = chain.model, chain.model.createData()

@@ -86,10 +86,8 @@ def limit_reasons(
     another way (the forward problem): joint limits and fingertips above the palm plane.
     """
     reasons = []
-    s = hand.joints_per_finger
-    for k, finger in enumerate(hand.fingers):
-        angles = joint_angles[k * s : (k + 1) * s]
-        lower, upper = hand.lower[k * s : (k + 1) * s], hand.upper[k * s : (k + 1) * s]
+    for k, (finger, columns) in enumerate(zip(hand.fingers, hand.finger_columns, strict=True)):
+        angles, lower, upper = joint_angles[columns], hand.lower[columns], hand.upper[columns]
         outside = (angles < lower - LIMIT_SLACK) | (angles > upper + LIMIT_SLACK)
         if joint_limits and outside.any():
             joints = ", ".join(finger.joint_names[j] for j in np.flatnonzero(outside))

@@ -40,6 +40,7 @@ def screw_jacobians(screws: np.ndarray, finger_count: int) -> np.ndarray:
 
     The force block of finger k is ``J_k^-T``, so ``J_k = (F_k)^-T``; the angular rows are
     unknown (zero) and unused by point contacts. NaN screws give NaN Jacobians.
+    Screws exist only for a hand whose every finger has three joints (``m = 3 n``).
     """
     batch, _, m = screws.shape
     forces = screws[:, :3, :].reshape(batch, 3, finger_count, m // finger_count)
