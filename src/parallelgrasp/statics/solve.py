@@ -40,6 +40,7 @@ def screw_jacobians(screws: np.ndarray, finger_count: int) -> np.ndarray:
 
     The force block of finger k is ``J_k^-T``, so ``J_k = (F_k)^-T``; the angular rows are
     unknown (zero) and unused by point contacts. NaN screws give NaN Jacobians.
+    Screws exist only for a hand whose every finger has three joints (``m = 3 n``).
     """
     batch, _, m = screws.shape
     forces = screws[:, :3, :].reshape(batch, 3, finger_count, m // finger_count)
@@ -65,7 +66,7 @@ def solve_statics(
     actuation: str = "cable",
     contact: str = "point",
     torsional_friction: float = 0.0,
-    torque_limit: float | None = None,
+    torque_limit: object = None,
     jacobians: np.ndarray | None = None,
     solver: str = "auto",
 ) -> StaticsResult:
@@ -83,7 +84,8 @@ def solve_statics(
         actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
         contact: ``"point"`` or ``"soft"``.
         torsional_friction: gamma of a soft contact [length].
-        torque_limit: per-actuator limit on |actuation torque|; None for none.
+        torque_limit: limit on |actuation torque|: a number for every actuator, or a
+            sequence one an actuator; None for none.
         jacobians: ``(N, n, 6, s)`` fingertip Jacobians
             (:func:`parallelgrasp.screws.finger_jacobians`); derived from the screws for
             point contacts when omitted.
