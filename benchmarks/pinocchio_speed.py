@@ -14,6 +14,11 @@ import time
 from parallelgrasp import load_hand, make_slice, map_workspace
 from parallelgrasp.workspace import reachable_grasps
 
+# Before the warm starts and the compiled chains, the paper hand's orientation slice ran at
+# about 9,000 poses/s on the Pinocchio path against 110,000 in closed form. The machine's
+# load changes both rates, so the closed form run beside it is the yardstick.
+REFERENCE_RATIO = 110_000 / 9_000
+
 
 def timed(function, repeat):
     best = None
@@ -49,11 +54,18 @@ def main() -> None:
         ]
         if name is None:
             runs.insert(0, ("closed form", lambda h=hand, s=s: map_workspace(h, s)))
+        rates = {}
         for label, function in runs:
             wall, cpu, result = timed(function, args.repeat)
             count = workspace_slice.sample_count
+            rates[label] = count / cpu
             print(f"{name or 'paper':10s} {label:24s} {count:7d} {result.kinematic_count:9d} "
                   f"{wall:7.2f} {cpu:7.2f} {count / cpu:9.0f} {result.feasible_percent:10.2f}")
+        if name is None:
+            ratio = rates["closed form"] / rates["pinocchio, warm start"]
+            print(f"{'':10s} the Pinocchio path takes {ratio:.1f}x the closed form's time "
+                  f"(before: 110,000 / 9,000 = {REFERENCE_RATIO:.1f}x: "
+                  f"{REFERENCE_RATIO / ratio:.1f}x faster against the same yardstick)")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ..errors import ModelError
@@ -80,8 +81,12 @@ def finger_chains(hand: HandModel) -> tuple[_FingerChain, ...]:
 
 
 def fingertip_jacobians(
-    hand: HandModel, joint_angles: object, angular: bool = False, active: object = None
-) -> tuple[np.ndarray, np.ndarray]:
+    hand: HandModel,
+    joint_angles: object,
+    angular: bool = False,
+    active: object = None,
+    with_tips: bool = True,
+) -> tuple[np.ndarray, np.ndarray | None]:
     """Pinocchio fingertip Jacobians (LOCAL_WORLD_ALIGNED): linear rows, or all six.
 
     Each finger is computed on its own chain (:func:`finger_chains`).
@@ -91,6 +96,8 @@ def fingertip_jacobians(
         joint_angles: ``(N, m)`` finger joint angles [rad].
         angular: also return the angular-velocity rows.
         active: ``(N, n)`` the fingers to compute (others are left NaN); all when omitted.
+        with_tips: also return the fingertips (Pinocchio's frame placements); ``False``
+            returns None for them and saves about half the time of a call.
 
     Returns:
         ``J`` ``(N, n, 3, s)`` (``(N, n, 6, s)``, linear then angular, with ``angular``)
@@ -98,31 +105,45 @@ def fingertip_jacobians(
         finger of fewer joints fills its first columns, the others are zero; NaN for the
         fingers not computed), and fingertip positions ``(N, n, 3)``, palm frame.
     """
-    import pinocchio as pin
-
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
     n, s = hand.finger_count, hand.max_joints
     batch = len(joint_angles)
     rows = 6 if angular else 3
-    world = pin.LOCAL_WORLD_ALIGNED
     jacobians = np.zeros((batch, n, rows, s))  # a shorter finger's extra columns stay zero
-    tips = np.full((batch, n, 3), np.nan)
-    jacobian, place = pin.computeFrameJacobian, pin.updateFramePlacement
+    tips = np.full((batch, n, 3), np.nan) if with_tips else None
     chains = zip(finger_chains(hand), hand.finger_columns, strict=True)
     for k, (chain, columns) in enumerate(chains):
-        model, data, frame = chain.model, chain.data, chain.tip
         todo = np.arange(batch) if active is None else np.flatnonzero(np.asarray(active)[:, k])
         jacobians[np.setdiff1d(np.arange(batch), todo), k, :, : len(columns)] = np.nan
         if not todo.size:
             continue
-        found_jacobians, found_tips = [], []
-        for q in joint_angles[todo][:, columns]:
-            # computeFrameJacobian runs the forward kinematics that the placement reads.
-            found_jacobians.append(jacobian(model, data, q, frame, world))
-            found_tips.append(place(model, data, frame).translation)
-        jacobians[todo, k, :, : len(columns)] = np.array(found_jacobians)[:, :rows]
-        tips[todo, k] = np.array(found_tips)
+        found, found_tips = _chain_jacobians(chain, joint_angles[todo][:, columns], with_tips)
+        jacobians[todo, k, :, : len(columns)] = found[:, :rows]
+        if with_tips:
+            tips[todo, k] = found_tips
     return jacobians, tips
+
+
+def _chain_jacobians(
+    chain: _FingerChain, angles: np.ndarray, with_tips: bool
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """``(N, 6, s)`` one finger's Pinocchio frame Jacobians and ``(N, 3)`` its fingertips."""
+    import pinocchio as pin
+
+    model, data, frame = chain.model, chain.data, chain.tip
+    jacobian, place, world = (
+        pin.computeFrameJacobian,
+        pin.updateFramePlacement,
+        pin.LOCAL_WORLD_ALIGNED,
+    )
+    found = np.empty((len(angles), 6, angles.shape[1]))
+    tips = np.empty((len(angles), 3)) if with_tips else None
+    for i, q in enumerate(angles):
+        # computeFrameJacobian runs the forward kinematics that the placement reads.
+        found[i] = jacobian(model, data, q, frame, world)
+        if with_tips:
+            tips[i] = place(model, data, frame).translation
+    return found, tips
 
 
 @dataclass(frozen=True)
@@ -177,9 +198,99 @@ def chain_arrays(hand: HandModel) -> ChainArrays:
     return arrays
 
 
-def _times(rotations: np.ndarray, matrix: np.ndarray) -> np.ndarray:
-    """``rotations @ matrix`` for a stack ``(N, 3, 3)`` and one matrix: a single product."""
-    return (rotations.reshape(-1, 3) @ matrix).reshape(rotations.shape[0], 3, -1)
+@numba.njit(cache=True, nogil=True)
+def _rotate(rotation, matrix, out):  # noqa: D103  out = rotation @ matrix, 3 x 3
+    for row in range(3):
+        for col in range(3):
+            out[row, col] = (
+                rotation[row, 0] * matrix[0, col]
+                + rotation[row, 1] * matrix[1, col]
+                + rotation[row, 2] * matrix[2, col]
+            )
+
+
+@numba.njit(cache=True, nogil=True)
+def _rodrigues(axis, angle, out):  # noqa: D103  I + sin [a]x + (1 - cos)(a a^T - I)
+    sine, versine = np.sin(angle), 1.0 - np.cos(angle)
+    for row in range(3):
+        for col in range(3):
+            identity = 1.0 if row == col else 0.0
+            out[row, col] = identity + versine * (axis[row] * axis[col] - identity)
+    out[0, 1] -= sine * axis[2]
+    out[0, 2] += sine * axis[1]
+    out[1, 0] += sine * axis[2]
+    out[1, 2] -= sine * axis[0]
+    out[2, 0] -= sine * axis[1]
+    out[2, 1] += sine * axis[0]
+
+
+@numba.njit(cache=True, nogil=True)
+def _chain_one(placements, axes, revolute, angles, jacobian, tip, work):  # noqa: D103
+    # one finger: placements (s + 1, 4, 4), axes (s, 3), angles (s,); fills (3, s) and (3,);
+    # work (2 s + 10, 3) scratch: rotation, its product, a joint's turn, origins, directions
+    s = len(angles)
+    rotation, scratch, turn = work[0:3], work[3:6], work[6:9]
+    origins, directions = work[10 : 10 + s], work[10 + s : 10 + 2 * s]
+    position = tip
+    rotation[:] = 0.0
+    for row in range(3):
+        rotation[row, row] = 1.0
+        position[row] = 0.0
+    for j in range(s + 1):
+        frame = placements[j]
+        for row in range(3):
+            position[row] += (
+                rotation[row, 0] * frame[0, 3]
+                + rotation[row, 1] * frame[1, 3]
+                + rotation[row, 2] * frame[2, 3]
+            )
+        _rotate(rotation, frame, scratch)
+        rotation, scratch = scratch, rotation
+        if j == s:
+            break
+        for row in range(3):
+            origins[j, row] = position[row]
+            directions[j, row] = (
+                rotation[row, 0] * axes[j, 0]
+                + rotation[row, 1] * axes[j, 1]
+                + rotation[row, 2] * axes[j, 2]
+            )
+        if revolute[j]:
+            _rodrigues(axes[j], angles[j], turn)
+            _rotate(rotation, turn, scratch)
+            rotation, scratch = scratch, rotation
+        else:
+            for row in range(3):
+                position[row] += angles[j] * directions[j, row]
+    for j in range(s):
+        if revolute[j]:
+            c, o = directions[j], origins[j]
+            jacobian[0, j] = c[1] * (position[2] - o[2]) - c[2] * (position[1] - o[1])
+            jacobian[1, j] = c[2] * (position[0] - o[0]) - c[0] * (position[2] - o[2])
+            jacobian[2, j] = c[0] * (position[1] - o[1]) - c[1] * (position[0] - o[0])
+        else:
+            for row in range(3):
+                jacobian[row, j] = directions[j, row]
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _chains(placements, axes, revolute, angles, active, jacobians, tips):  # noqa: D103
+    batch, n, s = angles.shape
+    chunk = 256
+    for first in numba.prange((batch + chunk - 1) // chunk):
+        work = np.empty((2 * s + 10, 3))
+        for b in range(first * chunk, min(batch, (first + 1) * chunk)):
+            for k in range(n):
+                if active[b, k]:
+                    _chain_one(
+                        placements[k],
+                        axes[k],
+                        revolute[k],
+                        angles[b, k],
+                        jacobians[b, k],
+                        tips[b, k],
+                        work,
+                    )
 
 
 def chain_jacobians(
@@ -187,55 +298,26 @@ def chain_jacobians(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Fingertip linear Jacobians ``(N, n, 3, s)`` and fingertips ``(N, n, 3)``, batched.
 
-    The product of each chain's placements and joint motions (Rodrigues' formula), the same
-    kinematics as Pinocchio's (held to it by :func:`chain_arrays`), vectorised over N for the
-    numeric IK's iterations. ``angles`` ``(N, n, s)``; only ``active`` ``(N, n)`` fingers.
+    The product of each chain's placements and joint motions (Rodrigues' formula: the
+    rotation about a unit axis a by theta is ``I + sin(theta) [a]x + (1 - cos(theta))
+    (a a^T - I)``), the same kinematics as Pinocchio's (held to it by :func:`chain_arrays`),
+    compiled over N for the numeric IK's iterations. ``angles`` ``(N, n, s)``; only
+    ``active`` ``(N, n)`` fingers (NaN elsewhere).
     """
     batch, n, s = angles.shape
     jacobians = np.full((batch, n, 3, s), np.nan)
     tips = np.full((batch, n, 3), np.nan)
-    for k in range(n):
-        rows = np.arange(batch) if active is None else np.flatnonzero(active[:, k])
-        if not rows.size:
-            continue
-        rotation = np.broadcast_to(np.eye(3), (rows.size, 3, 3))
-        position = np.zeros((rows.size, 3))
-        origins, directions = [], []
-        for j in range(s + 1):
-            placement = arrays.placements[k, j]
-            position = position + _times(rotation, placement[:3, 3:])[..., 0]
-            rotation = _times(rotation, placement[:3, :3])
-            if j == s:
-                break
-            axis = arrays.axes[k, j]
-            theta = angles[rows, k, j]
-            direction = _times(rotation, axis[:, None])[..., 0]
-            origins.append(position)
-            directions.append(direction)
-            if arrays.revolute[k, j]:
-                cross = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]],
-                                  [-axis[1], axis[0], 0]])  # fmt: skip
-                rotation = (
-                    rotation
-                    + np.sin(theta)[:, None, None] * _times(rotation, cross)
-                    + (1.0 - np.cos(theta))[:, None, None] * _times(rotation, cross @ cross)
-                )
-            else:
-                position = position + theta[:, None] * direction
-        for j in range(s):
-            column = directions[j]
-            if arrays.revolute[k, j]:
-                lever = position - origins[j]
-                column = np.stack(
-                    [
-                        column[:, 1] * lever[:, 2] - column[:, 2] * lever[:, 1],
-                        column[:, 2] * lever[:, 0] - column[:, 0] * lever[:, 2],
-                        column[:, 0] * lever[:, 1] - column[:, 1] * lever[:, 0],
-                    ],
-                    axis=-1,
-                )
-            jacobians[rows, k, :, j] = column
-        tips[rows, k] = position
+    if active is None:
+        active = np.ones((batch, n), dtype=bool)
+    _chains(
+        np.ascontiguousarray(arrays.placements, dtype=float),
+        np.ascontiguousarray(arrays.axes, dtype=float),
+        np.ascontiguousarray(arrays.revolute, dtype=np.bool_),
+        np.ascontiguousarray(angles, dtype=float),
+        np.ascontiguousarray(active, dtype=np.bool_),
+        jacobians,
+        tips,
+    )
     return jacobians, tips
 
 

@@ -343,7 +343,7 @@ def solve_fingers(
             hand, table, contacts, np.ones((batch, n), dtype=bool), tolerance, max_iterations
         )
         angles = angles.reshape(batch, -1)
-        return angles, solved, fingertip_jacobians(hand, angles, True, solved)[0]
+        return angles, solved, fingertip_jacobians(hand, angles, True, solved, with_tips=False)[0]
     neighbours = np.asarray(neighbours, dtype=int)
     levels = _levels(neighbours)
     s = hand.joints_per_finger
@@ -377,7 +377,7 @@ def solve_fingers(
         solved[rows] = done
         # Pinocchio's Jacobians at the solutions: the result's, and the next wave's predictor.
         known = np.where(done[..., None], angles[rows], 0.0).reshape(rows.size, -1)
-        jacobians[rows] = fingertip_jacobians(hand, known, True, done)[0]
+        jacobians[rows] = fingertip_jacobians(hand, known, True, done, with_tips=False)[0]
     # What warm starts missed (unreachable fingers, mostly): one multi-start search for all.
     cold = np.flatnonzero(deferred.any(axis=1))
     if cold.size:
@@ -387,6 +387,6 @@ def solve_fingers(
         angles[cold] = np.where(found[..., None], more, angles[cold])
         solved[cold] |= found
         known = np.where(found[..., None], more, 0.0).reshape(cold.size, -1)
-        fresh = fingertip_jacobians(hand, known, True, found)[0]
+        fresh = fingertip_jacobians(hand, known, True, found, with_tips=False)[0]
         jacobians[cold] = np.where(found[..., None, None], fresh, jacobians[cold])
     return angles.reshape(batch, -1), solved, jacobians
