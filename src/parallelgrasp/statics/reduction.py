@@ -15,18 +15,17 @@ SINGULAR_CONDITION = 1e6
 
 
 @numba.njit(cache=True, nogil=True)
-def _reduce_one(a, b, x0, null):  # noqa: D103
-    # a (r, q), b (r,); returns |R^-1|_F (inf if rank-deficient); fills x0 (q,), null (q, q-r)
-    r, q = a.shape
-    m = a.T.copy()  # (q, r)
-    vs = np.zeros((r, q))
+def _householder(m, vs):  # noqa: D103
+    # QR of m (q, r) in place: R in its upper triangle, the reflectors' unit vectors in vs
+    # (r, q); False if a column is zero
+    q, r = m.shape
     for j in range(r):
         norm = 0.0
         for i in range(j, q):
             norm += m[i, j] * m[i, j]
         norm = np.sqrt(norm)
         if norm == 0.0:
-            return np.inf
+            return False
         alpha = -norm if m[j, j] >= 0 else norm
         for i in range(j, q):
             vs[j, i] = m[i, j]
@@ -43,15 +42,15 @@ def _reduce_one(a, b, x0, null):  # noqa: D103
                 dot += vs[j, i] * m[i, c]
             for i in range(j, q):
                 m[i, c] -= 2.0 * vs[j, i] * dot
-    scale = 0.0
-    for j in range(r):
-        scale = max(scale, abs(m[j, j]))
-    for j in range(r):
-        if abs(m[j, j]) <= 1e-300 + 1e-15 * scale:
-            return np.inf
-    # R^T y = b (forward substitution), then x0 = Q[:, :r] y
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _solution_and_null(m, vs, b, x0, null):  # noqa: D103
+    # with A^T = Q R: x0 = Q[:, :r] R^-T b and null = Q[:, r:]
+    q, r = m.shape
     y = np.zeros(q)
-    for i in range(r):
+    for i in range(r):  # R^T y = b (forward substitution)
         total = b[i]
         for k in range(i):
             total -= m[k, i] * y[k]
@@ -70,7 +69,10 @@ def _reduce_one(a, b, x0, null):  # noqa: D103
                 block[i, c] -= 2.0 * vs[j, i] * dot
     x0[:] = block[:, 0]
     null[:, :] = block[:, 1:]
-    # |R^-1|_F by back substitution, column by column
+
+
+@numba.njit(cache=True, nogil=True)
+def _inverse_norm(m, r):  # noqa: D103  |R^-1|_F by back substitution, column by column
     total = 0.0
     column = np.zeros(r)
     for c in range(r):
@@ -83,6 +85,24 @@ def _reduce_one(a, b, x0, null):  # noqa: D103
             total += column[i] * column[i]
             column[i] = 0.0
     return np.sqrt(total)
+
+
+@numba.njit(cache=True, nogil=True)
+def _reduce_one(a, b, x0, null):  # noqa: D103
+    # a (r, q), b (r,); returns |R^-1|_F (inf if rank-deficient); fills x0 (q,), null (q, q-r)
+    r, q = a.shape
+    m = a.T.copy()  # (q, r)
+    vs = np.zeros((r, q))
+    if not _householder(m, vs):
+        return np.inf
+    scale = 0.0
+    for j in range(r):
+        scale = max(scale, abs(m[j, j]))
+    for j in range(r):
+        if abs(m[j, j]) <= 1e-300 + 1e-15 * scale:
+            return np.inf
+    _solution_and_null(m, vs, b, x0, null)
+    return _inverse_norm(m, r)
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
