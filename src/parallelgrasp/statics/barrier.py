@@ -86,7 +86,7 @@ def _step_length(decrement, t, direction, L, M, slack, cone_w, gaps, rates):  # 
 def _minimise_one(L, l, M, h, z, options, taken):  # noqa: D103
     nu, relative_gap, stop_below, certify_above, max_steps, centred = options
     p = L.shape[1]
-    grad, direction, trial = np.empty(p), np.empty(p), np.empty(p)
+    grad, direction, trial, heading = np.empty(p), np.empty(p), np.empty(p), np.empty(p)
     hess = np.empty((p, p))
     cone_w, reflected = np.empty((M.shape[0], M.shape[1])), np.empty(M.shape[1])
     slack, gaps = np.empty(L.shape[0]), np.empty(M.shape[0])
@@ -98,12 +98,12 @@ def _minimise_one(L, l, M, h, z, options, taken):  # noqa: D103
         )
     if not t > 0.0:
         t = nu / max(1.0, abs(z[p - 1]))
+    decrement = newton.newton_step(
+        L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps
+    )
     for step_count in range(max_steps):
         taken[0] = step_count + 1
-        decrement = newton.newton_step(
-            L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps
-        )
-        if decrement < 0.0:
+        if decrement < 0.0:  # outside (no step kept the point inside), or not positive
             return STALLED
         if decrement / 2.0 <= CENTERED:
             if z[p - 1] - nu / t > certify_above:
@@ -111,12 +111,20 @@ def _minimise_one(L, l, M, h, z, options, taken):  # noqa: D103
             if nu / t <= relative_gap * max(1.0, abs(z[p - 1])):
                 return CONVERGED
             t *= GROWTH
+            decrement = newton.newton_step(
+                L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps
+            )
             continue
         step = _step_length(decrement, t, direction, L, M, slack, cone_w, gaps, rates)
+        heading[:] = direction
         for _ in range(40):  # rounding may put a step a hair outside: halve it
             for j in range(p):
-                trial[j] = z[j] + step * direction[j]
-            if newton.inside(L, l, M, h, trial):
+                trial[j] = z[j] + step * heading[j]
+            # the next step's derivatives, and the domain test
+            decrement = newton.newton_step(
+                L, l, M, h, trial, t, grad, hess, cone_w, reflected, direction, slack, gaps
+            )
+            if decrement != newton.OUTSIDE:
                 z[:] = trial
                 break
             step *= 0.5

@@ -12,6 +12,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+OUTSIDE, NOT_POSITIVE = -2.0, -1.0  # what newton_step returns instead of a decrement
+
 
 @numba.njit(cache=True, nogil=True)
 def along(L, M, direction, linear_rate, cone_rate):  # noqa: D103  L d and M_k d
@@ -76,7 +78,8 @@ def inside(L, l, M, h, z):  # noqa: D103
 
 @numba.njit(cache=True, nogil=True)
 def derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps):  # noqa: D103
-    # gradient and lower-triangle Hessian of t z[-1] + barrier at z; slacks and cone gaps kept
+    # gradient and lower-triangle Hessian of t z[-1] + barrier at z; slacks and cone gaps kept;
+    # False (and stops) where z is outside the domain
     r, p = L.shape
     grad[:] = 0.0
     hess[:, :] = 0.0
@@ -84,6 +87,8 @@ def derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slac
         s = l[i]
         for j in range(p):
             s += L[i, j] * z[j]
+        if not s > 0.0:
+            return False
         slack[i] = s
         inv = 1.0 / s
         for j in range(p):
@@ -101,6 +106,8 @@ def derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slac
             cone_w[c, a] = value
             reflected[a] = value if a == 0 else -value
             gap += value * reflected[a]
+        if not (cone_w[c, 0] > 0.0 and gap > 0.0):
+            return False
         gaps[c] = gap
         for j in range(p):
             projected = 0.0
@@ -115,6 +122,7 @@ def derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slac
                     signed += M[c, a, j] * M[c, a, k] * (1.0 if a == 0 else -1.0)
                 hess[j, k] += 4.0 * direction[j] * direction[k] - 2.0 * signed / gap
     grad[p - 1] += t
+    return True
 
 
 @numba.njit(cache=True, nogil=True)
@@ -155,10 +163,12 @@ def solve_factored(factor, rhs, out):  # noqa: D103  L L^T out = rhs
 
 @numba.njit(cache=True, nogil=True)
 def newton_step(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps):  # noqa: D103
-    # the Newton step in direction, its decrement lambda^2 returned (-1: Hessian not positive)
-    derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps)
+    # the Newton step in direction, its decrement lambda^2 returned (OUTSIDE: z is outside the
+    # domain; NOT_POSITIVE: the Hessian is not positive definite)
+    if not derivatives(L, l, M, h, z, t, grad, hess, cone_w, reflected, direction, slack, gaps):
+        return OUTSIDE
     if not factor(hess):
-        return -1.0
+        return NOT_POSITIVE
     for j in range(len(grad)):
         grad[j] = -grad[j]
     solve_factored(hess, grad, direction)
@@ -173,8 +183,8 @@ def first_weight(L, l, M, h, z, grad, hess, cone_w, reflected, direction, slack,
     # the t at which z is nearest to centred, argmin_t |t c + g|_(H^-1) = -c.H^-1 g / c.H^-1 c
     # with c = e_last (Boyd and Vandenberghe, sec. 11.3.1); 0 if that is not positive
     p = len(z)
-    derivatives(L, l, M, h, z, 0.0, grad, hess, cone_w, reflected, direction, slack, gaps)
-    if not factor(hess):
+    inside = derivatives(L, l, M, h, z, 0.0, grad, hess, cone_w, reflected, direction, slack, gaps)
+    if not (inside and factor(hess)):
         return 0.0
     solve_factored(hess, grad, direction)  # H^-1 g
     unit[:] = 0.0
