@@ -83,9 +83,12 @@ class GraspIndices:
         feasible: ``(N,)`` the grasp is in the feasible workspace.
         positions: ``(N, 3)`` object positions p, palm frame.
         force_margin, moment_margin: ``(N,)`` disturbance margins about the nominal load (0
-            where it is not held; NaN where singular, as every index, or not square).
-        cone_jacobian: ``(N,)`` the cone-Jacobian index, a lower bound of ``force_margin``.
+            where it is not held; NaN where singular, as every index).
+        cone_jacobian: ``(N,)`` the cone-Jacobian index, a lower bound of ``force_margin``
+            (square problems only, NaN otherwise).
         quality: the quality indices of the literature, when computed.
+        margin_method, margin_tolerance: how the margins were computed, and their relative
+            tolerance.
     """
 
     det_ja: np.ndarray
@@ -100,6 +103,8 @@ class GraspIndices:
     moment_margin: np.ndarray | None = None
     cone_jacobian: np.ndarray | None = None
     quality: GraspQuality | None = None
+    margin_method: str | None = None
+    margin_tolerance: float | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -147,6 +152,11 @@ class GraspIndices:
             "spearman_with": REFERENCE_INDEX,
             "spearman": spearman,
         }
+        if self.margin_method is not None:
+            out["disturbance_margin"] = {
+                "method": self.margin_method,
+                "relative_tolerance": self.margin_tolerance,
+            }
         if self.quality is not None:
             out["quality_conventions"] = {
                 "friction": self.quality.friction,
@@ -245,6 +255,8 @@ def grasp_indices(
         moment_margin=np.where(statics.singular, np.nan, margin.moment),
         cone_jacobian=np.where(statics.singular, np.nan, margin.cone_jacobian),
         quality=measured,
+        margin_method=margin.method,
+        margin_tolerance=margin.tolerance,
     )
 
 

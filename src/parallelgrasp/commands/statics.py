@@ -7,7 +7,6 @@ import argparse
 import numpy as np
 
 from ..statics import disturbance_margin, hand_actuation, robust_feasibility, solve_statics
-from ..statics.margin import TOLERANCE
 from ..workspace import grasp_jacobians
 from .options import (
     add_model_arguments,
@@ -96,7 +95,9 @@ def run(args: argparse.Namespace) -> int:
             "cone_jacobian_index": margin.cone_jacobian[0],
             "load_point": load.point,
             "method": margin.method,
-            "relative_tolerance": TOLERANCE,
+            "relative_tolerance": margin.tolerance,
+            "force_upper": margin.force_upper[0],
+            "moment_upper": margin.moment_upper[0],
         },
     }
     if robust is not None:

@@ -36,7 +36,7 @@ PAGE_PREFIX = "parallelgrasp-view-"  # + pid: the page a screenshot renders
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
-    from ..viewer.grasp_viewer import DEFAULT_MAX_FRAMES
+    from ..viewer.grasp_viewer import COLOURS, DEFAULT_MAX_FRAMES
     from ..viewer.server import DEFAULT_PORT
 
     parser = sub.add_parser(
@@ -84,6 +84,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(default: the feasible one nearest the slice's centre)",
     )
     parser.add_argument(
+        "--colour",
+        choices=sorted(COLOURS),
+        default="torque",
+        help="what colours the slice's feasible poses: their max |actuation torque| "
+        "(default) or their force disturbance margin (then the panel shows each "
+        "configuration's force and moment margins; exact and fast on the paper's square "
+        "problem, about 0.2 s a grasp otherwise)",
+    )
+    parser.add_argument(
         "--pose",
         nargs=6,
         type=finite_float,
@@ -108,11 +117,8 @@ def wait_for_stop() -> None:
             signal.signal(number, handler)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Map the slice, then serve, export or screenshot the page."""
-    from ..viewer import GraspViewer
-    from ..viewer.chromium import screenshot
-
+def _check_outputs(args: argparse.Namespace) -> bool:
+    """Refuse bad output flags; True when the page is to be served."""
     if args.export and Path(args.export).suffix.lower() not in (".html", ".htm"):
         raise InvalidInput("--export", f"expected a .html file name, got {args.export!r}")
     if args.screenshot and Path(args.screenshot).suffix.lower() != ".png":
@@ -128,18 +134,19 @@ def run(args: argparse.Namespace) -> int:
         from ..viewer.server import DEFAULT_PORT
 
         args.port = DEFAULT_PORT
-    hand = hand_from_args(args)
-    design = design_from_args(hand, args)
-    load = load_from_args(args, hand)
+    return serve
+
+
+def _map(args: argparse.Namespace, hand, design, load, method: str):
+    """Check ``--pose`` (an unreachable one is refused, as by screws and statics), map."""
+    joint_limits = args.joint_limits == "model"
     if args.resolution is None:
         args.resolution = VIEW_RESOLUTION[args.slice]
-    method = method_from_args(hand, args)
-    joint_limits = args.joint_limits == "model"
-    if args.pose is not None:  # an unreachable --pose is refused, as by screws and statics
+    if args.pose is not None:
         pose = as_batch(args.pose, "--pose", (6,))
         rotation = rotation_matrices(pose[:, 3], pose[:, 4], pose[:, 5])
         solve_pose(hand, pose[:, :3], rotation, joint_limits=joint_limits)
-    result = map_workspace(
+    return map_workspace(
         hand,
         slice_from_args(hand, args),
         design,
@@ -149,32 +156,51 @@ def run(args: argparse.Namespace) -> int:
         load_box=load_box_from_args(args),
         **statics_options(args, hand),
     )
+
+
+def _write(viewer, args: argparse.Namespace) -> None:
+    """Write the page (``--export``) and its screenshot (``--screenshot``)."""
+    from ..viewer.chromium import screenshot
+
+    if args.export:
+        print(f"wrote {viewer.export(args.export)}")
+    if args.screenshot:
+        remove_leftovers(tempfile.gettempdir(), PAGE_PREFIX)  # pages of killed runs
+        with tempfile.TemporaryDirectory(prefix=owned_prefix(PAGE_PREFIX)) as folder:
+            page = viewer.export(Path(folder) / "page.html")
+            print(f"wrote {screenshot(page, args.screenshot)}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Map the slice, then serve, export or screenshot the page."""
+    from ..viewer import GraspViewer
+
+    serve = _check_outputs(args)
+    hand = hand_from_args(args)
+    design = design_from_args(hand, args)
+    load = load_from_args(args, hand)
+    method = method_from_args(hand, args)
+    result = _map(args, hand, design, load, method)
     with GraspViewer(
         hand,
         design,
         load,
         method=method,
-        joint_limits=joint_limits,
+        joint_limits=args.joint_limits == "model",
         **statics_options(args, hand),
         serve=serve,
         port=args.port,
         max_frames=args.frames,
     ) as viewer:
         try:
-            frames = viewer.show_workspace(result, start=args.start)
+            frames = viewer.show_workspace(result, start=args.start, colour=args.colour)
         except InvalidInput as e:
             if e.name == "start":
                 raise InvalidInput("--start", e.detail) from e
             raise
         shown = viewer.show(args.pose) if args.pose is not None else None
-        if args.export:
-            print(f"wrote {viewer.export(args.export)}")
-        if args.screenshot:
-            remove_leftovers(tempfile.gettempdir(), PAGE_PREFIX)  # pages of killed runs
-            with tempfile.TemporaryDirectory(prefix=owned_prefix(PAGE_PREFIX)) as folder:
-                page = viewer.export(Path(folder) / "page.html")
-                print(f"wrote {screenshot(page, args.screenshot)}")
         if not serve:
+            _write(viewer, args)
             return 0
         busy = f" (port {args.port} was busy)" if viewer.server.port != args.port else ""
         what = "the grasp at --pose" if shown else f"{frames.count} configurations to browse"

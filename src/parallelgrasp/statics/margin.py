@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .margin_conic import RADIUS_CAP, ray_margin
+from .margin_conic import TOLERANCE as CONIC_TOLERANCE
 from .result import StaticsResult
 from .robust import load_directions
 from .square import square_solution
@@ -48,18 +50,35 @@ class DisturbanceMargin:
         force: ``(N,)`` radius [force] of the largest ball of force offsets the grasp holds.
         moment: ``(N,)`` the same for moment offsets [force x length].
         cone_jacobian: ``(N,)`` the proposed index, a closed-form lower bound of ``force``.
-        method: how it was computed (``"square, exact"`` or why it is not available).
+        method: how it was computed (``"square, exact"`` or ``"conic rays, ..."``).
+        tolerance: relative tolerance of ``force`` and ``moment``: the true margin lies in
+            ``[force, force_upper]`` with ``force_upper - force <= tolerance force_upper``.
+        force_upper, moment_upper: ``(N,)`` upper bounds (equal to the margins when exact).
     """
 
     force: np.ndarray
     moment: np.ndarray
     cone_jacobian: np.ndarray
     method: str
+    tolerance: float = TOLERANCE
+    force_upper: np.ndarray | None = None
+    moment_upper: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for name, exact in (("force_upper", self.force), ("moment_upper", self.moment)):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, exact)
 
     def rows(self, rows: np.ndarray) -> DisturbanceMargin:
         """The margins of some grasps."""
         return DisturbanceMargin(
-            self.force[rows], self.moment[rows], self.cone_jacobian[rows], self.method
+            self.force[rows],
+            self.moment[rows],
+            self.cone_jacobian[rows],
+            self.method,
+            self.tolerance,
+            self.force_upper[rows],
+            self.moment_upper[rows],
         )
 
 
@@ -202,16 +221,26 @@ def margin_directions(nominal: StaticsResult) -> dict[str, tuple[np.ndarray, np.
 def disturbance_margin(nominal: StaticsResult) -> DisturbanceMargin:
     """Force and moment disturbance margins of the grasps solved in ``nominal``.
 
-    Exact for square problems (the paper's hand, point contacts, cable actuation); other
-    problems get NaN (the set of loads held is then a projection, with no closed form).
+    Exact (up to rounding) where the square solver solved them (the paper's hand, point
+    contacts, cable actuation); every other problem (full actuation, soft contacts, other
+    finger counts) by rays through the convex set of loads held, to
+    :data:`.margin_conic.TOLERANCE` (:mod:`.margin_conic`), with upper bounds. The
+    cone-Jacobian index is NaN there (it needs the square problem).
     """
     if nominal.solver != "square":
-        missing = np.full(len(nominal.feasible), np.nan)
+        bounds = {
+            part: ray_margin(nominal.problem, nominal.feasible, axes)
+            for part, axes in MARGIN_PARTS.items()
+        }
         return DisturbanceMargin(
-            missing,
-            missing,
-            missing,
-            "not available: needs the square problem (point contacts, one actuator per object DoF)",
+            bounds["force"][0],
+            bounds["moment"][0],
+            np.full(len(nominal.feasible), np.nan),
+            f"conic rays, relative tolerance {CONIC_TOLERANCE:g} (capped at {RADIUS_CAP:g} "
+            "times the largest load or spring torque)",
+            CONIC_TOLERANCE,
+            bounds["force"][1],
+            bounds["moment"][1],
         )
     parts = margin_directions(nominal)
     return DisturbanceMargin(

@@ -24,6 +24,7 @@ class GraspFrames:
         statics: the statics of the K grasps.
         slice_indices: ``(K,)`` index of each pose in its workspace slice, -1 for a pose
             given to :meth:`GraspViewer.show`.
+        margins: ``(K, 2)`` force and moment disturbance margins when shown, else None.
     """
 
     poses: np.ndarray
@@ -33,6 +34,7 @@ class GraspFrames:
     contact_points: np.ndarray
     statics: StaticsResult
     slice_indices: np.ndarray
+    margins: np.ndarray | None = None
 
     @property
     def count(self) -> int:

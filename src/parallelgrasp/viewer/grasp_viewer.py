@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import atexit
+import dataclasses
 import html
 import io
 import sys
@@ -21,6 +22,7 @@ from ..statics import (
     Design,
     Load,
     check_torque_limit,
+    disturbance_margin,
     hand_actuation,
     hand_design,
 )
@@ -37,6 +39,8 @@ from .server import DEFAULT_PORT, ViewerServer
 from .window import SceneWindow, import_meshcat
 
 DEFAULT_MAX_FRAMES = 200
+# What may colour a slice's feasible poses, and how the legend names it
+COLOURS = {"torque": "max |actuation torque|", "margin": "force disturbance margin"}
 HAND_NODE = "hand"
 
 
@@ -111,6 +115,7 @@ class GraspViewer:
         self.layout = scene.layout_for(self.hand, home_pose(self.hand)[2], beside=False)
         self._workspace: WorkspaceResult | None = None
         self._torque_range: tuple[float, float] | None = None
+        self._colour_label = COLOURS["torque"]
         self._force_scale: float | None = None
         try:
             if serve:
@@ -176,7 +181,11 @@ class GraspViewer:
         return frames
 
     def show_workspace(
-        self, result: WorkspaceResult, frames: object | None = None, start: int | None = None
+        self,
+        result: WorkspaceResult,
+        frames: object | None = None,
+        start: int | None = None,
+        colour: str = "torque",
     ) -> GraspFrames:
         """Show a workspace slice: its point cloud and its configurations to browse.
 
@@ -186,12 +195,17 @@ class GraspViewer:
                 ``max_frames`` reachable poses on a regular sub-grid of the slice.
             start: index into the browsed configurations shown first; by default the
                 feasible one nearest the slice's centre.
+            colour: what colours the feasible poses (:data:`COLOURS`): ``"torque"`` their
+                max |actuation torque|, ``"margin"`` their force disturbance margin (then
+                the panel also shows each configuration's force and moment margins).
 
         Returns:
             The browsed configurations.
         """
         if not isinstance(result, WorkspaceResult):
             raise InvalidInput("result", f"expected a WorkspaceResult, got {type(result).__name__}")
+        if colour not in COLOURS:
+            raise InvalidInput("colour", f"expected one of {', '.join(COLOURS)}, got {colour!r}")
         joints = result.grasps.joint_angles.shape[1]
         if joints != self.hand.joint_count:
             raise InvalidInput(
@@ -213,7 +227,16 @@ class GraspViewer:
         )
         scene.place_camera(self.visualizer, self.layout)
         scene.draw_contacts(self.visualizer, self.hand, self.layout, self.design.friction)
-        self._torque_range = scene.draw_workspace(self.visualizer, result, self.layout)
+        values = None
+        self._colour_label = COLOURS[colour]
+        if colour == "margin":
+            margin = disturbance_margin(result.statics)
+            values = margin.force
+            rows = np.searchsorted(result.grasps.indices, shown.slice_indices)
+            shown = dataclasses.replace(
+                shown, margins=np.stack([margin.force[rows], margin.moment[rows]], axis=1)
+            )
+        self._torque_range = scene.draw_workspace(self.visualizer, result, self.layout, values)
         self._force_scale = tracks.force_scale(shown, self.layout.force_length)
         self._display(shown, int(start), panel.slice_title(result))
         return shown
@@ -338,6 +361,7 @@ class GraspViewer:
             self._torque_range,
             1.0 / self._force_scale,
             tracks.MAX_ARROW * self.layout.force_length,
+            self._colour_label,
         )
         labels = labels or [None] * frames.count
         texts = [panel.frame_html(self.hand, frames, k, labels[k]) for k in range(frames.count)]

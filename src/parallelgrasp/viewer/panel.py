@@ -135,6 +135,12 @@ def frame_html(hand: HandModel, frames: GraspFrames, row: int, label: str | None
     else:
         text = "; ".join(html.escape(r) for r in reasons)
         lines.append(f'<div><span class="pg-bad">not feasible</span>: {text}</div>')
+    if frames.margins is not None:
+        force, moment = frames.margins[row]
+        lines.append(
+            f'<div class="pg-margin">disturbance margin: force {_number(force)} &middot; '
+            f"moment {_number(moment)}</div>"
+        )
     if not statics.singular[row]:
         per_finger, labels = actuator_columns(hand, statics.actuation)
         header = "".join(f"<th>{html.escape(label)}</th>" for label in labels)
@@ -166,6 +172,7 @@ def legend_html(
     torque_range: tuple[float, float] | None,
     force_per_length: float,
     max_length: float,
+    colour_label: str = "max |actuation torque|",
 ) -> str:
     """The legend: the cloud's colours, cones, the arrow scale, the design and the load.
 
@@ -176,6 +183,7 @@ def legend_html(
         torque_range: the colour map's range, ``None`` without feasible poses.
         force_per_length: force drawn by an arrow of unit length.
         max_length: arrows are clipped at this length.
+        colour_label: what colours the feasible poses.
     """
     swatch = '<span class="pg-swatch" style="background: {}"></span>'
     parts = []
@@ -190,7 +198,7 @@ def legend_html(
         if torque_range is not None:
             bar = f'<span class="pg-bar" style="background: {colormap_css()}"></span>'
             parts.append(
-                f"feasible, by max |actuation torque|: {torque_range[0]:.3g}{bar}"
+                f"feasible, by {html.escape(colour_label)}: {torque_range[0]:.3g}{bar}"
                 f"{torque_range[1]:.3g}"
             )
         grey = hex_color(int(round(255 * INFEASIBLE_GREY)) * 0x010101)

@@ -138,14 +138,23 @@ def cloud_points(
     return positions
 
 
-def draw_workspace(vis, result: WorkspaceResult, layout: Layout) -> tuple[float, float] | None:
+def draw_workspace(
+    vis, result: WorkspaceResult, layout: Layout, values: np.ndarray | None = None
+) -> tuple[float, float] | None:
     """The slice's point cloud, the direction sphere (orientation slice) and the marker.
 
-    Feasible poses are coloured by their maximum actuation torque, the other reachable poses
-    grey; unreachable poses are not drawn.
+    Feasible poses are coloured by ``values`` (by default their maximum actuation torque),
+    the other reachable poses grey; unreachable poses are not drawn.
+
+    Args:
+        vis: the meshcat visualizer.
+        result: the mapped slice.
+        layout: where things go.
+        values: ``(G,)`` the colour value of each reachable grasp (rows of
+            ``result.grasps``); None for the max |actuation torque|.
 
     Returns:
-        The torque range of the colour map, ``None`` when no pose is feasible.
+        The range of the colour map, ``None`` when no pose is feasible.
     """
     import meshcat.geometry as mg
 
@@ -155,7 +164,10 @@ def draw_workspace(vis, result: WorkspaceResult, layout: Layout) -> tuple[float,
     grasps = result.grasps
     feasible = result.feasible[grasps.indices]
     points = cloud_points(result.slice.name, layout, grasps.positions, grasps.rotations)
-    torques = result.max_actuation_torque[grasps.indices[feasible]]
+    if values is None:
+        torques = result.max_actuation_torque[grasps.indices[feasible]]
+    else:
+        torques = np.asarray(values, dtype=float)[feasible]
     if orientation:
         size = 1.6 * np.pi * layout.sphere_radius / max(result.slice.grid_shape)
         other_size, other_opacity = 0.65 * size, 1.0

@@ -1,0 +1,318 @@
+"""The disturbance margin of any grasp problem: rays through the convex set of loads held.
+
+The loads a grasp holds, ``S = {d : exists x in C, A x = b(w0 + D d)}`` (``d`` a force, or a
+moment, offset in the load's reading, ``C`` the cones, pulling cables and torque limits), are
+the projection of a convex set: convex, and star-shaped about ``d = 0`` when the nominal grasp
+is held. So the ball of radius r about 0 lies in S exactly when every ray from 0 stays in S up
+to r: the margin is ``min_u rho(u)`` over unit directions u, with ``rho(u) = max {t : t u in S}``
+one second-order cone program in ``(y, t)``: the family ``x = x0 + t X u + N y`` of the
+equilibrium (:func:`.reduction.reduce_equalities` of the grasp problem's
+:meth:`~.problem.GraspProblem.equality_system`, ``X`` the response to unit offsets) inside the
+solver's own constraints (:func:`.general._pieces`, with its search bounds). All rays of all
+grasps are solved in one batch by the barrier method (:mod:`.barrier`).
+
+Two bounds, refined until they meet:
+
+- upper: ``min_i rho(u_i)`` over the directions solved (each is a load lost just beyond);
+- lower: the directions are the vertices of spherical triangles that cover the sphere. For a
+  triangle with ray points ``p_a, p_b, p_c`` (inside S), S contains the tetrahedron
+  ``conv(0, p_a, p_b, p_c)``, which holds the part of the ball inside the triangle's cone up
+  to the distance of the plane through the points. The smallest such distance is a radius
+  held.
+
+Starting from an icosahedron's 20 triangles subdivided once, every triangle whose plane is
+nearer than the upper bound is split in four, until ``upper - lower <= TOLERANCE * upper``
+(or :data:`MAX_LEVELS`). The reported margin is the lower bound (a ball certainly held).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import barrier
+from .general import SEARCH_BOUND, _pieces
+from .problem import GraspProblem
+from .reduction import reduce_equalities
+from .robust import load_directions
+
+TOLERANCE = 1e-3  # relative gap (upper - lower) / upper at which the refinement stops
+MAX_LEVELS = 40  # refinement rounds at most
+SPLITS = 64  # per round and grasp, the triangles with the nearest planes split in four
+PROBES = 2  # per round and grasp, rays toward the nearest points of the nearest planes
+# Rays stop at this offset (in units of the problem's largest load or spring torque): a grasp
+# that holds every load this far (a force-closure grasp with no torque limit) reports it.
+RADIUS_CAP = 1e3
+RAY_GAP = 1e-9  # the barrier's relative gap per ray (its default): far below TOLERANCE
+PHASE_ONE_SLACK = 1e-6  # the start: every constraint met with this slack (scaled units)
+
+
+def _icosphere() -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions ``(42, 3)`` and triangles ``(80, 3)``: an icosahedron split once."""
+    g = (1 + 5**0.5) / 2
+    vertices = [(-1, g, 0), (1, g, 0), (-1, -g, 0), (1, -g, 0), (0, -1, g), (0, 1, g),
+                (0, -1, -g), (0, 1, -g), (g, 0, -1), (g, 0, 1), (-g, 0, -1),
+                (-g, 0, 1)]  # fmt: skip
+    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+             (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+             (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]  # fmt: skip
+    points = [np.array(v, dtype=float) / np.linalg.norm(v) for v in vertices]
+    middles: dict[tuple[int, int], int] = {}
+
+    def middle(a: int, b: int) -> int:
+        key = (min(a, b), max(a, b))
+        if key not in middles:
+            m = points[a] + points[b]
+            points.append(m / np.linalg.norm(m))
+            middles[key] = len(points) - 1
+        return middles[key]
+
+    split = []
+    for a, b, c in faces:
+        ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
+        split += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+    return np.array(points), np.array(split)
+
+
+def _family(problem: GraspProblem, axes: tuple[int, ...]):
+    """Scaled ``x0 (N, q)``, ``null (N, q, d)``, responses ``(N, q, 3)``, scales, regular."""
+    matrix, rhs = problem.equality_system()
+    scale = np.abs(rhs).max(axis=1)
+    scale = np.where(scale > 0, scale, 1.0)
+    x0, null, regular = reduce_equalities(matrix, rhs / scale[:, None])
+    directions = load_directions(problem, np.array(axes))  # (N, 6, 3), palm frame
+    responses = []
+    for j in range(len(axes)):  # b = (-F_ext, c_tau): a unit offset moves -F_ext only
+        unit = np.concatenate([-directions[:, :, j], np.zeros((problem.batch, len(rhs[0]) - 6))], 1)
+        responses.append(reduce_equalities(matrix, unit)[0])
+    return x0, null, np.stack(responses, axis=2), scale, regular
+
+
+def _program(problem, x0, columns, scale, cap: bool) -> barrier.ConeProgram:
+    """The solver's constraints on ``x0 + columns z`` (z's last entry the objective)."""
+    cone, cables, torques, limit = _pieces(problem, x0, columns, scale)
+    cone_offset, cone_matrix = cone
+    batch, d = columns.shape[0], columns.shape[2]
+    bound = SEARCH_BOUND if limit is None else np.minimum(SEARCH_BOUND, limit)[:, None]
+    normal = (cone_offset[..., 0], cone_matrix[..., 0, :])
+    pieces = [
+        cables,
+        (bound - torques[0], -torques[1]),
+        (bound + torques[0], torques[1]),
+        (SEARCH_BOUND - normal[0], -normal[1]),
+    ]
+    if cap:  # the last variable is -t: -t >= -RADIUS_CAP
+        row = np.zeros((batch, 1, d))
+        row[..., -1] = 1.0
+        pieces.append((np.full((batch, 1), RADIUS_CAP), row))
+    return barrier.ConeProgram(
+        np.concatenate([p[1] for p in pieces], axis=1),
+        np.concatenate([p[0] for p in pieces], axis=1),
+        cone_matrix,
+        cone_offset,
+    )
+
+
+def _relaxed(program: barrier.ConeProgram) -> tuple[barrier.ConeProgram, np.ndarray]:
+    """Phase I: min s with every constraint relaxed by s, and its start (z = 0)."""
+    batch, rows, _ = program.linear.shape
+    cones, q = program.cones.shape[1], program.cones.shape[2]
+    relax = np.zeros((batch, cones, q, 1))
+    relax[:, :, 0] = 1.0
+    violation = np.concatenate(
+        [
+            np.linalg.norm(program.cone_offset[..., 1:], axis=2) - program.cone_offset[..., 0],
+            -program.linear_offset,
+        ],
+        axis=1,
+    ).max(axis=1)
+    relaxed = barrier.ConeProgram(
+        np.concatenate([program.linear, np.ones((batch, rows, 1))], axis=2),
+        program.linear_offset,
+        np.concatenate([program.cones, relax], axis=3),
+        program.cone_offset,
+    )
+    start = np.zeros((batch, program.linear.shape[2] + 1))
+    start[:, -1] = np.maximum(violation, 0.0) + 1.0
+    return relaxed, start
+
+
+def _strict_start(problem, x0, null, scale) -> tuple[np.ndarray, np.ndarray]:
+    """``(N,)`` a strictly feasible member of the nominal family exists, and its y ``(N, d)``."""
+    program = _program(problem, x0, null, scale, cap=False)
+    relaxed, start = _relaxed(program)
+    z, status = barrier.minimise(relaxed, start, stop_below=-PHASE_ONE_SLACK, certify_above=0.0)
+    found = (status == barrier.BELOW) | ((status == barrier.CONVERGED) & (z[:, -1] < 0))
+    return found, z[:, :-1]
+
+
+def _rays(problem, family, start, owners, directions) -> tuple[np.ndarray, np.ndarray]:
+    """Ray lengths ``(R,)`` (points inside S) and upper bounds ``(R,)`` (inf if unproven).
+
+    Args:
+        problem: the grasps (rows G).
+        family: ``x0 (G, q)``, ``null (G, q, d)``, responses ``(G, q, 3)``, scales ``(G,)``.
+        start: ``(G, d)`` strictly feasible y of the nominal load.
+        owners: ``(R,)`` the grasp row (into ``problem``) of each ray.
+        directions: ``(R, 3)`` unit offsets.
+    """
+    x0, null, responses, scale = (part[owners] for part in family)
+    along = -np.einsum("nqk,nk->nq", responses, directions)[..., None]
+    columns = np.concatenate([null, along], axis=2)  # z = (y, -t), t in scaled units
+    program = _program(problem.rows(owners), x0, columns, scale, cap=True)
+    z0 = np.concatenate([start[owners], np.zeros((len(owners), 1))], axis=1)
+    z, status = barrier.minimise(program, z0, relative_gap=RAY_GAP)
+    length = -z[:, -1]
+    gap = RAY_GAP * np.maximum(1.0, np.abs(length))
+    upper = np.where(status == barrier.CONVERGED, length + gap, np.inf)
+    return length * scale, upper * scale
+
+
+def _planes(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance ``(T,)`` from 0 to the plane through each triangle's ray points ``(P, 3)``.
+
+    Also the plane's unit normal ``(T, 3)`` away from 0 (the direction of its nearest point);
+    a degenerate triangle gets distance 0.
+    """
+    a, b, c = (points[triangles[:, i]] for i in range(3))
+    normal = np.cross(b - a, c - a)
+    norm = np.linalg.norm(normal, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        unit = normal / norm[:, None]
+        signed = np.einsum("ti,ti->t", unit, a)
+    unit = np.where((norm > 0)[:, None], unit * np.sign(signed)[:, None], 0.0)
+    return np.where(norm > 0, np.abs(signed), 0.0), unit
+
+
+def _lowest(owners: np.ndarray, values: np.ndarray, count: int, wanted: np.ndarray) -> np.ndarray:
+    """Indices of the ``count`` smallest ``values`` of every owner where ``wanted`` holds."""
+    order = np.lexsort((values, owners))
+    sorted_owners = owners[order]
+    first = np.searchsorted(sorted_owners, sorted_owners)
+    rank = np.arange(len(order)) - first
+    picked = order[(rank < count) & wanted[order]]
+    return np.sort(picked)
+
+
+class _Sphere:
+    """Directions, their ray points and spherical triangles of every grasp, refined together."""
+
+    def __init__(self, grasps: int):
+        unit, faces = _icosphere()
+        self.directions = np.tile(unit, (grasps, 1))
+        self.owners = np.repeat(np.arange(grasps), len(unit))
+        self.triangles = (faces[None] + len(unit) * np.arange(grasps)[:, None, None]).reshape(-1, 3)
+        self.triangle_owners = np.repeat(np.arange(grasps), len(faces))
+        self.lengths = np.zeros(0)
+        self.uppers = np.zeros(0)
+
+    def split(self, chosen: np.ndarray) -> np.ndarray:
+        """Split triangles ``chosen`` in four; returns the indices of the new directions."""
+        middles: dict[tuple[int, int], int] = {}
+        new_directions, new_owners, added, added_owners = [], [], [], []
+        first = len(self.directions)
+
+        def middle(a: int, b: int, owner: int) -> int:
+            key = (min(a, b), max(a, b))
+            if key not in middles:
+                m = self.directions[a] + self.directions[b]
+                new_directions.append(m / np.linalg.norm(m))
+                new_owners.append(owner)
+                middles[key] = first + len(new_directions) - 1
+            return middles[key]
+
+        split = np.zeros(len(self.triangles), dtype=bool)
+        split[chosen] = True
+        for t in np.flatnonzero(split):
+            a, b, c = self.triangles[t]
+            owner = int(self.triangle_owners[t])
+            ab, bc, ca = middle(a, b, owner), middle(b, c, owner), middle(c, a, owner)
+            added += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+            added_owners += [owner] * 4
+        kept = ~split
+        self.triangles = np.concatenate([self.triangles[kept], np.array(added, dtype=int)])
+        self.triangle_owners = np.concatenate(
+            [self.triangle_owners[kept], np.array(added_owners, dtype=int)]
+        )
+        if new_directions:
+            self.directions = np.concatenate([self.directions, np.array(new_directions)])
+            self.owners = np.concatenate([self.owners, np.array(new_owners, dtype=int)])
+        return np.arange(first, len(self.directions))
+
+
+def _bounds(sphere: _Sphere, probes, grasps: int):
+    """Upper and lower bounds ``(G,)``, and the triangles' plane distances and normals."""
+    upper = np.full(grasps, np.inf)
+    np.minimum.at(upper, sphere.owners, sphere.uppers)
+    np.minimum.at(upper, probes[0], probes[2])
+    points = sphere.lengths[:, None] * sphere.directions
+    distances, normals = _planes(points, sphere.triangles)
+    lower = np.full(grasps, np.inf)
+    np.minimum.at(lower, sphere.triangle_owners, distances)
+    return upper, lower, distances, normals
+
+
+def _refine(sub: GraspProblem, family, start, tolerance: float):
+    """Solve and split until the bounds meet; the sphere, probes, bounds and capped grasps."""
+    grasps = len(start)
+    sphere = _Sphere(grasps)
+    probes = (np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0))  # owner, direction, upper
+    fresh = np.arange(len(sphere.directions))
+    asked = (probes[0], probes[1])
+    for level in range(MAX_LEVELS + 1):
+        owners = np.concatenate([sphere.owners[fresh], asked[0]])
+        directions = np.concatenate([sphere.directions[fresh], asked[1]])
+        lengths, uppers = _rays(sub, family, start, owners, directions)
+        sphere.lengths = np.concatenate([sphere.lengths, lengths[: len(fresh)]])
+        sphere.uppers = np.concatenate([sphere.uppers, uppers[: len(fresh)]])
+        new = (*asked, uppers[len(fresh) :])
+        probes = tuple(np.concatenate(pair) for pair in zip(probes, new, strict=True))
+        upper, lower, distances, normals = _bounds(sphere, probes, grasps)
+        at_cap = sphere.lengths >= (RADIUS_CAP * (1 - 1e-6)) * family[3][sphere.owners]
+        capped = np.ones(grasps, dtype=bool)
+        np.logical_and.at(capped, sphere.owners, at_cap)
+        active = ~capped & ~(upper - lower <= tolerance * upper)
+        owners = sphere.triangle_owners
+        wanted = active[owners] & (distances < (upper * (1 - tolerance))[owners])
+        if not wanted.any() or level == MAX_LEVELS:
+            return sphere, probes, lower, upper, capped
+        probing = _lowest(owners, distances, PROBES, wanted)
+        asked = (owners[probing], normals[probing])
+        fresh = sphere.split(_lowest(owners, distances, SPLITS, wanted))
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def ray_margin(
+    problem: GraspProblem, held: np.ndarray, axes: tuple[int, ...], tolerance: float = TOLERANCE
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Lower and upper bounds ``(N,)`` of the margin along ``axes`` and a nearest direction.
+
+    Args:
+        problem: the grasps.
+        held: ``(N,)`` the grasps whose margin is wanted (others get 0).
+        axes: three load components (0-2 the force, 3-5 the moment).
+        tolerance: relative gap ``(upper - lower) / upper`` to reach.
+
+    Returns:
+        ``lower (N,)`` and ``upper (N,)`` [load units] (both the cap where every ray reaches
+        it, 0 where not held), and ``direction (N, 3)``: the unit offset of the ray that gave
+        the upper bound.
+    """
+    batch = problem.batch
+    lower, upper = np.zeros(batch), np.zeros(batch)
+    direction = np.zeros((batch, 3))
+    x0, null, responses, scale, regular = _family(problem, axes)
+    rows = np.flatnonzero(held & regular)
+    if not rows.size:
+        return lower, upper, direction
+    found, start = _strict_start(problem.rows(rows), x0[rows], null[rows], scale[rows])
+    rows, start = rows[found], start[found]
+    family = (x0[rows], null[rows], responses[rows], scale[rows])
+    sphere, probes, low, up, capped = _refine(problem.rows(rows), family, start, tolerance)
+    cap = RADIUS_CAP * family[3]
+    owners = np.concatenate([sphere.owners, probes[0]])
+    uppers = np.concatenate([sphere.uppers, probes[2]])
+    nearest = _lowest(owners, uppers, 1, np.ones(len(owners), dtype=bool))
+    lower[rows] = np.where(capped, cap, np.minimum(low, up))
+    upper[rows] = np.where(capped, cap, up)
+    direction[rows[owners[nearest]]] = np.concatenate([sphere.directions, probes[1]])[nearest]
+    return lower, upper, direction
