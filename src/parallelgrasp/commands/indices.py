@@ -49,6 +49,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
+WORKSPACE_KEYS = (
+    "slice",
+    "grid_shape",
+    "sample_count",
+    "kinematic_count",
+    "feasible_count",
+    "feasible_percent",
+    "singular_count",
+)
+
+
 def run(args: argparse.Namespace) -> int:
     """Map the slice, compute the indices, print."""
     started = time.perf_counter()
@@ -77,18 +88,7 @@ def run(args: argparse.Namespace) -> int:
 
         plot_torque_determinant(result, args.plot)
     workspace = result.summary()
-    out = {
-        key: workspace[key]
-        for key in (
-            "slice",
-            "grid_shape",
-            "sample_count",
-            "kinematic_count",
-            "feasible_count",
-            "feasible_percent",
-            "singular_count",
-        )
-    }
+    out = {key: workspace[key] for key in WORKSPACE_KEYS}
     out.update(summary)
     if "load_box" in workspace:
         out["load_box"] = workspace["load_box"]
@@ -99,6 +99,12 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(out)
         return 0
+    _print_text(out, design, load, result)
+    return 0
+
+
+def _print_text(out: dict, design, load, result) -> None:
+    """The summary as a table."""
     print(
         f"{out['slice']} slice, grid {'x'.join(map(str, out['grid_shape']))}: "
         f"{out['feasible_count']} feasible of {out['kinematic_count']} reachable "
@@ -106,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
     )
     print("design: " + ", ".join(f"{k}={v:g}" for k, v in design.describe().items()))
     print(how_made(result))
+    if "disturbance_margin" in out:
+        print(f"disturbance margins: {out['disturbance_margin']['method']}")
     print(
         f"{'index over the feasible set':<26}{'min':>11}{'max':>11}{'mean':>11}{'median':>11}"
         f"  Spearman rho with {INDEX_LABELS[REFERENCE_INDEX]}"
@@ -121,6 +129,5 @@ def run(args: argparse.Namespace) -> int:
         print(f"{INDEX_LABELS[name]:<26}{cells}  {correlation}")
     if "load_box" in out:
         print(f"feasible set: every load of the {out['load_box']['vertex_count']}-vertex load box")
-    if args.plot:
-        print(f"wrote {args.plot}")
-    return 0
+    if out["plot"]:
+        print(f"wrote {out['plot']}")

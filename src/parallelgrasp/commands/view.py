@@ -36,9 +36,6 @@ PAGE_PREFIX = "parallelgrasp-view-"  # + pid: the page a screenshot renders
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
-    from ..viewer.grasp_viewer import COLOURS, DEFAULT_MAX_FRAMES
-    from ..viewer.server import DEFAULT_PORT
-
     parser = sub.add_parser(
         "view",
         help="browse grasps in a meshcat web page (served on 127.0.0.1 only)",
@@ -56,6 +53,15 @@ def register(sub: argparse._SubParsersAction) -> None:
             )
     add_model_arguments(parser)
     add_statics_arguments(parser)
+    _add_page_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def _add_page_arguments(parser: argparse.ArgumentParser) -> None:
+    """The page's options: where it goes, what it browses, what colours the cloud."""
+    from ..viewer.grasp_viewer import COLOURS, DEFAULT_MAX_FRAMES
+    from ..viewer.server import DEFAULT_PORT
+
     parser.add_argument(
         "--port",
         type=int,
@@ -99,7 +105,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar=("PX", "PY", "PZ", "YAW", "PITCH", "ROLL"),
         help="show this grasp instead of browsing the slice (the slice's cloud stays)",
     )
-    parser.set_defaults(run=run)
 
 
 def wait_for_stop() -> None:

@@ -155,8 +155,8 @@ def cone_radii(u0: np.ndarray, matrix: np.ndarray) -> tuple[np.ndarray, np.ndarr
         axis=1,
     )
     rays = np.stack([np.ones_like(angles), np.cos(angles), np.sin(angles)], axis=2)
-    support = np.einsum("bac,bc->ba", rays, u0)
-    ratio, directions = _plane_radii(support, np.einsum("bac,bck->bak", rays, matrix))
+    support = (rays @ u0[:, :, None])[..., 0]  # matmul: several times einsum's speed here
+    ratio, directions = _plane_radii(support, rays @ matrix)
     best = ratio.argmin(axis=1)
     rows = np.arange(len(u0))
     inside = u0[:, 0] > np.linalg.norm(u0[:, 1:], axis=1)
@@ -193,8 +193,20 @@ def margin_directions(nominal: StaticsResult) -> dict[str, tuple[np.ndarray, np.
     """Per part the radius ``(N,)`` and the unit offset ``(N, 3)`` toward the nearest load lost.
 
     Keys ``"force"``, ``"moment"`` and ``"cone_jacobian"`` (the lower bound, with the force
-    part's direction); square problems only.
+    part's direction); square problems only. Only the feasible grasps are solved (the others
+    get radius 0 and a zero direction).
     """
+    rows = np.flatnonzero(nominal.feasible)
+    batch = len(nominal.feasible)
+    out = {}
+    for name, (radius, direction) in _feasible_directions(nominal.rows(rows)).items():
+        out[name] = (np.zeros(batch), np.zeros((batch, 3)))
+        out[name][0][rows], out[name][1][rows] = radius, direction
+    return out
+
+
+def _feasible_directions(nominal: StaticsResult) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """:func:`margin_directions` of feasible grasps."""
     problem = nominal.problem
     solution = square_solution(problem, load_directions(problem, np.arange(6)))
     scales = problem.contact.cone_scales()

@@ -230,12 +230,7 @@ class GraspViewer:
         values = None
         self._colour_label = COLOURS[colour]
         if colour == "margin":
-            margin = disturbance_margin(result.statics)
-            values = margin.force
-            rows = np.searchsorted(result.grasps.indices, shown.slice_indices)
-            shown = dataclasses.replace(
-                shown, margins=np.stack([margin.force[rows], margin.moment[rows]], axis=1)
-            )
+            values, shown = _with_margins(result, shown)
         self._torque_range = scene.draw_workspace(self.visualizer, result, self.layout, values)
         self._force_scale = tracks.force_scale(shown, self.layout.force_length)
         self._display(shown, int(start), panel.slice_title(result))
@@ -370,3 +365,11 @@ class GraspViewer:
             title, texts, legend, tracks.FRAMES_PER_SECOND, start, target
         )
         self.window.send(control)
+
+
+def _with_margins(result: WorkspaceResult, shown: GraspFrames) -> tuple[np.ndarray, GraspFrames]:
+    """The force margin of every reachable grasp ``(G,)``, and the frames with their margins."""
+    margin = disturbance_margin(result.statics)
+    rows = np.searchsorted(result.grasps.indices, shown.slice_indices)
+    margins = np.stack([margin.force[rows], margin.moment[rows]], axis=1)
+    return margin.force, dataclasses.replace(shown, margins=margins)

@@ -185,23 +185,30 @@ def draw_workspace(
         cloud = meshes.point_cloud(points[~feasible], grey, other_size, other_opacity)
         node["infeasible"].set_object(cloud)
     if orientation:
-        sphere = node["sphere"]
-        sphere.set_object(
-            meshes.hemisphere_geometry(0.985 * layout.sphere_radius),
-            meshes.translucent(0xFFFFFF, 0.45),
-        )
-        sphere.set_transform(meshes.transform(np.eye(3), layout.sphere_centre))
-        sphere["equator"].set_object(meshes.circle_line(layout.sphere_radius, meshes.EQUATOR_COLOR))
-        # the object's attitude at the sphere's centre: a disc and its normal up to the marker
-        disc = mg.Cylinder(0.02 * layout.scale, radius=0.16 * layout.scale)  # axis along y
-        node["attitude/disc"].set_object(disc, meshes.opaque(meshes.ATTITUDE_COLOR))
-        y_to_z = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-        node["attitude/disc"].set_transform(meshes.transform(y_to_z, np.zeros(3)))
-        normal = meshes.shaft_geometry(0.008 * layout.scale)
-        node["attitude/normal"].set_object(normal, meshes.opaque(meshes.NORMAL_COLOR))
-        node["attitude/normal"].set_transform(
-            meshes.transform(np.eye(3), np.zeros(3), (1.0, 1.0, layout.sphere_radius))
-        )
+        _draw_sphere(node, layout)
     marker = mg.Sphere(0.045 * layout.scale)
     node["marker"].set_object(marker, meshes.opaque(meshes.MARKER_COLOR))
     return torque_range
+
+
+def _draw_sphere(node, layout: Layout) -> None:
+    """The direction sphere, its equator and the object's attitude at its centre."""
+    import meshcat.geometry as mg
+
+    sphere = node["sphere"]
+    sphere.set_object(
+        meshes.hemisphere_geometry(0.985 * layout.sphere_radius),
+        meshes.translucent(0xFFFFFF, 0.45),
+    )
+    sphere.set_transform(meshes.transform(np.eye(3), layout.sphere_centre))
+    sphere["equator"].set_object(meshes.circle_line(layout.sphere_radius, meshes.EQUATOR_COLOR))
+    # the object's attitude at the sphere's centre: a disc and its normal up to the marker
+    disc = mg.Cylinder(0.02 * layout.scale, radius=0.16 * layout.scale)  # axis along y
+    node["attitude/disc"].set_object(disc, meshes.opaque(meshes.ATTITUDE_COLOR))
+    y_to_z = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+    node["attitude/disc"].set_transform(meshes.transform(y_to_z, np.zeros(3)))
+    normal = meshes.shaft_geometry(0.008 * layout.scale)
+    node["attitude/normal"].set_object(normal, meshes.opaque(meshes.NORMAL_COLOR))
+    node["attitude/normal"].set_transform(
+        meshes.transform(np.eye(3), np.zeros(3), (1.0, 1.0, layout.sphere_radius))
+    )
