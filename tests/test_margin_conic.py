@@ -12,13 +12,14 @@ from parallelgrasp.statics import Load, disturbance_margin, solve_problem
 from parallelgrasp.statics.margin import MARGIN_PARTS
 from parallelgrasp.statics.margin_conic import TOLERANCE, ray_margin
 from parallelgrasp.workspace import make_slice, map_workspace
-from tests.builders import paper_hand
+from tests.builders import paper_hand, variant_hand
 
 NOMINAL = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
 PROBLEMS = {
     "full": {"actuation": "full", "torque_limit": 2.0},
     "soft": {"contact": "soft", "torsional_friction": 0.05},
     "square": {},
+    "four fingers": {},  # twelve joints, eight cables: not square
 }
 # Each ray is one barrier solve to a relative gap of 1e-9, and the general solver decides a
 # load held to the same precision: a bisection meets a ray's length to ~1e-8. 1e-6 leaves room.
@@ -27,7 +28,7 @@ ROUNDING = 1e-6
 
 @functools.cache
 def statics(name):
-    hand = paper_hand()
+    hand = variant_hand(finger_count=4) if name == "four fingers" else paper_hand()
     slice_ = make_slice(hand, "orientation", 11)
     return map_workspace(hand, slice_, load=Load(NOMINAL), **PROBLEMS[name]).statics
 
@@ -52,8 +53,11 @@ def bisect(result, row, directions, axes, high):
     return low
 
 
-@pytest.mark.parametrize("name", ["full", "soft"])
-@pytest.mark.parametrize("part", ["force", "moment"])
+@pytest.mark.parametrize(
+    ("name", "part"),
+    [("full", "force"), ("full", "moment"), ("soft", "force"), ("soft", "moment"),
+     ("four fingers", "force")],
+)  # fmt: skip
 def test_the_conic_margin_agrees_with_a_bisection_over_loads_on_the_ball(name, part):
     result = statics(name)
     assert result.solver == "conic"
