@@ -138,14 +138,23 @@ def cloud_points(
     return positions
 
 
-def draw_workspace(vis, result: WorkspaceResult, layout: Layout) -> tuple[float, float] | None:
+def draw_workspace(
+    vis, result: WorkspaceResult, layout: Layout, values: np.ndarray | None = None
+) -> tuple[float, float] | None:
     """The slice's point cloud, the direction sphere (orientation slice) and the marker.
 
-    Feasible poses are coloured by their maximum actuation torque, the other reachable poses
-    grey; unreachable poses are not drawn.
+    Feasible poses are coloured by ``values`` (by default their maximum actuation torque),
+    the other reachable poses grey; unreachable poses are not drawn.
+
+    Args:
+        vis: the meshcat visualizer.
+        result: the mapped slice.
+        layout: where things go.
+        values: ``(G,)`` the colour value of each reachable grasp (rows of
+            ``result.grasps``); None for the max |actuation torque|.
 
     Returns:
-        The torque range of the colour map, ``None`` when no pose is feasible.
+        The range of the colour map, ``None`` when no pose is feasible.
     """
     import meshcat.geometry as mg
 
@@ -155,7 +164,10 @@ def draw_workspace(vis, result: WorkspaceResult, layout: Layout) -> tuple[float,
     grasps = result.grasps
     feasible = result.feasible[grasps.indices]
     points = cloud_points(result.slice.name, layout, grasps.positions, grasps.rotations)
-    torques = result.max_actuation_torque[grasps.indices[feasible]]
+    if values is None:
+        torques = result.max_actuation_torque[grasps.indices[feasible]]
+    else:
+        torques = np.asarray(values, dtype=float)[feasible]
     if orientation:
         size = 1.6 * np.pi * layout.sphere_radius / max(result.slice.grid_shape)
         other_size, other_opacity = 0.65 * size, 1.0
@@ -173,23 +185,30 @@ def draw_workspace(vis, result: WorkspaceResult, layout: Layout) -> tuple[float,
         cloud = meshes.point_cloud(points[~feasible], grey, other_size, other_opacity)
         node["infeasible"].set_object(cloud)
     if orientation:
-        sphere = node["sphere"]
-        sphere.set_object(
-            meshes.hemisphere_geometry(0.985 * layout.sphere_radius),
-            meshes.translucent(0xFFFFFF, 0.45),
-        )
-        sphere.set_transform(meshes.transform(np.eye(3), layout.sphere_centre))
-        sphere["equator"].set_object(meshes.circle_line(layout.sphere_radius, meshes.EQUATOR_COLOR))
-        # the object's attitude at the sphere's centre: a disc and its normal up to the marker
-        disc = mg.Cylinder(0.02 * layout.scale, radius=0.16 * layout.scale)  # axis along y
-        node["attitude/disc"].set_object(disc, meshes.opaque(meshes.ATTITUDE_COLOR))
-        y_to_z = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-        node["attitude/disc"].set_transform(meshes.transform(y_to_z, np.zeros(3)))
-        normal = meshes.shaft_geometry(0.008 * layout.scale)
-        node["attitude/normal"].set_object(normal, meshes.opaque(meshes.NORMAL_COLOR))
-        node["attitude/normal"].set_transform(
-            meshes.transform(np.eye(3), np.zeros(3), (1.0, 1.0, layout.sphere_radius))
-        )
+        _draw_sphere(node, layout)
     marker = mg.Sphere(0.045 * layout.scale)
     node["marker"].set_object(marker, meshes.opaque(meshes.MARKER_COLOR))
     return torque_range
+
+
+def _draw_sphere(node, layout: Layout) -> None:
+    """The direction sphere, its equator and the object's attitude at its centre."""
+    import meshcat.geometry as mg
+
+    sphere = node["sphere"]
+    sphere.set_object(
+        meshes.hemisphere_geometry(0.985 * layout.sphere_radius),
+        meshes.translucent(0xFFFFFF, 0.45),
+    )
+    sphere.set_transform(meshes.transform(np.eye(3), layout.sphere_centre))
+    sphere["equator"].set_object(meshes.circle_line(layout.sphere_radius, meshes.EQUATOR_COLOR))
+    # the object's attitude at the sphere's centre: a disc and its normal up to the marker
+    disc = mg.Cylinder(0.02 * layout.scale, radius=0.16 * layout.scale)  # axis along y
+    node["attitude/disc"].set_object(disc, meshes.opaque(meshes.ATTITUDE_COLOR))
+    y_to_z = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+    node["attitude/disc"].set_transform(meshes.transform(y_to_z, np.zeros(3)))
+    normal = meshes.shaft_geometry(0.008 * layout.scale)
+    node["attitude/normal"].set_object(normal, meshes.opaque(meshes.NORMAL_COLOR))
+    node["attitude/normal"].set_transform(
+        meshes.transform(np.eye(3), np.zeros(3), (1.0, 1.0, layout.sphere_radius))
+    )
