@@ -199,9 +199,11 @@ def test_cli_commands_on_the_g1_hand(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--torque-limit: expected one number or 7" in err[0]
 
-    assert main(["workspace", "orientation", "--model", "g1"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "5 DoF" in err[0] and "measure zero" in err[0]
+    for command in ("workspace", "indices"):
+        assert main([command, "orientation", "--model", "g1"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "5 DoF" in err[0] and "measure zero" in err[0]
+        assert err[0].startswith(f"parallelgrasp: error: {command}:")
 
     assert main(["hands"]) == 0
     assert "g1         3 fingers (3+2+2 joints), 7 actuators" in capsys.readouterr().out

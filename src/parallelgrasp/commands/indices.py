@@ -21,7 +21,7 @@ from .options import (
     statics_options,
 )
 from .quality import add_quality_arguments
-from .workspace import how_made
+from .workspace import how_made, refuse_measure_zero
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -68,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
 
         check_output_path(args.plot)  # fail before the map, not after it
     hand = hand_from_args(args)
+    refuse_measure_zero(hand, "indices")
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
     result = map_workspace(

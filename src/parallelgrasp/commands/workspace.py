@@ -90,7 +90,7 @@ def how_made(result: WorkspaceResult) -> str:
     return text
 
 
-def refuse_measure_zero(hand) -> None:
+def refuse_measure_zero(hand, command: str = "workspace") -> None:
     """Refuse, in one line, a hand whose object has fewer than six DoF at its home grasp.
 
     Its poses form a manifold of that dimension in the 6-D pose space, which a 2-D slice
@@ -102,7 +102,7 @@ def refuse_measure_zero(hand) -> None:
     mobility = deficient_mobility(hand)
     if mobility is not None:
         raise InvalidInput(
-            "workspace",
+            command,
             f"{hand.name} holds its object with {mobility.object_dof} DoF at its home grasp "
             "(fingers of fewer than three joints): a 2-D slice of the 6-D pose space meets its "
             "workspace in a set of measure zero, so there is no map to draw (see info for its "
