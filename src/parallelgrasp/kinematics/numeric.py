@@ -17,9 +17,10 @@ from ..model import HandModel
 from .chains import (
     LIMIT_SLACK,
     chain_arrays,
-    chain_jacobians,
+    chain_newton,
     fingertip_jacobians,
     joint_reach,
+    least_squares_steps,
     pinocchio_fingertips,
 )
 
@@ -103,37 +104,6 @@ def _into_box(angles: np.ndarray, table: _SeedTable) -> tuple[np.ndarray, np.nda
     return wrapped, inside
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` over the last axis (3), for stacks of vectors; cheaper than ``np.cross``."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
-def _newton_steps(jac: np.ndarray, error: np.ndarray) -> np.ndarray:
-    """Least-squares steps ``(M, s)`` for Jacobians ``(M, 3, s)`` and errors ``(M, 3)``.
-
-    A square Jacobian far from singular is solved by Cramer's rule (columns ``c_j``,
-    ``det = c_0 . (c_1 x c_2)``), the rest by the pseudo-inverse.
-    """
-    if jac.shape[-1] != jac.shape[-2]:
-        return (np.linalg.pinv(jac, rcond=1e-15) @ error[..., None])[..., 0]
-    c0, c1, c2 = jac[..., 0], jac[..., 1], jac[..., 2]
-    c12 = _cross(c1, c2)
-    det = np.einsum("mi,mi->m", c0, c12)
-    scale = np.sqrt(np.einsum("mij,mij->mj", jac, jac)).prod(axis=-1)
-    regular = np.abs(det) > 1e-8 * scale  # columns far from dependent
-    steps = np.empty((len(jac), 3))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        steps[:, 0] = np.einsum("mi,mi->m", error, c12) / det
-        steps[:, 1] = np.einsum("mi,mi->m", c0, _cross(error, c2)) / det
-        steps[:, 2] = np.einsum("mi,mi->m", c0, _cross(c1, error)) / det
-    if not regular.all():
-        fold = ~regular
-        steps[fold] = (np.linalg.pinv(jac[fold], rcond=1e-15) @ error[fold][..., None])[..., 0]
-    return steps
-
-
 def _newton(
     hand: HandModel,
     contacts: np.ndarray,
@@ -147,44 +117,13 @@ def _newton(
     Unconstrained: a start near the box's edge may converge to a twin solution just outside
     it, which the caller rejects. A finger stops when converged or when its error has not
     shrunk by 10 % for four steps. Only the fingers of ``solve`` ``(N, n)`` are iterated,
-    their chains evaluated in a batch (:func:`~.chains.chain_jacobians`).
+    compiled on their chains (:func:`~.chains.chain_newton`).
 
     Returns:
         Angles ``(N, n, s)``, converged ``(N, n)``, and ``(N, n)`` the fingertip speed per
         unit speed of the first joint where each finger stopped.
     """
-    current = start.copy()
-    converged = np.zeros(solve.shape, dtype=bool)
-    lever = np.full(solve.shape, np.inf)
-    active = solve.copy()
-    best = np.full(solve.shape, np.inf)
-    stalled = np.zeros(solve.shape, dtype=int)
-    arrays = chain_arrays(hand)
-    for _ in range(max_iterations):
-        rows = np.flatnonzero(active.any(axis=1))
-        if rows.size == 0:
-            break
-        moving = active[rows]
-        jac, tips = chain_jacobians(arrays, current[rows], moving)
-        lever[rows] = np.where(moving, np.linalg.norm(jac[..., 0], axis=-1), lever[rows])
-        error = np.where(moving[..., None], contacts[rows] - tips, 0.0)
-        size = np.einsum("nki,nki->nk", error, error)
-        now = moving & (size < tolerance * tolerance)
-        converged[rows] |= now
-        stalled[rows] = np.where(size < 0.81 * best[rows], 0, stalled[rows] + 1)
-        best[rows] = np.where(moving, np.minimum(best[rows], size), best[rows])
-        active[rows] &= ~now & (stalled[rows] < 4)
-        # Least-squares step by SVD where J_k is (nearly) singular (theta_3 = 0), without
-        # damping, which would stall the linear convergence onto a fold; elsewhere the plain
-        # solve gives the same step for a fraction of the cost. Only active fingers step.
-        moving = active[rows]
-        step = np.zeros(error.shape[:2] + (jac.shape[-1],))
-        if moving.any():
-            step[moving] = _newton_steps(jac[moving], error[moving])
-        norm = np.linalg.norm(step, axis=-1, keepdims=True)
-        step *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))  # at most 1 rad a step
-        current[rows] = np.where(moving[..., None], current[rows] + step, current[rows])
-    return current, converged, lever
+    return chain_newton(chain_arrays(hand), contacts, start, solve, tolerance, max_iterations)
 
 
 def _ranked_starts(
@@ -361,7 +300,7 @@ def solve_fingers(
             step = np.zeros_like(previous)
             jac = jacobians[np.maximum(near, 0), :, :3]
             error = contacts[rows] - contacts[np.maximum(near, 0)]
-            step[warm] = _newton_steps(jac[warm], error[warm])
+            step[warm] = least_squares_steps(jac[warm], error[warm])
             found, converged, _ = _newton(
                 hand, contacts[rows], previous + step, warm, tolerance, max_iterations
             )
