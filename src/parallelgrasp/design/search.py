@@ -22,7 +22,7 @@ from ..jsonio import jsonable
 from ..kinematics import resolve_method
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Load, LoadBox, check_torque_limit, hand_design
-from ..workspace import WorkspaceSlice, make_slice, reachable_grasps
+from ..workspace import Grasps, WorkspaceSlice, make_slice, reachable_grasps
 from .affine import check_fast_path
 from .checkpoint import (
     Checkpoint,
@@ -31,7 +31,7 @@ from .checkpoint import (
     write_checkpoint,
 )
 from .grid import PAPER_DESIGNS, DesignGrid, design_grid
-from .grid_search import search_designs
+from .grid_search import SearchOutcome, search_designs
 from .result import Exploration, ExplorationResult
 from .sample import DEFAULT_STRIDE, sample_grasps
 from .space import design_space
@@ -118,6 +118,68 @@ def _progress_bar(state: Checkpoint, progress: bool):
     )
 
 
+def _grasps_to_search(settings: Exploration) -> tuple[Grasps, Grasps]:
+    """The slice's reachable grasps and the sample of them the grid search counts.
+
+    Raises:
+        InvalidInput: the sample holds no reachable grasp (said before any checkpoint is
+            written).
+    """
+    hand, workspace_slice = settings.hand, settings.workspace_slice
+    _, whole = reachable_grasps(hand, workspace_slice.poses, settings.method, settings.joint_limits)
+    chosen = sample_grasps(hand, workspace_slice, whole, settings.sample, settings.stride)
+    if not len(chosen.indices):
+        total = workspace_slice.sample_count
+        raise InvalidInput(
+            "slice",
+            f"no grasp to search: the sample of the {workspace_slice.name} slice holds "
+            f"no reachable pose ({len(whole.indices)} of the slice's {total} poses are "
+            "reachable); choose a slice that holds grasps or a smaller --sample-stride",
+        )
+    return whole, chosen
+
+
+def _whole_slice_result(
+    settings: Exploration,
+    whole: Grasps,
+    chosen: Grasps,
+    outcome: SearchOutcome,
+    refine: bool,
+) -> ExplorationResult:
+    """The grid search's outcome mapped on the whole slice, refined on request (no files).
+
+    The winner and the paper's sets (14)-(16), where the model's design space is the paper's,
+    are mapped on every reachable grasp of the slice; the baseline is eq. (14), else the
+    model's own springs and ratio.
+    """
+    percent = functools.partial(settings.whole_slice_percent, whole)
+    paper = {}
+    if all(set(values) <= set(settings.grid.names) for values in PAPER_DESIGNS.values()):
+        paper = {name: percent(values) for name, values in PAPER_DESIGNS.items()}
+    baseline_percent = paper["eq14"] if paper else percent({})
+    best_percent = percent({k: outcome.best[k] for k in settings.grid.names})
+    refined = None
+    if refine:
+        from .refine import refine_design
+
+        refined = refine_design(
+            settings.hand,
+            chosen,
+            settings.grid,
+            outcome.best,
+            settings.friction,
+            settings.load,
+            percent,
+            best_percent,
+            settings.torque_limit,
+            load_box=settings.load_box,
+        )
+    sampled, reachable = len(chosen.indices), len(whole.indices)
+    return settings.result(
+        sampled, reachable, outcome, paper, baseline_percent, best_percent, refined
+    )
+
+
 def explore(
     hand: HandModel,
     slice_name: str = "orientation",
@@ -184,16 +246,7 @@ def explore(
         torque_limit,
         load_box,
     )
-    _, whole = reachable_grasps(hand, settings.workspace_slice.poses, settings.method, joint_limits)
-    chosen = sample_grasps(hand, settings.workspace_slice, whole, sample, stride)
-    if not len(chosen.indices):  # nothing to count: say so before any checkpoint is written
-        total = settings.workspace_slice.sample_count
-        raise InvalidInput(
-            "slice",
-            f"no grasp to search: the sample of the {settings.workspace_slice.name} slice holds "
-            f"no reachable pose ({len(whole.indices)} of the slice's {total} poses are "
-            "reachable); choose a slice that holds grasps or a smaller --sample-stride",
-        )
+    whole, chosen = _grasps_to_search(settings)
     identity = settings.identity()
     state, save = _starting_state(identity, settings.grid, save, resume)
     with _progress_bar(state, progress) as bar:
@@ -202,7 +255,7 @@ def explore(
             chosen,
             settings.grid,
             settings.friction,
-            load,
+            settings.load,
             settings.torque_limit,
             state,
             save=save,
@@ -210,32 +263,7 @@ def explore(
             on_ratio=bar.update,
             load_box=settings.load_box,
         )
-    percent = functools.partial(settings.whole_slice_percent, whole)
-    paper = {}
-    if all(set(values) <= set(settings.grid.names) for values in PAPER_DESIGNS.values()):
-        paper = {name: percent(values) for name, values in PAPER_DESIGNS.items()}
-    baseline_percent = paper["eq14"] if paper else percent({})
-    best_percent = percent({k: outcome.best[k] for k in settings.grid.names})
-    refined = None
-    if refine:
-        from .refine import refine_design
-
-        refined = refine_design(
-            hand,
-            chosen,
-            settings.grid,
-            outcome.best,
-            settings.friction,
-            load,
-            percent,
-            best_percent,
-            settings.torque_limit,
-            load_box=settings.load_box,
-        )
-    sampled, reachable = len(chosen.indices), len(whole.indices)
-    result = settings.result(
-        sampled, reachable, outcome, paper, baseline_percent, best_percent, refined
-    )
+    result = _whole_slice_result(settings, whole, chosen, outcome, refine)
     if save is not None:
         summary = jsonable(result.summary())
         write_checkpoint(
