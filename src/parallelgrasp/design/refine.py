@@ -80,26 +80,9 @@ def refine_design(
         max_evaluations: objective evaluations allowed.
         load_box: a grasp counts only if it holds every load of this box.
     """
-    from scipy.optimize import minimize
-
     bounds = grid.bounds()
     free = [name for name in grid.names if bounds[name][0] < bounds[name][1]]
     start = {name: float(best[name]) for name in grid.names}
-    reference = max(float(best["total_torque"]), 1e-12)
-
-    def parameters_of(x: np.ndarray) -> dict[str, float]:
-        out = dict(start)
-        for name, value in zip(free, x, strict=True):
-            lo, hi = bounds[name]
-            out[name] = float(np.clip(value, lo, hi))
-        return out
-
-    def objective(x: np.ndarray) -> float:
-        count, torque = sample_score(
-            hand, sample, parameters_of(x), grid.space, friction, load, torque_limit, load_box
-        )
-        return -count + 0.5 * torque / (torque + reference)
-
     if not free:
         return {
             "parameters": start,
@@ -110,27 +93,16 @@ def refine_design(
             "gain_points": 0.0,
             "evaluations": 0,
         }
-    x0 = np.array([start[name] for name in free])
-    simplex = [x0]
-    for axis, name in enumerate(free):
-        values = grid.values[name]
-        step = (values[-1] - values[0]) / max(len(values) - 1, 1)
-        vertex = x0.copy()
-        lo, hi = bounds[name]
-        vertex[axis] = x0[axis] + step if x0[axis] + step <= hi else x0[axis] - step
-        vertex[axis] = np.clip(vertex[axis], lo, hi)
-        simplex.append(vertex)
-    found = minimize(
-        objective,
-        x0,
-        method="Nelder-Mead",
-        bounds=[bounds[name] for name in free],
-        options={"initial_simplex": np.array(simplex), "maxfev": int(max_evaluations)},
+
+    def score(parameters: dict[str, float]) -> tuple[int, float]:
+        return sample_score(
+            hand, sample, parameters, grid.space, friction, load, torque_limit, load_box
+        )
+
+    refined, evaluations = _nelder_mead(
+        score, grid, bounds, free, start, float(best["total_torque"]), max_evaluations
     )
-    refined = parameters_of(found.x)
-    count, torque = sample_score(
-        hand, sample, refined, grid.space, friction, load, torque_limit, load_box
-    )
+    count, torque = score(refined)
     if (count, -torque) < (int(best["feasible_count"]), -float(best["total_torque"])):
         refined, count, torque = start, int(best["feasible_count"]), float(best["total_torque"])
     percent = whole_percent(refined)
@@ -141,5 +113,76 @@ def refine_design(
         "sample_gain": count - int(best["feasible_count"]),
         "best_percent": percent,
         "gain_points": percent - grid_percent,
-        "evaluations": int(found.nfev),
+        "evaluations": evaluations,
     }
+
+
+def _nelder_mead(
+    score: Callable[[dict[str, float]], tuple[int, float]],
+    grid: DesignGrid,
+    bounds: dict[str, tuple[float, float]],
+    free: list[str],
+    start: dict[str, float],
+    start_torque: float,
+    max_evaluations: int,
+) -> tuple[dict[str, float], int]:
+    """Minimise the ranking objective over the ``free`` parameters from ``start``.
+
+    Args:
+        score: a parameter set's feasible count and overall torque on the sample.
+        grid: the grid searched (its steps size the initial simplex).
+        bounds: ``LO, HI`` per parameter; a value outside is clipped.
+        free: the parameters searched (the others keep their ``start`` value).
+        start: the grid winner's parameters.
+        start_torque: its overall torque (scales the objective's torque term).
+        max_evaluations: objective evaluations allowed.
+
+    Returns:
+        The parameter set found (clipped to ``bounds``) and the evaluations made.
+    """
+    from scipy.optimize import minimize
+
+    reference = max(start_torque, 1e-12)
+
+    def parameters_of(x: np.ndarray) -> dict[str, float]:
+        out = dict(start)
+        for name, value in zip(free, x, strict=True):
+            lo, hi = bounds[name]
+            out[name] = float(np.clip(value, lo, hi))
+        return out
+
+    def objective(x: np.ndarray) -> float:
+        count, torque = score(parameters_of(x))
+        return -count + 0.5 * torque / (torque + reference)
+
+    x0 = np.array([start[name] for name in free])
+    found = minimize(
+        objective,
+        x0,
+        method="Nelder-Mead",
+        bounds=[bounds[name] for name in free],
+        options={
+            "initial_simplex": _initial_simplex(grid, bounds, free, x0),
+            "maxfev": int(max_evaluations),
+        },
+    )
+    return parameters_of(found.x), int(found.nfev)
+
+
+def _initial_simplex(
+    grid: DesignGrid, bounds: dict[str, tuple[float, float]], free: list[str], x0: np.ndarray
+) -> np.ndarray:
+    """``(k + 1, k)`` ``x0`` and, per free parameter, ``x0`` one grid step along it.
+
+    The step goes up, or down where up leaves the bounds, and is clipped to them.
+    """
+    simplex = [x0]
+    for axis, name in enumerate(free):
+        values = grid.values[name]
+        step = (values[-1] - values[0]) / max(len(values) - 1, 1)
+        vertex = x0.copy()
+        lo, hi = bounds[name]
+        vertex[axis] = x0[axis] + step if x0[axis] + step <= hi else x0[axis] - step
+        vertex[axis] = np.clip(vertex[axis], lo, hi)
+        simplex.append(vertex)
+    return np.array(simplex)
