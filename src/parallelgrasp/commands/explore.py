@@ -6,9 +6,20 @@ import argparse
 import math
 import sys
 
-from ..design import design_grid, design_space, explore, parse_ranges, parse_steps
+from ..design import (
+    DesignGrid,
+    ExplorationResult,
+    design_grid,
+    design_space,
+    explore,
+    parse_ranges,
+    parse_steps,
+)
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
 from ..errors import InvalidInput
+from ..model import HandModel
+from ..statics import Load
+from ..workspace import WorkspaceSlice
 from .budget import BYTES_PER_DESIGN, check_memory
 from .options import (
     MAX_MAGNITUDE,
@@ -76,9 +87,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Search and print."""
-    hand = hand_from_args(args)
+def _grid_from_args(args: argparse.Namespace, hand: HandModel) -> DesignGrid:
+    """The design grid of ``--steps`` and ``--ranges`` on the model's design space.
+
+    Raises:
+        InvalidInput: a range past :data:`MAX_MAGNITUDE`, or a grid too large for memory.
+    """
     space = design_space(hand)
     ranges = parse_ranges(args.ranges, space) if args.ranges else None
     for name, bounds in (ranges or {}).items():
@@ -91,8 +105,11 @@ def run(args: argparse.Namespace) -> int:
         grid.parameter_sets * BYTES_PER_DESIGN,
         "give fewer --steps",
     )
-    load = load_from_args(args, hand)
-    workspace_slice = slice_from_args(hand, args)
+    return grid
+
+
+def _check_stride(args: argparse.Namespace, workspace_slice: WorkspaceSlice) -> None:
+    """Fill in the default ``--sample-stride``; refuse one above the slice's samples per axis."""
     if args.sample_stride is None:
         args.sample_stride = DEFAULT_STRIDE
     elif args.sample_stride > max(workspace_slice.grid_shape):
@@ -101,6 +118,15 @@ def run(args: argparse.Namespace) -> int:
             f"{args.sample_stride} is above the slice's {max(workspace_slice.grid_shape)} "
             "samples per axis",
         )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Search and print."""
+    hand = hand_from_args(args)
+    grid = _grid_from_args(args, hand)
+    load = load_from_args(args, hand)
+    workspace_slice = slice_from_args(hand, args)
+    _check_stride(args, workspace_slice)
     result = explore(
         hand,
         args.slice,
@@ -123,6 +149,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary)
         return 0
+    _print_text(result, summary, load)
+    if args.save or args.resume:
+        print(f"wrote {args.save or args.resume}")
+    return 0
+
+
+def _print_text(result: ExplorationResult, summary: dict[str, object], load: Load) -> None:
+    """The search, its winner, the whole slice's percentages and the settings, as text."""
     best = summary["best"]
     paper = summary["paper_parameter_percents"]
     print(
@@ -163,6 +197,3 @@ def run(args: argparse.Namespace) -> int:
     )
     if result.load_box is not None:
         print(f"robust search: every counted grasp holds the {result.load_box.describe()}")
-    if args.save or args.resume:
-        print(f"wrote {args.save or args.resume}")
-    return 0
