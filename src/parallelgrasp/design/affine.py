@@ -138,7 +138,6 @@ def affine_statics(
         spring_joints: the two joints (positions within a finger, 0-based) each cable drives
             (default: the model's, :func:`.space.design_space`).
     """
-    batch, m = joint_angles.shape
     n, s = hand.finger_count, hand.joints_per_finger
     if spring_joints is None:
         spring_joints = design_space(hand).spring_joints
@@ -148,15 +147,7 @@ def affine_statics(
     finite = np.all(np.isfinite(screws), axis=(1, 2))
     screws = np.where(np.isfinite(screws), screws, 0.0)
     ja = np.where(finite[:, None, None], screws @ coupling, np.eye(a))
-    spring = np.zeros((len(BASIS), batch, m))
-    free = np.ones(m, dtype=bool)
-    for joint, (k_col, kd_col) in zip(spring_joints, ((1, 2), (3, 4)), strict=True):
-        columns = np.arange(n) * s + joint
-        free[columns] = False
-        spring[k_col][:, columns] = -joint_angles[:, columns]
-        spring[kd_col][:, columns] = 1.0
-    spring[0][:, free] = (-fixed.stiffness * (joint_angles - fixed.rest_angles))[:, free]
-
+    spring = _spring_torques(joint_angles, spring_joints, fixed, n, s)
     rhs = -np.einsum("nij,bnj->nib", screws, spring)  # (N, 6, 5)
     rhs[:, :, 0] -= load.about_palm(positions)
     effort, valid = solve_nonsingular(ja, rhs)
@@ -164,19 +155,9 @@ def affine_statics(
     joint_torques = np.einsum("ja,nab->njb", coupling, effort) + spring.transpose(1, 2, 0)
     first_reduction = np.array([act.reductions[0] for act in hand.actuators])
     actuation = effort * first_reduction[None, :, None]
-
-    force_columns = screws[:, :3, :].reshape(batch, 3, n, s)
-    forces = np.einsum(
-        "nikj,nkjb->nkib", force_columns, joint_torques.reshape(batch, n, s, spring.shape[0])
+    normal_force, tangential = _contact_forces(
+        screws, joint_torques, positions, contact_points, n, s
     )
-    inward = positions[:, None, :] - contact_points
-    normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
-    first, second = tangent_frames(normals)
-    normal_force = np.einsum("nki,nkib->nkb", normals, forces)
-    tangential = np.stack(
-        [np.einsum("nki,nkib->nkb", t, forces) for t in (first, second)], axis=2
-    ).reshape(batch, 2 * n, spring.shape[0])
-
     cables = hand_actuation(hand, "cable").pull_only
     coefficients = np.concatenate([effort[:, cables], actuation, normal_force, tangential], axis=1)
     return AffineStatics(
@@ -188,6 +169,64 @@ def affine_statics(
         float(ratio),
         float(fixed.friction),
     )
+
+
+def _spring_torques(
+    joint_angles: np.ndarray, spring_joints: tuple[int, ...], fixed: Design, n: int, s: int
+) -> np.ndarray:
+    """``(5, N, m)`` the joint spring torques ``c_tau`` per :data:`BASIS` column.
+
+    Of ``n`` fingers of ``s`` joints: the cable's joints a and b of every finger take
+    ``-K theta + K delta`` (columns 1-2 and 3-4); every other joint keeps the ``fixed`` spring,
+    in the constant column 0.
+    """
+    batch, m = joint_angles.shape
+    spring = np.zeros((len(BASIS), batch, m))
+    free = np.ones(m, dtype=bool)
+    for joint, (k_col, kd_col) in zip(spring_joints, ((1, 2), (3, 4)), strict=True):
+        columns = np.arange(n) * s + joint
+        free[columns] = False
+        spring[k_col][:, columns] = -joint_angles[:, columns]
+        spring[kd_col][:, columns] = 1.0
+    spring[0][:, free] = (-fixed.stiffness * (joint_angles - fixed.rest_angles))[:, free]
+    return spring
+
+
+def _contact_forces(
+    screws: np.ndarray,
+    joint_torques: np.ndarray,
+    positions: np.ndarray,
+    contact_points: np.ndarray,
+    n: int,
+    s: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The fingertip forces of the joint torques, along each contact's normal and tangents.
+
+    Args:
+        screws: ``(N, 6, m)`` J^T, moments about the palm origin (finite).
+        joint_torques: ``(N, m, B)`` per basis column.
+        positions: ``(N, 3)`` object positions, palm frame.
+        contact_points: ``(N, n, 3)`` palm frame; the normal points to the object's centre.
+        n: fingers.
+        s: joints a finger.
+
+    Returns:
+        ``(N, n, B)`` the normal forces and ``(N, 2 n, B)`` the two tangential components per
+        finger.
+    """
+    batch, columns = len(screws), joint_torques.shape[-1]
+    force_columns = screws[:, :3, :].reshape(batch, 3, n, s)
+    forces = np.einsum(
+        "nikj,nkjb->nkib", force_columns, joint_torques.reshape(batch, n, s, columns)
+    )
+    inward = positions[:, None, :] - contact_points
+    normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
+    first, second = tangent_frames(normals)
+    normal_force = np.einsum("nki,nkib->nkb", normals, forces)
+    tangential = np.stack(
+        [np.einsum("nki,nkib->nkb", t, forces) for t in (first, second)], axis=2
+    ).reshape(batch, 2 * n, columns)
+    return normal_force, tangential
 
 
 def box_affine_statics(
