@@ -15,6 +15,8 @@ from ..statics import (
     Design,
     Load,
     LoadBox,
+    RobustFeasibility,
+    StaticsResult,
     hand_design,
     robust_feasibility,
     solve_statics,
@@ -62,12 +64,7 @@ def map_workspace(
     method = resolve_method(hand, method)
     design = design or hand_design(hand)
     if grasps is None:
-        # Warm starts pay once the waves are large; a small grid is solved cold at once.
-        large = workspace_slice.sample_count >= WARM_MINIMUM
-        _, grasps = reachable_grasps(
-            hand, workspace_slice.poses, method, joint_limits,
-            workspace_slice.grid_shape if large else None,
-        )  # fmt: skip
+        grasps = _slice_grasps(hand, workspace_slice, method, joint_limits)
     statics = solve_statics(
         hand,
         grasps.joint_angles,
@@ -83,18 +80,9 @@ def map_workspace(
         jacobians=grasps.jacobians,
     )
     robust = None if load_box is None else robust_feasibility(statics, load_box)
-    count = workspace_slice.sample_count
-    kinematic = np.zeros(count, dtype=bool)
-    kinematic[grasps.indices] = True
-    nominal = np.zeros(count, dtype=bool)
-    nominal[grasps.indices] = statics.feasible
-    feasible = nominal.copy()
-    if robust is not None:
-        feasible[grasps.indices] = robust.feasible
-    singular = np.zeros(count, dtype=bool)
-    singular[grasps.indices] = statics.singular
-    torque = np.full(count, np.nan)
-    torque[grasps.indices] = statics.max_actuation_torque
+    kinematic, nominal, feasible, singular, torque = _on_slice(
+        workspace_slice.sample_count, grasps.indices, statics, robust
+    )
     return WorkspaceResult(
         workspace_slice,
         kinematic,
@@ -111,3 +99,43 @@ def map_workspace(
         robust,
         nominal,
     )
+
+
+def _slice_grasps(
+    hand: HandModel, workspace_slice: WorkspaceSlice, method: str, joint_limits: bool
+) -> Grasps:
+    """The slice's reachable grasps, warm-started along the grid when the slice is large."""
+    # Warm starts pay once the waves are large; a small grid is solved cold at once.
+    large = workspace_slice.sample_count >= WARM_MINIMUM
+    _, grasps = reachable_grasps(
+        hand, workspace_slice.poses, method, joint_limits,
+        workspace_slice.grid_shape if large else None,
+    )  # fmt: skip
+    return grasps
+
+
+def _on_slice(
+    count: int,
+    indices: np.ndarray,
+    statics: StaticsResult,
+    robust: RobustFeasibility | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The reachable grasps' statics spread over the slice's ``count`` samples.
+
+    Returns:
+        ``(count,)`` each: kinematic, nominal feasible, feasible (every load of the box when
+        ``robust`` is given, else the nominal), singular, and the largest |actuation torque|
+        (NaN where unreachable).
+    """
+    kinematic = np.zeros(count, dtype=bool)
+    kinematic[indices] = True
+    nominal = np.zeros(count, dtype=bool)
+    nominal[indices] = statics.feasible
+    feasible = nominal.copy()
+    if robust is not None:
+        feasible[indices] = robust.feasible
+    singular = np.zeros(count, dtype=bool)
+    singular[indices] = statics.singular
+    torque = np.full(count, np.nan)
+    torque[indices] = statics.max_actuation_torque
+    return kinematic, nominal, feasible, singular, torque
