@@ -1,7 +1,8 @@
 """Inverse and forward kinematics of the closed hand-object chain, batched over N.
 
 ``poses`` (pose batches, eq. 9) <- ``chains`` (Pinocchio fingertips, Jacobians, reach) <-
-``numeric`` (Newton IK); ``poses`` <- ``urs`` (the closed form of eqs. 9-11) <- ``methods``
+``multistart`` (Newton from a seed table) <- ``numeric`` (the Newton IK, warm-started along
+a grid); ``poses`` <- ``urs`` (the closed form of eqs. 9-11) <- ``methods``
 (``auto | closed_form | pinocchio``); ``ik`` imports ``numeric``, ``urs`` and ``methods``;
 ``mobility`` (the grasp's DoF from its Jacobians) stands alone.
 """
