@@ -1,235 +1,29 @@
-"""A hand's sidecar file (YAML or TOML) read into plain data: what its URDF cannot say.
+"""A sidecar file read: every key of its document checked into a :class:`.spec.Sidecar`.
 
-The sidecar sits beside an unmodified URDF or xacro and names the palm link, each finger's
-joints and fingertip, the grasped object and its contact points, springs, transmission,
-torque limit, friction, contact model and a home grasp (``docs/sidecar.md``). Nothing here
-knows Pinocchio: :mod:`.assemble` checks the names against the kinematic model. Every error
-names the file, the key and what was expected.
+Types and ranges only (a finger's 2 to 4 joints, positive sizes, contacts on the object's
+surface, ...); the names are checked against the URDF by :mod:`parallelgrasp.model.assemble`.
+Every error names the file, the key and what was expected.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import ModelError
-from .extension import Spring, Transmission
-from .packages import resolve_uri
-
-SHAPES = {"box": 3, "sphere": 1, "cylinder": 2}  # size values: edges; diameter; diameter, length
-CONTACT_MODELS = ("point", "soft")
-SUFFIXES = (".yaml", ".yml", ".toml")
-GRAVITY = 9.81  # [m/s^2]
-
-Vector = tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Part:
-    """One URDF or xacro file of the hand, mounted under the sidecar's ``mount`` link.
-
-    Attributes:
-        path: the file.
-        prefix: put before every link, joint and material name of the file ('' for none).
-        xyz, rpy: placement of the file's root link in the mount link [m, rad].
-        args: xacro args (xacro files only).
-        root: keep only the subtree under this link of the file (its own name, before the
-            prefix): a hand inside a whole robot; None keeps every link.
-    """
-
-    path: Path
-    prefix: str
-    xyz: Vector
-    rpy: Vector
-    args: Mapping[str, str]
-    root: str | None = None
-
-
-@dataclass(frozen=True)
-class FingerSpec:
-    """One finger: its joints (base to tip), fingertip link, contact offset and pad radius.
-
-    Attributes:
-        name: the finger's name.
-        joints: joint names, base to tip.
-        tip: the link whose frame carries the fingertip.
-        contact_offset: ``(3,)`` the fingertip point in the tip link's frame [m].
-        radius: fingertip pad radius [m]: the pad's centre sits this far out of the object
-            along the surface normal at the contact.
-        ik_seed, ik_lower, ik_upper: the assembly-mode box and where the numeric IK starts
-            inside it (one value a joint; None: the joint limits and their midpoint).
-    """
-
-    name: str
-    joints: tuple[str, ...]
-    tip: str
-    contact_offset: Vector
-    radius: float
-    ik_seed: tuple[float, ...] | None
-    ik_lower: tuple[float, ...] | None
-    ik_upper: tuple[float, ...] | None
-
-
-@dataclass(frozen=True)
-class ObjectSpec:
-    """The grasped object; its frame's origin is its centre (of the shape and of mass).
-
-    Attributes:
-        shape: ``"box"``, ``"sphere"`` or ``"cylinder"`` (axis along the object's z).
-        size: box edge lengths (3); sphere diameter (1); cylinder diameter and length (2) [m].
-        mass: [kg].
-        contacts: one point a finger on the surface, object frame [m], where the inward
-            normal passes through the centre (any point of a sphere, face centres of a box).
-    """
-
-    shape: str
-    size: tuple[float, ...]
-    mass: float
-    contacts: tuple[Vector, ...]
-
-
-@dataclass(frozen=True)
-class Sidecar:
-    """A sidecar file read and checked for types; names are checked against the URDF later.
-
-    Attributes:
-        source: the sidecar's path (for messages).
-        name: the hand's name.
-        description: one line on where the hand comes from.
-        parts: the URDF/xacro files, in order.
-        package_dirs: folders named after packages, for ``package://`` URIs.
-        palm_link, palm_xyz, palm_rpy: the palm frame is this link's frame moved by the
-            offset; its z must be the palm normal, pointing to the object.
-        fingers: in order.
-        object: the object.
-        springs: joint springs.
-        transmissions: the actuators; None: the URDF's ``<transmission>`` elements.
-        torque_limit: limit on |actuation torque|, one for every actuator or one an actuator
-            (in the order of the transmission); None: the URDF effort limits.
-        friction: Coulomb coefficient mu; contact_model ``"point"`` or ``"soft"``;
-        torsional_friction: a soft contact's gamma [m].
-        gravity: ``(3,)`` gravity in the palm frame [m/s^2] (the load is mass x gravity).
-        home_pose: ``(6,)`` ``PX PY PZ YAW PITCH ROLL`` of the home grasp [m, rad].
-    """
-
-    source: str
-    name: str
-    description: str
-    parts: tuple[Part, ...]
-    package_dirs: tuple[Path, ...]
-    palm_link: str
-    palm_xyz: Vector
-    palm_rpy: Vector
-    fingers: tuple[FingerSpec, ...]
-    object: ObjectSpec
-    springs: tuple[Spring, ...]
-    transmissions: tuple[Transmission, ...] | None
-    torque_limit: float | tuple[float, ...] | None
-    friction: float
-    contact_model: str
-    torsional_friction: float
-    gravity: Vector
-    home_pose: tuple[float, ...]
-
-
-class _Reader:
-    """Typed access to the parsed document; every failure names the file and the key."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, key: str, expected: str, got: object = None) -> ModelError:
-        shown = "" if got is None else f", got {got!r}"
-        return ModelError(self.source, f"key {key}: expected {expected}{shown}")
-
-    def table(self, value: object, key: str, known: tuple[str, ...]) -> Mapping[str, object]:
-        if not isinstance(value, Mapping):
-            raise self.fail(key, "a table of keys", value)
-        for name in value:
-            if name not in known:
-                where = f"{key}." if key else ""
-                raise ModelError(
-                    self.source,
-                    f"unknown key {where}{name} (expected one of: {', '.join(known)})",
-                )
-        return value
-
-    def required(self, table: Mapping[str, object], key: str, where: str) -> object:
-        if key not in table:
-            raise ModelError(self.source, f"missing key {where}{key}")
-        return table[key]
-
-    def text(self, value: object, key: str) -> str:
-        if not isinstance(value, str) or not value.strip():
-            raise self.fail(key, "a non-empty string", value)
-        return value.strip()
-
-    def number(self, value: object, key: str, minimum: float | None = None,
-               positive: bool = False) -> float:  # fmt: skip
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(key, "a number", value)
-        number = float(value)
-        if not math.isfinite(number):
-            raise self.fail(key, "a finite number", value)
-        if positive and number <= 0:
-            raise self.fail(key, "a positive number", value)
-        if minimum is not None and number < minimum:
-            raise self.fail(key, f"a number >= {minimum:g}", value)
-        return number
-
-    def numbers(self, value: object, key: str, length: int | None = None) -> tuple[float, ...]:
-        count = "" if length is None else f"{length} "
-        if not isinstance(value, (list, tuple)) or (length is not None and len(value) != length):
-            raise self.fail(key, f"a list of {count}numbers", value)
-        return tuple(self.number(v, f"{key}[{i}]") for i, v in enumerate(value))
-
-    def names(self, value: object, key: str) -> tuple[str, ...]:
-        if not isinstance(value, (list, tuple)) or not value:
-            raise self.fail(key, "a non-empty list of names", value)
-        return tuple(self.text(v, f"{key}[{i}]") for i, v in enumerate(value))
-
-    def items(self, value: object, key: str) -> list[object]:
-        if not isinstance(value, (list, tuple)) or not value:
-            raise self.fail(key, "a non-empty list", value)
-        return list(value)
-
-
-def parse_document(path: Path) -> Mapping[str, object]:
-    """The sidecar's top-level table, from YAML (``.yaml``/``.yml``) or TOML (``.toml``).
-
-    Raises:
-        ModelError: a missing file, or text that does not parse (with the parser's reason).
-    """
-    source = str(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError as e:
-        raise ModelError(source, "file not found") from e
-    except OSError as e:
-        raise ModelError(source, f"cannot read: {e.strerror}") from e
-    if path.suffix == ".toml":
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # Python 3.10
-            import tomli as tomllib
-        try:
-            document = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise ModelError(source, f"malformed TOML: {e}") from e
-    else:
-        import yaml
-
-        try:
-            document = yaml.safe_load(text)
-        except yaml.YAMLError as e:
-            reason = " ".join(str(e).split())
-            raise ModelError(source, f"malformed YAML: {reason}") from e
-    if not isinstance(document, Mapping):
-        raise ModelError(source, "expected a table of keys at the top level")
-    return document
-
+from ..extension import Spring, Transmission
+from ..packages import resolve_uri
+from .reader import Reader, parse_document
+from .spec import (
+    CONTACT_MODELS,
+    GRAVITY,
+    SHAPES,
+    FingerSpec,
+    ObjectSpec,
+    Part,
+    Sidecar,
+    Vector,
+)
 
 TOP_KEYS = (
     "name", "description", "urdf", "package_dirs", "palm", "fingers", "object", "springs",
@@ -245,7 +39,7 @@ def read_sidecar(path: str | Path) -> Sidecar:
     """
     path = Path(path)
     source = str(path)
-    reader = _Reader(source)
+    reader = Reader(source)
     doc = reader.table(parse_document(path), "", TOP_KEYS)
     base = path.resolve().parent
     package_dirs = tuple(
@@ -291,7 +85,7 @@ def read_sidecar(path: str | Path) -> Sidecar:
     )
 
 
-def _read_parts(reader: _Reader, value: object, base: Path, package_dirs) -> tuple[Part, ...]:
+def _read_parts(reader: Reader, value: object, base: Path, package_dirs) -> tuple[Part, ...]:
     """``urdf``: one file name, or a list of parts ``{file, prefix, xyz, rpy, args, root}``."""
     entries = [{"file": value}] if isinstance(value, str) else reader.items(value, "urdf")
     parts = []
@@ -322,7 +116,7 @@ FINGER_KEYS = (
 )  # fmt: skip
 
 
-def _read_fingers(reader: _Reader, value: object) -> tuple[FingerSpec, ...]:
+def _read_fingers(reader: Reader, value: object) -> tuple[FingerSpec, ...]:
     fingers = []
     for k, entry in enumerate(reader.items(value, "fingers")):
         key = f"fingers[{k}]"
@@ -356,7 +150,7 @@ def _read_fingers(reader: _Reader, value: object) -> tuple[FingerSpec, ...]:
     return tuple(fingers)
 
 
-def _read_limit(reader: _Reader, value: object) -> float | tuple[float, ...] | None:
+def _read_limit(reader: Reader, value: object) -> float | tuple[float, ...] | None:
     """``torque_limit``: one positive number, or a list of them (one an actuator)."""
     if value is None:
         return None
@@ -369,7 +163,7 @@ def _read_limit(reader: _Reader, value: object) -> float | tuple[float, ...] | N
     return reader.number(value, "torque_limit", positive=True)
 
 
-def _read_object(reader: _Reader, value: object, finger_count: int) -> ObjectSpec:
+def _read_object(reader: Reader, value: object, finger_count: int) -> ObjectSpec:
     obj = reader.table(value, "object", ("shape", "size", "mass", "contacts"))
     shape = reader.text(reader.required(obj, "shape", "object."), "object.shape")
     if shape not in SHAPES:
@@ -389,7 +183,7 @@ def _read_object(reader: _Reader, value: object, finger_count: int) -> ObjectSpe
     )
 
 
-def check_contact(reader: _Reader, shape: str, size, point: Vector, key: str) -> None:
+def check_contact(reader: Reader, shape: str, size, point: Vector, key: str) -> None:
     """A contact on the surface where the inward normal passes through the centre.
 
     The statics take the normal at a contact as pointing from it to the object's centre, so
@@ -417,7 +211,7 @@ def check_contact(reader: _Reader, shape: str, size, point: Vector, key: str) ->
         raise reader.fail(key, expected, list(point))
 
 
-def _read_springs(reader: _Reader, value: object) -> tuple[Spring, ...]:
+def _read_springs(reader: Reader, value: object) -> tuple[Spring, ...]:
     """``springs``: a list of ``{joints: [...], stiffness: K, rest_angle: delta}``."""
     if value in ([], None):
         return ()
@@ -432,7 +226,7 @@ def _read_springs(reader: _Reader, value: object) -> tuple[Spring, ...]:
     return tuple(springs)
 
 
-def _read_transmission(reader: _Reader, value: object) -> tuple[Transmission, ...] | None:
+def _read_transmission(reader: Reader, value: object) -> tuple[Transmission, ...] | None:
     """``transmission``: ``urdf``, ``direct``, or a list of actuators.
 
     ``urdf``: its ``<transmission>`` elements; ``direct``: a motor a joint; a list:

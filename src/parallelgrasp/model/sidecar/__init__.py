@@ -1,0 +1,42 @@
+"""A hand's sidecar file (YAML or TOML) read into plain data: what its URDF cannot say.
+
+The sidecar sits beside an unmodified URDF or xacro and names the palm link, each finger's
+joints and fingertip, the grasped object and its contact points, springs, transmission,
+torque limit, friction, contact model and a home grasp (``docs/sidecar.md``). Nothing here
+knows Pinocchio: :mod:`parallelgrasp.model.assemble` checks the names against the kinematic
+model.
+
+``spec`` (the data types) and ``reader`` (the parsed document, typed access) <- ``read``
+(:func:`read_sidecar`, every key checked).
+"""
+
+from .read import FINGER_KEYS, TOP_KEYS, check_contact, read_sidecar
+from .reader import parse_document
+from .spec import (
+    CONTACT_MODELS,
+    GRAVITY,
+    SHAPES,
+    SUFFIXES,
+    FingerSpec,
+    ObjectSpec,
+    Part,
+    Sidecar,
+    Vector,
+)
+
+__all__ = [
+    "CONTACT_MODELS",
+    "FINGER_KEYS",
+    "GRAVITY",
+    "SHAPES",
+    "SUFFIXES",
+    "TOP_KEYS",
+    "FingerSpec",
+    "ObjectSpec",
+    "Part",
+    "Sidecar",
+    "Vector",
+    "check_contact",
+    "parse_document",
+    "read_sidecar",
+]
