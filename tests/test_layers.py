@@ -30,7 +30,7 @@ def lint_imports(source: Path, cwd: Path) -> subprocess.CompletedProcess:
 def test_every_contract_is_kept(tmp_path):
     completed = lint_imports(SOURCE, tmp_path)
     assert completed.returncode == 0, completed.stdout + completed.stderr
-    assert "7 kept, 0 broken" in completed.stdout
+    assert "8 kept, 0 broken" in completed.stdout
 
 
 @pytest.mark.parametrize(
@@ -39,7 +39,9 @@ def test_every_contract_is_kept(tmp_path):
         ("jsonio.py", "from . import cli", "parallelgrasp.jsonio is not allowed to import"),
         ("design/grid.py", "from .. import commands", "parallelgrasp.design is not allowed"),
         ("kinematics/numeric.py", "from . import ik", "kinematics.numeric is not allowed"),
+        ("kinematics/multistart.py", "from . import numeric", "multistart is not allowed"),
         ("model/hand.py", "from . import build", "parallelgrasp.model.hand is not allowed"),
+        ("model/sidecar/spec.py", "from . import read", "sidecar.spec is not allowed"),
         ("statics/problem.py", "from . import general", "statics.problem is not allowed"),
         ("statics/design.py", "from .. import workspace", "parallelgrasp.statics is not allowed"),
     ],
