@@ -16,7 +16,8 @@ from parallelgrasp.kinematics import (
     inverse_kinematics,
     rotation_matrices,
 )
-from parallelgrasp.kinematics.chains import chain_arrays, chain_jacobians
+from parallelgrasp.kinematics.batched import chain_jacobians
+from parallelgrasp.kinematics.chains import chain_arrays
 from parallelgrasp.model import BUNDLED, MissingPackage, load_hand, packages
 from parallelgrasp.model.registry import bundled_sidecar
 from parallelgrasp.screws import screw_jacobian

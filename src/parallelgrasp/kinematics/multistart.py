@@ -14,10 +14,10 @@ import numpy as np
 
 from ..errors import ModelError
 from ..model import HandModel
+from .batched import chain_newton
 from .chains import (
     LIMIT_SLACK,
     chain_arrays,
-    chain_newton,
     joint_reach,
     pinocchio_fingertips,
 )

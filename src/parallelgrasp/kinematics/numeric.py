@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import HandModel
-from .chains import fingertip_jacobians, least_squares_steps
+from .batched import least_squares_steps
+from .chains import fingertip_jacobians
 from .multistart import SeedTable, into_box, newton, seed_table, solve_cold
 
 
