@@ -30,7 +30,7 @@ def lint_imports(source: Path, cwd: Path) -> subprocess.CompletedProcess:
 def test_every_contract_is_kept(tmp_path):
     completed = lint_imports(SOURCE, tmp_path)
     assert completed.returncode == 0, completed.stdout + completed.stderr
-    assert "8 kept, 0 broken" in completed.stdout
+    assert "9 kept, 0 broken" in completed.stdout
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,69 @@
+"""Options the commands share (model, pose, design, load, method, slice) and their output.
+
+Every command module registers its own sub-parser with these helpers and turns the parsed
+options into the API's values; :mod:`parallelgrasp.cli` only assembles the commands.
+
+- :mod:`.common`: numbers on the command line, JSON and matrix output;
+- :mod:`.model`: the hand and the pose;
+- :mod:`.statics`: actuation, contact, torque limits, springs, load, load box, method;
+- :mod:`.slices`: the workspace slice.
+"""
+
+from .common import MAX_MAGNITUDE, ROTATION_TOLERANCE, finite_float, format_matrix, print_json
+from .model import (
+    add_model_arguments,
+    add_pose_arguments,
+    hand_from_args,
+    parse_settings,
+    pose_from_args,
+    typed_rotation,
+)
+from .slices import SLICE_OPTIONS, add_slice_arguments, slice_from_args, slice_options_from_args
+from .statics import (
+    DESIGN_FLAGS,
+    SPRING_JOINTS,
+    add_contact_arguments,
+    add_load_arguments,
+    add_solver_arguments,
+    add_statics_arguments,
+    design_from_args,
+    design_overrides_from_args,
+    load_box_from_args,
+    load_from_args,
+    method_from_args,
+    model_load,
+    statics_options,
+    torque_limit_from_args,
+)
+
+__all__ = [
+    "DESIGN_FLAGS",
+    "MAX_MAGNITUDE",
+    "ROTATION_TOLERANCE",
+    "SLICE_OPTIONS",
+    "SPRING_JOINTS",
+    "add_contact_arguments",
+    "add_load_arguments",
+    "add_model_arguments",
+    "add_pose_arguments",
+    "add_slice_arguments",
+    "add_solver_arguments",
+    "add_statics_arguments",
+    "design_from_args",
+    "design_overrides_from_args",
+    "finite_float",
+    "format_matrix",
+    "hand_from_args",
+    "load_box_from_args",
+    "load_from_args",
+    "method_from_args",
+    "model_load",
+    "parse_settings",
+    "pose_from_args",
+    "print_json",
+    "slice_from_args",
+    "slice_options_from_args",
+    "statics_options",
+    "torque_limit_from_args",
+    "typed_rotation",
+]
