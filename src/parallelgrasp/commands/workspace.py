@@ -143,6 +143,15 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary)
         return 0
+    _print_text(result, summary, load)
+    for name in ("plot", "save"):
+        if getattr(args, name):
+            print(f"wrote {getattr(args, name)}")
+    return 0
+
+
+def _print_text(result: WorkspaceResult, summary: dict, load) -> None:
+    """The map's counts, torques, load and how it was made, as text."""
     torque = summary["max_actuation_torque"]
     print(
         f"{summary['slice']} slice, grid {'x'.join(map(str, summary['grid_shape']))}: "
@@ -168,7 +177,3 @@ def run(args: argparse.Namespace) -> int:
             f"every load of the box, of {box['nominal_feasible_count']} feasible under the "
             "nominal load"
         )
-    for name in ("plot", "save"):
-        if getattr(args, name):
-            print(f"wrote {getattr(args, name)}")
-    return 0
