@@ -5,12 +5,12 @@
 Runs four ``synthesize`` sweeps of the paper's hand (palm x object diameter and proximal x
 distal length, on the orientation and the position slice) on a Dask LocalCluster (``--workers
 0``: in this process), resuming any found in ``--data``. The section replaces the text between
-the markers of ``--out`` (a new file gets a title and the section); its heat maps are copied
-beside it as ``synthesize_<slice>_<sweep>.png``.
+the markers of ``--out`` (a new file gets a title and the section); its heat map is copied
+beside it as ``synthesize_literature.png``. ``parallelgrasp reproduce`` computes the same section
+into its report.
 """
 
 import argparse
-import re
 import shutil
 import time
 from pathlib import Path
@@ -35,12 +35,11 @@ def main() -> None:
         print(f"{label} ...", flush=True)
         return work()
 
-    section = literature_section(data, quick=args.quick, workers=args.workers, step=step)
+    section = literature_section(data, data, quick=args.quick, workers=args.workers, step=step)
     markdown = section["markdown"]
-    for link in re.findall(r"\]\(([^)]+\.png)\)", markdown):
-        name = "synthesize_" + Path(link).parent.name + ".png"
-        shutil.copyfile(data / link, target.parent / name)
-        markdown = markdown.replace(f"]({link})", f"]({name})")
+    name = "synthesize_literature.png"  # beside the page, under the name the page links
+    shutil.copyfile(data / section["figure"], target.parent / name)
+    markdown = markdown.replace(f"]({section['figure']})", f"]({name})")
     seconds = time.perf_counter() - started
     note = f"This run: {seconds:.0f} s (sweeps already stored in --data are resumed, not redone)."
     block = f"{BEGIN}\n## {section['title']}\n\n{markdown}\n\n{note}\n{END}"

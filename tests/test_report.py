@@ -108,3 +108,38 @@ def test_the_robustness_section_answers_with_numbers(quick_run):
         assert row["auc_feasible"] is None or 0.0 <= row["auc_feasible"] <= 1.0
     assert (quick_run / "fig_robust_margin.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "Any possible external force" in (quick_run / "report.md").read_text()
+
+
+def test_the_literature_section_is_computed_and_reported(quick_run):
+    from parallelgrasp.model import load_hand
+    from parallelgrasp.synthesis.literature import study
+
+    results = json.loads((quick_run / "results.json").read_text())
+    literature = results["synthesis_literature"]
+    rows = literature["rows"]
+    assert {(r["slice"], r["claim"]) for r in rows} == {
+        (s, c) for s in ("orientation", "position") for c in ("palm", "links")}  # fmt: skip
+    report = (quick_run / "report.md").read_text()
+    assert "## Dimensional synthesis against the literature" in report
+    assert "**Where we agree and where not.**" in report
+    for row in (r for r in rows if r["claim"] == "palm"):
+        line = f"| {row['slice']} | {row['object_diameter']:.3g} | {row['predicted']:.3g} | "
+        assert line in report
+    data = (quick_run / literature["figure"]).read_bytes()
+    assert data.startswith(PNG_SIGNATURE) and len(data) > 20_000
+    assert f"]({literature['figure']})" in report
+    assert not (quick_run / ".synthesis").exists()  # the sweeps' stores are not published
+    # the position palm row again, each palm mapped alone with the workspace functions
+    row = next(r for r in rows if r["claim"] == "palm" and r["slice"] == "position")
+    counts = []
+    for palm in row["palms"]:
+        if palm <= row["object_diameter"]:
+            counts.append(-1)  # the model refuses it
+            continue
+        parameters = {"palm_diameter": repr(palm), "object_diameter": repr(row["object_diameter"])}
+        hand = load_hand(None, parameters)
+        box = make_slice(hand, "position", literature["plan"]["resolution"]["position"],
+                         box=study.POSITION_BOX)  # fmt: skip
+        counts.append(map_workspace(hand, box, hand_design(hand, {})).kinematic_count)
+    assert row["kinematic_count"] == row["palms"][int(np.argmax(counts))]  # first of a plateau
+    assert row["predicted"] == pytest.approx(row["object_diameter"] + literature["finger_length"])

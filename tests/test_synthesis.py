@@ -222,7 +222,8 @@ WORKER_LOSS = textwrap.dedent(
         from parallelgrasp.design import kernel
         found = kernel._chunk_paper.stats
         return {"hits": sum(found.cache_hits.values()), "misses": sum(found.cache_misses.values()),
-                "numba_pool": numba.config.NUMBA_NUM_THREADS, "pid": os.getpid()}
+                "numba_pool": numba.config.NUMBA_NUM_THREADS, "pid": os.getpid(),
+                "malloc_trim": os.environ.get("MALLOC_TRIM_THRESHOLD_")}
 
     killed, records, found = {}, [], {}
 
@@ -257,6 +258,7 @@ def test_a_lost_worker_is_replaced_and_the_dataset_is_the_same(tmp_path, referen
     script = tmp_path / "lose_a_worker.py"
     script.write_text(WORKER_LOSS)
     env = {**os.environ, "PYTHONPATH": str(SOURCE), "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    env.pop("MALLOC_TRIM_THRESHOLD_", None)  # left here by an earlier test's own LocalCluster
     out = tmp_path / "lost"
     completed = subprocess.run(
         [sys.executable, str(script), "synthesize", *KILL_VARY, *SMALL, *SPRINGS,
@@ -271,9 +273,49 @@ def test_a_lost_worker_is_replaced_and_the_dataset_is_the_same(tmp_path, referen
     for worker in report["stats"].values():
         assert worker["numba_pool"] == 1
         assert worker["misses"] == 0  # the cache was warm before any worker started
+        assert worker["malloc_trim"] is None  # glibc's own trimming, not Dask's 64 kB
     assert any(worker["hits"] >= 1 for worker in report["stats"].values())
     assert report["killed"]["pid"] not in {w["pid"] for w in report["stats"].values()}
     assert stored(out).identical(reference)
+
+
+def test_tasks_hold_a_few_geometries_in_grid_order():
+    from parallelgrasp.synthesis.run import BATCHES_PER_THREAD, MAX_BATCH, batches
+
+    pending = [(i, j) for i in range(10) for j in range(10)]
+    for threads in (1, 2, 7):
+        tasks = batches(pending, threads)
+        assert [index for task in tasks for index in task] == pending
+        assert max(map(len, tasks)) <= MAX_BATCH
+        assert len(tasks) >= min(len(pending), BATCHES_PER_THREAD * threads)
+    assert batches(pending[:3], 2) == [[p] for p in pending[:3]]
+    assert batches([], 2) == []
+
+
+def test_a_batch_write_equals_one_write_a_geometry(tmp_path):
+    from parallelgrasp.synthesis.store import SweepStore, chunk_shape
+
+    assert chunk_shape((13, 3)) == (13, 3) and chunk_shape((5000,)) == (1024,)
+    assert chunk_shape((40, 40)) == (25, 40)
+    sweep = kill_sweep()
+    rng = np.random.default_rng(3)
+    records = {}
+    for index in sweep.indices():
+        records[index] = {"kinematic_count": int(rng.integers(100)), "sample_count": 100,
+                          "feasible_count": int(rng.integers(50)),
+                          "feasible_percent": float(rng.random()), "singular_count": 0}  # fmt: skip
+    records[(1, 1)] = {"error": "made up"}
+    stores = []
+    for name in ("one", "many"):
+        store = SweepStore(tmp_path / name, sweep, None)
+        store.create({"made": "up"})
+        stores.append(store)
+    for index, record in records.items():
+        stores[0].write(index, record)
+    stores[1].write_many(list(records), list(records.values()))
+    assert stores[0].dataset().identical(stores[1].dataset())
+    assert stores[1].invalid_reasons() == {(1, 1): "made up"}
+    assert stores[1].dataset()["kinematic_count"].values[0, 0] == records[(0, 0)]["kinematic_count"]
 
 
 def test_without_bokeh_the_dashboard_is_said_to_be_absent(monkeypatch):

@@ -21,6 +21,8 @@ from ..errors import InvalidInput
 from ..files import make_temporary, release, remove_leftovers
 from ..model import HandModel
 from ..statics import hand_design
+from ..synthesis.literature import literature_section
+from ..synthesis.literature.study import SLICES, SWEEPS
 from ..workspace import make_slice, map_workspace
 from .common import (
     ACTUATION_RESOLUTION,
@@ -166,44 +168,77 @@ def reproduce(
     check_hand(hand, [resolution, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION])
     staging = _prepare_output(out)
     try:
-        progress = Progress(total=11 + len(EXPLORATION_RUNS), stream=stream or sys.stderr)
-        summaries, rows, maps = workspace_tables(hand, resolution, progress)
-        exploration = exploration_section(hand, resolution, quick, progress)
-        comparison = actuation_comparison(
-            hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress
-        )
-        soft = soft_contact_section(
-            hand, QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION, progress, staging
-        )
-        robust = robust_section(hand, quick, progress, staging)
-        results = {
-            "model": hand.source,
-            "quick": quick,
-            "resolution": resolution,
-            "paper": PAPER,
-            "paper_designs": PAPER_DESIGNS,
-            "workspace": summaries,
-            "comparison": rows,
-            "actuation_comparison": comparison["rows"],
-            "figures": progress.step("Figs. 5-8", lambda: write_figures(maps, staging)),
-            "exploration": exploration["rows"],
-            "soft_contact": soft["rows"],
-            "robustness": robust["rows"],
-            "sections": [exploration, comparison, soft, robust],
-        }
+        progress = Progress(total=STEPS, stream=stream or sys.stderr)
+        results = _compute(hand, resolution, quick, progress, staging)
         results["seconds"] = time.perf_counter() - started
-        text = json.dumps(_clean(results), indent=2, allow_nan=False)  # strict JSON
-        (staging / "results.json").write_text(text)
-        (staging / "report.md").write_text(render_markdown(results))
-        out.mkdir(parents=True, exist_ok=True)
-        for item in sorted(staging.iterdir(), key=lambda p: p.name == "report.md"):
-            os.replace(item, out / item.name)
+        _publish(results, staging, out)
     except OSError as e:
         raise InvalidInput("--out", f"cannot write to {out}: {e.strerror}") from e
     finally:
         shutil.rmtree(staging, ignore_errors=True)
         release(staging)
     return results
+
+
+# workspaces 4, exploration runs, actuation 4, soft contact 1 + figure, robustness 1 + figure,
+# Figs. 5-8, the synthesis sweeps and their heat map
+STEPS = 11 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
+SYNTHESIS_DATA = ".synthesis"  # the sweeps' stores, in the staging folder: not published
+
+
+def _compute(
+    hand: HandModel, resolution: dict[str, int], quick: bool, progress: Progress, staging: Path
+) -> dict:
+    """Every section's numbers and figures (the figures into ``staging``): results.json."""
+    actuation_grid = QUICK_ACTUATION_RESOLUTION if quick else ACTUATION_RESOLUTION
+    summaries, rows, maps = workspace_tables(hand, resolution, progress)
+    exploration = exploration_section(hand, resolution, quick, progress)
+    comparison = actuation_comparison(hand, actuation_grid, progress)
+    soft = soft_contact_section(hand, actuation_grid, progress, staging)
+    robust = robust_section(hand, quick, progress, staging)
+    literature = literature_section(
+        staging / SYNTHESIS_DATA,
+        staging,
+        quick=quick,
+        workers=0 if quick else None,  # quick: in this process, no cluster to start
+        step=progress.step,
+    )
+    return {
+        "model": hand.source,
+        "quick": quick,
+        "resolution": resolution,
+        "paper": PAPER,
+        "paper_designs": PAPER_DESIGNS,
+        "workspace": summaries,
+        "comparison": rows,
+        "actuation_comparison": comparison["rows"],
+        "figures": progress.step("Figs. 5-8", lambda: write_figures(maps, staging)),
+        "exploration": exploration["rows"],
+        "soft_contact": soft["rows"],
+        "robustness": robust["rows"],
+        "synthesis_literature": {
+            "rows": literature["rows"],
+            "plan": literature["plan"],
+            "finger_length": literature["finger_length"],
+            "figure": literature["figure"],
+        },
+        "sections": [exploration, comparison, soft, robust, _section(literature)],
+    }
+
+
+def _section(section: dict) -> dict:
+    return {key: section[key] for key in ("title", "rows", "markdown")}
+
+
+def _publish(results: dict, staging: Path, out: Path) -> None:
+    """results.json and report.md into ``staging``, then every output into ``out``."""
+    shutil.rmtree(staging / SYNTHESIS_DATA, ignore_errors=True)
+    text = json.dumps(_clean(results), indent=2, allow_nan=False)  # strict JSON
+    (staging / "results.json").write_text(text)
+    (staging / "report.md").write_text(render_markdown(results))
+    out.mkdir(parents=True, exist_ok=True)
+    for item in sorted(staging.iterdir(), key=lambda p: p.name == "report.md"):
+        os.replace(item, out / item.name)
 
 
 def _clean(value: object) -> object:

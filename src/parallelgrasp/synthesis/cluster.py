@@ -5,6 +5,13 @@ same loop at once race on that cache. The sweep therefore runs one small evaluat
 worker starts (in this process, which fills the cache the local workers then only read) and,
 on an existing cluster, on one worker per host before the others. Every worker runs that
 evaluation once before the sweep's work, so imports and cache loads are not counted as work.
+
+Local workers keep glibc's own malloc trimming: Dask's nannies set ``MALLOC_TRIM_THRESHOLD_``
+to 64 kB before spawning, which hands every large temporary array back to the kernel when it
+is freed; the mapping and the search allocate such arrays per geometry, and the page faults
+that follow cost about a sixth of a geometry's CPU time (benchmarks/synthesize_speed.py).
+Each worker process runs one thread and every thread pool in it (numba, BLAS, the search's
+counting loop) is sized to one: two workers never keep more than two cores busy.
 """
 
 from __future__ import annotations
@@ -19,6 +26,8 @@ from ..design.kernel import worker_count
 from ..errors import InvalidInput
 
 CONNECT_TIMEOUT = "20s"
+# None removes the variable from what the nannies set before spawning a worker
+KEEP_MALLOC_TRIM = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
 
 
 @dataclass(frozen=True)
@@ -83,29 +92,24 @@ def _warm_remote(client, warm) -> None:
 
 
 @contextlib.contextmanager
-def dask_client(
-    scheduler: str | None, workers: int | None, warm
-) -> Iterator[tuple[object, ClusterInfo]]:
-    """A client of a LocalCluster (``scheduler`` None) or of the cluster at ``scheduler``.
+def local_cluster(workers: int | None = None) -> Iterator[object]:
+    """A LocalCluster of single-thread worker processes bound to 127.0.0.1, closed on exit.
 
     Args:
-        scheduler: ``tcp://host:8786`` of an existing cluster, or None for a LocalCluster of
-            single-thread worker processes bound to 127.0.0.1.
-        workers: worker processes of the LocalCluster (default: one per usable CPU).
-        warm: a no-argument callable that runs a tiny evaluation; on an existing cluster it
-            is run on the workers before any work (see the module's docstring).
+        workers: worker processes (default: one per usable CPU).
 
     Raises:
-        InvalidInput: the scheduler cannot be reached or has no workers; a bad worker count.
+        InvalidInput: fewer than one worker.
     """
-    from distributed import Client, LocalCluster
+    import dask
+    from distributed import LocalCluster
 
-    if scheduler is None:
-        count = worker_count() if workers is None else int(workers)
-        if count < 1:
-            raise InvalidInput("--workers", f"need at least 1 worker, got {count}")
-        # NUMBA_NUM_THREADS sizes numba's pool in each worker process to its one thread.
-        env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    count = worker_count() if workers is None else int(workers)
+    if count < 1:
+        raise InvalidInput("--workers", f"need at least 1 worker, got {count}")
+    # NUMBA_NUM_THREADS sizes numba's pool in each worker process to its one thread.
+    env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    with dask.config.set({KEEP_MALLOC_TRIM: None}):  # read by the nannies as they start
         cluster = LocalCluster(
             n_workers=count,
             threads_per_worker=1,
@@ -115,14 +119,37 @@ def dask_client(
             env=env,
             silence_logs=logging.ERROR,
         )
-        try:
-            with Client(cluster) as client:
-                # the cache is warm: the workers only import and load it, all at once
-                _warm_all(client, warm)
-                info = ClusterInfo(cluster.scheduler_address, count, count, "", True)
-                yield client, _with_dashboard(info, client)
-        finally:
-            cluster.close()
+    try:
+        yield cluster
+    finally:
+        cluster.close()
+
+
+@contextlib.contextmanager
+def dask_client(
+    scheduler: str | None, workers: int | None, warm
+) -> Iterator[tuple[object, ClusterInfo]]:
+    """A client of a LocalCluster (``scheduler`` None) or of the cluster at ``scheduler``.
+
+    Args:
+        scheduler: ``tcp://host:8786`` of an existing cluster, or None for a
+            :func:`local_cluster`.
+        workers: worker processes of the LocalCluster (default: one per usable CPU).
+        warm: a no-argument callable that runs a tiny evaluation; it is run on the workers
+            before any work (see the module's docstring).
+
+    Raises:
+        InvalidInput: the scheduler cannot be reached or has no workers; a bad worker count.
+    """
+    from distributed import Client
+
+    if scheduler is None:
+        with local_cluster(workers) as cluster, Client(cluster) as client:
+            # the cache is warm: the workers only import and load it, all at once
+            _warm_all(client, warm)
+            count = len(cluster.workers)
+            info = ClusterInfo(cluster.scheduler_address, count, count, "", True)
+            yield client, _with_dashboard(info, client)
         return
     if workers is not None:
         raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")

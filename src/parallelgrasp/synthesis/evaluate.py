@@ -9,7 +9,7 @@ workspace`` computes) and, for the spring search, runs :func:`parallelgrasp.desi
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -159,11 +159,10 @@ def evaluate(
     )
     load = Load(np.array(settings.load, dtype=float), settings.load_point)
     method = resolve_method(hand, settings.method)
-    design = hand_design(hand, dict(settings.design))
     mapped = map_workspace(
         hand,
         workspace_slice,
-        design,
+        hand_design(hand, dict(settings.design)),
         load,
         method,
         joint_limits=settings.joint_limits,
@@ -180,30 +179,36 @@ def evaluate(
         "singular_count": int(mapped.singular.sum()),
     }
     if settings.search == "springs":
-        space = design_space(hand)
-        grid = design_grid(
-            None if settings.steps is None else dict(settings.steps),
-            None if settings.ranges is None else dict(settings.ranges),
-            space=space,
-        )
-        result = explore(
-            hand,
-            settings.slice_name,
-            workspace_slice=workspace_slice,
-            grid=grid,
-            sample=settings.sample,
-            stride=settings.stride,
-            friction=dict(settings.design).get("mu"),
-            load=load,
-            method=method,
-            joint_limits=settings.joint_limits,
-            workers=threads,
-            torque_limit=settings.torque_limit,
-        )
-        out["best_percent"] = result.best_percent
-        out["best_design"] = {name: float(result.best[name]) for name in grid.names}
-        out["best_sample_feasible"] = int(result.best["feasible_count"])
+        out.update(_search(hand, workspace_slice, load, method, settings, threads))
     return out
+
+
+def _search(hand, workspace_slice, load, method, settings: Settings, threads: int) -> dict:
+    """The spring / ratio search of one geometry: what ``parallelgrasp explore`` computes."""
+    grid = design_grid(
+        None if settings.steps is None else dict(settings.steps),
+        None if settings.ranges is None else dict(settings.ranges),
+        space=design_space(hand),
+    )
+    result = explore(
+        hand,
+        settings.slice_name,
+        workspace_slice=workspace_slice,
+        grid=grid,
+        sample=settings.sample,
+        stride=settings.stride,
+        friction=dict(settings.design).get("mu"),
+        load=load,
+        method=method,
+        joint_limits=settings.joint_limits,
+        workers=threads,
+        torque_limit=settings.torque_limit,
+    )
+    return {
+        "best_percent": result.best_percent,
+        "best_design": {name: float(result.best[name]) for name in grid.names},
+        "best_sample_feasible": int(result.best["feasible_count"]),
+    }
 
 
 def _worker_threads() -> int | None:
@@ -235,3 +240,14 @@ def evaluate_task(
         record = {"error": str(e)}
     record["threads"] = threads
     return record
+
+
+def evaluate_batch(
+    reference: str, parameters: Sequence[Mapping[str, str]], settings: Settings
+) -> list[dict[str, object]]:
+    """:func:`evaluate_task` for several geometries in turn: one Dask task, one round trip.
+
+    A task of a few geometries costs the scheduler, the worker and the client one exchange
+    (and the store one write) instead of one each.
+    """
+    return [evaluate_task(reference, p, settings) for p in parameters]

@@ -20,7 +20,14 @@ from pathlib import Path
 from ..design.checkpoint import digest
 from ..errors import InvalidInput, ParallelGraspError
 from .cluster import ClusterInfo, dask_client, default_workers
-from .evaluate import Settings, evaluate, evaluate_task, load_geometry, model_reference
+from .evaluate import (
+    Settings,
+    evaluate,
+    evaluate_batch,
+    evaluate_task,
+    load_geometry,
+    model_reference,
+)
 from .store import STORE_NAME, SweepStore
 from .sweep import Sweep
 
@@ -28,11 +35,12 @@ from .sweep import Sweep
 class GeometryFailed(ParallelGraspError):
     """A geometry's task failed on the cluster (a bug, or workers lost too often)."""
 
-    def __init__(self, values: dict[str, float], detail: str) -> None:
+    def __init__(self, values: dict[str, float], detail: str, batch: int = 1) -> None:
         self.values = values
         self.detail = detail
         text = ", ".join(f"{k}={v:g}" for k, v in values.items())
-        super().__init__(f"geometry {text} failed on the cluster: {detail}")
+        also = f" (and the {batch - 1} next in its task)" if batch > 1 else ""
+        super().__init__(f"geometry {text}{also} failed on the cluster: {detail}")
 
 
 @dataclass(frozen=True)
@@ -47,6 +55,8 @@ class SynthesisRun:
         work_seconds: from the first geometry submitted to the last stored (no start-up).
         cluster: where the work ran (None when nothing was pending or it ran in-process).
         model_digest: a digest of the first valid geometry's URDF (identifies the model).
+        cpu_seconds: CPU time of this process and of the workers over the work time (the
+            load-independent cost: ``cpu_seconds / work_seconds`` cores were used).
     """
 
     sweep: Sweep
@@ -57,6 +67,7 @@ class SynthesisRun:
     cluster: ClusterInfo | None
     model_digest: str = field(default="")
     work_seconds: float = 0.0
+    cpu_seconds: float = 0.0
 
     @property
     def geometries_per_second(self) -> float:
@@ -129,8 +140,7 @@ def prepare(
     def open_store() -> None:
         if not resume:
             store.create(identity)
-        for index, reason in reasons.items():
-            store.mark_invalid(index, reason)
+        store.mark_invalid_many(reasons)
 
     return store, model_digest, warm, open_store
 
@@ -164,6 +174,9 @@ def synthesize(
         on_result: called after each stored geometry with its index, record and the Dask
             client (None in-process); for tests and tools.
 
+    Geometries go to the workers in tasks of a few (:func:`batches`), each task's results
+    written to the store in one go when it returns.
+
     Raises:
         ParallelGraspError subclasses: see :func:`prepare`; GeometryFailed when a task fails.
     """
@@ -173,69 +186,120 @@ def synthesize(
     if workers is not None and workers < 0:
         raise InvalidInput("--workers", f"need 0 (in this process) or more, got {workers}")
     store, model_digest, warm, open_store = prepare(sweep, settings, out, resume)
+    work = _Work(sweep, settings, store, _bar_factory(progress, stream), on_result)
     started = time.perf_counter()
-    cluster, work = None, 0.0
+    cluster = None
     if workers == 0 or (resume and not store.pending()):
         open_store()
-        pending = store.pending()
-        work = _run_inline(sweep, settings, store, pending, progress, stream, on_result)
+        work.run(None, 1)
     else:
         pending = store.pending() if resume else list(sweep.indices())  # invalid ones too
         count = default_workers(len(pending)) if workers is None and scheduler is None else workers
         with dask_client(scheduler, count, warm) as (client, cluster):
             open_store()  # only once the cluster is up: a failed start leaves no store
-            pending = store.pending()
             if announce or progress:
                 print(f"dask: {cluster.workers} workers; {cluster.dashboard}", file=stream)
-            work = _run_on_cluster(
-                client, sweep, settings, store, pending, progress, stream, on_result
-            )
+            work.run(client, cluster.threads)
     store.mark_complete()
-    seconds = time.perf_counter() - started
-    return SynthesisRun(sweep, settings, store, len(pending), seconds, cluster, model_digest, work)
+    return SynthesisRun(
+        sweep,
+        settings,
+        store,
+        work.computed,
+        time.perf_counter() - started,
+        cluster,
+        model_digest,
+        work.seconds,
+        work.cpu_seconds,
+    )
 
 
-def _bar(total: int, progress: bool, stream):
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="geometries", unit="g", file=stream, disable=not progress)
+BATCHES_PER_THREAD = 4  # at least this many tasks a worker thread: the last ones even the load
+MAX_BATCH = 8  # geometries a task at most: what a lost worker or a kill costs a thread
 
 
-def _run_inline(sweep, settings, store, pending, progress, stream, on_result) -> float:
-    started = time.perf_counter()
-    reference = model_reference(sweep.model)
-    with _bar(len(pending), progress, stream) as bar:
-        for index in pending:
-            record = evaluate_task(reference, sweep.parameters_at(index), settings)
-            store.write(index, record)
-            bar.update()
-            if on_result is not None:
-                on_result(index, record, None)
-    return time.perf_counter() - started
+def batches(pending: list[tuple[int, ...]], threads: int) -> list[list[tuple[int, ...]]]:
+    """``pending`` in grid order, cut into tasks of equal size (the last one may be shorter).
+
+    A task's geometries share one round trip to the scheduler and one store write; at least
+    :data:`BATCHES_PER_THREAD` tasks a thread keep every thread busy to the end.
+    """
+    size = max(1, min(MAX_BATCH, len(pending) // (max(1, threads) * BATCHES_PER_THREAD)))
+    return [pending[i : i + size] for i in range(0, len(pending), size)]
 
 
-def _run_on_cluster(client, sweep, settings, store, pending, progress, stream, on_result) -> float:
-    from distributed import as_completed
+def _bar_factory(progress: bool, stream):
+    def bar(total: int):
+        from tqdm import tqdm
 
-    started = time.perf_counter()
-    reference = model_reference(sweep.model)
-    token = digest(repr((reference, sweep, settings)))
-    futures = {}
-    for index in pending:
-        key = f"parallelgrasp-geometry-{token}-{'-'.join(map(str, index))}"
-        future = client.submit(
-            evaluate_task, reference, sweep.parameters_at(index), settings, key=key, pure=False
-        )
-        futures[future.key] = (future, index)
-    with _bar(len(pending), progress, stream) as bar:
-        for future in as_completed([f for f, _ in futures.values()]):
-            index = futures[future.key][1]
+        return tqdm(total=total, desc="geometries", unit="g", file=stream, disable=not progress)
+
+    return bar
+
+
+def _cpu_times(client) -> dict[str, float]:
+    """CPU seconds so far of this process (with a LocalCluster's scheduler) and each worker."""
+    times = {"client": time.process_time()}
+    if client is not None:
+        times.update(client.run(time.process_time, on_error="ignore"))
+    return times
+
+
+@dataclass
+class _Work:
+    """The pending geometries of a sweep, evaluated in batches and stored as each arrives."""
+
+    sweep: Sweep
+    settings: Settings
+    store: SweepStore
+    bar: Callable
+    on_result: Callable | None
+    computed: int = 0
+    seconds: float = 0.0
+    cpu_seconds: float = 0.0
+
+    def run(self, client, threads: int) -> None:
+        """Evaluate what the store lacks: on the cluster of ``client``, or here when None."""
+        pending = self.store.pending()
+        before, started = _cpu_times(client), time.perf_counter()
+        with self.bar(len(pending)) as bar:
+            if client is None:
+                for batch in batches(pending, threads):
+                    self._store(batch, evaluate_batch(*self._task(batch)), None, bar)
+            else:
+                self._on_cluster(client, batches(pending, threads), bar)
+        self.seconds = time.perf_counter() - started
+        after = _cpu_times(client)
+        self.cpu_seconds = sum(after[k] - before[k] for k in before.keys() & after.keys())
+        self.computed = len(pending)
+
+    def _task(self, batch):
+        reference = model_reference(self.sweep.model)
+        return reference, [self.sweep.parameters_at(index) for index in batch], self.settings
+
+    def _store(self, batch, records, client, bar) -> None:
+        self.store.write_many(batch, records)
+        bar.update(len(batch))
+        if self.on_result is not None:
+            for index, record in zip(batch, records, strict=True):
+                self.on_result(index, record, client)
+
+    def _on_cluster(self, client, tasks, bar) -> None:
+        from distributed import as_completed
+
+        token = digest(repr((model_reference(self.sweep.model), self.sweep, self.settings)))
+        futures = []
+        for batch in tasks:
+            key = f"parallelgrasp-geometries-{token}-{'-'.join(map(str, batch[0]))}-{len(batch)}"
+            future = client.submit(evaluate_batch, *self._task(batch), key=key, pure=False)
+            futures.append((future, batch))
+        batch_of = {future.key: batch for future, batch in futures}
+        for future in as_completed([future for future, _ in futures]):
+            batch = batch_of[future.key]
             try:
-                record = future.result()
-            except Exception as e:  # KilledWorker, a bug in a worker: name the geometry
-                raise GeometryFailed(sweep.values_at(index), f"{type(e).__name__}: {e}") from e
-            store.write(index, record)
-            bar.update()
-            if on_result is not None:
-                on_result(index, record, client)
-    return time.perf_counter() - started
+                records = future.result()
+            except Exception as e:  # KilledWorker, a bug in a worker: name the geometries
+                raise GeometryFailed(
+                    self.sweep.values_at(batch[0]), f"{type(e).__name__}: {e}", len(batch)
+                ) from e
+            self._store(batch, records, client, bar)

@@ -1,11 +1,13 @@
 """The sweep's results on disk: an xarray Dataset in a zarr store, written cell by cell.
 
-The store is created whole before any work (every variable filled with its "not yet" value,
-one chunk a geometry), then each finished geometry is written into its own chunks, its
-``status`` last. zarr replaces a chunk file by renaming a complete temporary one, so a run
-killed at any moment leaves every cell either complete (``status`` set) or pending, and
-``--resume`` recomputes exactly the pending ones. Why a geometry is invalid goes to
-``invalid.json`` beside the store (text does not have a stable zarr v3 type).
+The store is created whole before any work (every variable filled with its "not yet" value),
+then each batch of finished geometries is written, every variable first and ``status`` last.
+zarr replaces a chunk file by renaming a complete temporary one, so a run killed at any moment
+leaves every cell either complete (``status`` set) or pending, and ``--resume`` recomputes
+exactly the pending ones. A chunk holds up to :data:`CHUNK_CELLS` neighbouring geometries (in
+grid order): a batch's write touches a few small files per variable, not one per geometry.
+Why a geometry is invalid goes to ``invalid.json`` beside the store (text does not have a
+stable zarr v3 type).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from .sweep import Sweep
 STORE_NAME = "synthesis.zarr"
 INVALID_NAME = "invalid.json"
 PENDING, DONE, INVALID = 0, 1, 2
+CHUNK_CELLS = 1024  # geometries a chunk: 8 kB a variable, rewritten whole by a write into it
 STATUS_MEANING = "0 pending, 1 done, 2 invalid geometry (reason in invalid.json)"
 
 # name -> description; counts are int64 (-1 until computed), shares float64 (NaN until then)
@@ -50,8 +53,31 @@ def _variables(design_names: Sequence[str] | None) -> dict[str, tuple[str, str]]
     return out
 
 
+def chunk_shape(shape: Sequence[int], cells: int = CHUNK_CELLS) -> tuple[int, ...]:
+    """Chunks of at most ``cells`` geometries, whole trailing axes first (C order)."""
+    out = []
+    for size in reversed(shape):
+        take = max(1, min(size, cells))
+        out.append(take)
+        cells = cells // take if take == size else 1
+    return tuple(reversed(out))
+
+
 def _blank(kind: str, shape: tuple[int, ...]) -> np.ndarray:
     return np.full(shape, -1, np.int64) if kind == "count" else np.full(shape, np.nan)
+
+
+def _cells(indices: Sequence[tuple[int, ...]]) -> tuple[np.ndarray, ...]:
+    """Grid indices as one index array per axis (zarr's ``vindex``)."""
+    return tuple(np.array(axis, dtype=np.int64) for axis in zip(*indices, strict=True))
+
+
+def _flat(record: dict[str, object]) -> dict[str, object]:
+    """A record's values by variable name (``best_design`` spread into ``best_<name>``)."""
+    values = dict(record)
+    for name, value in (values.pop("best_design", None) or {}).items():
+        values[f"best_{name}"] = value
+    return values
 
 
 class SweepStore:
@@ -96,7 +122,7 @@ class SweepStore:
         coords = {v.name: (v.name, np.array(v.values)) for v in self.sweep.varied}
         attrs = {"identity": json.dumps(identity, sort_keys=True), "complete": 0}
         dataset = xr.Dataset(data, coords=coords, attrs=attrs)
-        encoding = {name: {"chunks": (1,) * len(shape)} for name in dataset.data_vars}
+        encoding = {name: {"chunks": chunk_shape(shape)} for name in dataset.data_vars}
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             dataset.to_zarr(self.path, mode="w-", encoding=encoding, consolidated=False)
@@ -136,24 +162,41 @@ class SweepStore:
 
     def write(self, index: tuple[int, ...], record: dict[str, object]) -> None:
         """Store one geometry's record (from :func:`.evaluate.evaluate_task`), status last."""
-        if "error" in record:
-            self.mark_invalid(index, str(record["error"]))
+        self.write_many([index], [record])
+
+    def write_many(
+        self, indices: Sequence[tuple[int, ...]], records: Sequence[dict[str, object]]
+    ) -> None:
+        """Store several geometries' records: each variable in one call, ``status`` last.
+
+        A record with an ``error`` marks its geometry invalid instead.
+        """
+        failed = {i: str(r["error"]) for i, r in zip(indices, records, strict=True) if "error" in r}
+        self.mark_invalid_many(failed)
+        done = [(i, _flat(r)) for i, r in zip(indices, records, strict=True) if "error" not in r]
+        if not done:
             return
-        values = dict(record)
-        for name, value in (values.pop("best_design", None) or {}).items():
-            values[f"best_{name}"] = value
+        cells = _cells([index for index, _ in done])
         for name in self.variables:
-            self._group[name][index] = values[name]
-        self._group["status"][index] = DONE
+            array = self._group[name]
+            array.vindex[cells] = np.array([values[name] for _, values in done], array.dtype)
+        self._group["status"].vindex[cells] = np.full(len(done), DONE, np.int8)
 
     def mark_invalid(self, index: tuple[int, ...], reason: str) -> None:
         """Record an invalid geometry and why (the reason first, then its status)."""
-        key = ",".join(map(str, index))
-        if self._invalid.get(key) != reason:
-            self._invalid[key] = reason
+        self.mark_invalid_many({index: reason})
+
+    def mark_invalid_many(self, reasons: dict[tuple[int, ...], str]) -> None:
+        """Record invalid geometries and why: every reason first, then their status."""
+        if not reasons:
+            return
+        known = dict(self._invalid)
+        self._invalid.update({",".join(map(str, i)): text for i, text in reasons.items()})
+        if self._invalid != known:
             text = json.dumps(self._invalid, indent=1, sort_keys=True).encode()
             atomic_write(self.folder / INVALID_NAME, lambda stream: stream.write(text))
-        self._group["status"][index] = INVALID
+        status = np.full(len(reasons), INVALID, np.int8)
+        self._group["status"].vindex[_cells(list(reasons))] = status
 
     def invalid_reasons(self) -> dict[tuple[int, ...], str]:
         """Index -> why, for every invalid geometry."""

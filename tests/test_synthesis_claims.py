@@ -1,0 +1,54 @@
+"""The literature claims' reading of a sweep: plateaus, edges and verdicts on made-up values."""
+
+import numpy as np
+import pytest
+
+from parallelgrasp.synthesis.literature.claims import best_of, palm_verdict, ratio_verdict
+
+GRID = np.array([0.6, 0.8, 1.0, 1.2, 1.4])
+
+
+@pytest.mark.parametrize(
+    ("values", "best", "ties", "edge"),
+    [
+        ([np.nan, 3, 5, 4, 1], 1.0, [1.0, 1.0], None),  # inside
+        ([np.nan, 5, 4, 4, 1], 0.8, [0.8, 0.8], "buildable"),  # first valid, NaN before it
+        ([5, 4, 4, 4, 1], 0.6, [0.6, 0.6], "sweep"),  # the grid's first value
+        ([1, 2, 3, 4, 5], 1.4, [1.4, 1.4], "sweep"),  # the grid's last value
+        ([np.nan, 2, 5, 5, 1], 1.0, [1.0, 1.2], None),  # a plateau inside
+    ],
+)
+def test_best_of_finds_the_largest_its_plateau_and_its_edge(values, best, ties, edge):
+    found = best_of(np.array(values, dtype=float), GRID)
+    assert (found["best"], found["ties"], found["edge"]) == (best, ties, edge)
+
+
+def test_best_of_without_any_geometry():
+    assert best_of(np.full(5, np.nan), GRID)["best"] is None
+
+
+def _row(best, ties, edge=None, whole=False, **extra):
+    return {"kinematic_count": best, "kinematic_count_ties": ties, "kinematic_count_edge": edge,
+            "whole_slice_reached": whole, **extra}  # fmt: skip
+
+
+def test_palm_verdicts_read_the_step_the_plateau_and_the_edge():
+    near = dict(predicted=2.4, tolerance=0.2)
+    assert palm_verdict(_row(2.2, [2.2, 2.2], **near)) == "agrees"
+    assert palm_verdict(_row(1.8, [1.8, 1.8], **near)) == "smaller palm"
+    edge = palm_verdict(_row(0.8, [0.8, 0.8], "buildable", **near))
+    assert edge == "smaller palm (at the smallest palm the object allows)"
+    flat = palm_verdict(_row(0.8, [0.8, 2.6], "buildable", whole=True, **near))
+    assert flat.startswith("agrees (plateau D_b 0.8 to 2.6: the whole slice is reached")
+    assert palm_verdict(_row(None, None, **near)) == "no reachable geometry"
+
+
+def test_ratio_verdicts_use_the_band_or_the_nearest_ratio():
+    ratios = dict(ratios=[0.5, 0.8, 1.1, 1.5])
+    assert ratio_verdict(_row(1.1, [1.1, 1.1], **ratios), "kinematic_count") == "agrees"
+    assert ratio_verdict(_row(0.5, [0.5, 0.5], "sweep", **ratios), "kinematic_count") == (
+        "shorter distal (at the sweep's edge)")  # fmt: skip
+    outside = dict(ratios=[0.5, 0.9, 1.3, 1.6])  # none inside 1 to 1.2: 0.9, 1.3 as near
+    for nearest in (0.9, 1.3):
+        assert ratio_verdict(_row(nearest, [nearest] * 2, **outside), "kinematic_count") == "agrees"
+    assert ratio_verdict(_row(1.6, [1.6, 1.6], **outside), "kinematic_count") == "longer distal"
