@@ -130,10 +130,11 @@ def _search_rows(hand: HandModel, studies: dict, quick: bool, step: Callable) ->
     return rows
 
 
-def _markdown(map_rows, prediction, search) -> str:
-    def cell(value, digits=3):
-        return "-" if value is None else f"{value:.{digits}f}"
+def _cell(value, digits=3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
 
+
+def _maps_table(map_rows) -> list[str]:
     box = ", ".join(f"{v:g}" for v in BOX.half_widths)
     lines = [
         f"Load box +-({box}) around the weight (0, 0, -1) at the object centre, "
@@ -150,9 +151,13 @@ def _markdown(map_rows, prediction, search) -> str:
         lines.append(
             f"| {row['slice']} | eq. ({row['design'][2:]}) | {row['grid']} | "
             f"{row['nominal_percent']:.2f} | {row['robust_percent']:.2f} | "
-            f"{cell(row['median_force_margin'])} | {cell(row['median_moment_margin'])} |"
+            f"{_cell(row['median_force_margin'])} | {_cell(row['median_moment_margin'])} |"
         )
-    lines += [
+    return lines
+
+
+def _search_table(search) -> list[str]:
+    lines = [
         "",
         "Robust design search (grid over the paper's ranges, sampled slice; percentages of the "
         "whole slice's kinematic workspace holding every load of the box):",
@@ -168,7 +173,11 @@ def _markdown(map_rows, prediction, search) -> str:
             f"| {row['slice']} | {row['parameter_sets']:,} | {best} | {row['best_percent']:.2f} | "
             f"{paper['eq14']:.2f} | {paper['eq15']:.2f} | {paper['eq16']:.2f} |"
         )
-    lines += [
+    return lines
+
+
+def _prediction_table(prediction) -> list[str]:
+    lines = [
         "",
         "Which index predicts? Pooled over both slices and eqs. (14)-(16). AUC: probability "
         "that a feasible grasp scores above an infeasible one (0.5 chance; below 0.5 the index "
@@ -182,9 +191,14 @@ def _markdown(map_rows, prediction, search) -> str:
     ]
     for row in prediction:
         lines.append(
-            f"| {row['label']} | {cell(row['auc_feasible'])} | {cell(row['auc_robust'])} | "
-            f"{cell(row['rho_margin'])} |"
+            f"| {row['label']} | {_cell(row['auc_feasible'])} | {_cell(row['auc_robust'])} | "
+            f"{_cell(row['rho_margin'])} |"
         )
+    return lines
+
+
+def _markdown(map_rows, prediction, search) -> str:
+    lines = _maps_table(map_rows) + _search_table(search) + _prediction_table(prediction)
     lines += [
         "",
         "The cone-Jacobian index and the friction margin are computed from the nominal "

@@ -61,33 +61,33 @@ def workspace_tables(
                     for key, design in designs.items()
                 }
                 summaries[name][definition][point] = {k: r.summary() for k, r in results.items()}
-                base, better = results["eq14"].feasible_percent, results[chosen].feasible_percent
                 where = (DEFINITION_TEXT[definition], LOAD_TEXT[point])
-                rows.append(
-                    _row(
-                        f"feasible {name} workspace, eq. (14) [%]",
-                        PAPER[f"{name}_percent_eq14"],
-                        base,
-                        *where,
-                    )
-                )
-                rows.append(
-                    _row(f"feasible {name} workspace, eq. ({chosen[2:]}) [%]", None, better, *where)
-                )
-                gain_key = f"{name}_gain_{chosen}"
-                rows.append(
-                    _row(
-                        f"gain of eq. ({chosen[2:]}) over eq. (14), {name} [%]",
-                        PAPER[gain_key],
-                        _gain(better, base),
-                        *where,
-                    )
-                )
+                rows += _comparison_rows(name, results, where)
                 if definition == "limits" and point == "object":
                     for key, result in results.items():
                         figures[f"{name}/{key}"] = result
     rows.sort(key=lambda row: row["quantity"].startswith("gain"))
     return summaries, rows, figures
+
+
+def _comparison_rows(
+    name: str, results: dict[str, WorkspaceResult], where: tuple[str, str]
+) -> list[dict]:
+    """Eq. (14), the slice's paper set and its gain, beside the paper's, for one reading."""
+    chosen = SLICE_DESIGN[name]
+    base, better = results["eq14"].feasible_percent, results[chosen].feasible_percent
+    return [
+        _row(
+            f"feasible {name} workspace, eq. (14) [%]", PAPER[f"{name}_percent_eq14"], base, *where
+        ),
+        _row(f"feasible {name} workspace, eq. ({chosen[2:]}) [%]", None, better, *where),
+        _row(
+            f"gain of eq. ({chosen[2:]}) over eq. (14), {name} [%]",
+            PAPER[f"{name}_gain_{chosen}"],
+            _gain(better, base),
+            *where,
+        ),
+    ]
 
 
 def write_figures(figures: dict[str, WorkspaceResult], folder: Path) -> list[str]:
@@ -145,6 +145,14 @@ def actuation_comparison(
                 "ratio_to_full_same_motors": cable.feasible_count / max(limited.feasible_count, 1),
             }
         )
+    return {
+        "title": "Underactuated versus fully actuated",
+        "rows": rows,
+        "markdown": _actuation_markdown(rows),
+    }
+
+
+def _actuation_markdown(rows: list[dict]) -> str:
     lines = [
         "Feasible share of the kinematic workspace [%], springs and ratio of eq. (14), load "
         "(0, 0, -1) at the object centre, model joint limits. Full actuation: one motor a "
@@ -168,11 +176,7 @@ def actuation_comparison(
         "about half of the fully actuated workspace; the last two columns are our ratios for "
         "the paper's hand with eq. (14).",
     ]
-    return {
-        "title": "Underactuated versus fully actuated",
-        "rows": rows,
-        "markdown": "\n".join(lines),
-    }
+    return "\n".join(lines)
 
 
 EXPLORATION_RUNS = (  # slice, load point, joint limits
@@ -223,11 +227,16 @@ def exploration_section(
             }
         )
 
+    markdown = _exploration_markdown(rows, grid.names, grid.parameter_sets)
+    return {"title": "Design exploration (Sec. III.B)", "rows": rows, "markdown": markdown}
+
+
+def _exploration_markdown(rows: list[dict], names, parameter_sets: int) -> str:
     def params(values: dict) -> str:
-        return ", ".join(f"{k}={values[k]:.3g}" for k in grid.names)
+        return ", ".join(f"{k}={values[k]:.3g}" for k in names)
 
     lines = [
-        f"Grid of {grid.parameter_sets:,} parameter sets over the paper's ranges, searched on a "
+        f"Grid of {parameter_sets:,} parameter sets over the paper's ranges, searched on a "
         "sample of each slice; the winner and the paper's set are then mapped on the whole "
         "slice. Percentages of the kinematic workspace.",
         "",
@@ -244,7 +253,7 @@ def exploration_section(
             f"{number_text(row['paper_set_gain_percent'], '+.2f', ' %')} | "
             f"{row['paper_reported_gain']:+.2f} % |"
         )
-    return {"title": "Design exploration (Sec. III.B)", "rows": rows, "markdown": "\n".join(lines)}
+    return "\n".join(lines)
 
 
 def soft_contact_section(

@@ -181,10 +181,7 @@ def synthesize(
         ParallelGraspError subclasses: see :func:`prepare`; GeometryFailed when a task fails.
     """
     stream = stream or sys.stderr
-    if workers is not None and scheduler is not None:
-        raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")
-    if workers is not None and workers < 0:
-        raise InvalidInput("--workers", f"need 0 (in this process) or more, got {workers}")
+    _check_workers(workers, scheduler)
     store, model_digest, warm, open_store = prepare(sweep, settings, out, resume)
     work = _Work(sweep, settings, store, _bar_factory(progress, stream), on_result)
     started = time.perf_counter()
@@ -201,17 +198,18 @@ def synthesize(
                 print(f"dask: {cluster.workers} workers; {cluster.dashboard}", file=stream)
             work.run(client, cluster.threads)
     store.mark_complete()
+    seconds = time.perf_counter() - started
     return SynthesisRun(
-        sweep,
-        settings,
-        store,
-        work.computed,
-        time.perf_counter() - started,
-        cluster,
-        model_digest,
-        work.seconds,
+        sweep, settings, store, work.computed, seconds, cluster, model_digest, work.seconds,
         work.cpu_seconds,
-    )
+    )  # fmt: skip
+
+
+def _check_workers(workers: int | None, scheduler: str | None) -> None:
+    if workers is not None and scheduler is not None:
+        raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")
+    if workers is not None and workers < 0:
+        raise InvalidInput("--workers", f"need 0 (in this process) or more, got {workers}")
 
 
 BATCHES_PER_THREAD = 4  # at least this many tasks a worker thread: the last ones even the load
