@@ -279,17 +279,22 @@ def test_a_lost_worker_is_replaced_and_the_dataset_is_the_same(tmp_path, referen
     assert stored(out).identical(reference)
 
 
-def test_tasks_hold_a_few_geometries_in_grid_order():
-    from parallelgrasp.synthesis.run import BATCHES_PER_THREAD, MAX_BATCH, batches
+def test_tasks_grow_to_the_target_time_and_shrink_at_the_end():
+    from parallelgrasp.synthesis.run import IN_FLIGHT_PER_THREAD, MAX_BATCH, TASK_SECONDS, Batcher
 
     pending = [(i, j) for i in range(10) for j in range(10)]
-    for threads in (1, 2, 7):
-        tasks = batches(pending, threads)
-        assert [index for task in tasks for index in task] == pending
-        assert max(map(len, tasks)) <= MAX_BATCH
-        assert len(tasks) >= min(len(pending), BATCHES_PER_THREAD * threads)
-    assert batches(pending[:3], 2) == [[p] for p in pending[:3]]
-    assert batches([], 2) == []
+    for threads, each in ((1, 0.01), (2, TASK_SECONDS / 3), (3, 10 * TASK_SECONDS)):
+        batcher, tasks = Batcher(pending, threads), []
+        while task := batcher.next():
+            tasks.append(task)
+            batcher.measured(len(task), each * len(task))
+        assert [index for task in tasks for index in task] == pending  # once each, in order
+        assert len(tasks[0]) == 1  # nothing timed yet
+        wanted = min(MAX_BATCH, int(TASK_SECONDS / each))
+        assert max(map(len, tasks)) == max(1, wanted)
+        assert len(tasks[-1]) <= max(1, len(pending) // (threads * IN_FLIGHT_PER_THREAD))
+        assert len(tasks[-1]) == 1  # the last ones are even shares of what is left
+    assert Batcher([], 2).next() == []
 
 
 def test_a_batch_write_equals_one_write_a_geometry(tmp_path):

@@ -9,6 +9,7 @@ workspace`` computes) and, for the spring search, runs :func:`parallelgrasp.desi
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
@@ -228,17 +229,20 @@ def evaluate_task(
 
     A worker with T threads runs up to T tasks at once, so each task's compiled loops (numba's
     pool and the spring search's threads) use one thread: the worker never keeps more than T
-    busy. ``threads`` in the record says what the task used and what the worker has.
+    busy. ``threads`` in the record says what the task used and what the worker has,
+    ``seconds`` how long the geometry took there.
     """
     import numba
 
     numba.set_num_threads(1)  # per calling thread: the parallel loops of this task
     threads = {"numba": numba.get_num_threads(), "kernel": 1, "worker": _worker_threads()}
+    started = time.perf_counter()
     try:
         record = evaluate(reference, parameters, settings, threads=1)
     except ParallelGraspError as e:
         record = {"error": str(e)}
     record["threads"] = threads
+    record["seconds"] = time.perf_counter() - started
     return record
 
 
@@ -248,6 +252,6 @@ def evaluate_batch(
     """:func:`evaluate_task` for several geometries in turn: one Dask task, one round trip.
 
     A task of a few geometries costs the scheduler, the worker and the client one exchange
-    (and the store one write) instead of one each.
+    (and the store one write) instead of one each (see :class:`.run.Batcher`).
     """
     return [evaluate_task(reference, p, settings) for p in parameters]

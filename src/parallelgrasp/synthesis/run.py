@@ -3,9 +3,9 @@
 Order of work: check every geometry's xacro arguments (an impossible one is recorded as
 invalid, not computed); evaluate the first valid one at a tiny resolution in this process
 (it checks every setting at once and fills the compiled-code cache before any worker
-starts); create or reopen the store; submit the pending geometries; write each result the
-moment it arrives. A worker lost mid-task makes the scheduler run that task again elsewhere;
-results do not depend on where or in what order the geometries run.
+starts); create or reopen the store; submit the pending geometries, a few a task; write each
+task's results the moment it arrives. A worker lost mid-task makes the scheduler run that task
+again elsewhere; results do not depend on where or in what order the geometries run.
 """
 
 from __future__ import annotations
@@ -174,7 +174,7 @@ def synthesize(
         on_result: called after each stored geometry with its index, record and the Dask
             client (None in-process); for tests and tools.
 
-    Geometries go to the workers in tasks of a few (:func:`batches`), each task's results
+    Geometries go to the workers in tasks of a few (:class:`Batcher`), each task's results
     written to the store in one go when it returns.
 
     Raises:
@@ -212,18 +212,46 @@ def _check_workers(workers: int | None, scheduler: str | None) -> None:
         raise InvalidInput("--workers", f"need 0 (in this process) or more, got {workers}")
 
 
-BATCHES_PER_THREAD = 4  # at least this many tasks a worker thread: the last ones even the load
+TASK_SECONDS = 2.0  # a task's target duration: its round trip and store write are ~2 % of it
 MAX_BATCH = 8  # geometries a task at most: what a lost worker or a kill costs a thread
+IN_FLIGHT_PER_THREAD = 2  # tasks a worker thread holds: one running, one waiting its turn
 
 
-def batches(pending: list[tuple[int, ...]], threads: int) -> list[list[tuple[int, ...]]]:
-    """``pending`` in grid order, cut into tasks of equal size (the last one may be shorter).
+class Batcher:
+    """Cuts the pending geometries, in grid order, into tasks sized as the work goes.
 
-    A task's geometries share one round trip to the scheduler and one store write; at least
-    :data:`BATCHES_PER_THREAD` tasks a thread keep every thread busy to the end.
+    The first tasks hold one geometry each; once geometries have been timed, a task holds as
+    many as take :data:`TASK_SECONDS` (at most :data:`MAX_BATCH`), so cheap geometries share a
+    round trip to the scheduler and a store write while costly ones go one a task. Near the
+    end a task holds no more than an even share of what is left, so the threads finish
+    together.
     """
-    size = max(1, min(MAX_BATCH, len(pending) // (max(1, threads) * BATCHES_PER_THREAD)))
-    return [pending[i : i + size] for i in range(0, len(pending), size)]
+
+    def __init__(self, pending: list[tuple[int, ...]], threads: int) -> None:
+        self.queue = list(pending)
+        self.threads = max(1, threads)
+        self.timed = 0
+        self.seconds = 0.0
+
+    def measured(self, geometries: int, seconds: float) -> None:
+        """Note that ``geometries`` took ``seconds`` (the tasks' own time on their workers)."""
+        self.timed += geometries
+        self.seconds += seconds
+
+    def size(self) -> int:
+        """Geometries of the next task."""
+        if not self.timed:
+            return 1
+        each = self.seconds / self.timed
+        wanted = MAX_BATCH if each <= 0 else int(TASK_SECONDS / each)
+        share = len(self.queue) // (self.threads * IN_FLIGHT_PER_THREAD)
+        return max(1, min(MAX_BATCH, wanted, share))
+
+    def next(self) -> list[tuple[int, ...]]:
+        """The next task's geometries (empty when none are left)."""
+        count = self.size()
+        batch, self.queue = self.queue[:count], self.queue[count:]
+        return batch
 
 
 def _bar_factory(progress: bool, stream):
@@ -260,12 +288,15 @@ class _Work:
         """Evaluate what the store lacks: on the cluster of ``client``, or here when None."""
         pending = self.store.pending()
         before, started = _cpu_times(client), time.perf_counter()
+        batcher = Batcher(pending, threads)
         with self.bar(len(pending)) as bar:
             if client is None:
-                for batch in batches(pending, threads):
-                    self._store(batch, evaluate_batch(*self._task(batch)), None, bar)
+                while batch := batcher.next():
+                    records = evaluate_batch(*self._task(batch))
+                    batcher.measured(len(batch), sum(r["seconds"] for r in records))
+                    self._store(batch, records, None, bar)
             else:
-                self._on_cluster(client, batches(pending, threads), bar)
+                self._on_cluster(client, batcher, bar)
         self.seconds = time.perf_counter() - started
         after = _cpu_times(client)
         self.cpu_seconds = sum(after[k] - before[k] for k in before.keys() & after.keys())
@@ -282,22 +313,30 @@ class _Work:
             for index, record in zip(batch, records, strict=True):
                 self.on_result(index, record, client)
 
-    def _on_cluster(self, client, tasks, bar) -> None:
+    def _on_cluster(self, client, batcher: Batcher, bar) -> None:
         from distributed import as_completed
 
         token = digest(repr((model_reference(self.sweep.model), self.sweep, self.settings)))
-        futures = []
-        for batch in tasks:
-            key = f"parallelgrasp-geometries-{token}-{'-'.join(map(str, batch[0]))}-{len(batch)}"
-            future = client.submit(evaluate_batch, *self._task(batch), key=key, pure=False)
-            futures.append((future, batch))
-        batch_of = {future.key: batch for future, batch in futures}
-        for future in as_completed([future for future, _ in futures]):
-            batch = batch_of[future.key]
+        running = as_completed()
+        batch_of: dict[str, list[tuple[int, ...]]] = {}
+
+        def submit() -> None:
+            if batch := batcher.next():
+                key = f"parallelgrasp-geometries-{token}-{'-'.join(map(str, batch[0]))}"
+                future = client.submit(evaluate_batch, *self._task(batch), key=key, pure=False)
+                batch_of[future.key] = batch
+                running.add(future)
+
+        for _ in range(batcher.threads * IN_FLIGHT_PER_THREAD):
+            submit()
+        for future in running:
+            batch = batch_of.pop(future.key)
             try:
                 records = future.result()
             except Exception as e:  # KilledWorker, a bug in a worker: name the geometries
                 raise GeometryFailed(
                     self.sweep.values_at(batch[0]), f"{type(e).__name__}: {e}", len(batch)
                 ) from e
+            batcher.measured(len(batch), sum(r["seconds"] for r in records))
+            submit()  # before storing: the workers are never left without a task
             self._store(batch, records, client, bar)
