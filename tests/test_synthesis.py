@@ -131,6 +131,7 @@ def test_every_cell_equals_workspace_and_explore_run_alone(capfd, tmp_path):
     assert summary["values"] == [[1.8, 2.4], [0.75, 2.1]]
     assert summary["geometries"] == 4 and summary["computed"] == 3
     assert summary["workers"] == 2 and summary["scheduler"] == address
+    assert 0 < summary["cpu_seconds"]  # this process's and the workers' CPU over the work
     assert [item["values"] for item in summary["invalid"]] == [
         {"palm_diameter": 1.8, "object_diameter": 2.1}]  # fmt: skip
     assert "wider than the palm" in summary["invalid"][0]["reason"]

@@ -23,13 +23,16 @@ def test_best_of_finds_the_largest_its_plateau_and_its_edge(values, best, ties, 
     assert (found["best"], found["ties"], found["edge"]) == (best, ties, edge)
 
 
-def test_best_of_without_any_geometry():
+def test_best_of_without_any_geometry_and_with_every_one_tied():
     assert best_of(np.full(5, np.nan), GRID)["best"] is None
+    assert best_of(np.array([np.nan, 4, 4, 4, 4.0]), GRID)["all_tie"]
+    assert not best_of(np.array([4, 2, 4, 4, 4.0]), GRID)["all_tie"]
 
 
-def _row(best, ties, edge=None, whole=False, **extra):
+def _row(best, ties, edge=None, whole=False, all_tie=False, **extra):
     return {"kinematic_count": best, "kinematic_count_ties": ties, "kinematic_count_edge": edge,
-            "whole_slice_reached": whole, **extra}  # fmt: skip
+            "kinematic_count_all_tie": all_tie, "whole_slice_reached": whole,
+            **extra}  # fmt: skip
 
 
 def test_palm_verdicts_read_the_step_the_plateau_and_the_edge():
@@ -41,6 +44,8 @@ def test_palm_verdicts_read_the_step_the_plateau_and_the_edge():
     flat = palm_verdict(_row(0.8, [0.8, 2.6], "buildable", whole=True, **near))
     assert flat.startswith("agrees (plateau D_b 0.8 to 2.6: the whole slice is reached")
     assert palm_verdict(_row(None, None, **near)) == "no reachable geometry"
+    tied = palm_verdict(_row(0.8, [0.8, 3.6], "buildable", whole=True, all_tie=True, **near))
+    assert tied == "no optimum (every geometry of the row ties: the whole slice is reached)"
 
 
 def test_ratio_verdicts_use_the_band_or_the_nearest_ratio():
@@ -52,3 +57,18 @@ def test_ratio_verdicts_use_the_band_or_the_nearest_ratio():
     for nearest in (0.9, 1.3):
         assert ratio_verdict(_row(nearest, [nearest] * 2, **outside), "kinematic_count") == "agrees"
     assert ratio_verdict(_row(1.6, [1.6, 1.6], **outside), "kinematic_count") == "longer distal"
+    flat = ratio_verdict(_row(0.5, [0.5, 1.6], "sweep", all_tie=True, **outside), "kinematic_count")
+    assert flat == "no optimum (every geometry of the row ties)"
+
+
+def test_the_summary_counts_verdicts_ties_and_edges_apart():
+    from parallelgrasp.synthesis.literature.text import _tally
+
+    verdicts = [
+        "agrees (plateau D_b 1 to 2: the whole slice is reached)",
+        "smaller palm (at the smallest palm the object allows)",
+        "smaller palm",
+    ]
+    assert _tally(verdicts) == (
+        "agrees x1, smaller palm x2; 1 with tied geometries (1 reaching the whole slice), "
+        "1 at an edge of the sweep or of what can be built")  # fmt: skip

@@ -180,9 +180,9 @@ def reproduce(
     return results
 
 
-# workspaces 4, exploration runs, actuation 4, soft contact 1 + figure, robustness 1 + figure,
-# Figs. 5-8, the synthesis sweeps and their heat map
-STEPS = 11 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
+# grasps 4, exploration runs, actuation 4, soft contact 2 + figure, Figs. 5-8, the synthesis
+# sweeps and their heat map (the robustness section adds its own)
+STEPS = 12 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
 SYNTHESIS_DATA = ".synthesis"  # the sweeps' stores, in the staging folder: not published
 
 

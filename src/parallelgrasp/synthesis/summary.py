@@ -86,6 +86,7 @@ def sweep_summary(run: SynthesisRun, dataset) -> dict[str, object]:
             "store": str(run.store.path),
             "seconds": run.seconds,
             "work_seconds": run.work_seconds,
+            "cpu_seconds": run.cpu_seconds,
             "geometries_per_second": run.geometries_per_second,
             "workers": None if run.cluster is None else run.cluster.workers,
             "scheduler": None if run.cluster is None else run.cluster.scheduler,

@@ -20,6 +20,7 @@ MEASURES = {
     "feasible_count": "feasible workspace",
     "feasible_percent": "feasible share",
 }
+NO_OPTIMUM = "no optimum"
 EDGE_TEXT = {
     "buildable": "at the smallest palm the object allows",
     "sweep": "at the sweep's edge",
@@ -37,10 +38,13 @@ def best_of(values: np.ndarray, grid: np.ndarray) -> dict[str, object]:
     Returns:
         ``best`` (the grid value; the smallest of a plateau), ``ties`` ([first, last] grid
         value of the plateau), ``edge`` (None, ``"buildable"``: at the first valid value
-        with invalid ones before it, ``"sweep"``: at an end of the grid) and ``index``.
+        with invalid ones before it, ``"sweep"``: at an end of the grid), ``index`` and
+        ``valid`` ([first, last] grid value with a geometry) and ``all_tie`` (every
+        geometry reaches the largest value).
     """
     if not np.isfinite(values).any():
-        return {"best": None, "ties": None, "edge": None, "index": None}
+        return {"best": None, "ties": None, "edge": None, "index": None, "valid": None,
+                "all_tie": False}  # fmt: skip
     top = np.nanmax(values)
     tied = np.flatnonzero(values == top)
     valid = np.flatnonzero(np.isfinite(values))
@@ -54,6 +58,8 @@ def best_of(values: np.ndarray, grid: np.ndarray) -> dict[str, object]:
         "ties": [float(grid[tied[0]]), float(grid[tied[-1]])],
         "edge": edge,
         "index": int(tied[0]),
+        "valid": [float(grid[valid[0]]), float(grid[valid[-1]])],
+        "all_tie": bool(len(valid) > 1 and len(tied) == len(valid)),
     }
 
 
@@ -63,6 +69,7 @@ def _fill(row: dict, dataset, cells, grid: np.ndarray, samples: np.ndarray) -> d
         row[measure] = found["best"]
         row[f"{measure}_ties"] = found["ties"]
         row[f"{measure}_edge"] = found["edge"]
+        row[f"{measure}_all_tie"] = found["all_tie"]
         if measure == "kinematic_count" and found["index"] is not None:
             top = float(np.nanmax(_values(dataset, measure)[cells]))
             row["whole_slice_reached"] = bool(top == samples[cells][found["index"]])
@@ -128,7 +135,9 @@ def palm_verdict(row: dict, measure: str = "kinematic_count") -> str:
     if found is None:
         return "no reachable geometry"
     tolerance = row["tolerance"] + 1e-9
-    if ties[0] - tolerance <= row["predicted"] <= ties[1] + tolerance:
+    if _every_value_ties(row, measure):
+        text = NO_OPTIMUM
+    elif ties[0] - tolerance <= row["predicted"] <= ties[1] + tolerance:
         text = "agrees"
     else:
         text = "larger palm" if found > row["predicted"] else "smaller palm"
@@ -147,20 +156,30 @@ def ratio_verdict(row: dict, measure: str) -> str:
     inside = [r for r in ratios if lo <= r <= hi]
     gap = {r: min(abs(r - lo), abs(r - hi)) for r in ratios}
     near = inside or [r for r in ratios if gap[r] <= min(gap.values()) + 1e-9]
-    if any(ties[0] - 1e-9 <= r <= ties[1] + 1e-9 for r in near):
+    if _every_value_ties(row, measure):
+        text = NO_OPTIMUM
+    elif any(ties[0] - 1e-9 <= r <= ties[1] + 1e-9 for r in near):
         text = "agrees"
     else:
         text = "longer distal" if found > hi else "shorter distal"
     return text + _qualifiers(row, measure, "d/l")
 
 
+def _every_value_ties(row: dict, measure: str) -> bool:
+    """Every geometry of the row reaches the largest value: the measure does not choose."""
+    return bool(row.get(f"{measure}_all_tie"))
+
+
 def _qualifiers(row: dict, measure: str, symbol: str) -> str:
     notes = []
     ties = row[f"{measure}_ties"]
-    if ties[1] > ties[0]:
-        notes.append(f"plateau {symbol} {ties[0]:.3g} to {ties[1]:.3g}")
-        if measure == "kinematic_count" and row.get("whole_slice_reached"):
-            notes[-1] += ": the whole slice is reached"
-    if row[f"{measure}_edge"] is not None:
-        notes.append(EDGE_TEXT[row[f"{measure}_edge"]])
+    whole = bool(measure == "kinematic_count" and row.get("whole_slice_reached"))
+    if _every_value_ties(row, measure):
+        notes.append("every geometry of the row ties" + (": the whole slice is reached" * whole))
+    else:
+        if ties[1] > ties[0]:
+            reached = ": the whole slice is reached" if whole else ""
+            notes.append(f"plateau {symbol} {ties[0]:.3g} to {ties[1]:.3g}{reached}")
+        if row[f"{measure}_edge"] is not None:
+            notes.append(EDGE_TEXT[row[f"{measure}_edge"]])
     return f" ({'; '.join(notes)})" if notes else ""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-from .claims import MEASURES, RATIO_CLAIM, palm_verdict, ratio_verdict
+from .claims import EDGE_TEXT, MEASURES, RATIO_CLAIM, palm_verdict, ratio_verdict
 from .study import POSITION_BOX, SLICES
 
 TITLE = "Dimensional synthesis against the literature"
@@ -85,8 +85,17 @@ def _agreeing(verdicts: list[str]) -> int:
 
 
 def _tally(verdicts: list[str]) -> str:
-    counts = Counter(verdicts)
-    return ", ".join(f"{text} x{n}" for text, n in sorted(counts.items()))
+    """``agrees x2, smaller palm x1; 2 on a plateau, 1 at an edge`` (qualifiers counted apart)."""
+    heads = Counter(v.split(" (")[0] for v in verdicts)
+    text = ", ".join(f"{head} x{n}" for head, n in sorted(heads.items()))
+    plateaus = sum("plateau" in v or "every geometry" in v for v in verdicts)
+    whole = sum("whole slice" in v for v in verdicts)
+    edges = sum(any(edge in v for edge in EDGE_TEXT.values()) for v in verdicts)
+    notes = [
+        f"{plateaus} with tied geometries" + (f" ({whole} reaching the whole slice)" * bool(whole))
+    ]
+    notes.append(f"{edges} at an edge of the sweep or of what can be built")
+    return text + "; " + ", ".join(notes)
 
 
 def summary_sentences(rows: list[dict]) -> str:
@@ -105,13 +114,13 @@ def summary_sentences(rows: list[dict]) -> str:
                 f"verdicts: {_tally(verdicts)})."
             )
         for measure in ("kinematic_count", "feasible_count"):
-            found = [r[measure] for r in links if r[measure] is not None]
-            if not found:
-                continue
+            chosen = [r for r in links if r[measure] is not None]
+            found = [r[measure] for r in chosen if not r[f"{measure}_all_tie"]]
             verdicts = [ratio_verdict(r, measure) for r in links]
+            spread = f"from {min(found):.2f} to {max(found):.2f}" if found else "nowhere"
             sentences.append(
-                f"{slice_name.capitalize()} slice, links ({MEASURES[measure]}): best d/l from "
-                f"{min(found):.2f} to {max(found):.2f} over the finger lengths; "
+                f"{slice_name.capitalize()} slice, links ({MEASURES[measure]}): a best d/l "
+                f"{spread} over the finger lengths where one is chosen; "
                 f"{_agreeing(verdicts)} of {len(links)} agree (verdicts: {_tally(verdicts)})."
             )
     return " ".join(sentences)
