@@ -69,7 +69,7 @@ def _links_panel(ax, study: StudySweep, rows_of: list[dict]):
         ax.plot(_position(distal, ratio * lengths), _position(proximal, lengths), "w--", lw=1)
     for row in (r for r in rows_of if r["slice"] == study.slice_name):
         ratio = row["kinematic_count"]
-        if ratio is not None:
+        if ratio is not None and not row["kinematic_count_all_tie"]:  # no optimum: no frame
             length = row["total_length"] / (1.0 + ratio)
             _frame(ax, _position(distal, ratio * length), _position(proximal, length))
     ax.set_xlim(-0.5, len(distal) - 0.5)
@@ -100,8 +100,8 @@ def write_study_figure(studies: list[StudySweep], rows: list[dict], path: Path) 
     figure.text(
         0.5,
         0.01,
-        "red frames: the largest kinematic workspace (per object / per finger length); "
-        "grey: a geometry the model refuses",
+        "red frames: the largest kinematic workspace (per object / per finger length, none "
+        "where every geometry ties); grey: a geometry the model refuses",
         ha="center",
         fontsize=8.5,
     )
