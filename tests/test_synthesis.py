@@ -131,6 +131,7 @@ def test_every_cell_equals_workspace_and_explore_run_alone(capfd, tmp_path):
     assert summary["values"] == [[1.8, 2.4], [0.75, 2.1]]
     assert summary["geometries"] == 4 and summary["computed"] == 3
     assert summary["workers"] == 2 and summary["scheduler"] == address
+    assert 0 < summary["cpu_seconds"]  # this process's and the workers' CPU over the work
     assert [item["values"] for item in summary["invalid"]] == [
         {"palm_diameter": 1.8, "object_diameter": 2.1}]  # fmt: skip
     assert "wider than the palm" in summary["invalid"][0]["reason"]
@@ -222,7 +223,8 @@ WORKER_LOSS = textwrap.dedent(
         from parallelgrasp.design import kernel
         found = kernel._chunk_paper.stats
         return {"hits": sum(found.cache_hits.values()), "misses": sum(found.cache_misses.values()),
-                "numba_pool": numba.config.NUMBA_NUM_THREADS, "pid": os.getpid()}
+                "numba_pool": numba.config.NUMBA_NUM_THREADS, "pid": os.getpid(),
+                "malloc_trim": os.environ.get("MALLOC_TRIM_THRESHOLD_")}
 
     killed, records, found = {}, [], {}
 
@@ -257,6 +259,7 @@ def test_a_lost_worker_is_replaced_and_the_dataset_is_the_same(tmp_path, referen
     script = tmp_path / "lose_a_worker.py"
     script.write_text(WORKER_LOSS)
     env = {**os.environ, "PYTHONPATH": str(SOURCE), "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    env.pop("MALLOC_TRIM_THRESHOLD_", None)  # left here by an earlier test's own LocalCluster
     out = tmp_path / "lost"
     completed = subprocess.run(
         [sys.executable, str(script), "synthesize", *KILL_VARY, *SMALL, *SPRINGS,
@@ -271,9 +274,54 @@ def test_a_lost_worker_is_replaced_and_the_dataset_is_the_same(tmp_path, referen
     for worker in report["stats"].values():
         assert worker["numba_pool"] == 1
         assert worker["misses"] == 0  # the cache was warm before any worker started
+        assert worker["malloc_trim"] is None  # glibc's own trimming, not Dask's 64 kB
     assert any(worker["hits"] >= 1 for worker in report["stats"].values())
     assert report["killed"]["pid"] not in {w["pid"] for w in report["stats"].values()}
     assert stored(out).identical(reference)
+
+
+def test_tasks_grow_to_the_target_time_and_shrink_at_the_end():
+    from parallelgrasp.synthesis.run import IN_FLIGHT_PER_THREAD, MAX_BATCH, TASK_SECONDS, Batcher
+
+    pending = [(i, j) for i in range(10) for j in range(10)]
+    for threads, each in ((1, 0.01), (2, TASK_SECONDS / 3), (3, 10 * TASK_SECONDS)):
+        batcher, tasks = Batcher(pending, threads), []
+        while task := batcher.next():
+            tasks.append(task)
+            batcher.measured(len(task), each * len(task))
+        assert [index for task in tasks for index in task] == pending  # once each, in order
+        assert len(tasks[0]) == 1  # nothing timed yet
+        wanted = min(MAX_BATCH, int(TASK_SECONDS / each))
+        assert max(map(len, tasks)) == max(1, wanted)
+        assert len(tasks[-1]) <= max(1, len(pending) // (threads * IN_FLIGHT_PER_THREAD))
+        assert len(tasks[-1]) == 1  # the last ones are even shares of what is left
+    assert Batcher([], 2).next() == []
+
+
+def test_a_batch_write_equals_one_write_a_geometry(tmp_path):
+    from parallelgrasp.synthesis.store import SweepStore, chunk_shape
+
+    assert chunk_shape((13, 3)) == (13, 3) and chunk_shape((5000,)) == (1024,)
+    assert chunk_shape((40, 40)) == (25, 40)
+    sweep = kill_sweep()
+    rng = np.random.default_rng(3)
+    records = {}
+    for index in sweep.indices():
+        records[index] = {"kinematic_count": int(rng.integers(100)), "sample_count": 100,
+                          "feasible_count": int(rng.integers(50)),
+                          "feasible_percent": float(rng.random()), "singular_count": 0}  # fmt: skip
+    records[(1, 1)] = {"error": "made up"}
+    stores = []
+    for name in ("one", "many"):
+        store = SweepStore(tmp_path / name, sweep, None)
+        store.create({"made": "up"})
+        stores.append(store)
+    for index, record in records.items():
+        stores[0].write(index, record)
+    stores[1].write_many(list(records), list(records.values()))
+    assert stores[0].dataset().identical(stores[1].dataset())
+    assert stores[1].invalid_reasons() == {(1, 1): "made up"}
+    assert stores[1].dataset()["kinematic_count"].values[0, 0] == records[(0, 0)]["kinematic_count"]
 
 
 def test_without_bokeh_the_dashboard_is_said_to_be_absent(monkeypatch):
