@@ -119,18 +119,12 @@ class GraspProblem:
     def equality_system(self) -> tuple[np.ndarray, np.ndarray]:
         """``A (N, 6 + m, n q + a)`` and ``b (N, 6 + m)`` with ``A [lambda; e] = b``."""
         batch, m, a = self.batch, self.transmission.shape[0], self.actuation.count
-        top = np.concatenate([self.grasp_matrix, np.zeros((batch, 6, a))], axis=2)
-        bottom = np.concatenate(
-            [
-                self.hand_jacobian.transpose(0, 2, 1),
-                -np.broadcast_to(self.transmission, (batch, m, a)),
-            ],
-            axis=2,
-        )
-        return (
-            np.concatenate([top, bottom], axis=1),
-            np.concatenate([-self.external_wrench, self.spring_torques], axis=1),
-        )
+        c = self.grasp_matrix.shape[2]
+        matrix = np.zeros((batch, 6 + m, c + a))  # filled block by block: no concatenations
+        matrix[:, :6, :c] = self.grasp_matrix
+        matrix[:, 6:, :c] = self.hand_jacobian.transpose(0, 2, 1)
+        matrix[:, 6:, c:] = -self.transmission
+        return matrix, np.concatenate([-self.external_wrench, self.spring_torques], axis=1)
 
 
 def grasp_matrix(frames: np.ndarray, contact_points: np.ndarray, moments: bool) -> np.ndarray:

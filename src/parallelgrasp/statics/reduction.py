@@ -127,15 +127,19 @@ def reduce_equalities(
     """
     batch, r, q = matrix.shape
     finite = np.all(np.isfinite(matrix), axis=(1, 2)) & np.all(np.isfinite(rhs), axis=1)
-    a = np.ascontiguousarray(np.where(finite[:, None, None], matrix, 0.0))
-    b = np.ascontiguousarray(np.where(finite[:, None], rhs, 0.0))
+    if finite.all():  # no copies to blank out what is not finite
+        a = np.ascontiguousarray(matrix, dtype=float)
+        b = np.ascontiguousarray(rhs, dtype=float)
+    else:
+        a = np.ascontiguousarray(np.where(finite[:, None, None], matrix, 0.0))
+        b = np.ascontiguousarray(np.where(finite[:, None], rhs, 0.0))
     x0 = np.zeros((batch, q))
     null = np.zeros((batch, q, q - r))
     inverse_norm = np.empty(batch)
     _reduce(a, b, x0, null, inverse_norm)
     # cond_2(A) <= |A|_F |A^+|_F = |A|_F |R^-1|_F; an SVD settles only the rows it does not
     with np.errstate(invalid="ignore", over="ignore"):
-        bound = np.linalg.norm(a, axis=(1, 2)) * inverse_norm
+        bound = np.sqrt(np.einsum("nij,nij->n", a, a)) * inverse_norm  # |A|_F |R^-1|_F
     regular = finite & np.isfinite(inverse_norm)
     unsure = regular & ~(bound <= SINGULAR_CONDITION * (1.0 - 1e-6))
     if unsure.any():
