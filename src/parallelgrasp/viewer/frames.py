@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..model import HandModel
-from ..statics import Design, Load, StaticsResult, solve_statics
+from ..statics import Design, Load, StaticsResult
 from ..workspace import WorkspaceResult, reachable_grasps
 
 
@@ -66,17 +66,7 @@ def pose_frames(
         names = tuple(f.name for f in hand.fingers)
         first = int(np.flatnonzero(~ik.reachable)[0])
         return None, ik.failures(first, names)
-    statics = solve_statics(
-        hand,
-        grasps.joint_angles,
-        grasps.screws,
-        grasps.positions,
-        grasps.contact_points,
-        design,
-        load,
-        jacobians=grasps.jacobians,
-        **statics_options,
-    )
+    statics = grasps.statics(hand, design, load, **statics_options)
     frames = GraspFrames(
         poses,
         grasps.positions,

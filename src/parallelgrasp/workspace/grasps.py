@@ -18,6 +18,7 @@ from ..kinematics import (
 )
 from ..model import HandModel
 from ..screws import closed_form_screws, finger_jacobians, screws_from_jacobians
+from ..statics import Design, Load, StaticsResult, solve_statics
 from .slices import home_pose
 
 
@@ -42,6 +43,26 @@ class Grasps:
     contact_points: np.ndarray
     screws: np.ndarray | None
     jacobians: np.ndarray
+
+    def statics(
+        self, hand: HandModel, design: Design, load: Load, **options: object
+    ) -> StaticsResult:
+        """The statics of these grasps, by :func:`parallelgrasp.statics.solve_statics`.
+
+        ``options``: its ``actuation``, ``contact``, ``torsional_friction``,
+        ``torque_limit`` and ``solver``.
+        """
+        return solve_statics(
+            hand,
+            self.joint_angles,
+            self.screws,
+            self.positions,
+            self.contact_points,
+            design,
+            load,
+            jacobians=self.jacobians,
+            **options,
+        )
 
     def rows(self, rows: np.ndarray) -> Grasps:
         """Some of the grasps."""

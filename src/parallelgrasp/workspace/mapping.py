@@ -19,7 +19,6 @@ from ..statics import (
     StaticsResult,
     hand_design,
     robust_feasibility,
-    solve_statics,
 )
 from .grasps import WARM_MINIMUM, Grasps, reachable_grasps
 from .result import WorkspaceResult
@@ -65,19 +64,14 @@ def map_workspace(
     design = design or hand_design(hand)
     if grasps is None:
         grasps = _slice_grasps(hand, workspace_slice, method, joint_limits)
-    statics = solve_statics(
+    statics = grasps.statics(
         hand,
-        grasps.joint_angles,
-        grasps.screws,
-        grasps.positions,
-        grasps.contact_points,
         design,
         load,
         actuation=actuation,
         contact=contact,
         torsional_friction=torsional_friction,
         torque_limit=torque_limit,
-        jacobians=grasps.jacobians,
     )
     robust = None if load_box is None else robust_feasibility(statics, load_box)
     kinematic, nominal, feasible, singular, torque = _on_slice(
