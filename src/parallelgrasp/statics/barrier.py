@@ -26,8 +26,9 @@ RUNNING, CONVERGED, BELOW, ABOVE, STALLED = 0, 1, 2, 3, 4
 CENTERED = 1e-7  # Newton decrement^2 / 2 at which a point counts as centred
 # t grows by this factor from one centre to the next. Phase II Newton steps per grasp of the
 # 181^2 orientation slice with the other choices here (full actuation; soft fingers, gamma 0.05):
-# 16: 45, 46; 32: 40, 42; 64: 37, 39 (benchmarks/statics_speed.py prints the times).
-GROWTH = 64.0
+# 16: 45, 46; 32: 40, 42; 64: 37, 39; 128: 37, 38; 256: 35, 36 (benchmarks/statics_speed.py
+# prints the times).
+GROWTH = 256.0
 # Away from the centre a Newton step is the longest of 1, 1/2, 1/4, ... that lowers the barrier
 # by ARMIJO x step x lambda^2 (a backtracking line search), but never shorter than the
 # damped step 1 / (1 + lambda), whose decrease the theory guarantees: on the grasp problems
