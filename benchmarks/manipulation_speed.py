@@ -13,9 +13,9 @@ min(N, 2). Best of N after a warm-up.
 
 import argparse
 import os
-import time
 
 import numpy as np
+from timing import best_time
 
 from parallelgrasp import load_hand
 from parallelgrasp.manipulation import (
@@ -31,15 +31,6 @@ START = [0.0, 0.0, 1.15, 0.0, 0.0, 0.0]
 GOAL = [0.08, -0.04, 1.05, 0.15, 0.3, -0.2]
 # two samples of the 15^3 position map whose straight path leaves the feasible workspace
 BLOCKED = ([-0.6996, 0, 0.7144, 0, 0, 0], [0.3274, 0.1608, 0.2381, 0, 0, 0])
-
-
-def best(function, repeat):
-    times = []
-    for _ in range(repeat):
-        started = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - started)
-    return min(times)
 
 
 def main() -> None:
@@ -61,18 +52,23 @@ def main() -> None:
         for k in range(1, path.count):
             solve_loop(loop, path.actuator_positions[k], configurations[k - 1])
 
-    baseline = best(lambda: evaluate_path(hand, path.poses[:1], conditions), args.repeat)
-    solves = best(neighbour_solves, args.repeat) / (path.count - 1)
-    planned = best(lambda: plan_path(hand, START, GOAL, conditions, steps=args.steps),
-                   args.repeat)  # fmt: skip
-    played = best(lambda: play_actuators(hand, path.actuator_positions, START, conditions),
-                  args.repeat)  # fmt: skip
+    baseline, _ = best_time(lambda: evaluate_path(hand, path.poses[:1], conditions), args.repeat)
+    solves = best_time(neighbour_solves, args.repeat)[0] / (path.count - 1)
+    planned, _ = best_time(
+        lambda: plan_path(hand, START, GOAL, conditions, steps=args.steps), args.repeat
+    )
+    played, _ = best_time(
+        lambda: play_actuators(hand, path.actuator_positions, START, conditions), args.repeat
+    )
     searches = {
-        shortcut: best(lambda shortcut=shortcut: plan_path(hand, *BLOCKED, conditions, steps=50,
-                                                           shortcut_path=shortcut),
-                       min(args.repeat, 2))
+        shortcut: best_time(
+            lambda shortcut=shortcut: plan_path(
+                hand, *BLOCKED, conditions, steps=50, shortcut_path=shortcut
+            ),
+            min(args.repeat, 2),
+        )[0]
         for shortcut in (False, True)
-    }  # fmt: skip
+    }
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"paper hand, {args.steps}-step straight path, best of {args.repeat} "
           f"(load average {load:.2f} on {os.cpu_count()} CPUs)")  # fmt: skip

@@ -9,9 +9,9 @@ of a problem that is not square (full actuation with a torque limit: rays and ba
 """
 
 import argparse
-import time
 
 import numpy as np
+from timing import best_time
 
 from parallelgrasp import load_hand, make_slice, map_workspace
 from parallelgrasp.statics import LoadBox, disturbance_margin
@@ -20,15 +20,6 @@ BOX = LoadBox(np.array([0.2, 0.2, 0.2, 0.0, 0.0, 0.0]))
 TARGET = 5.0
 FULL = {"actuation": "full", "torque_limit": 2.0}
 CONIC_GRASPS = 20
-
-
-def best_time(function, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        times.append(time.perf_counter() - start)
-    return min(times), result
 
 
 def main() -> None:

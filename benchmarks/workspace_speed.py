@@ -6,18 +6,10 @@ Prints seconds and configurations per second for each slice and path, best of N 
 """
 
 import argparse
-import time
+
+from timing import best_time
 
 from parallelgrasp import load_hand, make_slice, map_workspace
-
-
-def best_time(function, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        times.append(time.perf_counter() - start)
-    return min(times), result
 
 
 def main() -> None:
