@@ -25,7 +25,7 @@ def _inside(program, points):
     return (slack > 0).all(1) & (w[..., 0] > np.linalg.norm(w[..., 1:], axis=2)).all(1)
 
 
-def test_entry_brackets_where_a_segment_enters_the_feasible_set():
+def test_entry_finds_where_a_segment_enters_the_feasible_set():
     rng = np.random.default_rng(3)
     program, centre, radius = _disc_program(500, rng)
     inner = centre.copy()  # the disc's centre: strictly inside
@@ -33,11 +33,20 @@ def test_entry_brackets_where_a_segment_enters_the_feasible_set():
     alpha = barrier.entry(program, inner, outer)
     # the segment enters the disc where |outer - centre| (1 - alpha) = rho
     exact = 1.0 - radius / np.abs(outer[:, 0] - centre[:, 0])
-    assert _inside(program, outer + alpha[:, None] * (inner - outer)).all()
-    assert (alpha >= exact).all()
-    assert (alpha <= exact * 1.0068).all()  # the documented bracket factor 1e12^(1/4096)
-    # an outer point already inside: the smallest alpha, not a bisection
+    # the quadratic's root to rounding: a few ulps of the cone's values, relative
+    assert np.allclose(alpha, exact, rtol=1e-12, atol=0.0)
+    # a hair further in, every point is strictly inside; a hair further out, none is
+    assert _inside(program, outer + (alpha * (1 + 1e-9))[:, None] * (inner - outer)).all()
+    assert not _inside(program, outer + (alpha * (1 - 1e-9))[:, None] * (inner - outer)).any()
+    # an outer point already inside: the smallest alpha
     assert (barrier.entry(program, inner, inner + 0.1 * radius[:, None]) == 1e-12).all()
+    # the row z0 > cx - rho / 2 cuts the disc: walking left, the row binds first
+    cut = barrier.ConeProgram(
+        program.linear, (0.5 * radius - centre[:, 0])[:, None], program.cones, program.cone_offset
+    )
+    left = centre - (radius * rng.uniform(1.5, 40.0, size=500))[:, None] * np.array([1.0, 0.0])
+    exact = 1.0 - 0.5 * radius / np.abs(left[:, 0] - centre[:, 0])
+    assert np.allclose(barrier.entry(cut, inner, left), exact, rtol=1e-12, atol=0.0)
 
 
 def test_centred_start_reaches_the_same_optimum():

@@ -9,7 +9,7 @@ decreases it; a line search takes longer steps where they decrease it more), t g
 :data:`GROWTH` at each centre. Every iterate is strictly
 feasible; on the central path the objective is within ``nu / t`` of the optimum
 (``nu = r + 2 K``). The loop over problems is compiled and runs on threads: a problem of the
-sizes met here takes about 40 Newton steps of about two microseconds. The steps themselves
+sizes met here takes about 30 Newton steps of about two microseconds. The steps themselves
 (derivatives, Cholesky solve, the line search's price, the domain test) are in :mod:`.newton`.
 """
 
@@ -27,7 +27,8 @@ CENTERED = 1e-7  # Newton decrement^2 / 2 at which a point counts as centred
 # t grows by this factor from one centre to the next. Phase II Newton steps per grasp of the
 # 181^2 orientation slice with the other choices here (full actuation; soft fingers, gamma 0.05):
 # 16: 45, 46; 32: 40, 42; 64: 37, 39; 128: 37, 38; 256: 35, 36 (benchmarks/statics_speed.py
-# prints the times).
+# prints the times), with phase II's t started 0.1 % above the largest torque (30, 30 from
+# 3 %: general.START_SLACK).
 GROWTH = 256.0
 # Away from the centre a Newton step is the longest of 1, 1/2, 1/4, ... that lowers the barrier
 # by ARMIJO x step x lambda^2 (a backtracking line search), but never shorter than the
@@ -197,22 +198,42 @@ def minimise(
     return z, status
 
 
+@numba.njit(cache=True, nogil=True)
+def _room(inner, outer):  # noqa: D103
+    # the largest beta with inner + beta (outer - inner) in the cone (inner strictly inside)
+    a, b, c = 0.0, 0.0, 0.0
+    for k in range(len(inner)):
+        d = outer[k] - inner[k]
+        sign = 1.0 if k == 0 else -1.0
+        a += sign * d * d
+        b += sign * inner[k] * d
+        c += sign * inner[k] * inner[k]
+    if a >= 0.0 and outer[0] >= inner[0]:
+        return np.inf
+    root = np.sqrt(max(b * b - a * c, 0.0))
+    return c / (root - b) if root - b > 0.0 else np.inf
+
+
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _entries(L, l, M, h, inner, outer, alpha, smallest, iterations):  # noqa: D103
+def _entries(L, l, M, h, inner, outer, alpha, smallest):  # noqa: D103
     for b in numba.prange(len(inner)):
-        point = np.empty(inner.shape[1])
-        low, high = smallest, 1.0
-        for step in range(iterations + 1):
-            middle = smallest if step == 0 else np.sqrt(low * high)  # bisect log(alpha)
-            for j in range(len(point)):
-                point[j] = outer[b, j] + middle * (inner[b, j] - outer[b, j])
-            if newton.inside(L[b], l[b], M[b], h[b], point):
-                high = middle
-                if step == 0:
-                    break
-            else:
-                low = middle
-        alpha[b] = high
+        room = np.inf  # how far from inner toward outer every constraint still holds
+        for i in range(L.shape[1]):
+            at_inner, at_outer = l[b, i], l[b, i]
+            for j in range(L.shape[2]):
+                at_inner += L[b, i, j] * inner[b, j]
+                at_outer += L[b, i, j] * outer[b, j]
+            if at_outer < at_inner:
+                room = min(room, at_inner / (at_inner - at_outer))
+        w_inner, w_outer = np.empty(M.shape[2]), np.empty(M.shape[2])
+        for c in range(M.shape[1]):
+            for a in range(M.shape[2]):
+                w_inner[a], w_outer[a] = h[b, c, a], h[b, c, a]
+                for j in range(M.shape[3]):
+                    w_inner[a] += M[b, c, a, j] * inner[b, j]
+                    w_outer[a] += M[b, c, a, j] * outer[b, j]
+            room = min(room, _room(w_inner, w_outer))
+        alpha[b] = min(1.0, max(smallest, 1.0 - room))
 
 
 def entry(
@@ -220,15 +241,15 @@ def entry(
     inner: np.ndarray,
     outer: np.ndarray,
     smallest: float = 1e-12,
-    iterations: int = 12,
 ) -> np.ndarray:
-    """``(B,)`` about where the segment from ``outer`` to a strictly feasible ``inner`` enters.
+    """``(B,)`` where the segment from ``outer`` to a strictly feasible ``inner`` enters.
 
     The feasible part of the segment ``outer + alpha (inner - outer)`` is an interval that
     ends at ``alpha = 1`` (the feasible set is convex). Its start, or ``smallest`` if that is
-    already inside, is bracketed by bisecting ``log alpha``: after ``iterations`` halvings the
-    bracket is a factor ``smallest^(-2^-iterations)`` wide (1.007 by default); its upper end
-    is returned, so the point is inside.
+    larger, is where the first constraint, walking from ``inner`` toward ``outer``, reaches
+    its boundary: a linear constraint's value is linear along the segment, a cone's
+    ``w_0^2 - |w_1|^2`` quadratic. The point there lies on the boundary, to rounding; every
+    larger alpha is strictly inside.
     """
     alpha = np.ones(len(inner))
     if len(inner):
@@ -241,6 +262,5 @@ def entry(
             np.ascontiguousarray(outer, dtype=float),
             alpha,
             float(smallest),
-            int(iterations),
         )
     return alpha

@@ -36,6 +36,12 @@ SEARCH_BOUND = 1e6
 # orientation slice (at GROWTH 16) with 1.5, 2 or 3: 51, 51, 51 without the first-weight
 # rule, 45, 47, 50 with it; from the point itself, 67.
 PULL_BACK = 1.5
+# Phase II's bound t on the torques starts this share above the largest torque at phase I's
+# point. Phase II Newton steps per grasp of the orientation slice (full actuation; soft
+# fingers, gamma 0.05) with 0.001: 35, 36; 0.01: 32, 32; 0.03: 30, 30; 0.05: 30, 30. Nearer
+# the largest torque, those torques' constraints are nearly active and the start is far from
+# the central path.
+START_SLACK = 0.03
 
 
 def solve_general(problem: GraspProblem) -> StaticsResult:
@@ -206,8 +212,7 @@ def _phase_two(y, cone, cables, torques, limit, rows):
         cone_offset,
     )
     largest = np.abs(torque_offset + np.einsum("nad,nd->na", torque_matrix, y)).max(axis=1)
-    slack = 1e-3 * np.maximum(largest, 1e-3)
-    start_t = largest + slack
+    start_t = largest + START_SLACK * np.maximum(largest, 1e-3)
     if limit is not None:
         start_t = np.minimum(start_t, 0.5 * (largest + limit[rows]))
     z, _ = barrier.minimise(program, np.c_[y, start_t], centred_start=True)

@@ -2,7 +2,8 @@
 
 ``A x = b`` with ``A (N, r, q)``, ``r <= q``: a compiled Householder QR of ``A^T`` per grasp
 gives ``x = x0 + N y`` with ``N (N, q, q - r)`` orthonormal, and a bound on cond_2(A). LAPACK's
-batched SVD costs about 70 us for a 15 x 18 matrix here; this loop about 3 us.
+batched SVD costs about 70 us for a 15 x 18 matrix here; this loop about 11 us (one thread,
+the full-actuation grasps of the orientation slice).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ def _householder(m, vs):  # noqa: D103
     # QR of m (q, r) in place: R in its upper triangle, the reflectors' unit vectors in vs
     # (r, q); False if a column is zero
     q, r = m.shape
+    dots = np.empty(r)
     for j in range(r):
         norm = 0.0
         for i in range(j, q):
@@ -36,12 +38,17 @@ def _householder(m, vs):  # noqa: D103
         vnorm = np.sqrt(vnorm)
         for i in range(j, q):
             vs[j, i] /= vnorm
-        for c in range(j, r):
-            dot = 0.0
-            for i in range(j, q):
-                dot += vs[j, i] * m[i, c]
-            for i in range(j, q):
-                m[i, c] -= 2.0 * vs[j, i] * dot
+        # the reflector on columns j.. at once: rows outer, columns inner (contiguous, and
+        # the columns' sums independent of one another)
+        dots[j:] = 0.0
+        for i in range(j, q):
+            v = vs[j, i]
+            for c in range(j, r):
+                dots[c] += v * m[i, c]
+        for i in range(j, q):
+            v = 2.0 * vs[j, i]
+            for c in range(j, r):
+                m[i, c] -= v * dots[c]
     return True
 
 
@@ -60,30 +67,38 @@ def _solution_and_null(m, vs, b, x0, null):  # noqa: D103
     block[:, 0] = y
     for c in range(q - r):
         block[r + c, c + 1] = 1.0
+    width = q - r + 1
+    dots = np.empty(width)
     for j in range(r - 1, -1, -1):
-        for c in range(q - r + 1):
-            dot = 0.0
-            for i in range(j, q):
-                dot += vs[j, i] * block[i, c]
-            for i in range(j, q):
-                block[i, c] -= 2.0 * vs[j, i] * dot
+        dots[:] = 0.0
+        for i in range(j, q):
+            v = vs[j, i]
+            for c in range(width):
+                dots[c] += v * block[i, c]
+        for i in range(j, q):
+            v = 2.0 * vs[j, i]
+            for c in range(width):
+                block[i, c] -= v * dots[c]
     x0[:] = block[:, 0]
     null[:, :] = block[:, 1:]
 
 
 @numba.njit(cache=True, nogil=True)
-def _inverse_norm(m, r):  # noqa: D103  |R^-1|_F by back substitution, column by column
+def _inverse_norm(m, r):  # noqa: D103  |R^-1|_F: R X = I by back substitution, row by row
+    inverse = np.zeros((r, r))
+    for i in range(r - 1, -1, -1):
+        inverse[i, i] = 1.0
+        for k in range(i + 1, r):
+            factor = m[i, k]
+            for c in range(k, r):  # row k of X is zero left of its diagonal
+                inverse[i, c] -= factor * inverse[k, c]
+        pivot = 1.0 / m[i, i]
+        for c in range(i, r):
+            inverse[i, c] *= pivot
     total = 0.0
-    column = np.zeros(r)
-    for c in range(r):
-        for i in range(r - 1, -1, -1):
-            value = 1.0 if i == c else 0.0
-            for k in range(i + 1, r):
-                value -= m[i, k] * column[k]
-            column[i] = value / m[i, i]
-        for i in range(r):
-            total += column[i] * column[i]
-            column[i] = 0.0
+    for i in range(r):
+        for c in range(i, r):
+            total += inverse[i, c] * inverse[i, c]
     return np.sqrt(total)
 
 
