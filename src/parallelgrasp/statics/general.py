@@ -116,6 +116,8 @@ def _feasible_points(
     y = np.zeros((batch, d))
     rows = np.flatnonzero(found)
     if rows.size:
+        if rows.size == batch:  # every grasp (full actuation, mostly): views, not copies
+            rows = slice(None)
         start = _pulled_back(program.take(rows), z[rows, :d])
         y[rows] = _phase_two(start, cone, cables, torques, limit, rows)
     return found, y
@@ -146,46 +148,34 @@ def _strictly_feasible(problem, x0, null, scale) -> np.ndarray:
     return _phase_one_solve(*_pieces(problem, x0, null, scale))[0]
 
 
-def _stack_linear(pieces: list[tuple[np.ndarray, np.ndarray]], batch: int, d: int):
-    offsets = [p[0] for p in pieces]
-    matrices = [p[1] for p in pieces]
-    return (
-        np.concatenate(matrices, axis=1) if matrices else np.zeros((batch, 0, d)),
-        np.concatenate(offsets, axis=1) if offsets else np.zeros((batch, 0)),
-    )
-
-
 def _phase_one(cone, cables, torques, limit):
     """Min s: every constraint relaxed by s; z = (y, s), started at y = 0."""
     cone_offset, cone_matrix = cone
     batch, n, q, d = cone_matrix.shape
     bound = SEARCH_BOUND if limit is None else np.minimum(SEARCH_BOUND, limit)[:, None]
-    normal = (cone_offset[..., 0], cone_matrix[..., 0, :])  # mu f_n
-    linear = [
-        cables,
-        (bound - torques[0], -torques[1]),
-        (bound + torques[0], torques[1]),
-        (SEARCH_BOUND - normal[0], -normal[1]),
-    ]
-    matrix, offset = _stack_linear(linear, batch, d)
-    violation = np.concatenate(
-        [
-            np.linalg.norm(cone_offset[..., 1:], axis=2) - cone_offset[..., 0],
-            -offset,
-        ],
-        axis=1,
-    ).max(axis=1)
-    relax = np.zeros((q, 1))
-    relax[0] = 1.0
-    program = barrier.ConeProgram(
-        np.concatenate([matrix, np.ones(matrix.shape[:2] + (1,))], axis=2),
-        offset,
-        np.concatenate([cone_matrix, np.broadcast_to(relax, (batch, n, q, 1))], axis=3),
-        cone_offset,
+    pulls, count = cables[0].shape[1], torques[0].shape[1]
+    # rows, each relaxed by s: cables pull, |torque| <= bound, mu f_n <= SEARCH_BOUND
+    linear = np.empty((batch, pulls + 2 * count + n, d + 1))
+    offset = np.empty(linear.shape[:2])
+    linear[:, :pulls, :d], offset[:, :pulls] = cables[1], cables[0]
+    below, above = slice(pulls, pulls + count), slice(pulls + count, pulls + 2 * count)
+    linear[:, below, :d], offset[:, below] = -torques[1], bound - torques[0]
+    linear[:, above, :d], offset[:, above] = torques[1], bound + torques[0]
+    linear[:, pulls + 2 * count :, :d] = -cone_matrix[..., 0, :]
+    offset[:, pulls + 2 * count :] = SEARCH_BOUND - cone_offset[..., 0]
+    linear[..., d] = 1.0
+    cones = np.zeros((batch, n, q, d + 1))
+    cones[..., :d] = cone_matrix
+    cones[:, :, 0, d] = 1.0
+    violation = np.maximum(
+        (np.linalg.norm(cone_offset[..., 1:], axis=2) - cone_offset[..., 0]).max(
+            axis=1, initial=-np.inf
+        ),
+        (-offset).max(axis=1, initial=-np.inf),
     )
     start = np.zeros((batch, d + 1))
     start[:, -1] = np.maximum(violation, 0.0) + 1.0
-    return program, start
+    return barrier.ConeProgram(linear, offset, cones, cone_offset), start
 
 
 def _phase_two(y, cone, cables, torques, limit, rows):
@@ -193,24 +183,20 @@ def _phase_two(y, cone, cables, torques, limit, rows):
     cone_offset, cone_matrix = (part[rows] for part in cone)
     batch, n, q, d = cone_matrix.shape
     torque_offset, torque_matrix = (part[rows] for part in torques)
-    zeros = np.zeros(cone_matrix.shape[:3] + (1,))
-    ones = np.ones(torque_offset.shape + (1,))
-    linear_matrix = [np.concatenate([cables[1][rows], np.zeros(cables[0][rows].shape + (1,))], 2)]
-    linear_offset = [cables[0][rows]]
-    linear_matrix += [np.concatenate([-torque_matrix, ones], 2)]
-    linear_matrix += [np.concatenate([torque_matrix, ones], 2)]
-    linear_offset += [-torque_offset, torque_offset]
+    pulls, count = cables[0].shape[1], torque_offset.shape[1]
+    # rows: cables pull, t - torque >= 0, t + torque >= 0 and, with a limit, limit - t >= 0
+    linear = np.zeros((batch, pulls + 2 * count + (limit is not None), d + 1))
+    offset = np.empty(linear.shape[:2])
+    linear[:, :pulls, :d], offset[:, :pulls] = cables[1][rows], cables[0][rows]
+    below, above = slice(pulls, pulls + count), slice(pulls + count, pulls + 2 * count)
+    linear[:, below, :d], offset[:, below] = -torque_matrix, -torque_offset
+    linear[:, above, :d], offset[:, above] = torque_matrix, torque_offset
+    linear[:, pulls : pulls + 2 * count, d] = 1.0
     if limit is not None:
-        row = np.zeros((batch, 1, d + 1))
-        row[..., -1] = -1.0
-        linear_matrix.append(row)
-        linear_offset.append(limit[rows, None])
-    program = barrier.ConeProgram(
-        np.concatenate(linear_matrix, axis=1),
-        np.concatenate(linear_offset, axis=1),
-        np.concatenate([cone_matrix, zeros], axis=3),
-        cone_offset,
-    )
+        linear[:, -1, d], offset[:, -1] = -1.0, limit[rows]
+    cones = np.zeros((batch, n, q, d + 1))
+    cones[..., :d] = cone_matrix
+    program = barrier.ConeProgram(linear, offset, cones, cone_offset)
     largest = np.abs(torque_offset + np.einsum("nad,nd->na", torque_matrix, y)).max(axis=1)
     start_t = largest + START_SLACK * np.maximum(largest, 1e-3)
     if limit is not None:
