@@ -9,7 +9,8 @@ second (by CPU time, which other processes on the machine disturb less), best of
 """
 
 import argparse
-import time
+
+from timing import best_times
 
 from parallelgrasp import load_hand, make_slice, map_workspace
 from parallelgrasp.workspace import reachable_grasps
@@ -18,16 +19,6 @@ from parallelgrasp.workspace import reachable_grasps
 # about 9,000 poses/s on the Pinocchio path against 110,000 in closed form. The machine's
 # load changes both rates, so the closed form run beside it is the yardstick.
 REFERENCE_RATIO = 110_000 / 9_000
-
-
-def timed(function, repeat):
-    best = None
-    for _ in range(repeat):
-        wall, cpu = time.perf_counter(), time.process_time()
-        result = function()
-        run = (time.perf_counter() - wall, time.process_time() - cpu, result)
-        best = run if best is None or run[1] < best[1] else best
-    return best
 
 
 def cold_map(hand, workspace_slice):
@@ -54,18 +45,27 @@ def main() -> None:
         ]
         if name is None:
             runs.insert(0, ("closed form", lambda h=hand, s=s: map_workspace(h, s)))
-        rates = {}
+        times = {}
         for label, function in runs:
-            wall, cpu, result = timed(function, args.repeat)
+            wall, cpu, result = best_times(function, args.repeat)
             count = workspace_slice.sample_count
-            rates[label] = count / cpu
-            print(f"{name or 'paper':10s} {label:24s} {count:7d} {result.kinematic_count:9d} "
-                  f"{wall:7.2f} {cpu:7.2f} {count / cpu:9.0f} {result.feasible_percent:10.2f}")
+            times[label] = wall, cpu
+            print(
+                f"{name or 'paper':10s} {label:24s} {count:7d} {result.kinematic_count:9d} "
+                f"{wall:7.2f} {cpu:7.2f} {count / cpu:9.0f} {result.feasible_percent:10.2f}"
+            )
         if name is None:
-            ratio = rates["closed form"] / rates["pinocchio, warm start"]
-            print(f"{'':10s} the Pinocchio path takes {ratio:.1f}x the closed form's time "
-                  f"(before: 110,000 / 9,000 = {REFERENCE_RATIO:.1f}x: "
-                  f"{REFERENCE_RATIO / ratio:.1f}x faster against the same yardstick)")
+            (wall, cpu), (closed_wall, closed_cpu) = (
+                times["pinocchio, warm start"],
+                times["closed form"],
+            )
+            ratio = cpu / closed_cpu
+            print(
+                f"{'':10s} the Pinocchio path takes {ratio:.1f}x the closed form's CPU time, "
+                f"{wall / closed_wall:.1f}x its wall time (before: 110,000 / 9,000 = "
+                f"{REFERENCE_RATIO:.1f}x: {REFERENCE_RATIO / ratio:.1f}x faster by CPU time "
+                "against the same yardstick)"
+            )
 
 
 if __name__ == "__main__":
