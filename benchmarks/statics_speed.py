@@ -33,9 +33,15 @@ def main() -> None:
     _, grasps = reachable_grasps(hand, make_slice(hand, "orientation", args.resolution).poses)
 
     def solve(options, rows=slice(None)):
-        return solve_statics(hand, grasps.joint_angles[rows], grasps.screws[rows],
-                             grasps.positions[rows], grasps.contact_points[rows],
-                             jacobians=grasps.jacobians[rows], **options)
+        return solve_statics(
+            hand,
+            grasps.joint_angles[rows],
+            grasps.screws[rows],
+            grasps.positions[rows],
+            grasps.contact_points[rows],
+            jacobians=grasps.jacobians[rows],
+            **options,
+        )
 
     print(f"{len(grasps.indices)} reachable grasps of the {args.resolution}^2 orientation slice")
     print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at start")
@@ -52,9 +58,11 @@ def main() -> None:
         best = min(times)
         baseline = baseline or best
         share = 100 * result.feasible.sum() / len(grasps.indices)
-        print(f"{label:48s} {best:8.2f} {min(cpu):7.2f} {len(grasps.indices) / best:10.0f} "
-              f"{share:10.2f}"
-              f"   x{best / baseline:.1f} the square path")
+        print(
+            f"{label:48s} {best:8.2f} {min(cpu):7.2f} {len(grasps.indices) / best:10.0f} "
+            f"{share:10.2f}"
+            f"   x{best / baseline:.1f} the square path"
+        )
 
 
 if __name__ == "__main__":

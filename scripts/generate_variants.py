@@ -29,8 +29,10 @@ def main(out_dir: str = "variants") -> None:
         load_with_yourdfpy(urdf)  # a second parser must accept it too
         hand = load_urdf(urdf, name)
         result = map_workspace(hand, make_slice(hand, "orientation", resolution=61))
-        print(f"{name:13s} {hand.finger_count} fingers  kinematic {result.kinematic_count:5d}  "
-              f"feasible {result.feasible_percent:6.2f} %  -> {out / (name + '.urdf')}")
+        print(
+            f"{name:13s} {hand.finger_count} fingers  kinematic {result.kinematic_count:5d}  "
+            f"feasible {result.feasible_percent:6.2f} %  -> {out / (name + '.urdf')}"
+        )
 
 
 if __name__ == "__main__":
