@@ -6,6 +6,7 @@ These work for any hand whose fingers are serial chains of one-degree-of-freedom
 from __future__ import annotations
 
 import functools
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -111,10 +112,11 @@ def fingertip_jacobians(
     rows = 6 if angular else 3
     jacobians = np.zeros((batch, n, rows, s))  # a shorter finger's extra columns stay zero
     tips = np.full((batch, n, 3), np.nan) if with_tips else None
+    active = np.ones((batch, n), dtype=bool) if active is None else np.asarray(active, dtype=bool)
     chains = zip(finger_chains(hand), hand.finger_columns, strict=True)
     for k, (chain, columns) in enumerate(chains):
-        todo = np.arange(batch) if active is None else np.flatnonzero(np.asarray(active)[:, k])
-        jacobians[np.setdiff1d(np.arange(batch), todo), k, :, : len(columns)] = np.nan
+        todo = np.flatnonzero(active[:, k])
+        jacobians[~active[:, k], k, :, : len(columns)] = np.nan
         if not todo.size:
             continue
         found, found_tips = _chain_jacobians(chain, joint_angles[todo][:, columns], with_tips)
@@ -131,19 +133,24 @@ def _chain_jacobians(
     import pinocchio as pin
 
     model, data, frame = chain.model, chain.data, chain.tip
-    jacobian, place, world = (
-        pin.computeFrameJacobian,
-        pin.updateFramePlacement,
-        pin.LOCAL_WORLD_ALIGNED,
-    )
+    world = pin.LOCAL_WORLD_ALIGNED
+    if not with_tips:  # the IK's many calls: map keeps the Python loop to one C call a pose
+        found = map(
+            pin.computeFrameJacobian, *_repeated(model, data), angles, *_repeated(frame, world)
+        )
+        return np.array(list(found)).reshape(len(angles), 6, angles.shape[1]), None
     found = np.empty((len(angles), 6, angles.shape[1]))
-    tips = np.empty((len(angles), 3)) if with_tips else None
+    tips = np.empty((len(angles), 3))
     for i, q in enumerate(angles):
         # computeFrameJacobian runs the forward kinematics that the placement reads.
-        found[i] = jacobian(model, data, q, frame, world)
-        if with_tips:
-            tips[i] = place(model, data, frame).translation
+        found[i] = pin.computeFrameJacobian(model, data, q, frame, world)
+        tips[i] = pin.updateFramePlacement(model, data, frame).translation
     return found, tips
+
+
+def _repeated(*values: object) -> tuple[itertools.repeat, ...]:
+    """Each value repeated without end, for ``map`` over a batch."""
+    return tuple(itertools.repeat(value) for value in values)
 
 
 @functools.lru_cache(maxsize=32)
