@@ -5,7 +5,13 @@ import pytest
 
 from parallelgrasp.errors import InvalidInput
 from parallelgrasp.kinematics import fingertip_jacobians, inverse_kinematics
-from parallelgrasp.screws import screw_jacobian, screws_from_jacobians
+from parallelgrasp.screws import (
+    SINGULAR_CONDITION,
+    finger_forces,
+    screw_jacobian,
+    screws_from_jacobians,
+)
+from parallelgrasp.workspace import make_slice, reachable_grasps
 
 from .builders import paper_hand, variant_hand, workspace_poses
 
@@ -118,6 +124,67 @@ def test_nearly_straight_finger_is_not_singular_but_has_large_forces():
     assert np.abs(pinocchio[0, :3, 1:3]).max() > 1e5  # 1 / (l d sin theta_3)
     # Relative agreement: the inversion's condition number is ~1e6 here.
     np.testing.assert_allclose(pinocchio, closed, rtol=1e-6, atol=1e-6)
+
+
+def numpy_finger_forces(jacobians):
+    """The reference of :func:`finger_forces`: numpy's SVD condition number and LU inverse."""
+    singular = np.linalg.cond(jacobians) > SINGULAR_CONDITION
+    safe = np.where(singular[..., None, None], np.eye(3), jacobians)
+    return np.where(singular[..., None, None], np.nan, np.linalg.inv(safe)), singular
+
+
+def assert_forces_match_numpy(jacobians):
+    forces, singular = finger_forces(jacobians)
+    expected, expected_singular = numpy_finger_forces(jacobians)
+    np.testing.assert_array_equal(singular, expected_singular)
+    assert np.isnan(forces[singular]).all()
+    regular = ~singular
+    condition = np.linalg.cond(jacobians[regular])
+    size = np.linalg.norm(expected[regular], 2, axis=(-2, -1))
+    # The compiled inverse is within (1e-12 + ~9 eps cond_2) |J^-1|_2 of J^-1 (its residual
+    # bound, see screws._RESIDUAL) or is numpy's own; numpy's LU inverse is within a few
+    # eps cond_2 |J^-1|_2 of it. 32 eps covers both constants.
+    tolerance = (1e-12 + 32 * np.finfo(float).eps * condition) * size
+    error = np.abs(forces[regular] - expected[regular]).max(axis=(-2, -1))
+    assert np.all(error <= tolerance)
+    return singular, condition
+
+
+def test_compiled_finger_forces_match_numpy_on_grasps_and_straightened_fingers():
+    hand = paper_hand()
+    _, grasps = reachable_grasps(hand, make_slice(hand, "orientation", 31).poses, "pinocchio")
+    # The same grasps with every finger straightened toward theta_3 = 0: cond_2 grows like
+    # 1 / theta_3, from the grasps' own (below 1e3) across SINGULAR_CONDITION.
+    rng = np.random.default_rng(7)
+    straightened = grasps.joint_angles.copy()
+    theta3 = 10.0 ** rng.uniform(-14.0, -1.0, straightened[:, 2::3].shape)
+    theta3[::17] = 0.0
+    straightened[:, 2::3] = theta3
+    jacobians = np.concatenate(
+        [grasps.jacobians[:, :, :3], fingertip_jacobians(hand, straightened)[0]]
+    )
+    singular, condition = assert_forces_match_numpy(jacobians)
+    assert singular.sum() > 100 and (condition > 1e8).sum() > 100  # both sides well sampled
+
+
+def test_compiled_finger_forces_match_numpy_on_nearly_rank_one_matrices():
+    # Two small singular values: an adjugate inverse loses accuracy, which its residual shows.
+    rng = np.random.default_rng(11)
+    count = 4000
+    u = np.linalg.qr(rng.normal(size=(count, 3, 3)))[0]
+    v = np.linalg.qr(rng.normal(size=(count, 3, 3)))[0]
+    values = np.sort(10.0 ** rng.uniform(-12.0, 0.0, (count, 3)), axis=1)[:, ::-1]
+    values[:, 0] = 1.0
+    singular, _ = assert_forces_match_numpy((u * values[:, None, :]) @ v)
+    assert 0 < singular.sum() < count
+
+
+def test_finger_forces_of_a_nan_jacobian_are_nan_and_not_singular():
+    jacobians = np.stack([np.eye(3), np.full((3, 3), np.nan)])[None]
+    forces, singular = finger_forces(jacobians)
+    np.testing.assert_array_equal(singular, [[False, False]])
+    np.testing.assert_array_equal(forces[0, 0], np.eye(3))
+    assert np.isnan(forces[0, 1]).all()
 
 
 def test_bad_arguments_are_rejected():

@@ -8,6 +8,7 @@ torque at its joint j, moments about the palm origin. ``f_kj`` is the j-th colum
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .errors import InvalidInput
@@ -21,6 +22,66 @@ from .kinematics import (
 from .model import HandModel
 
 SINGULAR_CONDITION = 1e10  # cond(J_k) above this: the finger is singular (theta_3 = 0, w = 0)
+# An inverse X of J with |J X - I|_F <= delta is within delta |J^-1|_2 of J^-1
+# (X - J^-1 = J^-1 (J X - I)), and cond_2(J) <= |J|_F |X|_F / (1 - delta). Computing J X
+# rounds by at most about 3e-16 |J|_F |X|_F, which the 1e-4 margin below covers.
+_RESIDUAL = 1e-12
+_SURELY_REGULAR = SINGULAR_CONDITION * (1.0 - 1e-4)
+
+
+@numba.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
+def _adjugate_inverses(jacobians, residual, limit, inverses, settled):  # noqa: D103
+    # (M, 3, 3) -> inverses adj(J) / det(J) and settled (M,): |J X - I|_F <= residual and
+    # |J|_F |X|_F <= limit (both False where not finite)
+    for m in numba.prange(len(jacobians)):
+        a, inverse = jacobians[m], inverses[m]
+        for row in range(3):
+            for col in range(3):  # the cofactor of a[col, row], cyclic indices carry its sign
+                r0, r1, c0, c1 = (col + 1) % 3, (col + 2) % 3, (row + 1) % 3, (row + 2) % 3
+                inverse[row, col] = a[r0, c0] * a[r1, c1] - a[r0, c1] * a[r1, c0]
+        det = a[0, 0] * inverse[0, 0] + a[0, 1] * inverse[1, 0] + a[0, 2] * inverse[2, 0]
+        norm, inverse_norm = 0.0, 0.0
+        for row in range(3):
+            for col in range(3):
+                inverse[row, col] /= det
+                norm += a[row, col] * a[row, col]
+                inverse_norm += inverse[row, col] * inverse[row, col]
+        error = 0.0
+        for row in range(3):
+            for col in range(3):
+                product = -1.0 if row == col else 0.0
+                for k in range(3):
+                    product += a[row, k] * inverse[k, col]
+                error += product * product
+        settled[m] = np.sqrt(error) <= residual and np.sqrt(norm * inverse_norm) <= limit
+
+
+def finger_forces(jacobians: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``J_k^-1`` of square fingertip Jacobians ``(N, n, 3, 3)``, NaN for a singular finger.
+
+    Row j of ``J_k^-1`` is column j of ``J_k^-T``: the force ``f_kj`` of a unit torque at
+    joint j. A finger is singular where cond_2(J_k) > :data:`SINGULAR_CONDITION`. Compiled:
+    the inverse is the adjugate over the determinant, kept where its residual proves it
+    accurate and the finger regular (see ``_RESIDUAL``), which settles nearly every finger;
+    the others (near-singular ones) take numpy's SVD condition number and LU inverse. A
+    Jacobian with NaN entries gives NaN forces and is not flagged.
+
+    Returns:
+        Forces ``(N, n, 3, 3)``, palm axes (row j: joint j), and singular ``(N, n)``.
+    """
+    flat = np.ascontiguousarray(jacobians, dtype=float).reshape(-1, 3, 3)
+    inverses = np.empty_like(flat)
+    settled = np.ones(len(flat), dtype=bool)
+    if len(flat):
+        _adjugate_inverses(flat, _RESIDUAL, _SURELY_REGULAR, inverses, settled)
+    singular = np.zeros(len(flat), dtype=bool)
+    rest = np.flatnonzero(~settled & np.isfinite(flat).all(axis=(1, 2)))
+    if rest.size:
+        singular[rest] = np.linalg.cond(flat[rest]) > SINGULAR_CONDITION
+        safe = np.where(singular[rest, None, None], np.eye(3), flat[rest])
+        inverses[rest] = np.linalg.inv(safe)
+    inverses[singular] = np.nan
+    return inverses.reshape(jacobians.shape), singular.reshape(jacobians.shape[:-2])
 
 
 def _assemble(forces: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -44,10 +105,7 @@ def screws_from_jacobians(
             "jacobians",
             f"a square fingertip Jacobian needs 3 joints per finger, got {jacobians.shape[-1]}",
         )
-    singular = np.linalg.cond(jacobians) > SINGULAR_CONDITION  # (N, n)
-    safe = np.where(singular[..., None, None], np.eye(3), jacobians)
-    forces = np.linalg.inv(safe)  # row j of J^-1 is column j of J^-T: f_kj
-    forces = np.where(singular[..., None, None], np.nan, forces)
+    forces, singular = finger_forces(jacobians)
     return _assemble(forces, points), singular.any(axis=1)
 
 
