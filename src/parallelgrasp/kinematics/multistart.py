@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ..errors import ModelError
@@ -131,31 +132,31 @@ def _ranked_starts(
     """Newton seeds from the ``per_box`` nearest samples of every half-box, nearest first.
 
     Only the fingers of ``wanted`` ``(N, n)`` are looked up (the others get no plausible seed).
+    The KD-trees are queried on numba's threads, which the IK's kernels use too.
 
     Returns:
-        Seeds ``(N, n, A, s)`` and ``(N, n, A)`` whether each may lead to a solution (its
-        half-box's nearest sample is within the Lipschitz bound).
+        ``(N, n, A)`` the seeds' rows of ``table.angles`` and whether each may lead to a
+        solution (its half-box's nearest sample is within the Lipschitz bound).
     """
     batch, n = contacts.shape[:2]
-    boxes, s = len(table.trees[0]), table.angles.shape[-1]
-    distance = np.empty((batch, n, boxes * per_box))
-    starts = np.empty((batch, n, boxes * per_box, s))
-    distance.fill(np.inf)
-    starts.fill(0.0)
+    boxes = len(table.trees[0])
+    distance = np.full((batch, n, boxes * per_box), np.inf)
+    samples = np.zeros((batch, n, boxes * per_box), dtype=np.intp)
+    workers = numba.get_num_threads()
     for k in range(n):
         rows = np.arange(batch) if wanted is None else np.flatnonzero(wanted[:, k])
         if not rows.size:
             continue
         for b in range(boxes):
-            near, nearest = table.trees[k][b].query(contacts[rows, k], k=per_box)
+            near, nearest = table.trees[k][b].query(contacts[rows, k], k=per_box, workers=workers)
             columns = slice(b * per_box, (b + 1) * per_box)
             distance[rows, k, columns] = near.reshape(rows.size, per_box)
-            members = np.flatnonzero(table.half_box == b)[nearest.reshape(rows.size, per_box)]
-            starts[rows, k, columns] = table.angles[members, k]
+            members = np.flatnonzero(table.half_box == b)
+            samples[rows, k, columns] = members[nearest.reshape(rows.size, per_box)]
     order = np.argsort(distance, axis=2)
     distance = np.take_along_axis(distance, order, axis=2)
-    starts = np.take_along_axis(starts, order[..., None], axis=2)
-    return starts, distance <= table.bound[:, None]
+    samples = np.take_along_axis(samples, order, axis=2)
+    return samples, distance <= table.bound[:, None]
 
 
 def _attempts(
@@ -176,18 +177,20 @@ def _attempts(
         finger turned by a half turn reaches nearly the same points: the nearest samples
         may lie on the wrong side and seed a twin solution outside the box, or none.
     """
-    starts, plausible = _ranked_starts(table, contacts, per_box, wanted)
-    batch, n, attempts, s = starts.shape
+    samples, plausible = _ranked_starts(table, contacts, per_box, wanted)
+    batch, n, attempts = samples.shape
+    fingers = np.arange(n)
     solved = np.zeros((batch, n), dtype=bool)
     near_axis = np.zeros((batch, n), dtype=bool)
-    angles = starts[:, :, 0].copy()
+    angles = np.where(wanted[..., None], table.angles[samples[:, :, 0], fingers], 0.0)
     for attempt in range(attempts):
         todo = wanted & ~solved & plausible[:, :, attempt]
         rows = np.flatnonzero(todo.any(axis=1))
         if rows.size == 0:
             break
+        starts = table.angles[samples[rows, :, attempt], fingers]  # (R, n, s)
         found, converged, lever = newton(
-            hand, contacts[rows], starts[rows, :, attempt], todo[rows], tolerance, max_iterations
+            hand, contacts[rows], starts, todo[rows], tolerance, max_iterations
         )
         found, inside = into_box(found, table)
         accept = todo[rows] & converged & inside.all(axis=-1)
