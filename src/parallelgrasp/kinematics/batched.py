@@ -29,79 +29,84 @@ class ChainArrays:
     revolute: np.ndarray
 
 
-@numba.njit(cache=True, nogil=True)
-def _rotate(rotation, matrix, out):  # noqa: D103  out = rotation @ matrix, 3 x 3
-    for row in range(3):
-        for col in range(3):
-            out[row, col] = (
-                rotation[row, 0] * matrix[0, col]
-                + rotation[row, 1] * matrix[1, col]
-                + rotation[row, 2] * matrix[2, col]
-            )
+# Rotations are 9-tuples, row-major: the chain stays in registers (no scratch matrices).
 
 
 @numba.njit(cache=True, nogil=True)
-def _rodrigues(axis, angle, out):  # noqa: D103  I + sin [a]x + (1 - cos)(a a^T - I)
+def _apply(r, x, y, z):  # noqa: D103  r @ (x, y, z)
+    return (
+        r[0] * x + r[1] * y + r[2] * z,
+        r[3] * x + r[4] * y + r[5] * z,
+        r[6] * x + r[7] * y + r[8] * z,
+    )
+
+
+@numba.njit(cache=True, nogil=True)
+def _compose(r, m):  # noqa: D103  r @ m
+    return (
+        r[0] * m[0] + r[1] * m[3] + r[2] * m[6],
+        r[0] * m[1] + r[1] * m[4] + r[2] * m[7],
+        r[0] * m[2] + r[1] * m[5] + r[2] * m[8],
+        r[3] * m[0] + r[4] * m[3] + r[5] * m[6],
+        r[3] * m[1] + r[4] * m[4] + r[5] * m[7],
+        r[3] * m[2] + r[4] * m[5] + r[5] * m[8],
+        r[6] * m[0] + r[7] * m[3] + r[8] * m[6],
+        r[6] * m[1] + r[7] * m[4] + r[8] * m[7],
+        r[6] * m[2] + r[7] * m[5] + r[8] * m[8],
+    )
+
+
+@numba.njit(cache=True, nogil=True)
+def _block(frame):  # noqa: D103  the rotation of a 4 x 4 placement
+    return (
+        frame[0, 0], frame[0, 1], frame[0, 2],
+        frame[1, 0], frame[1, 1], frame[1, 2],
+        frame[2, 0], frame[2, 1], frame[2, 2],
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, nogil=True)
+def _rodrigues(x, y, z, angle):  # noqa: D103  I + sin [a]x + (1 - cos)(a a^T - I), a = (x, y, z)
     sine, versine = np.sin(angle), 1.0 - np.cos(angle)
-    for row in range(3):
-        for col in range(3):
-            identity = 1.0 if row == col else 0.0
-            out[row, col] = identity + versine * (axis[row] * axis[col] - identity)
-    out[0, 1] -= sine * axis[2]
-    out[0, 2] += sine * axis[1]
-    out[1, 0] += sine * axis[2]
-    out[1, 2] -= sine * axis[0]
-    out[2, 0] -= sine * axis[1]
-    out[2, 1] += sine * axis[0]
+    return (
+        1.0 + versine * (x * x - 1.0), versine * (x * y) - sine * z, versine * (x * z) + sine * y,
+        versine * (y * x) + sine * z, 1.0 + versine * (y * y - 1.0), versine * (y * z) - sine * x,
+        versine * (z * x) - sine * y, versine * (z * y) + sine * x, 1.0 + versine * (z * z - 1.0),
+    )  # fmt: skip
 
 
 @numba.njit(cache=True, nogil=True)
 def _chain_one(placements, axes, revolute, angles, jacobian, tip, work):  # noqa: D103
     # one finger: placements (s + 1, 4, 4), axes (s, 3), angles (s,); fills (3, s) and (3,);
-    # work (2 s + 10, 3) scratch: rotation, its product, a joint's turn, origins, directions
+    # work (2 s, 3) scratch: each joint's origin, then its axis, palm frame
     s = len(angles)
-    rotation, scratch, turn = work[0:3], work[3:6], work[6:9]
-    origins, directions = work[10 : 10 + s], work[10 + s : 10 + 2 * s]
-    position = tip
-    rotation[:] = 0.0
-    for row in range(3):
-        rotation[row, row] = 1.0
-        position[row] = 0.0
+    rotation = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    px, py, pz = 0.0, 0.0, 0.0
     for j in range(s + 1):
         frame = placements[j]
-        for row in range(3):
-            position[row] += (
-                rotation[row, 0] * frame[0, 3]
-                + rotation[row, 1] * frame[1, 3]
-                + rotation[row, 2] * frame[2, 3]
-            )
-        _rotate(rotation, frame, scratch)
-        rotation, scratch = scratch, rotation
+        dx, dy, dz = _apply(rotation, frame[0, 3], frame[1, 3], frame[2, 3])
+        px, py, pz = px + dx, py + dy, pz + dz
+        rotation = _compose(rotation, _block(frame))
         if j == s:
             break
-        for row in range(3):
-            origins[j, row] = position[row]
-            directions[j, row] = (
-                rotation[row, 0] * axes[j, 0]
-                + rotation[row, 1] * axes[j, 1]
-                + rotation[row, 2] * axes[j, 2]
-            )
+        x, y, z = axes[j, 0], axes[j, 1], axes[j, 2]
+        dx, dy, dz = _apply(rotation, x, y, z)
+        work[j, 0], work[j, 1], work[j, 2] = px, py, pz
+        work[s + j, 0], work[s + j, 1], work[s + j, 2] = dx, dy, dz
         if revolute[j]:
-            _rodrigues(axes[j], angles[j], turn)
-            _rotate(rotation, turn, scratch)
-            rotation, scratch = scratch, rotation
+            rotation = _compose(rotation, _rodrigues(x, y, z, angles[j]))
         else:
-            for row in range(3):
-                position[row] += angles[j] * directions[j, row]
+            px, py, pz = px + angles[j] * dx, py + angles[j] * dy, pz + angles[j] * dz
+    tip[0], tip[1], tip[2] = px, py, pz
     for j in range(s):
+        o, c = work[j], work[s + j]
         if revolute[j]:
-            c, o = directions[j], origins[j]
-            jacobian[0, j] = c[1] * (position[2] - o[2]) - c[2] * (position[1] - o[1])
-            jacobian[1, j] = c[2] * (position[0] - o[0]) - c[0] * (position[2] - o[2])
-            jacobian[2, j] = c[0] * (position[1] - o[1]) - c[1] * (position[0] - o[0])
+            jacobian[0, j] = c[1] * (pz - o[2]) - c[2] * (py - o[1])
+            jacobian[1, j] = c[2] * (px - o[0]) - c[0] * (pz - o[2])
+            jacobian[2, j] = c[0] * (py - o[1]) - c[1] * (px - o[0])
         else:
             for row in range(3):
-                jacobian[row, j] = directions[j, row]
+                jacobian[row, j] = c[row]
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
@@ -109,7 +114,7 @@ def _chains(placements, axes, revolute, angles, active, jacobians, tips):  # noq
     batch, n, s = angles.shape
     chunk = 256
     for first in numba.prange((batch + chunk - 1) // chunk):
-        work = np.empty((2 * s + 10, 3))
+        work = np.empty((2 * s, 3))
         for b in range(first * chunk, min(batch, (first + 1) * chunk)):
             for k in range(n):
                 if active[b, k]:
@@ -170,7 +175,7 @@ def _least_squares_step(jacobian, error, step):  # noqa: D103
         det = _triple(c0, c1, c2)
         scale = 1.0
         for column in range(3):
-            scale *= np.sqrt(np.sum(jacobian[:, column] ** 2))
+            scale *= np.sqrt(_squared_norm(jacobian[:, column]))
         if abs(det) > 1e-8 * scale:
             step[0] = _triple(error, c1, c2) / det
             step[1] = _triple(c0, error, c2) / det
@@ -180,10 +185,19 @@ def _least_squares_step(jacobian, error, step):  # noqa: D103
 
 
 @numba.njit(cache=True, nogil=True)
-def _newton_one(placements, axes, revolute, contact, angles, tolerance, iterations, work):  # noqa: D103
-    # Gauss-Newton on one fingertip; angles updated in place; returns (converged, lever)
+def _squared_norm(vector):  # noqa: D103  in index order, as np.sum(vector ** 2), no temporary
+    total = 0.0
+    for value in vector:
+        total += value * value
+    return total
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton_one(placements, axes, revolute, contact, angles, tolerance, iterations, work,
+                jacobian, tip, error, step):  # noqa: D103  # fmt: skip
+    # Gauss-Newton on one fingertip; angles updated in place; returns (converged, lever);
+    # work, jacobian (3, s), tip, error (3,) and step (s,) are scratch
     s = len(angles)
-    jacobian, tip, error, step = np.empty((3, s)), np.empty(3), np.empty(3), np.empty(s)
     best, stalled, lever = np.inf, 0, np.inf
     for _ in range(iterations):
         _chain_one(placements, axes, revolute, angles, jacobian, tip, work)
@@ -199,7 +213,7 @@ def _newton_one(placements, axes, revolute, contact, angles, tolerance, iteratio
         if stalled >= 4:  # the error has not shrunk by 10 % for four steps
             return False, lever
         _least_squares_step(jacobian, error, step)
-        norm = np.sqrt(np.sum(step**2))
+        norm = np.sqrt(_squared_norm(step))
         shrink = min(1.0, 1.0 / max(norm, 1e-300))  # at most 1 rad a step
         for j in range(s):
             angles[j] += shrink * step[j]
@@ -212,13 +226,14 @@ def _newtons(placements, axes, revolute, contacts, angles, solve, tolerance, ite
     batch, n, s = angles.shape
     chunk = 64
     for first in numba.prange((batch + chunk - 1) // chunk):
-        work = np.empty((2 * s + 10, 3))
+        work = np.empty((2 * s, 3))
+        jacobian, tip, error, step = np.empty((3, s)), np.empty(3), np.empty(3), np.empty(s)
         for b in range(first * chunk, min(batch, (first + 1) * chunk)):
             for k in range(n):
                 if solve[b, k]:
                     converged[b, k], levers[b, k] = _newton_one(
                         placements[k], axes[k], revolute[k], contacts[b, k], angles[b, k],
-                        tolerance, iterations, work,
+                        tolerance, iterations, work, jacobian, tip, error, step,
                     )  # fmt: skip
 
 
