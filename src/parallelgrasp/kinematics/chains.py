@@ -129,16 +129,22 @@ def fingertip_jacobians(
 def _chain_jacobians(
     chain: _FingerChain, angles: np.ndarray, with_tips: bool
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """``(N, 6, s)`` one finger's Pinocchio frame Jacobians and ``(N, 3)`` its fingertips."""
+    """``(N, 6, s)`` one finger's Pinocchio frame Jacobians and ``(N, 3)`` its fingertips.
+
+    Without tips the Jacobians are a read-only view of the bytes Pinocchio returned.
+    """
     import pinocchio as pin
 
     model, data, frame = chain.model, chain.data, chain.tip
     world = pin.LOCAL_WORLD_ALIGNED
-    if not with_tips:  # the IK's many calls: map keeps the Python loop to one C call a pose
+    if not with_tips:
+        # The IK's many calls: map keeps the loop in C, and joining the returned (6, s) arrays'
+        # bytes copies them at a third of np.array's cost (an array that is not C-contiguous
+        # would refuse its buffer, never be misread).
         found = map(
             pin.computeFrameJacobian, *_repeated(model, data), angles, *_repeated(frame, world)
         )
-        return np.array(list(found)).reshape(len(angles), 6, angles.shape[1]), None
+        return np.frombuffer(b"".join(found)).reshape(len(angles), 6, angles.shape[1]), None
     found = np.empty((len(angles), 6, angles.shape[1]))
     tips = np.empty((len(angles), 3))
     for i, q in enumerate(angles):
