@@ -10,7 +10,6 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from ..errors import ModelError
@@ -132,7 +131,9 @@ def _ranked_starts(
     """Newton seeds from the ``per_box`` nearest samples of every half-box, nearest first.
 
     Only the fingers of ``wanted`` ``(N, n)`` are looked up (the others get no plausible seed).
-    The KD-trees are queried on numba's threads, which the IK's kernels use too.
+    The KD-trees are queried on one thread: scipy starts its worker threads anew at every
+    query, and the map's cold batches (about 2,000 and 500 poses on the 181^2 slice) ran
+    slower with ``workers=2`` than without.
 
     Returns:
         ``(N, n, A)`` the seeds' rows of ``table.angles`` and whether each may lead to a
@@ -142,13 +143,12 @@ def _ranked_starts(
     boxes = len(table.trees[0])
     distance = np.full((batch, n, boxes * per_box), np.inf)
     samples = np.zeros((batch, n, boxes * per_box), dtype=np.intp)
-    workers = numba.get_num_threads()
     for k in range(n):
         rows = np.arange(batch) if wanted is None else np.flatnonzero(wanted[:, k])
         if not rows.size:
             continue
         for b in range(boxes):
-            near, nearest = table.trees[k][b].query(contacts[rows, k], k=per_box, workers=workers)
+            near, nearest = table.trees[k][b].query(contacts[rows, k], k=per_box)
             columns = slice(b * per_box, (b + 1) * per_box)
             distance[rows, k, columns] = near.reshape(rows.size, per_box)
             members = np.flatnonzero(table.half_box == b)
