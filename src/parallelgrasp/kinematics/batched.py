@@ -275,9 +275,10 @@ def chain_newton(
     return angles, converged, levers
 
 
-@numba.njit(cache=True, nogil=True, parallel=True)
+@numba.njit(cache=True, nogil=True)
 def _steps(jacobians, errors, steps):  # noqa: D103
-    for m in numba.prange(len(errors)):
+    # serial: a wave's steps take about 0.5 ms, less than waking threads on a busy machine
+    for m in range(len(errors)):
         _least_squares_step(jacobians[m], errors[m], steps[m])
 
 
