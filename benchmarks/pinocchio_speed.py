@@ -5,7 +5,9 @@
 For the paper's hand the closed form and the Pinocchio path without warm start run beside the
 default Pinocchio path (IK warm-started from a grid neighbour); the real hands have only the
 Pinocchio path, shown with and without warm start. Prints wall and CPU seconds and poses per
-second (by CPU time, which other processes on the machine disturb less), best of N runs.
+second (by CPU time, which other processes on the machine disturb less), best of N runs after
+a warming map of a 3 x 3 slice, and the paper hand's Pinocchio time over its closed form's
+(CPU and wall) beside the same ratio before the warm starts and compiled chains.
 """
 
 import argparse
