@@ -179,10 +179,10 @@ def test_compiled_finger_forces_match_numpy_on_nearly_rank_one_matrices():
     assert 0 < singular.sum() < count
 
 
-def test_finger_forces_of_a_nan_jacobian_are_nan_and_not_singular():
+def test_finger_forces_of_a_nan_jacobian_are_nan_and_singular():
     jacobians = np.stack([np.eye(3), np.full((3, 3), np.nan)])[None]
     forces, singular = finger_forces(jacobians)
-    np.testing.assert_array_equal(singular, [[False, False]])
+    np.testing.assert_array_equal(singular, [[False, True]])
     np.testing.assert_array_equal(forces[0, 0], np.eye(3))
     assert np.isnan(forces[0, 1]).all()
 

@@ -64,7 +64,7 @@ def finger_forces(jacobians: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     the inverse is the adjugate over the determinant, kept where its residual proves it
     accurate and the finger regular (see ``_RESIDUAL``), which settles nearly every finger;
     the others (near-singular ones) take numpy's SVD condition number and LU inverse. A
-    Jacobian with NaN entries gives NaN forces and is not flagged.
+    Jacobian that is not finite is singular.
 
     Returns:
         Forces ``(N, n, 3, 3)``, palm axes (row j: joint j), and singular ``(N, n)``.
@@ -74,8 +74,9 @@ def finger_forces(jacobians: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     settled = np.ones(len(flat), dtype=bool)
     if len(flat):
         _adjugate_inverses(flat, _RESIDUAL, _SURELY_REGULAR, inverses, settled)
-    singular = np.zeros(len(flat), dtype=bool)
-    rest = np.flatnonzero(~settled & np.isfinite(flat).all(axis=(1, 2)))
+    finite = np.isfinite(flat).all(axis=(1, 2))
+    singular = ~finite
+    rest = np.flatnonzero(~settled & finite)
     if rest.size:
         singular[rest] = np.linalg.cond(flat[rest]) > SINGULAR_CONDITION
         safe = np.where(singular[rest, None, None], np.eye(3), flat[rest])
