@@ -224,7 +224,7 @@ def test_a_sidecar_root_that_is_not_a_link_is_named(tmp_path, g1):
     original = open(g1.source).read()  # package:// URIs: it loads from any folder
     path = tmp_path / "hand.yaml"
     path.write_text(original.replace("root: right_hand_palm_link", "root: no_such_link"))
-    with pytest.raises(ModelError, match="key urdf.root: no link named 'no_such_link'"):
+    with pytest.raises(ModelError, match=r"key urdf\[0\]\.root: no link named 'no_such_link'"):
         load_hand(str(path))
     path.write_text(original.replace("transmission: direct", "transmission: direct\n"
                                      "torque_limit: [1, 2]"))  # fmt: skip

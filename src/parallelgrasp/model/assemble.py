@@ -47,7 +47,7 @@ def _fixed_joint(robot: ET.Element, name: str, parent: str, child: str, xyz, rpy
     _origin(joint, xyz, rpy)
 
 
-def _part_root(part: Part, source: str) -> ET.Element:
+def _part_root(part: Part, source: str, key: str) -> ET.Element:
     """The ``<robot>`` element of one part, every name prefixed."""
     if part.path.name.endswith(".xacro"):
         text = generate_urdf(part.path, part.args)
@@ -58,7 +58,7 @@ def _part_root(part: Part, source: str) -> ET.Element:
     except ET.ParseError as e:
         raise ModelError(str(part.path), f"malformed XML: {e}") from e
     if part.root is not None:
-        root = _subtree(root, part.root, source)
+        root = _subtree(root, part.root, source, f"{key}.root")
     if not part.prefix:
         return root
     for el in root.iter():
@@ -71,13 +71,13 @@ def _part_root(part: Part, source: str) -> ET.Element:
     return root
 
 
-def _subtree(robot: ET.Element, link: str, source: str) -> ET.Element:
+def _subtree(robot: ET.Element, link: str, source: str, key: str) -> ET.Element:
     """The links under ``link`` (itself included), the joints between them, the rest kept.
 
     Transmissions and ``<gazebo>`` elements that name a dropped joint or link are dropped too.
     """
     if link not in {el.get("name") for el in robot.findall("link")}:
-        raise ModelError(source, f"key urdf.root: no link named {link!r} in the URDF")
+        raise ModelError(source, f"key {key}: no link named {link!r} in the URDF")
     below: dict[str, list[ET.Element]] = {}
     for joint in robot.findall("joint"):
         parent = joint.find("parent")
@@ -119,8 +119,8 @@ def assemble_hand_urdf(sidecar: Sidecar) -> ET.Element:
     """The parts mounted together: one ``<robot>``, without palm, object or fingertips."""
     robot = ET.Element("robot", name=sidecar.name)
     part_roots = []
-    for part in sidecar.parts:
-        root = _part_root(part, sidecar.source)
+    for i, part in enumerate(sidecar.parts):  # root is a key of the list form only
+        root = _part_root(part, sidecar.source, f"urdf[{i}]")
         part_roots.append(_root_link(root, str(part.path)))
         robot.extend(list(root))
     mounted = len(sidecar.parts) > 1 or any(any(p.xyz) or any(p.rpy) for p in sidecar.parts)
