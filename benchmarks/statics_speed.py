@@ -1,16 +1,19 @@
 """Speed of the statics solvers on the 181 x 181 orientation slice: square beside conic.
 
-    python benchmarks/statics_speed.py [--repeat N] [--resolution R]
+    python benchmarks/statics_speed.py [--repeat N] [--resolution R] [--threads T]
 
 The grasps (IK, Jacobians, screws) are computed once; each line times one solve of every
 reachable grasp, best of N, after a warm-up that loads the compiled code. Beside the wall time
 it prints the process CPU time (all threads) and the load average: on a machine shared with
-other work the wall time grows, the CPU time much less.
+other work the wall time grows, the CPU time much less. ``--threads 1`` runs the compiled loops
+on one thread: the time when another job holds the other core.
 """
 
 import argparse
 import os
 import time
+
+import numba
 
 from parallelgrasp import load_hand, make_slice
 from parallelgrasp.statics import solve_statics
@@ -28,7 +31,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--resolution", type=int, default=181)
+    parser.add_argument("--threads", type=int, default=numba.config.NUMBA_NUM_THREADS)
     args = parser.parse_args()
+    numba.set_num_threads(args.threads)
     hand = load_hand()
     _, grasps = reachable_grasps(hand, make_slice(hand, "orientation", args.resolution).poses)
 
@@ -44,7 +49,8 @@ def main() -> None:
         )
 
     print(f"{len(grasps.indices)} reachable grasps of the {args.resolution}^2 orientation slice")
-    print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at start")
+    print(f"{os.cpu_count()} CPUs, {args.threads} threads, "
+          f"load average {os.getloadavg()[0]:.2f} at start")  # fmt: skip
     print(f"{'solver':48s} {'seconds':>8s} {'cpu s':>7s} {'grasps/s':>10s} {'feasible %':>10s}")
     baseline = None
     for label, options in CASES:
