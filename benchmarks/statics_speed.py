@@ -14,9 +14,9 @@ import os
 import time
 
 import numba
+import numpy as np
 
 from parallelgrasp import load_hand, make_slice
-from parallelgrasp.statics import solve_statics
 from parallelgrasp.workspace import reachable_grasps
 
 CASES = (
@@ -37,16 +37,9 @@ def main() -> None:
     hand = load_hand()
     _, grasps = reachable_grasps(hand, make_slice(hand, "orientation", args.resolution).poses)
 
-    def solve(options, rows=slice(None)):
-        return solve_statics(
-            hand,
-            grasps.joint_angles[rows],
-            grasps.screws[rows],
-            grasps.positions[rows],
-            grasps.contact_points[rows],
-            jacobians=grasps.jacobians[rows],
-            **options,
-        )
+    def solve(options, count=None):  # the first count grasps, or all
+        chosen = grasps if count is None else grasps.rows(np.arange(count))
+        return chosen.statics(hand, **options)
 
     print(f"{len(grasps.indices)} reachable grasps of the {args.resolution}^2 orientation slice")
     print(f"{os.cpu_count()} CPUs, {args.threads} threads, "
@@ -54,7 +47,7 @@ def main() -> None:
     print(f"{'solver':48s} {'seconds':>8s} {'cpu s':>7s} {'grasps/s':>10s} {'feasible %':>10s}")
     baseline = None
     for label, options in CASES:
-        solve(options, slice(0, 50))  # warm-up: compiled code
+        solve(options, 50)  # warm-up: compiled code
         times, cpu = [], []
         for _ in range(args.repeat):
             start, start_cpu = time.perf_counter(), time.process_time()

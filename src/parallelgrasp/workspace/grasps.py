@@ -18,7 +18,7 @@ from ..kinematics import (
 )
 from ..model import HandModel
 from ..screws import closed_form_screws, finger_jacobians, screws_from_jacobians
-from ..statics import Design, Load, StaticsResult, solve_statics
+from ..statics import PAPER_LOAD, Design, Load, StaticsResult, solve_statics
 from .slices import home_pose
 
 
@@ -45,12 +45,16 @@ class Grasps:
     jacobians: np.ndarray
 
     def statics(
-        self, hand: HandModel, design: Design, load: Load, **options: object
+        self,
+        hand: HandModel,
+        design: Design | None = None,
+        load: Load = PAPER_LOAD,
+        **options: object,
     ) -> StaticsResult:
         """The statics of these grasps, by :func:`parallelgrasp.statics.solve_statics`.
 
-        ``options``: its ``actuation``, ``contact``, ``torsional_friction``,
-        ``torque_limit`` and ``solver``.
+        ``design`` and ``load`` default as there; ``options``: its ``actuation``, ``contact``,
+        ``torsional_friction``, ``torque_limit`` and ``solver``.
         """
         return solve_statics(
             hand,
