@@ -14,7 +14,6 @@ import os
 import time
 
 import numba
-import numpy as np
 
 from parallelgrasp import load_hand, make_slice
 from parallelgrasp.workspace import reachable_grasps
@@ -38,7 +37,7 @@ def main() -> None:
     _, grasps = reachable_grasps(hand, make_slice(hand, "orientation", args.resolution).poses)
 
     def solve(options, count=None):  # the first count grasps, or all
-        chosen = grasps if count is None else grasps.rows(np.arange(count))
+        chosen = grasps if count is None else grasps.rows(slice(0, count))
         return chosen.statics(hand, **options)
 
     print(f"{len(grasps.indices)} reachable grasps of the {args.resolution}^2 orientation slice")

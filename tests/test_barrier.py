@@ -40,6 +40,15 @@ def test_entry_finds_where_a_segment_enters_the_feasible_set():
     assert not _inside(program, outer + (alpha * (1 - 1e-9))[:, None] * (inner - outer)).any()
     # an outer point already inside: the smallest alpha
     assert (barrier.entry(program, inner, inner + 0.1 * radius[:, None]) == 1e-12).all()
+    # from just inside the disc's right edge toward a point beyond its left edge: the segment
+    # goes deeper first and leaves through the far side, at x = cx - rho
+    for depth in (1e-7, 1e-10):
+        near_edge = centre + (radius * (1.0 - depth))[:, None] * np.array([1.0, 0.0])
+        far = rng.uniform(1.5, 40.0, size=500)
+        beyond = centre - (radius * far)[:, None] * np.array([1.0, 0.0])
+        # x(alpha) = cx - far rho + alpha rho (1 - depth + far) = cx - rho
+        exact = (far - 1.0) / (far + 1.0 - depth)
+        np.testing.assert_allclose(barrier.entry(program, near_edge, beyond), exact, rtol=1e-12)
     # the row z0 > cx - rho / 2 cuts the disc: walking left, the row binds first
     cut = barrier.ConeProgram(
         program.linear, (0.5 * radius - centre[:, 0])[:, None], program.cones, program.cone_offset

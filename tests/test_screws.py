@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from parallelgrasp import screws
 from parallelgrasp.errors import InvalidInput
 from parallelgrasp.kinematics import fingertip_jacobians, inverse_kinematics
 from parallelgrasp.screws import (
@@ -177,6 +178,23 @@ def test_compiled_finger_forces_match_numpy_on_nearly_rank_one_matrices():
     values[:, 0] = 1.0
     singular, _ = assert_forces_match_numpy((u * values[:, None, :]) @ v)
     assert 0 < singular.sum() < count
+
+
+def test_the_adjugate_settles_only_fingers_it_proves_regular():
+    # diag(1, 1, sigma): cond_2 = 1 / sigma across SINGULAR_CONDITION; the compiled kernel's
+    # bound |J|_F |X|_F = sqrt(2 + sigma^2) sqrt(2 + sigma^-2) ~ 1.41 / sigma settles the first
+    # alone, the others go to numpy's SVD condition number (and the last two are singular).
+    sigma = np.array([2e-10, 1.1e-10, 0.9e-10, 0.5e-10])
+    jacobians = np.zeros((len(sigma), 3, 3))
+    jacobians[:, 0, 0] = jacobians[:, 1, 1] = 1.0
+    jacobians[:, 2, 2] = sigma
+    singular, _ = assert_forces_match_numpy(jacobians[None])
+    np.testing.assert_array_equal(singular[0], [False, False, True, True])
+    inverses, settled = np.empty_like(jacobians), np.ones(len(sigma), dtype=bool)
+    screws._adjugate_inverses(
+        jacobians, screws._RESIDUAL, screws._SURELY_REGULAR, inverses, settled
+    )
+    np.testing.assert_array_equal(settled, [True, False, False, False])
 
 
 def test_finger_forces_of_a_nan_jacobian_are_nan_and_singular():

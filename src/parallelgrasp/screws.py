@@ -23,8 +23,10 @@ from .model import HandModel
 
 SINGULAR_CONDITION = 1e10  # cond(J_k) above this: the finger is singular (theta_3 = 0, w = 0)
 # An inverse X of J with |J X - I|_F <= delta is within delta |J^-1|_2 of J^-1
-# (X - J^-1 = J^-1 (J X - I)), and cond_2(J) <= |J|_F |X|_F / (1 - delta). Computing J X
-# rounds by at most about 3e-16 |J|_F |X|_F, which the 1e-4 margin below covers.
+# (X - J^-1 = J^-1 (J X - I)), and cond_2(J) <= |J|_F |X|_F / (1 - delta). The residual is
+# computed, so delta is _RESIDUAL plus its rounding, about 3e-16 |J|_F |X|_F: X is within
+# (_RESIDUAL + 3e-16 |J|_F |X|_F) |J^-1|_2 of J^-1, and the 1e-4 margin below covers the
+# rounding in the condition bound.
 _RESIDUAL = 1e-12
 _SURELY_REGULAR = SINGULAR_CONDITION * (1.0 - 1e-4)
 

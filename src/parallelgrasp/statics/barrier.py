@@ -210,7 +210,10 @@ def _room(inner, outer):  # noqa: D103
         c += sign * inner[k] * inner[k]
     if a >= 0.0 and outer[0] >= inner[0]:
         return np.inf
+    # the positive root of a beta^2 + 2 b beta + c, each form free of cancellation where used
     root = np.sqrt(max(b * b - a * c, 0.0))
+    if b > 0.0 and a < 0.0:  # deeper into the cone first, then out through its far side
+        return (b + root) / -a
     return c / (root - b) if root - b > 0.0 else np.inf
 
 
