@@ -74,3 +74,19 @@ def test_centred_start_reaches_the_same_optimum():
     for z in optimum.values():
         assert np.abs(z[:, 1] - lowest[:, 1]).max() < 1e-8  # relative_gap 1e-9 on |z1| <= 3
     assert (steps[True] > 0).all() and (steps[False] > 0).all()
+
+
+def test_a_certificate_above_is_never_below_the_optimum():
+    # certify_above stops a problem once its optimum is proven above the level; the disc's
+    # optimum cy - rho is known, so a certificate for a level above it would be false.
+    rng = np.random.default_rng(5)
+    program, centre, radius = _disc_program(400, rng)
+    start = centre + 0.5 * radius[:, None] * rng.uniform(-1.0, 1.0, size=(400, 2)) / np.sqrt(2)
+    optimum = centre[:, 1] - radius
+    for level, expected in ((optimum - 1e-3, barrier.ABOVE), (optimum + 1e-7, barrier.CONVERGED)):
+        statuses = set()
+        for row in range(400):  # one level a problem: each its own call
+            one = program.take(np.array([row]))
+            _, status = barrier.minimise(one, start[row : row + 1], certify_above=level[row])
+            statuses.add(int(status[0]))
+        assert statuses == {expected}
