@@ -111,16 +111,10 @@ def newton(
     tolerance: float,
     max_iterations: int,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Gauss-Newton on the fingertip positions ``(N, n, 3)`` from ``start`` ``(N, n, s)``.
+    """:func:`.batched.chain_newton` on ``hand``'s chains (same arguments and returns).
 
     Unconstrained: a start near the box's edge may converge to a twin solution just outside
-    it, which the caller rejects. A finger stops when converged or when its error has not
-    shrunk by 10 % for four steps. Only the fingers of ``solve`` ``(N, n)`` are iterated,
-    compiled on their chains (:func:`~.chains.chain_newton`).
-
-    Returns:
-        Angles ``(N, n, s)``, converged ``(N, n)``, and ``(N, n)`` the fingertip speed per
-        unit speed of the first joint where each finger stopped.
+    it, which the caller rejects.
     """
     return chain_newton(chain_arrays(hand), contacts, start, solve, tolerance, max_iterations)
 
@@ -143,6 +137,7 @@ def _ranked_starts(
     boxes = len(table.trees[0])
     distance = np.full((batch, n, boxes * per_box), np.inf)
     samples = np.zeros((batch, n, boxes * per_box), dtype=np.intp)
+    members = [np.flatnonzero(table.half_box == b) for b in range(boxes)]  # each tree's rows
     for k in range(n):
         rows = np.arange(batch) if wanted is None else np.flatnonzero(wanted[:, k])
         if not rows.size:
@@ -151,8 +146,7 @@ def _ranked_starts(
             near, nearest = table.trees[k][b].query(contacts[rows, k], k=per_box)
             columns = slice(b * per_box, (b + 1) * per_box)
             distance[rows, k, columns] = near.reshape(rows.size, per_box)
-            members = np.flatnonzero(table.half_box == b)
-            samples[rows, k, columns] = members[nearest.reshape(rows.size, per_box)]
+            samples[rows, k, columns] = members[b][nearest.reshape(rows.size, per_box)]
     order = np.argsort(distance, axis=2)
     distance = np.take_along_axis(distance, order, axis=2)
     samples = np.take_along_axis(samples, order, axis=2)

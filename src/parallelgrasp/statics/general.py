@@ -148,21 +148,36 @@ def _strictly_feasible(problem, x0, null, scale) -> np.ndarray:
     return _phase_one_solve(*_pieces(problem, x0, null, scale))[0]
 
 
+def _cable_and_torque_rows(cables, torques, margin, extra: int):
+    """Linear rows of z = (y, last): cables pull, ``margin + last -/+ torque >= 0``.
+
+    Returns ``L (B, rows, d + 1)`` and ``l (B, rows)`` with ``extra`` zero rows at the end
+    for the caller to fill (the torque rows have 1 in the last column, the cables 0), and
+    the index of the first extra row.
+    """
+    (cable_offset, cable_matrix), (torque_offset, torque_matrix) = cables, torques
+    batch, pulls, d = cable_matrix.shape
+    count = torque_offset.shape[1]
+    first = pulls + 2 * count
+    linear = np.zeros((batch, first + extra, d + 1))
+    offset = np.zeros(linear.shape[:2])
+    linear[:, :pulls, :d], offset[:, :pulls] = cable_matrix, cable_offset
+    below, above = slice(pulls, pulls + count), slice(pulls + count, first)
+    linear[:, below, :d], offset[:, below] = -torque_matrix, margin - torque_offset
+    linear[:, above, :d], offset[:, above] = torque_matrix, margin + torque_offset
+    linear[:, pulls:first, d] = 1.0
+    return linear, offset, first
+
+
 def _phase_one(cone, cables, torques, limit):
     """Min s: every constraint relaxed by s; z = (y, s), started at y = 0."""
     cone_offset, cone_matrix = cone
     batch, n, q, d = cone_matrix.shape
     bound = SEARCH_BOUND if limit is None else np.minimum(SEARCH_BOUND, limit)[:, None]
-    pulls, count = cables[0].shape[1], torques[0].shape[1]
     # rows, each relaxed by s: cables pull, |torque| <= bound, mu f_n <= SEARCH_BOUND
-    linear = np.empty((batch, pulls + 2 * count + n, d + 1))
-    offset = np.empty(linear.shape[:2])
-    linear[:, :pulls, :d], offset[:, :pulls] = cables[1], cables[0]
-    below, above = slice(pulls, pulls + count), slice(pulls + count, pulls + 2 * count)
-    linear[:, below, :d], offset[:, below] = -torques[1], bound - torques[0]
-    linear[:, above, :d], offset[:, above] = torques[1], bound + torques[0]
-    linear[:, pulls + 2 * count :, :d] = -cone_matrix[..., 0, :]
-    offset[:, pulls + 2 * count :] = SEARCH_BOUND - cone_offset[..., 0]
+    linear, offset, normals = _cable_and_torque_rows(cables, torques, bound, n)
+    linear[:, normals:, :d] = -cone_matrix[..., 0, :]
+    offset[:, normals:] = SEARCH_BOUND - cone_offset[..., 0]
     linear[..., d] = 1.0
     cones = np.zeros((batch, n, q, d + 1))
     cones[..., :d] = cone_matrix
@@ -183,15 +198,11 @@ def _phase_two(y, cone, cables, torques, limit, rows):
     cone_offset, cone_matrix = (part[rows] for part in cone)
     batch, n, q, d = cone_matrix.shape
     torque_offset, torque_matrix = (part[rows] for part in torques)
-    pulls, count = cables[0].shape[1], torque_offset.shape[1]
     # rows: cables pull, t - torque >= 0, t + torque >= 0 and, with a limit, limit - t >= 0
-    linear = np.zeros((batch, pulls + 2 * count + (limit is not None), d + 1))
-    offset = np.empty(linear.shape[:2])
-    linear[:, :pulls, :d], offset[:, :pulls] = cables[1][rows], cables[0][rows]
-    below, above = slice(pulls, pulls + count), slice(pulls + count, pulls + 2 * count)
-    linear[:, below, :d], offset[:, below] = -torque_matrix, -torque_offset
-    linear[:, above, :d], offset[:, above] = torque_matrix, torque_offset
-    linear[:, pulls : pulls + 2 * count, d] = 1.0
+    linear, offset, _ = _cable_and_torque_rows(
+        (cables[0][rows], cables[1][rows]), (torque_offset, torque_matrix), 0.0,
+        int(limit is not None),
+    )  # fmt: skip
     if limit is not None:
         linear[:, -1, d], offset[:, -1] = -1.0, limit[rows]
     cones = np.zeros((batch, n, q, d + 1))
