@@ -30,8 +30,8 @@ import time
 
 from parallelgrasp.design import design_space, parse_steps
 from parallelgrasp.model import load_hand
+from parallelgrasp.model.xacro_source import _expand_cached
 from parallelgrasp.synthesis import Settings, make_sweep, parse_vary, synthesize
-from parallelgrasp.xacro_model import _expand_cached
 
 CALIBRATION_SECONDS = 0.5
 

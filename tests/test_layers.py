@@ -41,9 +41,9 @@ def test_every_contract_is_kept(tmp_path):
         ("kinematics/numeric.py", "from . import ik", "kinematics.numeric is not allowed"),
         ("kinematics/multistart.py", "from . import numeric", "multistart is not allowed"),
         ("model/hand.py", "from . import build", "parallelgrasp.model.hand is not allowed"),
-        ("model/sidecar/spec.py", "from . import read", "sidecar.spec is not allowed"),
-        ("statics/problem.py", "from . import general", "statics.problem is not allowed"),
-        ("statics/design.py", "from .. import workspace", "parallelgrasp.statics is not allowed"),
+        ("model/sidecar/spec.py", "from . import check", "sidecar.spec is not allowed"),
+        ("statics/problem.py", "from . import conic", "statics.problem is not allowed"),
+        ("statics/springs.py", "from .. import workspace", "parallelgrasp.statics is not allowed"),
     ],
 )
 def test_an_import_from_a_higher_floor_breaks_a_contract(tmp_path, module, forbidden, message):

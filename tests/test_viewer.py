@@ -29,7 +29,7 @@ from parallelgrasp.viewer import (
     screenshot,
 )
 from parallelgrasp.viewer.chromium import page_dom
-from parallelgrasp.viewer.frames import central_frame
+from parallelgrasp.viewer.sequence import central_frame
 
 from .builders import paper_hand
 

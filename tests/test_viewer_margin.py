@@ -8,7 +8,7 @@ from parallelgrasp.cli import main
 from parallelgrasp.statics import disturbance_margin
 from parallelgrasp.viewer import meshes, panel, scene, screenshot
 from parallelgrasp.viewer.chromium import page_dom
-from parallelgrasp.viewer.frames import central_frame
+from parallelgrasp.viewer.sequence import central_frame
 
 from .test_viewer import needs_chromium, orientation_result, project, recorded_viewer
 

@@ -7,12 +7,12 @@ one URDF with palm, object, contacts and fingertips; ``registry`` names the bund
 ``packages`` finds example-robot-data's share folder.
 """
 
-from ..xacro_model import default_model_path, generate_urdf, models_dir, xacro_parameters
 from .hand import Actuator, Finger, HandModel
 from .load import load_hand, load_urdf, load_with_yourdfpy
 from .packages import MissingPackage, robot_data_share
 from .registry import BUNDLED
 from .sidecar import read_sidecar
+from .xacro_source import default_model_path, generate_urdf, models_dir, xacro_parameters
 
 __all__ = [
     "BUNDLED",

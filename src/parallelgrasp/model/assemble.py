@@ -18,12 +18,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import ModelError
-from ..xacro_model import generate_urdf
 from .build import build_hand, build_pinocchio_model
 from .extension import HandDeclaration, Transmission, read_transmissions
 from .hand import Finger, HandModel
 from .packages import mesh_package_dirs
 from .sidecar import ObjectSpec, Part, Sidecar, read_sidecar
+from .xacro_source import generate_urdf
 
 PALM_LINK = "grasp_palm"
 MOUNT_LINK = "mount"

@@ -13,13 +13,13 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from ..errors import ModelError
-from ..xacro_model import default_model_path, generate_urdf, parameter_text
 from .assemble import load_sidecar
 from .build import build_hand, build_pinocchio_model
 from .extension import parse_urdf, read_declaration
 from .hand import HandModel
 from .registry import BUNDLED, bundled_sidecar
 from .sidecar import SUFFIXES
+from .xacro_source import default_model_path, generate_urdf, parameter_text
 
 
 def load_urdf(

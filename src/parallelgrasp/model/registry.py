@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..xacro_model import models_dir
+from .xacro_source import models_dir
 
 BUNDLED = ("trifinger", "allegro", "g1")
 

@@ -17,10 +17,8 @@ from .figures import (
 from .output import DPI, PANEL_SIZE, MissingDependency, check_output_path, new_figure, save_figure
 from .path import path_figure
 from .robust import margin_figure
-from .soft_contact import soft_contact_figure
 
 __all__ = [
-    "soft_contact_figure",
     "DPI",
     "PANEL_SIZE",
     "MissingDependency",

@@ -261,7 +261,7 @@ def soft_contact_section(
 ) -> dict[str, object]:
     """The paper's last open question: soft fingers, the share of both slices against gamma."""
     from .. import plots
-    from ..soft_contact import soft_contact_study, study_markdown
+    from .soft_contact import soft_contact_figure, soft_contact_study, study_markdown
 
     study = soft_contact_study(
         hand, hand_design(hand, PAPER_DESIGNS["eq14"]), resolution, step=progress.step
@@ -269,7 +269,7 @@ def soft_contact_section(
     name = "fig_soft_contact.png"
     progress.step(
         "soft-contact figure",
-        lambda: plots.save_figure(plots.soft_contact_figure(study), folder / name),
+        lambda: plots.save_figure(soft_contact_figure(study), folder / name),
     )
     return {
         "title": "Soft fingers: a different platform attachment",

@@ -1,13 +1,13 @@
 """Statics of grasps: loads, designs, transmissions, contact models, the grasp problem, solvers."""
 
 from .contact import CONTACT_MODELS, ContactModel, contact_frames, friction_margin, tangent_frames
-from .design import Design, hand_design, spring_torques
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
 from .margin import DisturbanceMargin, disturbance_margin
 from .problem import GraspProblem, build_problem
 from .result import StaticsResult
 from .robust import RobustFeasibility, robust_feasibility
 from .solve import SOLVERS, solve_problem, solve_statics
+from .springs import Design, hand_design, spring_torques
 from .square import SINGULAR_CONDITION
 from .transmission import (
     ACTUATIONS,

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import barrier
-from .general import SEARCH_BOUND, _pieces
+from .conic import SEARCH_BOUND, _pieces
 from .problem import GraspProblem
 from .reduction import reduce_equalities
 from .robust import load_directions

@@ -28,8 +28,8 @@ from ..errors import InvalidInput
 from ..kinematics import as_batch
 from ..model import HandModel
 from .contact import ContactModel, contact_frames
-from .design import Design, spring_torques
 from .load import Load
+from .springs import Design, spring_torques
 from .transmission import Actuation, TorqueLimit, actuator_limits, collapsed_limit, joint_fingers
 
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .general import solve_general
+from .conic import solve_conic
 from .load import Load, LoadBox, unit_loads
 from .problem import GraspProblem
 from .result import StaticsResult, assess
@@ -133,7 +133,7 @@ def robust_feasibility(nominal: StaticsResult, box: LoadBox | None) -> RobustFea
         vertices, method = _square_vertices(problem, box), "square, affine in the load"
     else:
         loads = box.vertices(problem.load)
-        solved = solve_general(with_loads(problem, loads))
+        solved = solve_conic(with_loads(problem, loads))
         vertices = solved.feasible.reshape(problem.batch, len(loads))
         method = "conic per vertex"
     return RobustFeasibility(

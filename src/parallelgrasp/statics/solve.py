@@ -6,12 +6,12 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..model import HandModel
+from .conic import solve_conic
 from .contact import ContactModel
-from .design import Design, hand_design
-from .general import solve_general
 from .load import PAPER_LOAD, Load
 from .problem import GraspProblem, build_problem, check_screws
 from .result import StaticsResult
+from .springs import Design, hand_design
 from .square import solve_square
 from .transmission import hand_actuation
 
@@ -32,7 +32,7 @@ def solve_problem(problem: GraspProblem, solver: str = "auto") -> StaticsResult:
         solver = "square" if problem.is_square and problem.screws is not None else "conic"
     if solver == "square":
         return solve_square(problem)
-    return solve_general(problem)
+    return solve_conic(problem)
 
 
 def screw_jacobians(screws: np.ndarray, finger_count: int) -> np.ndarray:

@@ -20,9 +20,9 @@ from ..errors import InvalidInput, ParallelGraspError
 from ..jsonio import jsonable
 from ..kinematics import resolve_method
 from ..model import HandModel, load_hand
+from ..model.xacro_source import models_dir
 from ..statics import Load, hand_design
 from ..workspace import make_slice, map_workspace
-from ..xacro_model import models_dir
 
 SEARCHES = ("none", "springs")
 WARM_RESOLUTION = 5  # samples per axis of the warm-up map: every compiled loop runs, in ~1 s

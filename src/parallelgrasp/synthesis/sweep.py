@@ -17,7 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInput, ParallelGraspError
-from ..xacro_model import default_model_path, parameter_text, validate_parameters, xacro_parameters
+from ..model.xacro_source import (
+    default_model_path,
+    parameter_text,
+    validate_parameters,
+    xacro_parameters,
+)
 
 MAX_GEOMETRIES = 1_000_000  # a typo in N should fail at once, not after a day
 

@@ -1,14 +1,14 @@
 """Grasp browser in a meshcat web page, served on 127.0.0.1 only (meshcat is imported lazily)."""
 
 from .chromium import BrowserError, find_chromium, screenshot
-from .frames import GraspFrames, browse_indices
 from .grasp_viewer import GraspViewer
+from .sequence import GraspSequence, browse_indices
 from .server import ViewerServer, ViewerServerError
 from .window import ViewerConnectionError
 
 __all__ = [
     "BrowserError",
-    "GraspFrames",
+    "GraspSequence",
     "GraspViewer",
     "ViewerConnectionError",
     "ViewerServer",

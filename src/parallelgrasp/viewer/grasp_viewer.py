@@ -28,8 +28,8 @@ from ..statics import (
 )
 from ..workspace import WorkspaceResult, home_pose
 from . import panel, scene, tracks
-from .frames import (
-    GraspFrames,
+from .sequence import (
+    GraspSequence,
     browse_indices,
     central_frame,
     pose_frames,
@@ -111,7 +111,7 @@ class GraspViewer:
         self._messages = messages
         self.server: ViewerServer | None = None
         self.window: SceneWindow | None = None
-        self.frames: GraspFrames | None = None
+        self.frames: GraspSequence | None = None
         self.layout = scene.layout_for(self.hand, home_pose(self.hand)[2], beside=False)
         self._workspace: WorkspaceResult | None = None
         self._torque_range: tuple[float, float] | None = None
@@ -135,7 +135,7 @@ class GraspViewer:
         """The page's address, ``http://127.0.0.1:PORT/static/``; ``None`` when not serving."""
         return self.server.web_url if self.server is not None else None
 
-    def show(self, pose: object, rotation: object | None = None) -> GraspFrames | None:
+    def show(self, pose: object, rotation: object | None = None) -> GraspSequence | None:
         """Show one grasp: the hand, object, cones and arrows at an object pose.
 
         A shown workspace's cloud stays, with its marker at this pose.
@@ -186,7 +186,7 @@ class GraspViewer:
         frames: object | None = None,
         start: int | None = None,
         colour: str = "torque",
-    ) -> GraspFrames:
+    ) -> GraspSequence:
         """Show a workspace slice: its point cloud and its configurations to browse.
 
         Args:
@@ -236,7 +236,7 @@ class GraspViewer:
         self._display(shown, int(start), panel.slice_title(result))
         return shown
 
-    def show_path(self, path, start: int = 0) -> GraspFrames:
+    def show_path(self, path, start: int = 0) -> GraspSequence:
         """Play a manipulation path: one configuration a step, with meshcat's animation.
 
         Hand, object, cones and force arrows follow the steps (play, scrub or step with the
@@ -254,7 +254,7 @@ class GraspViewer:
             raise InvalidInput("path", "no step of the path has a grasp to show")
         if path.joint_angles.shape[1] != self.hand.joint_count:
             raise InvalidInput("path", "the path is of another hand")
-        frames = GraspFrames(
+        frames = GraspSequence(
             path.poses[rows],
             path.positions[rows],
             path.rotations[rows],
@@ -342,7 +342,7 @@ class GraspViewer:
             self._pinocchio.display(pin.neutral(self.hand.model))
 
     def _display(
-        self, frames: GraspFrames, start: int, title: str, labels: list[str] | None = None
+        self, frames: GraspSequence, start: int, title: str, labels: list[str] | None = None
     ) -> None:
         self.frames = frames
         node_tracks = tracks.contact_tracks(self.hand, frames, self.layout, self._force_scale)
@@ -367,7 +367,9 @@ class GraspViewer:
         self.window.send(control)
 
 
-def _with_margins(result: WorkspaceResult, shown: GraspFrames) -> tuple[np.ndarray, GraspFrames]:
+def _with_margins(
+    result: WorkspaceResult, shown: GraspSequence
+) -> tuple[np.ndarray, GraspSequence]:
     """The force margin of every reachable grasp ``(G,)``, and the frames with their margins."""
     margin = disturbance_margin(result.statics)
     rows = np.searchsorted(result.grasps.indices, shown.slice_indices)

@@ -16,7 +16,6 @@ import numpy as np
 from ..model import HandModel
 from ..statics import Design, Load, StaticsResult, hand_actuation, limit_text
 from ..workspace import WorkspaceResult
-from .frames import GraspFrames
 from .meshes import (
     ARROW_COLOR,
     ARROW_OUT_COLOR,
@@ -27,6 +26,7 @@ from .meshes import (
     colormap_css,
     hex_color,
 )
+from .sequence import GraspSequence
 from .window import SetControl
 
 CONTROL_NAME = "configuration"
@@ -113,7 +113,7 @@ def slice_title(result: WorkspaceResult) -> str:
     )
 
 
-def frame_html(hand: HandModel, frames: GraspFrames, row: int, label: str | None = None) -> str:
+def frame_html(hand: HandModel, frames: GraspSequence, row: int, label: str | None = None) -> str:
     """The panel text of configuration ``row``: pose, feasibility, torques and forces.
 
     ``label`` names the configuration (``"step 3 of 100"``); by default its slice sample.

@@ -13,8 +13,8 @@ import numpy as np
 
 from ..model import HandModel
 from . import meshes
-from .frames import GraspFrames
 from .scene import CONE_NODE, FORCE_NODE, Layout, cloud_points
+from .sequence import GraspSequence
 
 FRAMES_PER_SECOND = 4  # meshcat's "play" steps through this many configurations per second
 MIN_FORCE = 1e-12
@@ -40,7 +40,7 @@ class NodeTrack:
     visible: np.ndarray | None = None
 
 
-def force_scale(frames: GraspFrames, force_length: float) -> float:
+def force_scale(frames: GraspSequence, force_length: float) -> float:
     """Arrow length per unit force.
 
     The median force of the feasible configurations (of all, when none is feasible) is drawn
@@ -55,7 +55,7 @@ def force_scale(frames: GraspFrames, force_length: float) -> float:
 
 
 def contact_tracks(
-    hand: HandModel, frames: GraspFrames, layout: Layout, scale: float
+    hand: HandModel, frames: GraspSequence, layout: Layout, scale: float
 ) -> list[NodeTrack]:
     """Cones and arrows of every finger; ``scale`` is the arrow length per unit force.
 
@@ -113,7 +113,7 @@ def contact_tracks(
     return tracks
 
 
-def workspace_tracks(slice_name: str, layout: Layout, frames: GraspFrames) -> list[NodeTrack]:
+def workspace_tracks(slice_name: str, layout: Layout, frames: GraspSequence) -> list[NodeTrack]:
     """The marker of the current configuration in the cloud and the object's attitude."""
     points = cloud_points(slice_name, layout, frames.positions, frames.rotations)
     tracks = [NodeTrack("workspace/marker", position=points)]
@@ -124,7 +124,7 @@ def workspace_tracks(slice_name: str, layout: Layout, frames: GraspFrames) -> li
     return tracks
 
 
-def configurations(hand: HandModel, frames: GraspFrames) -> list[np.ndarray]:
+def configurations(hand: HandModel, frames: GraspSequence) -> list[np.ndarray]:
     """Pinocchio's q of every configuration (finger joints and the object's free joint)."""
     quaternions = meshes.quaternions_xyzw(frames.rotations)  # Pinocchio's order too
     return [
@@ -154,7 +154,7 @@ def _values(values: np.ndarray) -> list:
     return np.asarray(values, dtype=float).tolist()
 
 
-def send_frames(vis, pinocchio, hand: HandModel, frames: GraspFrames, tracks, start: int) -> None:
+def send_frames(vis, pinocchio, hand: HandModel, frames: GraspSequence, tracks, start: int) -> None:
     """Send the configurations: the animation (with two or more), then ``start`` directly.
 
     Args:

@@ -10,8 +10,8 @@ model.
 (:func:`read_sidecar`, every key checked).
 """
 
-from .read import FINGER_KEYS, TOP_KEYS, check_contact, read_sidecar
-from .reader import parse_document
+from .check import FINGER_KEYS, TOP_KEYS, check_contact, read_sidecar
+from .document import parse_document
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..extension import Spring, Transmission
 from ..packages import resolve_uri
-from .reader import Reader, parse_document
+from .document import Reader, parse_document
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,

@@ -14,12 +14,17 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .model import HandModel
-from .statics import Design
-from .workspace import make_slice, map_workspace, reachable_grasps
+from ..model import HandModel
+from ..plots.output import new_figure
+from ..statics import Design
+from ..workspace import make_slice, map_workspace, reachable_grasps
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 GAMMAS = (0.0, 0.01, 0.02, 0.05, 0.1, 0.2)  # [model length unit]; the object's radius is 0.375
 
@@ -138,3 +143,21 @@ def study_markdown(study: SoftContactStudy) -> str:
         ),
     ]
     return "\n".join(lines)
+
+
+def soft_contact_figure(study: SoftContactStudy) -> Figure:
+    """Share [%] against gamma, a line per slice, the point contact's share dashed."""
+    figure = new_figure(1)
+    ax = figure.add_subplot(1, 1, 1)
+    for name, values in study.percents.items():
+        grid = "x".join(map(str, study.grid_shapes[name]))
+        (line,) = ax.plot(study.gammas, values, marker="o", label=f"{name} slice ({grid})")
+        ax.axhline(
+            study.point_percents[name], color=line.get_color(), linestyle="--", linewidth=0.8
+        )
+    ax.set_xlabel("torsional friction gamma [model length unit]")
+    ax.set_ylabel("feasible share of the kinematic workspace [%]")
+    ax.set_title("Soft fingers, elliptic cone; dashed: point contact (eq. 14 design)")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return figure

@@ -44,7 +44,7 @@ PULL_BACK = 1.5
 START_SLACK = 0.03
 
 
-def solve_general(problem: GraspProblem) -> StaticsResult:
+def solve_conic(problem: GraspProblem) -> StaticsResult:
     """Solve every grasp of the problem by its null space and, if it has one, cone programs."""
     matrix, rhs = problem.equality_system()
     if matrix.shape[1] > matrix.shape[2]:

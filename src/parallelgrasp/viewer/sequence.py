@@ -13,7 +13,7 @@ from ..workspace import WorkspaceResult, reachable_grasps
 
 
 @dataclass(frozen=True)
-class GraspFrames:
+class GraspSequence:
     """K configurations with their statics.
 
     Attributes:
@@ -55,7 +55,7 @@ def pose_frames(
     design: Design,
     load: Load,
     **statics_options: object,
-) -> tuple[GraspFrames | None, list[str]]:
+) -> tuple[GraspSequence | None, list[str]]:
     """Grasps of poses ``(N, 6)``, or ``None`` and the reasons when one is unreachable.
 
     ``statics_options`` (actuation, contact, torsional_friction, torque_limit) go to
@@ -67,7 +67,7 @@ def pose_frames(
         first = int(np.flatnonzero(~ik.reachable)[0])
         return None, ik.failures(first, names)
     statics = grasps.statics(hand, design, load, **statics_options)
-    frames = GraspFrames(
+    frames = GraspSequence(
         poses,
         grasps.positions,
         grasps.rotations,
@@ -110,7 +110,7 @@ def browse_indices(
     return indices[np.lexsort(snake.T[::-1])]
 
 
-def workspace_frames(result: WorkspaceResult, indices: np.ndarray) -> GraspFrames:
+def workspace_frames(result: WorkspaceResult, indices: np.ndarray) -> GraspSequence:
     """The grasps of some reachable poses of a slice (by slice index)."""
     indices = np.asarray(indices, dtype=int).reshape(-1)
     count = result.slice.sample_count
@@ -124,7 +124,7 @@ def workspace_frames(result: WorkspaceResult, indices: np.ndarray) -> GraspFrame
         raise InvalidInput("frames", "no reachable pose to show")
     rows = np.searchsorted(result.grasps.indices, indices)
     grasps = result.grasps
-    return GraspFrames(
+    return GraspSequence(
         result.slice.poses[indices],
         grasps.positions[rows],
         grasps.rotations[rows],
@@ -135,7 +135,7 @@ def workspace_frames(result: WorkspaceResult, indices: np.ndarray) -> GraspFrame
     )
 
 
-def central_frame(result: WorkspaceResult, frames: GraspFrames) -> int:
+def central_frame(result: WorkspaceResult, frames: GraspSequence) -> int:
     """The feasible configuration nearest the slice's centre (any, when none is feasible)."""
     shape = np.array(result.slice.grid_shape)
     coords = np.stack(np.unravel_index(frames.slice_indices, result.slice.grid_shape), axis=1)

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import InvalidParameter, ModelError, UnknownParameter
+from ..errors import InvalidParameter, ModelError, UnknownParameter
 
 XACRO_NS = "http://www.ros.org/wiki/xacro"
 _XACRO_LOCK = threading.Lock()  # xacro keeps module-global state
@@ -25,10 +25,10 @@ _XACRO_LOCK = threading.Lock()  # xacro keeps module-global state
 
 def models_dir() -> Path:
     """The folder holding the bundled ``*.urdf.xacro`` models (wheel or source checkout)."""
-    packaged = Path(__file__).parent / "models"
+    packaged = Path(__file__).parents[1] / "models"
     if packaged.is_dir():
         return packaged
-    return Path(__file__).resolve().parents[2] / "models"
+    return Path(__file__).resolve().parents[3] / "models"
 
 
 def default_model_path() -> Path:
