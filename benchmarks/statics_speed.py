@@ -16,12 +16,13 @@ import time
 import numba
 
 from parallelgrasp import load_hand, make_slice
+from parallelgrasp.statics import SoftContact
 from parallelgrasp.workspace import reachable_grasps
 
 CASES = (
     ("square path, point contact, cables (eq. 6)", {"solver": "square"}),
     ("general path, point contact, cables (d = 0)", {"solver": "conic"}),
-    ("conic, soft contact gamma 0.05, cables", {"contact": "soft", "torsional_friction": 0.05}),
+    ("conic, soft contact gamma 0.05, cables", {"contact": SoftContact(0.05)}),
     ("conic, point contact, full actuation", {"actuation": "full"}),
 )
 

@@ -215,7 +215,7 @@ def test_counts_over_many_grasps_match_and_do_not_depend_on_threads(monkeypatch)
         assert abs(torques[index] - overall) <= 1e-9 * max(1.0, overall)
     assert counts.max() > 0
     # the generic loop (any actuator layout) gives the same counts as the fused one
-    monkeypatch.setattr(kernel_module, "PAPER_LAYOUT", None)
+    monkeypatch.setattr(kernel_module, "FUSED_FINGERS", None)
     generic = count_feasible(affine, values["K2"], values["delta2"], values["K3"], values["delta3"])
     assert np.array_equal(generic[0], counts)
     assert np.allclose(generic[1], torques, rtol=1e-12, atol=0)
@@ -732,7 +732,7 @@ def test_kernel_with_a_torque_limit_agrees_with_solve_statics_pair_by_pair(
         ]
         fused = [count_feasible(a, *axes, torque_limit=limit) for a in singles]
         with monkeypatch.context() as patch:
-            patch.setattr(kernel_module, "PAPER_LAYOUT", None)  # the generic loop
+            patch.setattr(kernel_module, "FUSED_FINGERS", None)  # the generic loop
             generic = [count_feasible(a, *axes, torque_limit=limit) for a in singles]
         for index in np.ndindex(2, 2, 2, 2):
             limited = reference(ratio, axes, index, limit)
@@ -792,7 +792,7 @@ def test_torque_limit_counts_shrink_with_the_limit_and_a_huge_limit_changes_noth
             expected = affine.evaluate(sets, limit)[0]
             assert np.array_equal(counts.reshape(-1), expected.sum(axis=0))  # exact pruning
             with monkeypatch.context() as patch:
-                patch.setattr(kernel_module, "PAPER_LAYOUT", None)
+                patch.setattr(kernel_module, "FUSED_FINGERS", None)
                 generic = count_feasible(affine, *axes, torque_limit=limit)
             assert np.array_equal(generic[0], counts)
             assert np.allclose(generic[1], torques, rtol=1e-12, atol=0)
@@ -803,7 +803,7 @@ def test_torque_limit_counts_shrink_with_the_limit_and_a_huge_limit_changes_noth
             quantities = affine.coefficients.shape[1]
             shifted = np.empty((len(k2), quantities))
             second = np.empty((quantities, len(k3)))
-            mu2 = affine.friction**2
+            layout = (affine.cable_count, affine.actuator_count)
             by_row = expected.reshape(len(rows), len(k2), len(k3))
             for g in range(len(rows)):
                 kernel_module._tables(
@@ -811,8 +811,10 @@ def test_torque_limit_counts_shrink_with_the_limit_and_a_huge_limit_changes_noth
                 )
                 low, high = second.min(axis=1), second.max(axis=1)
                 for i in range(len(k2)):
-                    dead = kernel_module._row_is_dead(shifted[i], low, high, mu2, limit)
-                    if dead and not kernel_module._row_is_dead(shifted[i], low, high, mu2, np.inf):
+                    dead = kernel_module._row_is_dead(shifted[i], low, high, *layout, limit)
+                    if dead and not kernel_module._row_is_dead(
+                        shifted[i], low, high, *layout, np.inf
+                    ):
                         pruned_by_torque += 1
                         assert not by_row[g, i].any()
     assert pruned_by_torque > 0

@@ -11,8 +11,10 @@ from parallelgrasp.cli import main
 from parallelgrasp.errors import InvalidInput
 from parallelgrasp.screws import finger_jacobians
 from parallelgrasp.statics import (
-    ContactModel,
+    PointContact,
+    SoftContact,
     build_problem,
+    contact_model,
     hand_actuation,
     hand_design,
     solve_problem,
@@ -85,7 +87,7 @@ def test_screw_jacobian_is_the_grasp_matrix_times_the_inverse_hand_jacobian():
             hand_design(hand),
             PAPER_LOAD,
             hand_actuation(hand),
-            ContactModel("point", hand.friction),
+            PointContact(),
         )
         screws = problem.grasp_matrix @ np.linalg.inv(problem.hand_jacobian).transpose(0, 2, 1)
         assert np.abs(screws - grasps.screws).max() < 1e-9, method
@@ -113,9 +115,7 @@ def test_closed_form_jacobians_match_pinocchio_and_finite_differences():
 def soft_results(name):
     _, grasps = slice_grasps(name, 61 if name == "orientation" else 21)
     point = solve(grasps)
-    return point, {
-        gamma: solve(grasps, contact="soft", torsional_friction=gamma) for gamma in GAMMAS
-    }
+    return point, {gamma: solve(grasps, contact=SoftContact(gamma)) for gamma in GAMMAS}
 
 
 @pytest.mark.parametrize("name", ["orientation", "position"])
@@ -137,7 +137,7 @@ def test_soft_solutions_are_in_equilibrium_and_inside_their_cones(name):
         assert result.contact_wrenches.shape[2] == 4
         assert result.equilibrium_residual()[ok].max() < EQUILIBRIUM
         assert result.fingertip_wrench_residual()[ok].max() < EQUILIBRIUM
-        assert in_cone(result.contact_wrenches[ok], result.contact_model).all()
+        assert in_cone(result.contact_wrenches[ok], result.contact_model, result.friction).all()
         assert np.all(result.efforts[ok][:, result.problem.actuation.pull_only] > 0)
         assert np.abs(result.contact_wrenches[ok][..., 3]).max() > 0  # moments are used
 
@@ -153,7 +153,7 @@ def test_soft_min_max_torque_matches_an_independent_conic_solver():
     rows = rng.choice(np.flatnonzero(result.feasible & ~point.feasible), 10, replace=False)
     matrix, rhs = problem.equality_system()
     n, q, a = problem.finger_count, problem.components, problem.actuation.count
-    scales = problem.contact.cone_scales()
+    scales = np.diag(problem.cone()[0])  # the elliptic cone: diag(mu, 1, 1, mu / gamma)
     reduction = problem.actuation.first_reduction
     pulls = np.flatnonzero(problem.actuation.pull_only)
     for i in rows:
@@ -203,7 +203,7 @@ def test_reduction_gives_a_solution_and_an_orthonormal_null_space():
 def test_full_actuation_and_torque_limit_are_recorded_and_honoured():
     _, grasps = slice_grasps("orientation", 31)
     full = solve(grasps, actuation="full")
-    assert full.actuation == "full" and full.solver == "conic" and full.torque_limit is None
+    assert full.actuation.name == "full" and full.solver == "conic" and full.torque_limit is None
     limit = float(np.median(full.max_actuation_torque[full.feasible]))
     limited = solve(grasps, actuation="full", torque_limit=limit)
     assert limited.torque_limit == limit
@@ -214,11 +214,13 @@ def test_full_actuation_and_torque_limit_are_recorded_and_honoured():
 
 def test_contact_model_input_is_checked():
     with pytest.raises(InvalidInput, match="contact: expected one of point, soft"):
-        ContactModel("sticky", 0.7)
+        contact_model("sticky")
     with pytest.raises(InvalidInput, match="torsional friction: need a number >= 0"):
-        ContactModel("soft", 0.7, -1.0)
+        SoftContact(-1.0)
     with pytest.raises(InvalidInput, match="a point contact transmits no moment"):
-        ContactModel("point", 0.7, 0.1)
+        contact_model("point", 0.1)
+    with pytest.raises(InvalidInput, match="contact: expected a ContactModel"):
+        solve(slice_grasps("orientation", 15)[1], contact="soft")
     _, grasps = slice_grasps("orientation", 15)
     hand = paper_hand()
     with pytest.raises(InvalidInput, match="needs the fingertip Jacobians"):
@@ -228,8 +230,7 @@ def test_contact_model_input_is_checked():
             grasps.screws,
             grasps.positions,
             grasps.contact_points,
-            contact="soft",
-            torsional_friction=0.1,
+            contact=SoftContact(0.1),
         )
     problem = solve(grasps).problem
     with pytest.raises(InvalidInput, match="solver: expected one of"):
@@ -316,9 +317,7 @@ def test_info_and_indices_work_for_more_fingers(capsys, fingers):
 
 def test_workspace_records_contact_and_actuation():
     hand = variant_hand(finger_count=4)
-    result = map_workspace(
-        hand, make_slice(hand, "orientation", 11), contact="soft", torsional_friction=0.05
-    )
+    result = map_workspace(hand, make_slice(hand, "orientation", 11), contact=SoftContact(0.05))
     summary = result.summary()
     assert summary["contact_model"] == "soft" and summary["actuation"] == "cable"
     assert summary["parameters"]["torsional_friction"] == 0.05

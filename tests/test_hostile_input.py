@@ -152,7 +152,7 @@ ANSWERS: list[tuple[list[str], str]] = [
     (["statics", "--pose", "0.1", "0", "1.0", "0", "0.2", "0", *"--load 0 0 -1e-3 0 0 0".split()],
      "feasible"),
     (["screws", "--pose", "0.1", "0", "1.0", "0", "-2E-1", "0"], "J\\^T"),
-    (["statics", *STRETCHED], "singular configuration"),
+    (["statics", *STRETCHED], "no screw Jacobian"),  # regular: solved on the equilibrium
     (["workspace", "orientation", "--resolution", "2"], "0 of 4 poses reachable"),
     (["workspace", "orientation", "--z", "5", "--resolution", "5", "--actuation", "full"],
      "0 of 25 poses reachable"),
@@ -160,7 +160,7 @@ ANSWERS: list[tuple[list[str], str]] = [
      "0 feasible of 0 reachable"),
     (["info", "--set", "proximal_length=0.4", "--set", "distal_length=0.3"],
      r"home grasp \(PX PY PZ YAW PITCH ROLL\) = \(0, 0, 1.15, 0, 0, 0\): out of reach"),
-    (["info", "--model", "{zero_reduction_urdf}"], "singular actuation"),
+    (["info", "--model", "{zero_reduction_urdf}"], "singular grasp"),
     (["screws", "--position", "0", "0", "1.1", "--rotation",
       *"0.7071068 -0.7071068 0 0.7071068 0.7071068 0 0 0 1".split()], "J\\^T"),
 ]  # fmt: skip

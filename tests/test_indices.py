@@ -22,7 +22,7 @@ from parallelgrasp.indices import (
     grasp_indices,
     workspace_indices,
 )
-from parallelgrasp.statics import ContactModel, friction_margin
+from parallelgrasp.statics import PointContact, SoftContact, friction_margin
 
 from .builders import paper_hand, random_reachable_poses
 
@@ -97,16 +97,16 @@ def test_torque_indices_and_friction_margin():
 
 
 def test_friction_margin_of_known_forces():
-    point = ContactModel("point", 0.7)
+    point = PointContact()
     # contact-frame components (f_n, f_t1, f_t2): 45 degrees off the normal; along it
     wrenches = np.array([[[1.0, 0.0, 1.0], [2.0, 0.0, 0.0]]])
-    margin = friction_margin(wrenches, point)
+    margin = friction_margin(wrenches, point, 0.7)
     assert margin == pytest.approx([(0.7 - 1.0) / np.sqrt(2.0)])
-    assert np.isnan(friction_margin(np.zeros((1, 2, 3)), point)[0])
+    assert np.isnan(friction_margin(np.zeros((1, 2, 3)), point, 0.7)[0])
     # a soft finger's moment counts as mu m_n / gamma of tangential force
-    soft = ContactModel("soft", 0.7, 0.1)
+    soft = SoftContact(0.1)
     twisted = np.array([[[1.0, 0.0, 0.0, 0.1], [2.0, 0.0, 0.0, 0.0]]])
-    assert friction_margin(twisted, soft) == pytest.approx([(0.7 - 0.7) / np.hypot(1, 0.7)])
+    assert friction_margin(twisted, soft, 0.7) == pytest.approx([(0.7 - 0.7) / np.hypot(1, 0.7)])
 
 
 def test_singular_rows_are_nan_and_left_out_of_the_summary():

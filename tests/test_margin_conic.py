@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from parallelgrasp.cli import main
-from parallelgrasp.statics import Load, disturbance_margin, solve_problem
+from parallelgrasp.statics import Load, SoftContact, disturbance_margin, solve_problem
 from parallelgrasp.statics.margin import MARGIN_PARTS
 from parallelgrasp.statics.margin_conic import TOLERANCE, ray_margin
 from parallelgrasp.workspace import make_slice, map_workspace
@@ -17,7 +17,7 @@ from tests.builders import paper_hand, variant_hand
 NOMINAL = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
 PROBLEMS = {
     "full": {"actuation": "full", "torque_limit": 2.0},
-    "soft": {"contact": "soft", "torsional_friction": 0.05},
+    "soft": {"contact": SoftContact(0.05)},
     "square": {},
     "four fingers": {},  # twelve joints, eight cables: not square
 }

@@ -9,7 +9,15 @@ from hypothesis import strategies as st
 from parallelgrasp.errors import InvalidInput, InvalidParameter, UnknownParameter
 from parallelgrasp.kinematics import inverse_kinematics, rotation_matrices
 from parallelgrasp.screws import screw_jacobian
-from parallelgrasp.statics import PAPER_LOAD, Design, Load, hand_design, solve_statics
+from parallelgrasp.statics import (
+    PAPER_LOAD,
+    SINGULAR_CONDITION,
+    Design,
+    Load,
+    hand_design,
+    solve_problem,
+    solve_statics,
+)
 
 from .builders import paper_hand, workspace_poses
 
@@ -195,18 +203,75 @@ def stretched_pose(height):
     return np.array([1.0 - np.sqrt(reach**2 - height**2) - 0.375, 0.0, height])
 
 
+def reach_pose(theta3, height=1.0):
+    """A pose at which finger 1's elbow angle is theta_3 (0: straight), R = I."""
+    l, d = 1.0, 0.667
+    reach = np.sqrt(l**2 + d**2 + 2 * l * d * np.cos(theta3))
+    return np.array([1.0 - np.sqrt(reach**2 - height**2) - 0.375, 0.0, height])
+
+
+def conditions(result):
+    """cond_2 of each grasp's equilibrium matrix A (an SVD: the definition, computed apart).
+
+    inf where A is not finite (a finger whose Jacobian does not exist).
+    """
+    matrix = result.problem.equality_system()[0]
+    finite = np.isfinite(matrix).all(axis=(1, 2))
+    cond = np.full(len(matrix), np.inf)
+    cond[finite] = np.linalg.cond(matrix[finite])
+    return cond
+
+
 @pytest.mark.parametrize("method", ["pinocchio", "closed_form"])
-def test_straight_finger_is_singular_and_never_feasible(method):
+def test_straight_finger_is_singular_exactly_where_the_equilibrium_matrix_is(method):
     hand = paper_hand()
     positions = np.array([stretched_pose(z) for z in (0.5, 1.0, 1.3)] + [[0, 0, 1.15]])
     rotations = np.broadcast_to(np.eye(3), (4, 3, 3))
     ik, result = solve(hand, positions, rotations, method=method)
     assert ik.reachable.all()
     assert np.all(np.abs(ik.joint_angles[:3, 2]) < 1e-7)  # arccos near 1: theta_3 ~ 1e-8
-    np.testing.assert_array_equal(result.singular, [True, True, True, False])
-    np.testing.assert_array_equal(result.feasible, [False, False, False, True])
-    assert not result.in_friction_cone[:3].any() and not result.cable_positive[:3].any()
-    assert np.isnan(result.fingertip_forces[:3]).all()
+    np.testing.assert_array_equal(result.singular, ~(conditions(result) <= SINGULAR_CONDITION))
+    conic = solve_problem(result.problem, "conic")
+    np.testing.assert_array_equal(conic.singular, result.singular)
+    assert not result.feasible[result.singular].any()
+    assert np.isnan(result.fingertip_forces[result.singular]).all()
+    regular = ~result.singular
+    assert np.isfinite(result.actuation_torques[regular]).all()
+    assert matrix_residual(result)[regular].max() < 1e-12  # A x - b: cond(A) <= 1e6, |b| ~ 1
+
+
+def matrix_residual(result):
+    """``(N,)`` max |A [lambda; e] - b| of a result, from the problem's own matrices."""
+    matrix, rhs = result.problem.equality_system()
+    q = result.problem.components
+    x = np.concatenate(
+        [result.contact_wrenches[..., :q].reshape(len(rhs), -1), result.efforts], axis=1
+    )
+    return np.abs(np.einsum("nij,nj->ni", matrix, x) - rhs).max(axis=1)
+
+
+def test_square_and_conic_agree_on_singular_toward_a_straightened_finger():
+    """A sweep of theta_3 from 2e-6 to 2.5e-5 (the issue's), then across 0 to 1e-2."""
+    hand = paper_hand()
+    thetas = np.r_[np.geomspace(2e-6, 2.5e-5, 200), np.geomspace(1e-9, 1e-2, 200)]
+    positions = np.array([reach_pose(theta) for theta in thetas])
+    rotations = np.broadcast_to(np.eye(3), (len(thetas), 3, 3))
+    ik, square = solve(hand, positions, rotations, method="closed_form")
+    assert ik.reachable.all()
+    conic = solve_problem(square.problem, "conic")
+    assert square.solver == "square" and conic.solver == "conic"
+    np.testing.assert_array_equal(square.singular, conic.singular)
+    np.testing.assert_array_equal(
+        np.isfinite(square.actuation_torques), np.isfinite(conic.actuation_torques)
+    )
+    cond = conditions(square)
+    np.testing.assert_array_equal(square.singular, ~(cond <= SINGULAR_CONDITION))
+    # the threshold is crossed inside the sweep: both sides are exercised
+    assert square.singular.any() and (~square.singular).any()
+    regular = ~square.singular
+    np.testing.assert_allclose(
+        square.actuation_torques[regular], conic.actuation_torques[regular], rtol=1e-9, atol=1e-9
+    )
 
 
 def find_actuation_singularity(hand):
@@ -247,11 +312,11 @@ def test_degenerate_screws_are_singular():
     positions, rotations = workspace_poses(hand, 4, seed=55)
     ik = inverse_kinematics(hand, positions, rotations)
     screws, _ = screw_jacobian(hand, ik.joint_angles)
-    screws[1, :, 3] = screws[1, :, 0]  # finger 2's base column equals finger 1's
-    screws[2, :, 1] = 1e3 * screws[2, :, 2]  # no longer a cable: J_a^T badly conditioned
+    screws[1, :, 4] = screws[1, :, 3]  # finger 2's force block has two equal columns
+    screws[2, :, 1] = 1e3 * screws[2, :, 2]  # finger 1's block: two parallel columns
     result = solve_statics(hand, ik.joint_angles, screws, positions, ik.contact_points)
-    assert result.singular[1] and not result.feasible[1]
-    assert np.isnan(result.actuation_torques[1]).all()
+    assert result.singular[1:3].all() and not result.feasible[1:3].any()
+    assert np.isnan(result.actuation_torques[1:3]).all()
     assert not result.singular[0] and np.isfinite(result.actuation_torques[0]).all()
 
 

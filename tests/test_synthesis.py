@@ -221,7 +221,7 @@ WORKER_LOSS = textwrap.dedent(
     def stats():  # the compiled search loop, in this worker: loaded from the cache or compiled
         import numba
         from parallelgrasp.design import kernel
-        found = kernel._chunk_paper.stats
+        found = kernel._chunk_three.stats
         return {"hits": sum(found.cache_hits.values()), "misses": sum(found.cache_misses.values()),
                 "numba_pool": numba.config.NUMBA_NUM_THREADS, "pid": os.getpid(),
                 "malloc_trim": os.environ.get("MALLOC_TRIM_THRESHOLD_")}

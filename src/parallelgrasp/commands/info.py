@@ -95,11 +95,10 @@ def _print_home_grasp(hand) -> None:
     load = model_load(hand)
     statics = solve_statics(
         hand, ik.joint_angles, screws, position, ik.contact_points, load=load,
-        jacobians=jacobians, contact=hand.contact_model,
-        torsional_friction=hand.torsional_friction, torque_limit=hand.torque_limit,
+        jacobians=jacobians, torque_limit=hand.torque_limit,
     )  # fmt: skip
     if statics.singular[0]:
-        print(f"{load.describe()}: singular actuation (det J_a^T ~ 0), no unique torques")
+        print(f"{load.describe()}: singular grasp (its equilibrium equations), no unique torques")
         return
     print(
         f"{load.describe()}: actuation "

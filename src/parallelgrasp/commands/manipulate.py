@@ -158,8 +158,8 @@ def _parameters(path: ManipulationPath) -> dict[str, object]:
         "load_point": conditions.load.point,
         "method": conditions.method,
         "actuation": conditions.actuation,
-        "contact_model": conditions.contact,
-        "torsional_friction": conditions.torsional_friction,
+        "contact_model": conditions.contact.name,
+        **conditions.contact.parameters(),
         "torque_limit": conditions.torque_limit,
     }
 

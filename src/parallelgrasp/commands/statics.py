@@ -8,7 +8,6 @@ import numpy as np
 
 from ..statics import (
     disturbance_margin,
-    hand_actuation,
     limit_text,
     robust_feasibility,
     solve_statics,
@@ -51,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     robust = None if box is None else robust_feasibility(result, box)
     margin = disturbance_margin(result)
     if args.json:
-        out = _json_entry(hand, design, load, method, ik, result, args.actuation)
+        out = _json_entry(hand, design, load, method, ik, result)
         out["feasible"] = bool(result.feasible[0] if robust is None else robust.feasible[0])
         out["disturbance_margin"] = {
             "force": margin.force[0],
@@ -98,15 +97,15 @@ def _solve(hand, design, load, method: str, args: argparse.Namespace):
     return ik, result
 
 
-def _json_entry(hand, design, load, method: str, ik, result, actuation_name: str) -> dict:
+def _json_entry(hand, design, load, method: str, ik, result) -> dict:
     """The JSON object of one grasp's statics (without margin and load box)."""
-    actuation = hand_actuation(hand, actuation_name, design.ratio)
+    actuation = result.actuation
     return {
         "joint_names": hand.joint_names,
         "joint_angles": ik.joint_angles[0],
-        "actuation": result.actuation,
+        "actuation": result.actuation.name,
         "contact_model": result.contact_model.name,
-        "torsional_friction": result.contact_model.torsional_friction,
+        **result.contact_model.parameters(),
         "actuator_names": actuation.names,
         "actuation_torques": _per_finger(result.actuation_torques[0], actuation.owner),
         "joint_torques": result.joint_torques[0],
@@ -143,7 +142,7 @@ def _limit_blocks_text(hand, result) -> str:
     """Why the torque limit makes the grasp infeasible, naming the actuators over theirs."""
     if result.solver != "square":
         return "infeasible because of the torque limit: without it the grasp is feasible"
-    names = hand_actuation(hand, result.actuation).names
+    names = result.actuation.names
     limits = result.problem.limits
     over = result.over_limit()[0]
     torques = np.abs(result.actuation_torques[0])
@@ -162,7 +161,10 @@ def _print_text(hand, design, load, result) -> None:
         + f"; {how['solver']} solver"
     )
     if result.singular[0]:
-        print("singular configuration: det(J_a^T) ~ 0, no unique actuation")
+        print(
+            "singular configuration: the equilibrium equations are singular "
+            "(cond_2 above 1e6), no unique actuation"
+        )
         return
     if result.limit_blocks[0]:
         print(_limit_blocks_text(hand, result))
@@ -172,12 +174,12 @@ def _print_text(hand, design, load, result) -> None:
             "the torque limit cannot all be met"
         )
         return
-    owner = hand_actuation(hand, result.actuation).owner
+    owner = result.actuation.owner
     torques = _per_finger(result.actuation_torques[0], owner)
     for k, finger in enumerate(hand.fingers):
         force = result.fingertip_forces[0, k]
         moment = ""
-        if result.contact_model.components == 4:
+        if result.contact_model.transmits_moment:
             moment = f"  m_n = {result.contact_wrenches[0, k, 3]:.4f}"
         print(
             f"{finger.name}: actuation {np.array2string(torques[k], precision=4)}  "
@@ -187,7 +189,12 @@ def _print_text(hand, design, load, result) -> None:
             f"{'in cone' if result.in_friction_cone[0, k] else 'OUTSIDE cone'}"
         )
     det = result.det_ja[0]
-    det_text = f"{det:.6g}" if np.isfinite(det) else "n/a (J_a^T is not square)"
+    if np.isfinite(det):
+        det_text = f"{det:.6g}"
+    elif result.problem.is_square:
+        det_text = "n/a (no screw Jacobian: a finger's J_k is singular)"
+    else:
+        det_text = "n/a (J_a^T is not square)"
     print(
         f"feasible: {bool(result.feasible[0])}   det(J_a^T) = {det_text}   "
         f"equilibrium residual = {result.equilibrium_residual()[0]:.2e}"

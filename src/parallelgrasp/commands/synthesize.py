@@ -109,8 +109,16 @@ def settings_from_args(args: argparse.Namespace, sweep) -> Settings:
         ranges=ranges,
         sample=args.sample,
         stride=args.sample_stride,
-        **statics_options(args, hand),
+        **_statics_words(args, hand),
     )
+
+
+def _statics_words(args: argparse.Namespace, hand) -> dict[str, object]:
+    """The statics options as the settings store them: the contact model by name and numbers."""
+    options = statics_options(args, hand)
+    contact = options.pop("contact")
+    gamma = contact.parameters().get("torsional_friction", 0.0)
+    return {**options, "contact": contact.name, "torsional_friction": gamma}
 
 
 def view_command(args: argparse.Namespace, best: dict) -> str:

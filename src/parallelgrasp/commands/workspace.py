@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..files import atomic_write
 from ..jsonio import jsonable
-from ..statics import limit_text
+from ..statics import PointContact, limit_text
 from ..workspace import WorkspaceResult, deficient_mobility, map_workspace
 from .options import (
     add_model_arguments,
@@ -168,7 +168,8 @@ def _print_text(result: WorkspaceResult, summary: dict, load) -> None:
         f"{load.describe()}; {summary['parameters']['joint_limits']} joint limits; "
         f"{result.method}; {result.seconds:.2f} s"
     )
-    if result.actuation != "cable" or result.contact_model != "point" or result.torque_limit:
+    plain = result.actuation.name == "cable" and isinstance(result.contact_model, PointContact)
+    if not plain or result.torque_limit:
         print(how_made(result))
     if "load_box" in summary:
         box = summary["load_box"]

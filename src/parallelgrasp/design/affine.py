@@ -5,22 +5,35 @@ DoF, a cable over two joints of each finger.
 
 With ``c_tau = -K (theta - delta)`` the spring torques of the cable's joints a and b (for the
 paper's hand 2 and 3) are linear in ``x = (1, K_a, K_a delta_a, K_b, K_b delta_b)``; the
-actuation ``e = J_a^-T (-F_ext - J^T c_tau)`` (eq. 6, with eq. 13's ``J_a^T``), the joint
-torques ``tau = C e + c_tau`` and the fingertip forces are then linear in ``x`` too. One
-square solve with five right-hand sides per configuration and r gives every quantity the
-feasibility test needs, for any springs.
+efforts, joint torques and contact wrenches of the grasp problem are then linear in ``x`` too.
+The grasp problem is built once per ratio (:func:`parallelgrasp.statics.build_problem`, the
+other springs and the load in its constant column) and its square solve
+(:func:`parallelgrasp.statics.square.square_solution`) takes the four spring columns as joint
+torque columns: every row below is read from the problem's own solution and cone, and the
+singular grasps are the problem's.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InvalidInput
 from ..model import HandModel
-from ..statics import Design, Load, LoadBox, hand_actuation, tangent_frames
-from ..statics.square import solve_nonsingular
+from ..statics import (
+    Design,
+    Load,
+    LoadBox,
+    PointContact,
+    build_problem,
+    cone_holds,
+    finger_joint_positions,
+    hand_actuation,
+)
+from ..statics.solve import screw_jacobians
+from ..statics.square import square_solution
 from .space import design_space
 
 BASIS = ("1", "K_a", "K_a*delta_a", "K_b", "K_b*delta_b")
@@ -33,14 +46,15 @@ class AffineStatics:
     Row layout of ``coefficients`` (``Q = c + a + 3 n`` rows):
     ``[0, c)`` the efforts of the ``c`` cable actuators (feasible: all > 0);
     ``[c, c + a)`` the ``a`` actuation torques (their |.| sum is the overall torque);
-    ``[c + a, c + a + n)`` the normal forces n_k . F_k (> 0);
-    then per finger k two tangential components (t1_k . F_k, t2_k . F_k) of F_k, with
-    ``(t1_k, t2_k, n_k)`` orthonormal (feasible: their norm <= mu times the normal force).
+    ``[c + a, c + a + n)`` the head ``w_0`` of each contact's cone ``w = S lambda``
+    (:meth:`parallelgrasp.statics.ContactModel.cone`: mu times the normal force);
+    then per finger k its two tails ``w_1, w_2`` (the tangential force components): the
+    contact is feasible where :func:`parallelgrasp.statics.cone_holds` holds on them.
 
     Attributes:
         coefficients: ``(N, Q, 5)``, columns in :data:`BASIS` order.
-        valid: ``(N,)`` the grasp is not singular (finite screws, cond(J_a^T) below
-            ``statics.square.SINGULAR_CONDITION``); invalid grasps are never feasible.
+        valid: ``(N,)`` the grasp is not singular (:mod:`parallelgrasp.statics.singular`);
+            invalid grasps are never feasible.
         cable_count, actuator_count, finger_count: ``c``, ``a``, ``n``.
         ratio: the transmission ratio r.
         friction: mu.
@@ -56,7 +70,7 @@ class AffineStatics:
 
     @property
     def normal_start(self) -> int:
-        """First row of the normal forces."""
+        """First row of the cones' heads."""
         return self.cable_count + self.actuator_count
 
     def evaluate(
@@ -80,11 +94,9 @@ class AffineStatics:
         start = self.normal_start
         efforts = values[..., :c]
         actuation = values[..., c : c + a]
-        normal = values[..., start : start + n]
-        tangential = values[..., start + n :].reshape(*values.shape[:2], n, 2)
-        in_cone = (normal > 0) & (
-            np.einsum("npkt,npkt->npk", tangential, tangential) <= self.friction**2 * normal**2
-        )
+        heads = values[..., start : start + n]
+        tails = values[..., start + n :].reshape(*values.shape[:2], n, 2)
+        in_cone = cone_holds(heads, np.einsum("npkt,npkt->npk", tails, tails))
         feasible = self.valid[:, None] & (efforts > 0).all(axis=2) & in_cone.all(axis=2)
         if torque_limit is not None:
             feasible &= (np.abs(actuation) <= torque_limit).all(axis=2)
@@ -123,6 +135,7 @@ def affine_statics(
     load: Load,
     fixed: Design,
     spring_joints: tuple[int, ...] | None = None,
+    jacobians: np.ndarray | None = None,
 ) -> AffineStatics:
     """The affine statics of N grasps at ratio r.
 
@@ -137,96 +150,69 @@ def affine_statics(
         fixed: the springs of the joints the cables do not drive (usually the model's), and mu.
         spring_joints: the two joints (positions within a finger, 0-based) each cable drives
             (default: the model's, :func:`.space.design_space`).
+        jacobians: ``(N, n, 6, s)`` fingertip Jacobians, as the maps have them (derived from
+            the screws when omitted).
     """
-    n, s = hand.finger_count, hand.joints_per_finger
     if spring_joints is None:
         spring_joints = design_space(hand).spring_joints
     check_fast_path(hand, spring_joints)
-    coupling = hand.coupling_matrix(ratio)
-    a = coupling.shape[1]
-    finite = np.all(np.isfinite(screws), axis=(1, 2))
-    screws = np.where(np.isfinite(screws), screws, 0.0)
-    ja = np.where(finite[:, None, None], screws @ coupling, np.eye(a))
-    spring = _spring_torques(joint_angles, spring_joints, fixed, n, s)
-    rhs = -np.einsum("nij,bnj->nib", screws, spring)  # (N, 6, 5)
-    rhs[:, :, 0] -= load.about_palm(positions)
-    effort, valid = solve_nonsingular(ja, rhs)
-    valid &= finite
-    joint_torques = np.einsum("ja,nab->njb", coupling, effort) + spring.transpose(1, 2, 0)
-    first_reduction = np.array([act.reductions[0] for act in hand.actuators])
-    actuation = effort * first_reduction[None, :, None]
-    normal_force, tangential = _contact_forces(
-        screws, joint_torques, positions, contact_points, n, s
+    columns, searched = _spring_columns(hand, np.asarray(joint_angles, float), spring_joints)
+    base = dataclasses.replace(  # the searched springs live in the columns, not the constant
+        fixed,
+        stiffness=np.where(searched, 0.0, fixed.stiffness),
+        rest_angles=np.where(searched, 0.0, fixed.rest_angles),
+        ratio=float(ratio),
     )
-    cables = hand_actuation(hand, "cable").pull_only
-    coefficients = np.concatenate([effort[:, cables], actuation, normal_force, tangential], axis=1)
+    if jacobians is None:
+        jacobians = screw_jacobians(np.asarray(screws, dtype=float), hand.finger_count)
+    actuation = hand_actuation(hand, "cable", ratio)
+    problem = build_problem(
+        hand, joint_angles, jacobians, positions, contact_points, base, load, actuation,
+        PointContact(), None, screws,
+    )  # fmt: skip
+    solution = square_solution(problem, torque_columns=columns)
+    efforts = np.concatenate([solution.efforts[..., None], solution.efforts_per_torque], axis=2)
+    wrenches = np.concatenate([solution.wrenches[..., None], solution.wrenches_per_torque], 3)
+    cone = np.einsum("pq,nkqb->nkpb", problem.cone()[0], wrenches)  # (N, n, 3, 5)
+    batch, n = cone.shape[:2]
+    coefficients = np.concatenate(
+        [
+            efforts[:, actuation.pull_only],
+            efforts * actuation.first_reduction[None, :, None],
+            cone[:, :, 0],
+            cone[:, :, 1:].reshape(batch, 2 * n, len(BASIS)),
+        ],
+        axis=1,
+    )
     return AffineStatics(
         np.ascontiguousarray(coefficients),
-        valid,
-        int(cables.sum()),
-        a,
+        ~solution.singular,
+        int(actuation.pull_only.sum()),
+        actuation.count,
         n,
         float(ratio),
         float(fixed.friction),
     )
 
 
-def _spring_torques(
-    joint_angles: np.ndarray, spring_joints: tuple[int, ...], fixed: Design, n: int, s: int
-) -> np.ndarray:
-    """``(5, N, m)`` the joint spring torques ``c_tau`` per :data:`BASIS` column.
-
-    Of ``n`` fingers of ``s`` joints: the cable's joints a and b of every finger take
-    ``-K theta + K delta`` (columns 1-2 and 3-4); every other joint keeps the ``fixed`` spring,
-    in the constant column 0.
-    """
-    batch, m = joint_angles.shape
-    spring = np.zeros((len(BASIS), batch, m))
-    free = np.ones(m, dtype=bool)
-    for joint, (k_col, kd_col) in zip(spring_joints, ((1, 2), (3, 4)), strict=True):
-        columns = np.arange(n) * s + joint
-        free[columns] = False
-        spring[k_col][:, columns] = -joint_angles[:, columns]
-        spring[kd_col][:, columns] = 1.0
-    spring[0][:, free] = (-fixed.stiffness * (joint_angles - fixed.rest_angles))[:, free]
-    return spring
-
-
-def _contact_forces(
-    screws: np.ndarray,
-    joint_torques: np.ndarray,
-    positions: np.ndarray,
-    contact_points: np.ndarray,
-    n: int,
-    s: int,
+def _spring_columns(
+    hand: HandModel, joint_angles: np.ndarray, spring_joints: tuple[int, ...]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The fingertip forces of the joint torques, along each contact's normal and tangents.
+    """The searched springs' torques ``(N, m, 4)`` and ``(m,)`` which joints are searched.
 
-    Args:
-        screws: ``(N, 6, m)`` J^T, moments about the palm origin (finite).
-        joint_torques: ``(N, m, B)`` per basis column.
-        positions: ``(N, 3)`` object positions, palm frame.
-        contact_points: ``(N, n, 3)`` palm frame; the normal points to the object's centre.
-        n: fingers.
-        s: joints a finger.
-
-    Returns:
-        ``(N, n, B)`` the normal forces and ``(N, 2 n, B)`` the two tangential components per
-        finger.
+    A column per :data:`BASIS` entry past the constant.
+    The cable's joints a and b of every finger take ``-K theta + K delta``: columns
+    ``(K_a, K_a delta_a)`` and ``(K_b, K_b delta_b)``.
     """
-    batch, columns = len(screws), joint_torques.shape[-1]
-    force_columns = screws[:, :3, :].reshape(batch, 3, n, s)
-    forces = np.einsum(
-        "nikj,nkjb->nkib", force_columns, joint_torques.reshape(batch, n, s, columns)
-    )
-    inward = positions[:, None, :] - contact_points
-    normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
-    first, second = tangent_frames(normals)
-    normal_force = np.einsum("nki,nkib->nkb", normals, forces)
-    tangential = np.stack(
-        [np.einsum("nki,nkib->nkb", t, forces) for t in (first, second)], axis=2
-    ).reshape(batch, 2 * n, columns)
-    return normal_force, tangential
+    position = finger_joint_positions(hand)
+    columns = np.zeros((*joint_angles.shape, len(BASIS) - 1))
+    searched = np.zeros(hand.joint_count, dtype=bool)
+    for joint, first in zip(spring_joints, (0, 2), strict=True):
+        at = position == joint
+        searched |= at
+        columns[:, at, first] = -joint_angles[:, at]
+        columns[:, at, first + 1] = 1.0
+    return columns, searched
 
 
 def box_affine_statics(

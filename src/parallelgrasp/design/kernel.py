@@ -19,11 +19,11 @@ from concurrent.futures import ThreadPoolExecutor
 import numba
 import numpy as np
 
-from ..statics import uniform_torque_limit
+from ..statics import cone_holds_compiled, uniform_torque_limit
 from .affine import AffineStatics
 
+FUSED_FINGERS = 3  # the fused loop unrolls three contacts of a cable each (any actuators)
 CHUNKS = 16  # fixed partition of the grasps: the torque sums do not depend on the thread count
-PAPER_LAYOUT = (3, 6, 3)  # cables, actuators, fingers of the 3-URS hand: the fused loop
 
 
 @numba.njit(cache=True, nogil=True)
@@ -37,13 +37,19 @@ def _tables(coefficients, g, k2, kd2, k3, kd3, shifted, second):  # noqa: D103
 
 
 @numba.njit(cache=True, nogil=True)
-def _accumulate(shift, second, ok, first_torque, last_torque, counts_row, torques_row):  # noqa: D103
-    for j in range(len(ok)):
-        total = 0.0
-        for q in range(first_torque, last_torque):
-            total += abs(shift[q] + second[q, j])
+def _accumulate(shift, second, ok, first_torque, last_torque, counts_row, torques_row, total):  # noqa: D103, E501
+    # torques outer, pairs inner: each pair's sum runs over q in the same order as a q-inner
+    # loop would (the same bits), and the inner loop vectorises for any torque count; total
+    # is scratch of the pairs' length
+    inner = len(ok)
+    total[:] = 0.0
+    for q in range(first_torque, last_torque):
+        s = shift[q]
+        for j in range(inner):
+            total[j] += abs(s + second[q, j])
+    for j in range(inner):
         counts_row[j] += ok[j]
-        torques_row[j] += total if ok[j] else 0.0
+        torques_row[j] += total[j] if ok[j] else 0.0
 
 
 @numba.njit(cache=True, nogil=True)
@@ -67,37 +73,47 @@ def _within_limit(shift, second, ok, first_torque, last_torque, limit):  # noqa:
 
 
 @numba.njit(cache=True, nogil=True)
-def _row_is_dead(s, low, high, mu2, limit):  # noqa: D103
+def _row_is_dead(s, low, high, cables, actuators, limit):  # noqa: D103
     # True only if no j can be feasible: with x in [s + low, s + high] and rounding monotone,
-    # the bounds below never exceed (or undercut) what the loop over j computes.
-    for q in (0, 1, 2, 9, 10, 11):
+    # the bounds below never exceed (or undercut) what the loop over j computes. Rows as in
+    # AffineStatics: cables, actuation torques, three cone heads, then two tails a finger.
+    heads = cables + actuators
+    for q in range(cables):
+        if s[q] + high[q] <= 0.0:
+            return True
+    for q in range(heads, heads + 3):
         if s[q] + high[q] <= 0.0:
             return True
     if limit < np.inf:  # some actuation torque exceeds the limit for every j
-        for q in range(3, 9):
+        for q in range(cables, heads):
             if _smallest_magnitude(s[q] + low[q], s[q] + high[q]) > limit:
                 return True
     for k in range(3):
-        normal = s[9 + k] + high[9 + k]
-        m0 = _smallest_magnitude(s[12 + 2 * k] + low[12 + 2 * k], s[12 + 2 * k] + high[12 + 2 * k])
-        m1 = _smallest_magnitude(s[13 + 2 * k] + low[13 + 2 * k], s[13 + 2 * k] + high[13 + 2 * k])
-        if m0 * m0 + m1 * m1 > mu2 * normal * normal:
+        head = s[heads + k] + high[heads + k]
+        q = heads + 3 + 2 * k
+        m0 = _smallest_magnitude(s[q] + low[q], s[q] + high[q])
+        m1 = _smallest_magnitude(s[q + 1] + low[q + 1], s[q + 1] + high[q + 1])
+        if not cone_holds_compiled(head, m0 * m0 + m1 * m1):
             return True
     return False
 
 
 @numba.njit(cache=True, nogil=True)
-def _chunk_paper(  # noqa: D103
-    coefficients, k2, kd2, k3, kd3, valid, start, stop, mu2, limit, counts, torques
+def _chunk_three(  # noqa: D103
+    coefficients, k2, kd2, k3, kd3, valid, start, stop, cables, actuators, limit, counts, torques
 ):
-    # Rows: 0-2 cable efforts, 3-8 actuation torques, 9-11 normal forces, 12-17 tangential.
+    # Three fingers with a cable each, the fused loop: rows as in AffineStatics (cables,
+    # actuation torques, heads h, tails t), their offsets from the counts.
     inner = len(k3)
     quantities = coefficients.shape[1]
+    h = cables + actuators
+    t = h + 3
     shifted = np.empty((len(k2), quantities))
     second = np.empty((quantities, inner))
     low = np.empty(quantities)
     high = np.empty(quantities)
     ok = np.empty(inner, dtype=np.uint8)
+    total = np.empty(inner)
     for g in range(start, stop):
         if not valid[g]:
             continue
@@ -108,40 +124,37 @@ def _chunk_paper(  # noqa: D103
             high[q] = b[q].max()
         for i in range(len(k2)):
             s = shifted[i]
-            if _row_is_dead(s, low, high, mu2, limit):
+            if _row_is_dead(s, low, high, cables, actuators, limit):
                 continue
             alive = 0
             for j in range(inner):
-                n0 = s[9] + b[9, j]
-                n1 = s[10] + b[10, j]
-                n2 = s[11] + b[11, j]
-                t0 = s[12] + b[12, j]
-                t1 = s[13] + b[13, j]
-                t2 = s[14] + b[14, j]
-                t3 = s[15] + b[15, j]
-                t4 = s[16] + b[16, j]
-                t5 = s[17] + b[17, j]
+                n0 = s[h] + b[h, j]
+                n1 = s[h + 1] + b[h + 1, j]
+                n2 = s[h + 2] + b[h + 2, j]
+                t0 = s[t] + b[t, j]
+                t1 = s[t + 1] + b[t + 1, j]
+                t2 = s[t + 2] + b[t + 2, j]
+                t3 = s[t + 3] + b[t + 3, j]
+                t4 = s[t + 4] + b[t + 4, j]
+                t5 = s[t + 5] + b[t + 5, j]
                 good = (
                     (s[0] + b[0, j] > 0.0)
                     & (s[1] + b[1, j] > 0.0)
                     & (s[2] + b[2, j] > 0.0)
-                    & (n0 > 0.0)
-                    & (n1 > 0.0)
-                    & (n2 > 0.0)
-                    & (t0 * t0 + t1 * t1 <= mu2 * n0 * n0)
-                    & (t2 * t2 + t3 * t3 <= mu2 * n1 * n1)
-                    & (t4 * t4 + t5 * t5 <= mu2 * n2 * n2)
+                    & cone_holds_compiled(n0, t0 * t0 + t1 * t1)
+                    & cone_holds_compiled(n1, t2 * t2 + t3 * t3)
+                    & cone_holds_compiled(n2, t4 * t4 + t5 * t5)
                 )
                 ok[j] = np.uint8(good)
                 alive += ok[j]
             if alive and limit < np.inf:
-                alive = _within_limit(s, b, ok, 3, 9, limit)
+                alive = _within_limit(s, b, ok, cables, h, limit)
             if alive:
-                _accumulate(s, b, ok, 3, 9, counts[i], torques[i])
+                _accumulate(s, b, ok, cables, h, counts[i], torques[i], total)
 
 
 @numba.njit(cache=True, nogil=True)
-def _test_generic(shift, second, ok, cables, actuators, fingers, mu2, limit):  # noqa: D103
+def _test_generic(shift, second, ok, cables, actuators, fingers, limit):  # noqa: D103
     # ok[j] &= cables pull, cones hold and (with a limit) every |torque| <= limit
     inner = len(ok)
     normal_start = cables + actuators
@@ -152,10 +165,10 @@ def _test_generic(shift, second, ok, cables, actuators, fingers, mu2, limit):  #
         qn = normal_start + k
         qt = normal_start + fingers + 2 * k
         for j in range(inner):
-            fn = shift[qn] + second[qn, j]
+            head = shift[qn] + second[qn, j]
             f1 = shift[qt] + second[qt, j]
             f2 = shift[qt + 1] + second[qt + 1, j]
-            ok[j] &= np.uint8(fn > 0.0) & np.uint8(f1 * f1 + f2 * f2 <= mu2 * fn * fn)
+            ok[j] &= np.uint8(cone_holds_compiled(head, f1 * f1 + f2 * f2))
     if limit < np.inf:
         _within_limit(shift, second, ok, cables, normal_start, limit)
 
@@ -173,7 +186,6 @@ def _chunk_generic(  # noqa: D103
     cables,
     actuators,
     fingers,
-    mu2,
     limit,
     counts,
     torques,
@@ -183,6 +195,7 @@ def _chunk_generic(  # noqa: D103
     shifted = np.empty((len(k2), coefficients.shape[1]))
     second = np.empty((coefficients.shape[1], inner))
     ok = np.empty(inner, dtype=np.uint8)
+    total = np.empty(inner)
     for g in range(start, stop):
         if not valid[g]:
             continue
@@ -191,8 +204,8 @@ def _chunk_generic(  # noqa: D103
             shift = shifted[i]
             for j in range(inner):
                 ok[j] = 1
-            _test_generic(shift, second, ok, cables, actuators, fingers, mu2, limit)
-            _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i])
+            _test_generic(shift, second, ok, cables, actuators, fingers, limit)
+            _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i], total)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -209,7 +222,6 @@ def _chunk_box(  # noqa: D103
     cables,
     actuators,
     fingers,
-    mu2,
     limit,
     counts,
     torques,
@@ -223,6 +235,7 @@ def _chunk_box(  # noqa: D103
     second = np.empty((quantities, inner))
     moved = np.empty(quantities)
     ok = np.empty(inner, dtype=np.uint8)
+    total = np.empty(inner)
     for g in range(start, stop):
         if not valid[g]:
             continue
@@ -231,12 +244,12 @@ def _chunk_box(  # noqa: D103
             shift = shifted[i]
             for j in range(inner):
                 ok[j] = 1
-            _test_generic(shift, second, ok, cables, actuators, fingers, mu2, limit)
+            _test_generic(shift, second, ok, cables, actuators, fingers, limit)
             for v in range(constants.shape[1]):
                 for q in range(quantities):
                     moved[q] = shift[q] + (constants[g, v, q] - coefficients[g, q, 0])
-                _test_generic(moved, second, ok, cables, actuators, fingers, mu2, limit)
-            _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i])
+                _test_generic(moved, second, ok, cables, actuators, fingers, limit)
+            _accumulate(shift, second, ok, cables, normal_start, counts[i], torques[i], total)
 
 
 def worker_count() -> int:
@@ -286,7 +299,6 @@ def count_feasible(
     counts = np.zeros((chunks, len(k2g), len(k3g)), dtype=np.int64)
     torques = np.zeros((chunks, len(k2g), len(k3g)))
     layout = (affine.cable_count, affine.actuator_count, affine.finger_count)
-    mu2 = affine.friction**2
     limit = uniform_torque_limit(torque_limit, "the design kernel")
     limit = np.inf if limit is None else limit
 
@@ -303,12 +315,12 @@ def count_feasible(
         common = (coefficients, k2g, kd2, k3g, kd3, valid, start, stop)
         if box is not None:
             _chunk_box(
-                coefficients, box, *common[1:], *layout, mu2, limit, counts[chunk], torques[chunk]
+                coefficients, box, *common[1:], *layout, limit, counts[chunk], torques[chunk]
             )
-        elif layout == PAPER_LAYOUT:
-            _chunk_paper(*common, mu2, limit, counts[chunk], torques[chunk])
+        elif affine.finger_count == affine.cable_count == FUSED_FINGERS:
+            _chunk_three(*common, *layout[:2], limit, counts[chunk], torques[chunk])
         else:
-            _chunk_generic(*common, *layout, mu2, limit, counts[chunk], torques[chunk])
+            _chunk_generic(*common, *layout, limit, counts[chunk], torques[chunk])
 
     workers = worker_count() if workers is None else max(1, int(workers))
     if workers == 1 or chunks == 1:

@@ -20,6 +20,7 @@ from .ik import (
     fingertip_positions,
     forward_kinematics,
     inverse_kinematics,
+    kinematic_failures,
     loop_residual,
 )
 from .methods import METHODS, resolve_method
@@ -59,6 +60,7 @@ __all__ = [
     "grasp_mobility",
     "has_closed_form",
     "inverse_kinematics",
+    "kinematic_failures",
     "joint_reach",
     "loop_residual",
     "poses_to_transforms",

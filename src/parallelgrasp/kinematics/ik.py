@@ -66,6 +66,30 @@ class IKSolution:
         ]
 
 
+def kinematic_failures(
+    hand: HandModel, joint_angles: np.ndarray, contacts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The kinematic-workspace rule on configurations found by any means (IK, forward, play).
+
+    A configuration is in the kinematic workspace when (besides solving the IK in the
+    assembly mode) every joint is within the model's limits (when they are enforced) and every
+    fingertip is on or above the palm plane, both to :data:`.chains.LIMIT_SLACK`.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` [rad]; NaN (an unsolved finger) is never beyond a limit.
+        contacts: ``(N, n, 3)`` contact points, palm frame.
+
+    Returns:
+        ``(N, m)`` the joints beyond their limits and ``(N, n)`` the fingertips below the palm.
+    """
+    with np.errstate(invalid="ignore"):
+        beyond = (joint_angles < hand.lower - LIMIT_SLACK) | (
+            joint_angles > hand.upper + LIMIT_SLACK
+        )
+    return beyond, contacts[..., 2] < -LIMIT_SLACK
+
+
 def inverse_kinematics(
     hand: HandModel,
     positions: object,
@@ -112,11 +136,10 @@ def inverse_kinematics(
         angles, in_reach, jacobians = _numeric_ik(
             hand, contacts, tolerance, max_iterations, joint_limits, neighbours
         )
-    with np.errstate(invalid="ignore"):
-        inside = (angles >= hand.lower - LIMIT_SLACK) & (angles <= hand.upper + LIMIT_SLACK)
-    within = np.stack([inside[:, c].all(axis=1) for c in hand.finger_columns], axis=1)
+    beyond, below = kinematic_failures(hand, angles, contacts)
+    within = np.stack([~beyond[:, c].any(axis=1) for c in hand.finger_columns], axis=1)
     status = np.full((len(angles), n), REACHED, dtype=np.int8)
-    status[contacts[..., 2] < -LIMIT_SLACK] = BELOW_PALM
+    status[below] = BELOW_PALM
     if joint_limits:
         status[~within] = JOINT_LIMIT
     status[~in_reach] = OUT_OF_REACH if method == "closed_form" else NO_CONVERGENCE

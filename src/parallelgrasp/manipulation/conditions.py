@@ -17,7 +17,16 @@ import numpy as np
 
 from ..kinematics import as_batch, resolve_method, rotation_matrices
 from ..model import HandModel
-from ..statics import PAPER_LOAD, Actuation, Design, Load, hand_actuation, hand_design
+from ..statics import (
+    PAPER_LOAD,
+    Actuation,
+    ContactModel,
+    Design,
+    Load,
+    hand_actuation,
+    hand_contact,
+    hand_design,
+)
 
 HOME_POSE = (0.0, 0.0, 1.15, 0.0, 0.0, 0.0)  # the paper's home grasp: p = (0, 0, 1.15), R = I
 
@@ -30,7 +39,7 @@ class Conditions:
         design: springs, ratio, mu; ``None``: the model's (see :meth:`for_hand`).
         load: the external wrench.
         actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
-        contact: ``"point"`` or ``"soft"``; torsional_friction: a soft finger's gamma.
+        contact: the contact model; ``None``: the model's (see :meth:`for_hand`).
         torque_limit: per-actuator limit on |actuation torque|; None for none.
         method: ``"auto"``, ``"closed_form"`` or ``"pinocchio"`` (IK, Jacobians, screws).
         joint_limits: grasps must respect the model's joint limits.
@@ -39,8 +48,7 @@ class Conditions:
     design: Design | None = None
     load: Load = PAPER_LOAD
     actuation: str = "cable"
-    contact: str = "point"
-    torsional_friction: float = 0.0
+    contact: ContactModel | None = None
     torque_limit: float | None = None
     method: str = "auto"
     joint_limits: bool = True
@@ -50,6 +58,7 @@ class Conditions:
         return dataclasses.replace(
             self,
             design=self.design if self.design is not None else hand_design(hand),
+            contact=self.contact if self.contact is not None else hand_contact(hand),
             method=resolve_method(hand, self.method),
         )
 
@@ -63,7 +72,6 @@ class Conditions:
         return {
             "actuation": self.actuation,
             "contact": self.contact,
-            "torsional_friction": self.torsional_friction,
             "torque_limit": self.torque_limit,
         }
 

@@ -12,8 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics import LIMIT_SLACK, euler_angles, inverse_kinematics, poses_to_transforms
 from ..kinematics import contact_points as object_contacts
+from ..kinematics import (
+    euler_angles,
+    inverse_kinematics,
+    kinematic_failures,
+    poses_to_transforms,
+)
 from ..model import HandModel
 from ..statics import StaticsResult, limit_text, solve_statics
 from ..workspace import grasp_jacobians
@@ -57,7 +62,7 @@ def grasp_statics(
 def statics_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[str]:
     """Why grasp ``row`` of ``statics`` is not feasible, each reason starting with its kind."""
     if statics.singular[row]:
-        return [f"{SINGULAR}: det(J_a^T) ~ 0, no unique actuation"]
+        return [f"{SINGULAR}: the equilibrium equations are singular, no unique actuation"]
     if np.isnan(statics.efforts[row]).all():  # the conic solver found no admissible member
         if statics.limit_blocks[row]:
             limit = limit_text(statics.torque_limit)
@@ -82,17 +87,18 @@ def limit_reasons(
 ) -> list[str]:
     """Kinematic-boundary reasons of one configuration ``(m,)`` with contacts ``(n, 3)``.
 
-    The tests of :func:`parallelgrasp.kinematics.inverse_kinematics` on a configuration found
-    another way (the forward problem): joint limits and fingertips above the palm plane.
+    The rule of :func:`parallelgrasp.kinematics.kinematic_failures` (the IK's own) on a
+    configuration found another way (the forward problem): joint limits and fingertips above
+    the palm plane.
     """
+    beyond, below = kinematic_failures(hand, joint_angles[None], contacts[None])
     reasons = []
     for k, (finger, columns) in enumerate(zip(hand.fingers, hand.finger_columns, strict=True)):
-        angles, lower, upper = joint_angles[columns], hand.lower[columns], hand.upper[columns]
-        outside = (angles < lower - LIMIT_SLACK) | (angles > upper + LIMIT_SLACK)
+        outside = beyond[0, columns]
         if joint_limits and outside.any():
             joints = ", ".join(finger.joint_names[j] for j in np.flatnonzero(outside))
             reasons.append(f"{KINEMATIC_BOUNDARY}: {finger.name} beyond the limits of {joints}")
-        if contacts[k, 2] < -LIMIT_SLACK:
+        if below[0, k]:
             reasons.append(f"{KINEMATIC_BOUNDARY}: {finger.name}'s fingertip below the palm")
     return reasons
 

@@ -248,9 +248,8 @@ def map_conditions(result: WorkspaceResult) -> Conditions:
     return Conditions(
         design=result.design,
         load=result.load,
-        actuation=statics.actuation,
-        contact=statics.contact_model.name,
-        torsional_friction=statics.contact_model.torsional_friction,
+        actuation=statics.actuation.name,
+        contact=statics.contact_model,
         torque_limit=statics.torque_limit,
         method=result.method,
         joint_limits=result.joint_limits,

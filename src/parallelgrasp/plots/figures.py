@@ -83,7 +83,7 @@ def describe_design(result: WorkspaceResult) -> str:
         if result.torque_limit is None
         else (f"torque limit {limit_text(result.torque_limit)}")
     )
-    how = f"{result.actuation} actuation, {result.statics.contact_model.describe()}, {torque}"
+    how = f"{result.actuation.name} actuation, {result.statics.contact_model.describe()}, {torque}"
     return f"{design}\n{result.load.describe()}; {limits}; {result.method.replace('_', ' ')}; {how}"
 
 

@@ -52,7 +52,8 @@ def path_figure(path: ManipulationPath) -> Figure:
     status = "reached" if path.reached else "not reached"
     axes[0].set_title(
         f"{path.planner} path, {path.count - 1} steps (bound {path.step_bound:.3g}), {status}; "
-        f"{conditions.actuation} actuation, {conditions.contact} contact"
+        f"{conditions.actuation} actuation, "
+        + (conditions.contact.describe() if conditions.contact else "the model's contact")
         + ("" if path.feasible.all() else "; grey: steps not feasible"),
         fontsize=9,
     )

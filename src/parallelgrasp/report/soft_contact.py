@@ -20,7 +20,7 @@ import numpy as np
 
 from ..model import HandModel
 from ..plots.output import new_figure
-from ..statics import Design
+from ..statics import Design, PointContact, SoftContact
 from ..workspace import make_slice, map_workspace, reachable_grasps
 
 if TYPE_CHECKING:
@@ -85,8 +85,8 @@ def soft_contact_study(
         _, grasps = reachable_grasps(hand, workspace_slice.poses)
 
         def run(gamma=None, s=workspace_slice, g=grasps):
-            contact = {} if gamma is None else {"contact": "soft", "torsional_friction": gamma}
-            return map_workspace(hand, s, design, grasps=g, **contact).feasible_percent
+            contact = PointContact() if gamma is None else SoftContact(gamma)
+            return map_workspace(hand, s, design, grasps=g, contact=contact).feasible_percent
 
         grid = "x".join(map(str, workspace_slice.grid_shape))
         point[name] = run()

@@ -1,14 +1,28 @@
 """Statics of grasps: loads, designs, transmissions, contact models, the grasp problem, solvers."""
 
-from .contact import CONTACT_MODELS, ContactModel, contact_frames, friction_margin, tangent_frames
+from .contact import (
+    CONTACT_MODELS,
+    ContactModel,
+    PointContact,
+    SoftContact,
+    check_contact,
+    cone_holds,
+    cone_holds_compiled,
+    contact_frames,
+    contact_model,
+    friction_margin,
+    hand_contact,
+    in_cone,
+    tangent_frames,
+)
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
 from .margin import DisturbanceMargin, disturbance_margin
 from .problem import GraspProblem, build_problem
 from .result import StaticsResult
 from .robust import RobustFeasibility, robust_feasibility
+from .singular import SINGULAR_CONDITION
 from .solve import SOLVERS, solve_problem, solve_statics
 from .springs import Design, hand_design, spring_torques
-from .square import SINGULAR_CONDITION
 from .transmission import (
     ACTUATIONS,
     Actuation,
@@ -31,6 +45,8 @@ __all__ = [
     "SOLVERS",
     "Actuation",
     "ContactModel",
+    "PointContact",
+    "SoftContact",
     "Design",
     "DisturbanceMargin",
     "GraspProblem",
@@ -41,13 +57,19 @@ __all__ = [
     "TorqueLimit",
     "actuator_limits",
     "build_problem",
+    "check_contact",
     "check_torque_limit",
+    "cone_holds",
+    "cone_holds_compiled",
     "contact_frames",
+    "contact_model",
     "disturbance_margin",
     "finger_joint_positions",
     "friction_margin",
     "hand_actuation",
+    "hand_contact",
     "hand_design",
+    "in_cone",
     "joint_fingers",
     "limit_text",
     "robust_feasibility",

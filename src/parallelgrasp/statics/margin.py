@@ -209,14 +209,14 @@ def _feasible_directions(nominal: StaticsResult) -> dict[str, tuple[np.ndarray, 
     """:func:`margin_directions` of feasible grasps."""
     problem = nominal.problem
     solution = square_solution(problem, load_directions(problem, np.arange(6)))
-    scales = problem.contact.cone_scales()
-    u0 = solution.wrenches * scales
+    soc = problem.cone()[0]
+    u0 = solution.wrenches @ soc.T
     out = {}
     for part, axes in MARGIN_PARTS.items():
         columns = list(axes)
         responses = solution.efforts_per_load[..., columns]
         linear = _linear_radii(nominal, solution.efforts, responses)
-        gains = solution.wrenches_per_load[..., columns] * scales[:, None]
+        gains = np.einsum("pq,nkqc->nkpc", soc, solution.wrenches_per_load[..., columns])
         cones = cone_radii(u0, gains)
         radius, direction = _nearest([linear[0], cones[0]], [linear[1], cones[1]])
         out[part] = (np.where(nominal.feasible, radius, 0.0), direction)
@@ -239,7 +239,7 @@ def disturbance_margin(nominal: StaticsResult) -> DisturbanceMargin:
     :data:`.margin_conic.TOLERANCE` (:mod:`.margin_conic`), with upper bounds. The
     cone-Jacobian index is NaN there (it needs the square problem).
     """
-    if nominal.solver != "square":
+    if nominal.solver != "square" or nominal.problem.cone()[1].size:  # linear cone rows too
         bounds = {
             part: ray_margin(nominal.problem, nominal.feasible, axes)
             for part, axes in MARGIN_PARTS.items()

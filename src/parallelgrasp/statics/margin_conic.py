@@ -8,7 +8,7 @@ to r: the margin is ``min_u rho(u)`` over unit directions u, with ``rho(u) = max
 one second-order cone program in ``(y, t)``: the family ``x = x0 + t X u + N y`` of the
 equilibrium (:func:`.reduction.reduce_equalities` of the grasp problem's
 :meth:`~.problem.GraspProblem.equality_system`, ``X`` the response to unit offsets) inside the
-solver's own constraints (:func:`.general._pieces`, with its search bounds). All rays of all
+solver's own constraints (:mod:`.constraints`, with its search bounds). All rays of all
 grasps are solved in one batch by the barrier method (:mod:`.barrier`).
 
 Two bounds, refined until they meet:
@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import barrier
-from .conic import SEARCH_BOUND, _pieces
+from .constraints import bounded_program, family_constraints, strictly_feasible
 from .problem import GraspProblem
 from .reduction import reduce_equalities
 from .robust import load_directions
@@ -43,7 +43,6 @@ PROBES = 2  # per round and grasp, rays toward the nearest points of the nearest
 # that holds every load this far (a force-closure grasp with no torque limit) reports it.
 RADIUS_CAP = 1e3
 RAY_GAP = 1e-9  # the barrier's relative gap per ray (its default): far below TOLERANCE
-PHASE_ONE_SLACK = 1e-6  # the start: every constraint met with this slack (scaled units)
 
 
 def _icosphere() -> tuple[np.ndarray, np.ndarray]:
@@ -87,61 +86,17 @@ def _family(problem: GraspProblem, axes: tuple[int, ...]):
     return x0, null, np.stack(responses, axis=2), scale, regular
 
 
-def _program(problem, x0, columns, scale, cap: bool) -> barrier.ConeProgram:
-    """The solver's constraints on ``x0 + columns z`` (z's last entry the objective)."""
-    cone, cables, torques, limit = _pieces(problem, x0, columns, scale)
-    cone_offset, cone_matrix = cone
-    batch, d = columns.shape[0], columns.shape[2]
-    bound = SEARCH_BOUND if limit is None else np.minimum(SEARCH_BOUND, limit)[:, None]
-    normal = (cone_offset[..., 0], cone_matrix[..., 0, :])
-    pieces = [
-        cables,
-        (bound - torques[0], -torques[1]),
-        (bound + torques[0], torques[1]),
-        (SEARCH_BOUND - normal[0], -normal[1]),
-    ]
-    if cap:  # the last variable is -t: -t >= -RADIUS_CAP
-        row = np.zeros((batch, 1, d))
-        row[..., -1] = 1.0
-        pieces.append((np.full((batch, 1), RADIUS_CAP), row))
-    return barrier.ConeProgram(
-        np.concatenate([p[1] for p in pieces], axis=1),
-        np.concatenate([p[0] for p in pieces], axis=1),
-        cone_matrix,
-        cone_offset,
-    )
-
-
-def _relaxed(program: barrier.ConeProgram) -> tuple[barrier.ConeProgram, np.ndarray]:
-    """Phase I: min s with every constraint relaxed by s, and its start (z = 0)."""
-    batch, rows, _ = program.linear.shape
-    cones, q = program.cones.shape[1], program.cones.shape[2]
-    relax = np.zeros((batch, cones, q, 1))
-    relax[:, :, 0] = 1.0
-    violation = np.concatenate(
-        [
-            np.linalg.norm(program.cone_offset[..., 1:], axis=2) - program.cone_offset[..., 0],
-            -program.linear_offset,
-        ],
-        axis=1,
-    ).max(axis=1)
-    relaxed = barrier.ConeProgram(
-        np.concatenate([program.linear, np.ones((batch, rows, 1))], axis=2),
-        program.linear_offset,
-        np.concatenate([program.cones, relax], axis=3),
-        program.cone_offset,
-    )
-    start = np.zeros((batch, program.linear.shape[2] + 1))
-    start[:, -1] = np.maximum(violation, 0.0) + 1.0
-    return relaxed, start
+def _ray_program(problem, x0, columns, scale) -> barrier.ConeProgram:
+    """The solver's constraints on ``x0 + columns z``, z's last entry -t >= -RADIUS_CAP."""
+    program, cap = bounded_program(family_constraints(problem, x0, columns, scale), extra=1)
+    program.linear[:, cap, -1] = 1.0
+    program.linear_offset[:, cap] = RADIUS_CAP
+    return program
 
 
 def _strict_start(problem, x0, null, scale) -> tuple[np.ndarray, np.ndarray]:
     """``(N,)`` a strictly feasible member of the nominal family exists, and its y ``(N, d)``."""
-    program = _program(problem, x0, null, scale, cap=False)
-    relaxed, start = _relaxed(program)
-    z, status = barrier.minimise(relaxed, start, stop_below=-PHASE_ONE_SLACK, certify_above=0.0)
-    found = (status == barrier.BELOW) | ((status == barrier.CONVERGED) & (z[:, -1] < 0))
+    found, z, _ = strictly_feasible(family_constraints(problem, x0, null, scale))
     return found, z[:, :-1]
 
 
@@ -158,7 +113,7 @@ def _rays(problem, family, start, owners, directions) -> tuple[np.ndarray, np.nd
     x0, null, responses, scale = (part[owners] for part in family)
     along = -np.einsum("nqk,nk->nq", responses, directions)[..., None]
     columns = np.concatenate([null, along], axis=2)  # z = (y, -t), t in scaled units
-    program = _program(problem.rows(owners), x0, columns, scale, cap=True)
+    program = _ray_program(problem.rows(owners), x0, columns, scale)
     z0 = np.concatenate([start[owners], np.zeros((len(owners), 1))], axis=1)
     z, status = barrier.minimise(program, z0, relative_gap=RAY_GAP)
     length = -z[:, -1]

@@ -48,6 +48,7 @@ class GraspProblem:
         contact_points: ``(N, n, 3)``; positions ``(N, 3)`` object centres; palm frame.
         actuation: the actuators (names, pull-only cables, reductions, fingers).
         contact: the contact model (``q = contact.solved_components``).
+        friction: Coulomb coefficient mu of every contact (the design's).
         load: the load, as given (its reading of the moment).
         torque_limit: limit on |actuation torque|: one number for every actuator, or a
             tuple, one an actuator, where they differ (:attr:`limits` gives the vector);
@@ -68,6 +69,7 @@ class GraspProblem:
     positions: np.ndarray
     actuation: Actuation
     contact: ContactModel
+    friction: float
     load: Load
     torque_limit: TorqueLimit = None
     screws: np.ndarray | None = None
@@ -111,10 +113,22 @@ class GraspProblem:
 
     @property
     def is_square(self) -> bool:
-        """Point-like contacts, square J_h blocks and one actuator per object DoF."""
+        """Force-only contacts of three components, square J_h blocks, six actuators.
+
+        Then the equilibrium equations are square and eq. (6) applies.
+        """
         q, m = self.components, self.hand_jacobian.shape[2]
         fingers = self.finger_joints or (m / self.finger_count,) * self.finger_count
-        return q == 3 and all(s == 3 for s in fingers) and self.actuation.count == 6
+        return (
+            q == 3
+            and not self.contact.transmits_moment
+            and all(s == 3 for s in fingers)
+            and self.actuation.count == 6
+        )
+
+    def cone(self) -> tuple[np.ndarray, np.ndarray]:
+        """The contact model's cone ``S (p, q)``, ``L (r, q)`` at this problem's friction."""
+        return self.contact.cone(self.friction)
 
     def equality_system(self) -> tuple[np.ndarray, np.ndarray]:
         """``A (N, 6 + m, n q + a)`` and ``b (N, 6 + m)`` with ``A [lambda; e] = b``."""
@@ -127,36 +141,54 @@ class GraspProblem:
         return matrix, np.concatenate([-self.external_wrench, self.spring_torques], axis=1)
 
 
-def grasp_matrix(frames: np.ndarray, contact_points: np.ndarray, moments: bool) -> np.ndarray:
-    """``(N, 6, n q)`` G from contact frames ``(N, n, 3, 3)`` and points ``(N, n, 3)``."""
-    forces = np.concatenate([frames, np.cross(contact_points[:, :, None, :], frames)], axis=3)
-    columns = [forces]  # (N, n, 3, 6): a row per force direction
-    if moments:
-        normals = frames[:, :, :1, :]
-        columns.append(np.concatenate([np.zeros_like(normals), normals], axis=3))
-    wrenches = np.concatenate(columns, axis=2)  # (N, n, q, 6)
+def contact_directions(frames: np.ndarray, model: ContactModel) -> tuple[np.ndarray, np.ndarray]:
+    """``(N, n, q, 3)`` the force and the moment (None: none) of each component, palm axes.
+
+    Args:
+        frames: ``(N, n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame.
+        model: the contact model (its :meth:`~.contact.ContactModel.basis`).
+    """
+    basis = model.basis()
+
+    def rotated(rows):  # (q, 3) contact-frame rows to palm axes: one GEMM, (N, n, q, 3)
+        return np.moveaxis(np.tensordot(rows, frames, axes=([1], [2])), 0, 2)
+
+    return rotated(basis[:, 0]), rotated(basis[:, 1]) if model.transmits_moment else None
+
+
+def grasp_matrix(frames: np.ndarray, contact_points: np.ndarray, model: ContactModel) -> np.ndarray:
+    """``(N, 6, n q)`` G from contact frames ``(N, n, 3, 3)`` and points ``(N, n, 3)``.
+
+    Column ``(d, c_k x d + u)`` for a component of force d and moment u at contact k.
+    """
+    forces, moments = contact_directions(frames, model)
+    torques = np.cross(contact_points[:, :, None, :], forces)
+    if moments is not None:
+        torques += moments
+    wrenches = np.concatenate([forces, torques], axis=3)  # (N, n, q, 6)
     batch, n, q = wrenches.shape[:3]  # explicit: an empty batch (N = 0) has no -1 to infer
     return wrenches.reshape(batch, n * q, 6).transpose(0, 2, 1)
 
 
 def hand_jacobian(
-    hand: HandModel, jacobians: np.ndarray, frames: np.ndarray, moments: bool
+    hand: HandModel, jacobians: np.ndarray, frames: np.ndarray, model: ContactModel
 ) -> np.ndarray:
     """``(N, n q, m)`` J_h from fingertip Jacobians ``(N, n, 6, s)`` and contact frames.
 
-    Row ``d . v_k`` for a force direction d of contact k, ``n_k . omega_k`` for its moment.
-    A finger of ``s_k`` joints reads the first ``s_k`` columns of its Jacobian.
+    Row ``d . v_k + u . omega_k`` for a component of force d and moment u of contact k: the
+    power of a unit component. A finger of ``s_k`` joints reads the first ``s_k`` columns of
+    its Jacobian.
     """
-    batch, n = frames.shape[:2]
-    q = 4 if moments else 3
+    forces, moments = contact_directions(frames, model)
+    batch, n, q = forces.shape[:3]
     fingers = joint_fingers(hand)
     rows = np.zeros((batch, n, q, hand.joint_count))
     for k in range(n):
         columns = np.flatnonzero(fingers == k)
         own = jacobians[:, k, :, : columns.size]
-        rows[:, k, :3][..., columns] = np.einsum("nij,njs->nis", frames[:, k], own[:, :3])
-        if moments:
-            rows[:, k, 3][..., columns] = np.einsum("ni,nis->ns", frames[:, k, 0], own[:, 3:])
+        rows[:, k][..., columns] = forces[:, k] @ own[:, :3]
+        if moments is not None:
+            rows[:, k][..., columns] += moments[:, k] @ own[:, 3:]
     return rows.reshape(batch, n * q, hand.joint_count)
 
 
@@ -216,10 +248,9 @@ def build_problem(
         )
     check_screws(hand, batch, screws)
     frames = contact_frames(positions, contacts)
-    moments = contact.transmits_moment
     return GraspProblem(
-        grasp_matrix=grasp_matrix(frames, contacts, moments),
-        hand_jacobian=hand_jacobian(hand, jacobians, frames, moments),
+        grasp_matrix=grasp_matrix(frames, contacts, contact),
+        hand_jacobian=hand_jacobian(hand, jacobians, frames, contact),
         transmission=actuation.coupling,
         spring_torques=spring_torques(design, joint_angles),
         external_wrench=load.about_palm(positions),
@@ -228,6 +259,7 @@ def build_problem(
         positions=positions,
         actuation=actuation,
         contact=contact,
+        friction=float(design.friction),
         load=load,
         torque_limit=collapsed_limit(actuator_limits(torque_limit, actuation.count)),
         screws=None if screws is None else np.asarray(screws, dtype=float),

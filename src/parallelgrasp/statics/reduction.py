@@ -11,8 +11,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-# cond(A) above this: the equilibrium equations are singular (see square.SINGULAR_CONDITION).
-SINGULAR_CONDITION = 1e6
+from .singular import regular_rows
 
 
 @numba.njit(cache=True, nogil=True)
@@ -137,8 +136,8 @@ def reduce_equalities(
 
     Returns:
         ``x0 (N, q)`` with ``A x0 = b``, ``null (N, q, q - r)`` orthonormal with
-        ``A null = 0``, and ``regular (N,)``: cond_2(A) <= :data:`SINGULAR_CONDITION`
-        (singular rows hold zeros).
+        ``A null = 0``, and ``regular (N,)``: the grasp is not singular
+        (:func:`.singular.regular_rows`; singular rows hold zeros).
     """
     batch, r, q = matrix.shape
     finite = np.all(np.isfinite(matrix), axis=(1, 2)) & np.all(np.isfinite(rhs), axis=1)
@@ -155,10 +154,7 @@ def reduce_equalities(
     # cond_2(A) <= |A|_F |A^+|_F = |A|_F |R^-1|_F; an SVD settles only the rows it does not
     with np.errstate(invalid="ignore", over="ignore"):
         bound = np.sqrt(np.einsum("nij,nij->n", a, a)) * inverse_norm  # |A|_F |R^-1|_F
-    regular = finite & np.isfinite(inverse_norm)
-    unsure = regular & ~(bound <= SINGULAR_CONDITION * (1.0 - 1e-6))
-    if unsure.any():
-        regular[unsure] = np.linalg.cond(a[unsure]) <= SINGULAR_CONDITION
+    regular = regular_rows(a, bound, finite & np.isfinite(inverse_norm))
     x0[~regular] = 0.0
     null[~regular] = 0.0
     return x0, null, regular

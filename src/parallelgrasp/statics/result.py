@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .contact import ContactModel, friction_margin, in_cone
-from .problem import GraspProblem
+from .problem import GraspProblem, contact_directions
+from .transmission import Actuation
 
 
 def rows_of(value: object, rows: np.ndarray) -> object:
@@ -58,7 +59,7 @@ def assess(
         )
         & solved[:, None]
     )
-    cones = in_cone(wrenches, problem.contact) & solved[:, None]
+    cones = in_cone(wrenches, problem.contact, problem.friction) & solved[:, None]
     held = solved & cables.all(axis=1) & cones.all(axis=1)
     return Feasibility(cables, cones, within & solved, held & within, held & ~within)
 
@@ -82,16 +83,16 @@ class StaticsResult:
         tangential_forces: ``(N, n)`` |F_k - (n_k . F_k) n_k|.
         cable_positive, in_friction_cone, within_limit, feasible, limit_blocks: see
             :class:`Feasibility`.
-        singular: ``(N,)`` the equilibrium equations are singular (cond above the solver's
-            threshold, or a singular finger).
+        singular: ``(N,)`` the grasp is singular (:mod:`.singular`: cond_2 of the
+            equilibrium equations above ``SINGULAR_CONDITION``), the same for every solver.
         det_ja: ``(N,)`` det(J_a^T) where J_a^T is square (the paper's hand), else NaN.
         screws: ``(N, 6, m)`` J^T, moments about the palm origin, when the grasp has one.
         contact_points: ``(N, n, 3)`` palm frame.
         external_wrench: ``(N, 6)`` F_ext, moments about the palm origin.
         friction: mu used.
         load_point: where the load's moment is taken (``"object"`` or ``"palm"``).
-        actuation: ``"cable"`` or ``"full"``.
-        contact_model: the contact model.
+        actuation: the actuators (:class:`.transmission.Actuation`).
+        contact_model: the contact model (:class:`.contact.ContactModel`).
         torque_limit: the limit on |actuation torque|: one number, or a tuple one an
             actuator where they differ; None for none.
         solver: ``"square"`` (eq. 6) or ``"conic"`` (the general grasp problem).
@@ -118,7 +119,7 @@ class StaticsResult:
     external_wrench: np.ndarray
     friction: float
     load_point: str
-    actuation: str
+    actuation: Actuation
     contact_model: ContactModel
     torque_limit: float | tuple[float, ...] | None
     solver: str
@@ -139,17 +140,22 @@ class StaticsResult:
         joints = np.einsum("nji,nj->ni", problem.hand_jacobian, wrenches) - self.joint_torques
         residual = np.maximum(np.abs(body).max(axis=1), np.abs(joints).max(axis=1))
         if self.screws is not None and not problem.contact.transmits_moment:
-            # the paper's form too, J^T tau + F_ext (a soft finger's moments are not in J^T)
+            # the paper's form too, J^T tau + F_ext (a soft finger's moments are not in J^T),
+            # where the grasp has screws (a straightened finger has none)
             screw_wrench = np.einsum("nij,nj->ni", self.screws, self.joint_torques)
-            residual = np.maximum(residual, np.abs(screw_wrench + self.external_wrench).max(1))
+            screw = np.abs(screw_wrench + self.external_wrench).max(1)
+            has = np.isfinite(self.screws).all(axis=(1, 2))
+            residual = np.where(has, np.maximum(residual, screw), residual)
         return residual
 
     def fingertip_wrench_residual(self) -> np.ndarray:
         """``(N,)`` max |sum_k (F_k, c_k x F_k + m_k n_k) + F_ext|: the contact wrenches add up."""
         forces = self.fingertip_forces
         moments = np.cross(self.contact_points, forces).sum(axis=1)
-        if self.contact_model.components == 4:
-            moments += np.einsum("nk,nki->ni", self.contact_wrenches[..., 3], self.contact_normals)
+        if self.contact_model.transmits_moment:
+            q = self.contact_model.solved_components
+            couples = contact_directions(self.problem.frames, self.contact_model)[1]
+            moments += np.einsum("nkq,nkqi->ni", self.contact_wrenches[..., :q], couples)
         total = np.concatenate([forces.sum(axis=1), moments], axis=1)
         return np.abs(total + self.external_wrench).max(axis=1)
 
@@ -172,14 +178,14 @@ class StaticsResult:
     @property
     def friction_margin(self) -> np.ndarray:
         """``(N,)`` :func:`.contact.friction_margin` of the contact wrenches."""
-        return friction_margin(self.contact_wrenches, self.contact_model)
+        return friction_margin(self.contact_wrenches, self.contact_model, self.friction)
 
     def describe(self) -> dict[str, object]:
         """How the result was made: actuation, contact model, load reading, limit, solver."""
         return {
-            "actuation": self.actuation,
+            "actuation": self.actuation.name,
             "contact_model": self.contact_model.name,
-            "torsional_friction": self.contact_model.torsional_friction,
+            **self.contact_model.parameters(),
             "load_point": self.load_point,
             "torque_limit": self.torque_limit,
             "solver": self.solver,
@@ -208,9 +214,10 @@ def assemble(
     report[..., : wrenches.shape[2]] = wrenches
     report[~solved] = np.nan
     joint_torques = efforts @ problem.transmission.T + problem.spring_torques
-    forces = np.einsum("nkc,nkci->nki", wrenches[..., :3], problem.frames)
-    normal = wrenches[..., 0]
-    tangential = np.linalg.norm(wrenches[..., 1:3], axis=2)
+    directions = contact_directions(problem.frames, problem.contact)[0]
+    forces = (wrenches[..., None, :] @ directions)[..., 0, :]  # sum_q lambda_q d_q
+    normal = wrenches[..., 0]  # a contact model's first component is its normal force
+    tangential = np.linalg.norm(forces - normal[..., None] * problem.frames[:, :, 0], axis=2)
     test = assess(problem, efforts, report, solved)
     return StaticsResult(
         actuation_torques=problem.actuation.torques(efforts),
@@ -231,9 +238,9 @@ def assemble(
         screws=problem.screws,
         contact_points=problem.contact_points,
         external_wrench=problem.external_wrench,
-        friction=problem.contact.friction,
+        friction=problem.friction,
         load_point=problem.load.point,
-        actuation=problem.actuation.name,
+        actuation=problem.actuation,
         contact_model=problem.contact,
         torque_limit=problem.torque_limit,
         solver=solver,

@@ -7,13 +7,13 @@ import numpy as np
 from ..errors import InvalidInput
 from ..model import HandModel
 from .conic import solve_conic
-from .contact import ContactModel
+from .contact import ContactModel, check_contact, hand_contact
 from .load import PAPER_LOAD, Load
 from .problem import GraspProblem, build_problem, check_screws
 from .result import StaticsResult
 from .springs import Design, hand_design
 from .square import solve_square
-from .transmission import hand_actuation
+from .transmission import Actuation, hand_actuation
 
 SOLVERS = ("auto", "square", "conic")
 
@@ -63,9 +63,8 @@ def solve_statics(
     design: Design | None = None,
     load: Load = PAPER_LOAD,
     *,
-    actuation: str = "cable",
-    contact: str = "point",
-    torsional_friction: float = 0.0,
+    actuation: str | Actuation = "cable",
+    contact: ContactModel | None = None,
     torque_limit: object = None,
     jacobians: np.ndarray | None = None,
     solver: str = "auto",
@@ -81,9 +80,10 @@ def solve_statics(
         contact_points: ``(N, n, 3)`` contact points c_k, palm frame.
         design: springs, ratio and mu; the model's own when omitted.
         load: the external wrench.
-        actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
-        contact: ``"point"`` or ``"soft"``.
-        torsional_friction: gamma of a soft contact [length].
+        actuation: ``"cable"`` (the model's transmissions), ``"full"`` (a motor a joint) or
+            an :class:`.transmission.Actuation`.
+        contact: the contact model; the hand's own (:func:`.contact.hand_contact`) when
+            omitted.
         torque_limit: limit on |actuation torque|: a number for every actuator, or a
             sequence one an actuator; None for none.
         jacobians: ``(N, n, 6, s)`` fingertip Jacobians
@@ -92,7 +92,7 @@ def solve_statics(
         solver: ``"auto"``, ``"square"`` or ``"conic"`` (:func:`solve_problem`).
     """
     design = design or hand_design(hand)
-    model = ContactModel(contact, design.friction, torsional_friction)
+    model = hand_contact(hand) if contact is None else check_contact(contact)
     check_screws(hand, len(np.atleast_2d(joint_angles)), screws)
     if jacobians is None:
         if screws is None or model.transmits_moment:
@@ -109,7 +109,9 @@ def solve_statics(
         contact_points,
         design,
         load,
-        hand_actuation(hand, actuation, design.ratio),
+        actuation
+        if isinstance(actuation, Actuation)
+        else hand_actuation(hand, actuation, design.ratio),
         model,
         torque_limit,
         screws,

@@ -4,7 +4,7 @@ Point contacts, fingers whose fingertip Jacobian is square (three joints) and as
 actuators as the object's six DoF: the finger forces are ``F_k = J_k^-T tau_k``, the screw
 Jacobian is ``J^T = G J_h^-T`` and ``J_a^T e = -F_ext - J^T c_tau`` with ``J_a^T = J^T T``
 has the unique solution tested against the cones. The general solver
-(:mod:`.general`) gives the same answer, grasp for grasp (tests hold them to it).
+(:mod:`.conic`) gives the same answer, grasp for grasp (tests hold them to it).
 """
 
 from __future__ import annotations
@@ -16,51 +16,45 @@ import numpy as np
 from ..errors import InvalidInput
 from .problem import GraspProblem
 from .result import StaticsResult, assemble
-
-# cond(J_a^T) above this: a singular configuration. A solve in double precision leaves a
-# residual of about 1e-16 cond(J_a^T) |F_ext| (the torques grow like cond |F_ext|), so beyond
-# 1e6 the equilibrium of a unit load could no longer be promised to 1e-9.
-SINGULAR_CONDITION = 1e6
+from .singular import regular_rows, settled
 
 
-def solve_nonsingular(ja: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Solve ``ja x = rhs`` ``(N, 6, 6)``, ``(N, 6, b)``; flag cond_2(ja) <= SINGULAR_CONDITION.
-
-    The 2-norm condition number (an SVD) is computed only where the cheap bound
-    cond_2 <= |ja|_F |ja^-1|_F does not settle it; singular rows are solved with the identity.
-    """
+def _inverse_with_bound(ja: np.ndarray, rhs: np.ndarray):
+    """``ja^-1 rhs``, ``ja^-1`` and an upper bound of cond_2(ja) (inf where the solve fails)."""
     size = ja.shape[1]
     identity = np.broadcast_to(np.eye(size), ja.shape)
+    safe = np.where(np.all(np.isfinite(ja), axis=(1, 2))[:, None, None], ja, identity)
     try:
-        both = np.linalg.solve(ja, np.concatenate([rhs, identity], axis=2))
-        bound = np.linalg.norm(ja, axis=(1, 2)) * np.linalg.norm(both[:, :, -size:], axis=(1, 2))
-        # 1e-6: room for the rounding of the computed inverse, far above its size here
-        unsure = ~(bound <= SINGULAR_CONDITION * (1.0 - 1e-6))
-    except np.linalg.LinAlgError:  # an exactly singular matrix: decide every row by SVD
-        both, unsure = None, np.ones(len(ja), dtype=bool)
-    valid = np.ones(len(ja), dtype=bool)
-    if unsure.any():
-        valid[unsure] = np.linalg.cond(ja[unsure]) <= SINGULAR_CONDITION
-    if both is None or not valid.all():
-        safe = np.where(valid[:, None, None], ja, identity)
-        return np.linalg.solve(safe, rhs), valid
-    return both[:, :, :-size], valid
+        both = np.linalg.solve(safe, np.concatenate([rhs, identity], axis=2))
+    except np.linalg.LinAlgError:  # an exactly singular matrix: row by row
+        both = np.full((len(ja), size, rhs.shape[2] + size), np.nan)
+        for g in range(len(ja)):
+            try:
+                both[g] = np.linalg.solve(safe[g], np.concatenate([rhs[g], np.eye(size)], 1))
+            except np.linalg.LinAlgError:
+                pass
+    inverse = both[:, :, -size:]
+    bound = np.linalg.norm(ja, axis=(1, 2)) * np.linalg.norm(inverse, axis=(1, 2))
+    return both[:, :, :-size], inverse, np.where(np.isfinite(bound), bound, np.inf)
 
 
 @dataclass(frozen=True)
 class SquareSolution:
-    """Eq. (6) solved for the nominal load and, optionally, unit load directions.
+    """Eq. (6) solved for the nominal load and, optionally, load directions and torques.
 
-    Every quantity is affine in the load: at ``F_ext + D c`` (``D`` the directions, palm
-    frame) the efforts are ``efforts + efforts_per_load @ c`` and the contact wrenches
-    ``wrenches + wrenches_per_load @ c``.
+    Every quantity is affine in the load and in added joint torques: at ``F_ext + D c``
+    (``D`` the directions, palm frame) with joint torques ``c_tau + B k`` added (``B`` the
+    torque columns, a spring basis say) the efforts are
+    ``efforts + efforts_per_load @ c + efforts_per_torque @ k``, the contact wrenches alike.
 
     Attributes:
         efforts: ``(N, a)`` under the nominal load.
         wrenches: ``(N, n, 3)`` contact-frame force components under the nominal load.
         efforts_per_load: ``(N, a, k)`` response to each direction.
         wrenches_per_load: ``(N, n, 3, k)``.
-        singular: ``(N,)`` non-finite screws or cond(J_a^T) above :data:`SINGULAR_CONDITION`.
+        efforts_per_torque: ``(N, a, b)`` response to each joint torque column.
+        wrenches_per_torque: ``(N, n, 3, b)``.
+        singular: ``(N,)`` the grasp is singular (:mod:`.singular`).
         det_ja: ``(N,)`` det(J_a^T), NaN where the screws are not finite.
     """
 
@@ -68,6 +62,8 @@ class SquareSolution:
     wrenches: np.ndarray
     efforts_per_load: np.ndarray
     wrenches_per_load: np.ndarray
+    efforts_per_torque: np.ndarray
+    wrenches_per_torque: np.ndarray
     singular: np.ndarray
     det_ja: np.ndarray
 
@@ -81,45 +77,104 @@ def _check_square(problem: GraspProblem) -> None:
         )
 
 
-def _contact_forces(problem: GraspProblem, screws: np.ndarray, joint_torques: np.ndarray):
-    """``(N, n, 3, b)`` contact-frame forces ``J_k^-T tau_k`` of joint torques ``(N, m, b)``."""
+def _finger_blocks(problem: GraspProblem, screws: np.ndarray) -> np.ndarray:
+    """``(N, n, 3, 3)`` J_k^-T in palm axes: the force rows of each finger's screws."""
     batch, n = problem.batch, problem.finger_count
     s = screws.shape[2] // n  # joints a finger (explicit: N = 0 has no -1 to infer)
-    force_columns = screws[:, :3, :].reshape(batch, 3, n, s)
-    torques = joint_torques.reshape(batch, n, s, joint_torques.shape[-1])
-    forces = np.einsum("nikj,nkjb->nkib", force_columns, torques)
-    return np.einsum("nkci,nkib->nkcb", problem.frames, forces)
+    return screws[:, :3, :].reshape(batch, 3, n, s).transpose(0, 2, 1, 3)
 
 
-def square_solution(problem: GraspProblem, directions: np.ndarray | None = None) -> SquareSolution:
-    """One 6 x 6 solve per grasp for the nominal load and every load direction.
+def _contact_forces(blocks: np.ndarray, frames: np.ndarray, joint_torques: np.ndarray):
+    """``(N, n, 3, b)`` contact-frame forces ``R_k J_k^-T tau_k`` of torques ``(N, m, b)``."""
+    batch, n = blocks.shape[:2]
+    torques = joint_torques.reshape(batch, n, 3, joint_torques.shape[-1])
+    return frames @ (blocks @ torques)
+
+
+def _equilibrium_bound(problem, blocks, ja_inverse, screws) -> tuple[np.ndarray, np.ndarray]:
+    """Upper bounds of cond_2(A) and of cond_2(J_h) from the pieces of eq. (6).
+
+    With ``S = J^T`` and ``X = T J_a^-T``, ``A^-1 = [[J_h^-T X, J_h^-T (I - X S)],
+    [J_a^-T, -J_a^-T S]]`` (rows lambda then e, columns object then joint equations);
+    ``J_h^-T`` is block diagonal with blocks ``R_k J_k^-T``. Bounding each block by products
+    of Frobenius norms (``|J_h^-T|_F`` ignores the rotations ``R_k``), with ``a = |J_a^-T|``,
+    ``s = |S|``, ``h = |J_h^-T|``, ``t = |T|``: ``|A^-1|^2 <= a^2 (1 + s^2)
+    + h^2 (t^2 a^2 + (sqrt(m) + t a s)^2)``; cond_2(A) <= |A|_F |A^-1|_F. A grasp the bound
+    does not settle is decided by an SVD (:func:`.singular.regular_rows`).
+    """
+    batch, m = len(screws), screws.shape[2]
+
+    def squares(values):  # |.|_F^2 of each grasp's block (N = 0 has no -1 to infer)
+        return np.square(values).reshape(batch, int(np.prod(values.shape[1:]))).sum(axis=1)
+
+    a, s = np.sqrt(squares(ja_inverse)), np.sqrt(squares(screws))
+    hand_sq, blocks_sq = squares(problem.hand_jacobian), squares(blocks)
+    t = np.sqrt(np.sum(problem.transmission**2))
+    inverse_sq = a**2 * (1 + s**2) + blocks_sq * (t**2 * a**2 + (np.sqrt(m) + t * a * s) ** 2)
+    a_sq = squares(problem.grasp_matrix) + hand_sq + t**2
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.sqrt(a_sq * inverse_sq), np.sqrt(hand_sq * blocks_sq)
+
+
+def square_solution(
+    problem: GraspProblem,
+    directions: np.ndarray | None = None,
+    torque_columns: np.ndarray | None = None,
+) -> SquareSolution:
+    """One 6 x 6 solve per grasp for the nominal load, every load direction and torque column.
+
+    Singular grasps are those of :mod:`.singular` (cond_2 of the equilibrium matrix); a
+    regular grasp whose pieces of eq. (6) cannot be trusted (non-finite screws, an
+    ill-conditioned J_a^T or finger) is solved on the equilibrium matrix itself.
 
     Args:
         problem: a square problem with screws.
         directions: ``(N, 6, k)`` load directions, palm frame, moments about the palm origin
             (none when omitted).
+        torque_columns: ``(N, m, b)`` joint torques added to the springs (none when omitted).
 
     Raises:
         InvalidInput: the problem is not square, or has no screws.
     """
     _check_square(problem)
-    screws = problem.screws
-    batch = problem.batch
+    batch, m = problem.batch, problem.transmission.shape[0]
     directions = np.zeros((batch, 6, 0)) if directions is None else directions
-    finite = np.all(np.isfinite(screws), axis=(1, 2))
-    screws_safe = np.where(np.isfinite(screws), screws, 0.0)
-    ja = screws_safe @ problem.transmission  # (N, 6, 6)
-    rhs = -problem.external_wrench - np.einsum("nij,nj->ni", screws_safe, problem.spring_torques)
-    solved, regular = solve_nonsingular(ja, np.concatenate([rhs[..., None], -directions], 2))
-    joint_torques = np.einsum("ja,nab->njb", problem.transmission, solved)
-    joint_torques[..., 0] += problem.spring_torques
-    wrenches = _contact_forces(problem, screws_safe, joint_torques)
+    torque_columns = np.zeros((batch, m, 0)) if torque_columns is None else torque_columns
+    finite = np.all(np.isfinite(problem.screws), axis=(1, 2))
+    screws = np.where(finite[:, None, None], problem.screws, 0.0)
+    k, b = directions.shape[2], torque_columns.shape[2]
+    # column 0 the nominal grasp, then the load directions, then the torque columns
+    loads = np.concatenate(
+        [-problem.external_wrench[..., None], -directions, np.zeros((batch, 6, b))], axis=2
+    )
+    torques = np.concatenate(  # joint torques beside the efforts'
+        [problem.spring_torques[..., None], np.zeros((batch, m, k)), torque_columns], axis=2
+    )
+    ja = screws @ problem.transmission  # (N, 6, 6)
+    efforts, inverse, ja_bound = _inverse_with_bound(ja, loads - screws @ torques)
+    blocks = _finger_blocks(problem, screws)
+    bound, hand_bound = _equilibrium_bound(problem, blocks, inverse, screws)
+    fast = finite & settled(bound) & settled(ja_bound) & settled(hand_bound)
+    matrix = problem.equality_system()[0]
+    finite_matrix = np.all(np.isfinite(matrix), axis=(1, 2))
+    regular = regular_rows(matrix, np.where(fast, bound, np.inf), finite_matrix)
+    joint_torques = problem.transmission @ efforts + torques
+    wrenches = _contact_forces(blocks, problem.frames, joint_torques)
+    slow = np.flatnonzero(regular & ~fast)
+    if slow.size:  # the equilibrium matrix itself: square and regular there
+        x = np.linalg.solve(matrix[slow], np.concatenate([loads[slow], torques[slow]], axis=1))
+        c = 3 * problem.finger_count
+        wrenches[slow] = x[:, :c].reshape(slow.size, problem.finger_count, 3, -1)
+        efforts[slow] = x[:, c:]
+    k += 1
     return SquareSolution(
-        solved[..., 0],
+        efforts[..., 0],
         wrenches[..., 0],
-        solved[..., 1:],
-        wrenches[..., 1:],
-        ~finite | ~regular,
+        efforts[..., 1:k],
+        wrenches[..., 1:k],
+        efforts[..., k:],
+        wrenches[..., k:],
+        ~regular,
         np.where(finite, np.linalg.det(ja), np.nan),
     )
 

@@ -21,7 +21,7 @@ from ..jsonio import jsonable
 from ..kinematics import resolve_method
 from ..model import HandModel, load_hand
 from ..model.xacro_source import models_dir
-from ..statics import Load, hand_design
+from ..statics import Load, contact_model, hand_design
 from ..workspace import make_slice, map_workspace
 
 SEARCHES = ("none", "springs")
@@ -169,8 +169,7 @@ def evaluate(
         joint_limits=settings.joint_limits,
         actuation=settings.actuation,
         torque_limit=settings.torque_limit,
-        contact=settings.contact,
-        torsional_friction=settings.torsional_friction,
+        contact=contact_model(settings.contact, settings.torsional_friction or None),
     )
     out: dict[str, object] = {
         "kinematic_count": mapped.kinematic_count,

@@ -21,9 +21,11 @@ from ..statics import (
     ContactModel,
     Design,
     Load,
+    check_contact,
     check_torque_limit,
     disturbance_margin,
     hand_actuation,
+    hand_contact,
     hand_design,
 )
 from ..workspace import WorkspaceResult, home_pose
@@ -63,7 +65,7 @@ class GraspViewer:
         joint_limits: :meth:`show` respects the model's joint limits.
         actuation: ``"cable"`` or ``"full"``, as for :func:`parallelgrasp.map_workspace`.
         torque_limit: per-actuator limit on |actuation torque| for :meth:`show`.
-        contact: ``"point"`` or ``"soft"``; torsional_friction: a soft finger's gamma.
+        contact: the contact model (the hand's own when omitted).
         serve: start the server (127.0.0.1 only); ``False`` only records the scene, for
             :meth:`export` and :meth:`static_html`.
         port: first web port to try; when busy, the next free one is used (see :attr:`url`).
@@ -88,8 +90,7 @@ class GraspViewer:
         joint_limits: bool = True,
         actuation: str = "cable",
         torque_limit: float | None = None,
-        contact: str = "point",
-        torsional_friction: float = 0.0,
+        contact: ContactModel | None = None,
         serve: bool = True,
         port: int = DEFAULT_PORT,
         max_frames: int = DEFAULT_MAX_FRAMES,
@@ -103,8 +104,7 @@ class GraspViewer:
         hand_actuation(self.hand, actuation)  # validates the name
         self.actuation = actuation
         self.torque_limit = check_torque_limit(torque_limit)
-        ContactModel(contact, self.design.friction, torsional_friction)  # validates
-        self.contact, self.torsional_friction = contact, float(torsional_friction)
+        self.contact = hand_contact(self.hand) if contact is None else check_contact(contact)
         if int(max_frames) < 1:
             raise InvalidInput("max_frames", f"need at least 1 configuration, got {max_frames}")
         self.max_frames = int(max_frames)
@@ -166,7 +166,6 @@ class GraspViewer:
             actuation=self.actuation,
             torque_limit=self.torque_limit,
             contact=self.contact,
-            torsional_friction=self.torsional_friction,
         )
         if frames is None:
             values = ", ".join(f"{v:.4g}" for v in poses[0])

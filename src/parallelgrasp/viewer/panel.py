@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import HandModel
-from ..statics import Design, Load, StaticsResult, hand_actuation, limit_text
+from ..statics import Actuation, Design, Load, StaticsResult, hand_actuation, limit_text
 from ..workspace import WorkspaceResult
 from .meshes import (
     ARROW_COLOR,
@@ -48,15 +48,15 @@ def _degrees(value: float) -> str:
 
 
 def actuator_columns(
-    hand: HandModel, actuation: str = "cable"
+    hand: HandModel, actuation: str | Actuation = "cable"
 ) -> tuple[list[list[int]], list[str]]:
     """Actuator indices per finger and the column label of each (from the first finger).
 
     Args:
         hand: the hand.
-        actuation: the statics result's actuation (``"full"``: a motor a joint).
+        actuation: the statics result's actuation, or its name (``"full"``: a motor a joint).
     """
-    actuators = hand_actuation(hand, actuation)
+    actuators = actuation if isinstance(actuation, Actuation) else hand_actuation(hand, actuation)
     names, owner = actuators.names, actuators.owner
     per_finger = [list(np.flatnonzero(owner == k)) for k in range(hand.finger_count)]
     prefix = hand.fingers[0].name
@@ -72,7 +72,7 @@ def actuator_columns(
 def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[str]:
     """Why configuration ``row`` is not feasible (empty when it is)."""
     if statics.singular[row]:
-        return ["singular configuration: det(J_a^T) ~ 0, no unique actuation"]
+        return ["singular configuration: the equilibrium equations are singular"]
     if np.isnan(statics.efforts[row]).all():  # the conic solver found no admissible member
         if statics.limit_blocks[row]:
             limit = limit_text(statics.torque_limit)
@@ -98,7 +98,8 @@ def how_made(statics: StaticsResult) -> str:
         else ("moment about the palm origin")
     )
     return (
-        f"{statics.actuation} actuation &middot; {html.escape(statics.contact_model.describe())}"
+        f"{statics.actuation.name} actuation &middot; "
+        f"{html.escape(statics.contact_model.describe())}"
         f" &middot; load: {load} &middot; "
         + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
     )

@@ -58,7 +58,7 @@ def pose_frames(
 ) -> tuple[GraspSequence | None, list[str]]:
     """Grasps of poses ``(N, 6)``, or ``None`` and the reasons when one is unreachable.
 
-    ``statics_options`` (actuation, contact, torsional_friction, torque_limit) go to
+    ``statics_options`` (actuation, contact, torque_limit) go to
     :func:`parallelgrasp.statics.solve_statics`.
     """
     ik, grasps = reachable_grasps(hand, poses, method, joint_limits)

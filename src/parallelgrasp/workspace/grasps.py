@@ -53,8 +53,8 @@ class Grasps:
     ) -> StaticsResult:
         """The statics of these grasps, by :func:`parallelgrasp.statics.solve_statics`.
 
-        ``design`` and ``load`` default as there; ``options``: its ``actuation``, ``contact``,
-        ``torsional_friction``, ``torque_limit`` and ``solver``.
+        ``design`` and ``load`` default as there; ``options``: its ``actuation``, ``contact``
+        (a :class:`~parallelgrasp.statics.ContactModel`), ``torque_limit`` and ``solver``.
         """
         return solve_statics(
             hand,

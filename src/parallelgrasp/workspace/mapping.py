@@ -12,6 +12,7 @@ from ..kinematics import (
 from ..model import HandModel
 from ..statics import (
     PAPER_LOAD,
+    ContactModel,
     Design,
     Load,
     LoadBox,
@@ -35,8 +36,7 @@ def map_workspace(
     joint_limits: bool = True,
     actuation: str = "cable",
     torque_limit: float | None = None,
-    contact: str = "point",
-    torsional_friction: float = 0.0,
+    contact: ContactModel | None = None,
     load_box: LoadBox | None = None,
 ) -> WorkspaceResult:
     """Kinematic and feasible workspace of a slice.
@@ -54,8 +54,7 @@ def map_workspace(
             the paper's definition (every real IK solution in the assembly mode).
         actuation: ``"cable"`` (the model's transmissions) or ``"full"`` (a motor a joint).
         torque_limit: per-actuator limit on |actuation torque| [torque]; None for none.
-        contact: ``"point"`` or ``"soft"``.
-        torsional_friction: a soft finger's gamma [length].
+        contact: the contact model (the hand's own when omitted).
         load_box: half-widths around ``load`` (in its reading); a grasp is feasible only if
             it holds every load of the box (:func:`parallelgrasp.statics.robust_feasibility`).
     """
@@ -70,7 +69,6 @@ def map_workspace(
         load,
         actuation=actuation,
         contact=contact,
-        torsional_friction=torsional_friction,
         torque_limit=torque_limit,
     )
     robust = None if load_box is None else robust_feasibility(statics, load_box)

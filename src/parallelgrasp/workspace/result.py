@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..statics import (
+    Actuation,
+    ContactModel,
     Design,
     Load,
     LoadBox,
@@ -58,8 +60,8 @@ class WorkspaceResult:
         return None if self.robust is None else self.robust.box
 
     @property
-    def actuation(self) -> str:
-        """``"cable"`` or ``"full"``, as the statics were solved."""
+    def actuation(self) -> Actuation:
+        """The actuators, as the statics were solved."""
         return self.statics.actuation
 
     @property
@@ -68,9 +70,9 @@ class WorkspaceResult:
         return self.statics.torque_limit
 
     @property
-    def contact_model(self) -> str:
-        """``"point"`` or ``"soft"``, as the statics were solved."""
-        return self.statics.contact_model.name
+    def contact_model(self) -> ContactModel:
+        """The contact model, as the statics were solved."""
+        return self.statics.contact_model
 
     @property
     def kinematic_count(self) -> int:
@@ -95,10 +97,10 @@ class WorkspaceResult:
             "load_point": self.load.point,
             "method": self.method,
             "joint_limits": "model" if self.joint_limits else "ignored (paper: real IK only)",
-            "actuation": self.actuation,
+            "actuation": self.actuation.name,
             "torque_limit": self.torque_limit,
-            "contact_model": self.contact_model,
-            "torsional_friction": self.statics.contact_model.torsional_friction,
+            "contact_model": self.contact_model.name,
+            **self.contact_model.parameters(),
             "solver": self.statics.solver,
         }
 
@@ -114,8 +116,8 @@ class WorkspaceResult:
             "feasible_percent": self.feasible_percent,
             "singular_count": int(self.singular.sum()),
             "limit_blocked_count": int(self.statics.limit_blocks.sum()),
-            "contact_model": self.contact_model,
-            "actuation": self.actuation,
+            "contact_model": self.contact_model.name,
+            "actuation": self.actuation.name,
             "max_actuation_torque": {
                 "min": float(torque.min()) if torque.size else None,
                 "max": float(torque.max()) if torque.size else None,

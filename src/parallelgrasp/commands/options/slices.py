@@ -92,7 +92,7 @@ def slice_from_args(
     resolution = options["resolution"]
     poses = resolution ** (2 if args.slice == "orientation" else 3) if resolution > 0 else 0
     if bytes_per_pose is None:
-        contact = getattr(args, "contact", None) or hand.contact_model  # the model's by default
+        contact = getattr(args, "contact", None) or hand.contact_model  # the word; the model's
         bytes_per_pose = map_bytes(getattr(args, "actuation", None) or "cable", contact)
     check_memory(
         "--resolution",

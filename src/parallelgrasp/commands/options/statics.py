@@ -9,7 +9,15 @@ import numpy as np
 from ...errors import InvalidInput
 from ...kinematics import METHODS, resolve_method
 from ...model import HandModel
-from ...statics import CONTACT_MODELS, LOAD_POINTS, Design, Load, LoadBox, hand_design
+from ...statics import (
+    CONTACT_MODELS,
+    LOAD_POINTS,
+    Design,
+    Load,
+    LoadBox,
+    contact_model,
+    hand_design,
+)
 from .common import finite_float
 
 
@@ -83,7 +91,7 @@ def _torque_limit(text: str) -> float | tuple[float, ...] | str:
 
 
 def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> dict[str, object]:
-    """``actuation``, ``contact``, ``torsional_friction`` and ``torque_limit`` of the flags.
+    """``actuation``, ``contact`` (a contact model) and ``torque_limit`` of the flags.
 
     Where the flags give none: the hand's contact model and torque limit.
     """
@@ -99,8 +107,7 @@ def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> 
         raise InvalidInput("--contact soft", "needs --torsional-friction GAMMA (a length)")
     return {
         "actuation": args.actuation,
-        "contact": contact,
-        "torsional_friction": 0.0 if gamma is None else gamma,
+        "contact": contact_model(contact, gamma),
         "torque_limit": torque_limit_from_args(args, hand),
     }
 
