@@ -6,11 +6,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import importlinter  # noqa: F401  # the test extra (pip install -e '.[test]'): fail without it
 import pytest
 
 import parallelgrasp
-
-pytest.importorskip("importlinter", reason="install the test extra: pip install -e '.[test]'")
 
 PYPROJECT = Path(__file__).resolve().parents[1] / "pyproject.toml"
 SOURCE = Path(parallelgrasp.__file__).resolve().parents[1]  # the folder holding the package

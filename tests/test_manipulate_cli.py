@@ -9,10 +9,11 @@ import pytest
 
 from parallelgrasp.cli import main
 from parallelgrasp.manipulation import evaluate_path
-from parallelgrasp.viewer import GraspViewer, find_chromium
+from parallelgrasp.viewer import GraspViewer
 from parallelgrasp.viewer.chromium import page_dom
 
 from .builders import paper_hand
+from .needs import needs_chromium
 
 HOME = ["0", "0", "1.15", "0", "0", "0"]
 GOAL = ["0.05", "0.02", "1.1", "0.1", "0.2", "-0.1"]
@@ -114,7 +115,7 @@ def test_the_viewer_plays_a_path_and_the_panel_follows_the_step():
         assert f"step {k} of 12".encode() in controls
 
 
-@pytest.mark.skipif(find_chromium() is None, reason="headless Chromium is not installed")
+@needs_chromium
 def test_an_exported_path_page_opens_at_a_step(tmp_path):
     from parallelgrasp.manipulation import plan_path
 

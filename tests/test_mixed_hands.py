@@ -22,10 +22,6 @@ from parallelgrasp.workspace import deficient_mobility, grasp_jacobians, home_po
 
 from .builders import paper_hand
 
-pytestmark = pytest.mark.skipif(
-    packages.robot_data_share() is None, reason="pip install example-robot-data"
-)
-
 G1_URDF = "robots/g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf"
 
 

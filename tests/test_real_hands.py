@@ -26,10 +26,6 @@ from parallelgrasp.workspace import grasp_jacobians, home_pose, reachable_grasps
 
 from .builders import paper_hand
 
-pytestmark = pytest.mark.skipif(
-    packages.robot_data_share() is None, reason="pip install example-robot-data"
-)
-
 
 @pytest.fixture(scope="module", params=BUNDLED)
 def bundled(request):

@@ -260,7 +260,12 @@ def permute(values, shift):
     return np.roll(values, shift, axis=0)
 
 
-@settings(max_examples=80, deadline=None)
+# What the property below exercised, counted over one run of its examples.
+ROTATION_EXAMPLES = 80
+exercised = {"examples": 0, "reached": 0, "regular": 0, "away_from_a_boundary": 0}
+
+
+@settings(max_examples=ROTATION_EXAMPLES, deadline=None)
 @given(
     x=st.floats(-0.8, 0.8),  # about 60 % of this box is reachable, a third of that feasible
     y=st.floats(-0.8, 0.8),
@@ -268,7 +273,7 @@ def permute(values, shift):
     turns=st.sampled_from([1, 2]),
     point=st.sampled_from(["object", "palm"]),
 )
-def test_rotating_a_position_pose_by_120_degrees_permutes_the_fingers(x, y, z, turns, point):
+def rotating_a_position_pose_permutes_the_fingers(x, y, z, turns, point):
     hand = paper_hand()
     angle = turns * 2 * np.pi / 3
     turn = rotation_matrices([angle], [0.0], [0.0])[0]
@@ -277,8 +282,11 @@ def test_rotating_a_position_pose_by_120_degrees_permutes_the_fingers(x, y, z, t
     ik = inverse_kinematics(hand, positions, rotations)
     status = ik.finger_status
     np.testing.assert_array_equal(status[1], permute(status[0], turns))
+    exercised["examples"] += 1
+    assert ik.reachable[0] == ik.reachable[1]
     if not ik.reachable[0]:
-        return
+        return  # the finger statuses above are the whole property here; counted below
+    exercised["reached"] += 1
     _, result = solve(hand, positions, rotations, load=Load(PAPER_LOAD.wrench, point))
     theta = ik.joint_angles.reshape(2, 3, 3)
     expected = permute(theta[0], turns)
@@ -288,6 +296,7 @@ def test_rotating_a_position_pose_by_120_degrees_permutes_the_fingers(x, y, z, t
     assert result.singular[0] == result.singular[1]
     if result.singular[0]:
         return
+    exercised["regular"] += 1
     torques = result.actuation_torques.reshape(2, 3, 2)
     np.testing.assert_allclose(torques[1], permute(torques[0], turns), atol=1e-9)
     np.testing.assert_allclose(
@@ -298,7 +307,17 @@ def test_rotating_a_position_pose_by_120_degrees_permutes_the_fingers(x, y, z, t
         [result.actuation_torques[:, 1::2], result.friction_margin[:, None]], axis=1
     )
     if np.abs(margins).min() > 1e-9:
+        exercised["away_from_a_boundary"] += 1
         assert result.feasible[0] == result.feasible[1]
+
+
+def test_rotating_a_position_pose_by_120_degrees_permutes_the_fingers():
+    exercised.update(dict.fromkeys(exercised, 0))
+    rotating_a_position_pose_permutes_the_fingers()
+    # The property must have been tested on grasps, not only on poses the IK cannot reach:
+    # at least a quarter of the examples reached and solved (about 60 % are reachable).
+    assert exercised["examples"] >= ROTATION_EXAMPLES, exercised
+    assert exercised["away_from_a_boundary"] >= ROTATION_EXAMPLES // 4, exercised
 
 
 def test_design_defaults_are_the_models_eq_14():

@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 
 from parallelgrasp.cli import main
@@ -19,7 +20,6 @@ from parallelgrasp.synthesis import make_sweep, parse_vary
 from parallelgrasp.synthesis.store import DONE
 from parallelgrasp.synthesis.sweep import value_text
 
-psutil = pytest.importorskip("psutil")
 SOURCE = Path(__file__).resolve().parents[1] / "src"
 
 # A 2 x 2 sweep with one impossible geometry (object wider than the palm) and a tiny spring

@@ -121,7 +121,7 @@ def test_cli_per_actuator_limit_text_and_json(capsys):
 
 
 def test_spring_overrides_follow_the_model(capsys):
-    from parallelgrasp.model import load_hand, packages
+    from parallelgrasp.model import load_hand
 
     hand = paper_hand()
     with pytest.raises(UnknownParameter, match="'K4'"):
@@ -140,8 +140,6 @@ def test_spring_overrides_follow_the_model(capsys):
         assert main(["statics", *PAPER_POSE, *flags]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and message in err[0], (flags, err)
-    if packages.robot_data_share() is None:
-        return
     allegro = load_hand("allegro")  # four joints a finger: K4 and delta4 exist
     design = hand_design(allegro, {"K4": 0.25, "delta4": 0.3})
     fourth = np.array([len(c) == 4 for c in allegro.finger_columns]).repeat(4)

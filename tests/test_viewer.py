@@ -24,7 +24,6 @@ from parallelgrasp.viewer import (
     ViewerServer,
     ViewerServerError,
     browse_indices,
-    find_chromium,
     scene,
     screenshot,
 )
@@ -32,6 +31,7 @@ from parallelgrasp.viewer.chromium import page_dom
 from parallelgrasp.viewer.frames import central_frame
 
 from .builders import paper_hand
+from .needs import needs_chromium
 
 SRC = str(Path(parallelgrasp.__file__).resolve().parents[1])
 BROWSE_RESOLUTION = 61
@@ -362,11 +362,6 @@ def check_grasp_pixels(image, frames, k, layout):
     assert fraction(image, project(marker, layout, size)[0], red, 2) > 0.5
 
 
-needs_chromium = pytest.mark.skipif(
-    find_chromium() is None,
-    reason="headless Chromium is not installed (Debian: apt-get install chromium); "
-    "the browser tests render the page with it",
-)
 
 # Drives the exported page's controls and records, after each step, the panel's counter and
 # the object's orientation in the scene. The "play" step advances meshcat's animator by

@@ -10,7 +10,8 @@ from parallelgrasp.viewer import meshes, panel, scene, screenshot
 from parallelgrasp.viewer.chromium import page_dom
 from parallelgrasp.viewer.frames import central_frame
 
-from .test_viewer import needs_chromium, orientation_result, project, recorded_viewer
+from .needs import needs_chromium
+from .test_viewer import orientation_result, project, recorded_viewer
 
 
 def test_margin_colour_puts_the_margins_in_the_panel_and_the_legend():
