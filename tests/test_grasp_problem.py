@@ -22,6 +22,7 @@ from parallelgrasp.statics.contact import in_cone
 from parallelgrasp.statics.reduction import reduce_equalities
 from parallelgrasp.workspace import reachable_grasps
 
+from . import conic_reference
 from .builders import paper_hand, variant_hand
 
 # The square solve and the null-space solve round differently; both errors grow like
@@ -29,6 +30,13 @@ from .builders import paper_hand, variant_hand
 AGREEMENT = 1e-9
 EQUILIBRIUM = 1e-9
 GAMMAS = (0.0, 0.005, 0.02, 0.05, 0.1)
+FULL_LIMIT = 2.0  # [torque] a full-actuation limit that blocks most of the orientation slice
+# Where the barrier and clarabel may call a grasp differently: this close to the boundary, in
+# the grasp's own units (its largest load or spring torque; conic_reference.depth). The
+# barrier's phase I decides by the sign of a slack it finds to a gap of 1e-9 (barrier.minimise),
+# clarabel to 1e-10: 1e-8 covers both. Measured at the resolution-61 slices: no grasp nearer
+# the boundary than 1.9e-4, and no disagreement.
+BOUNDARY = 1e-8
 
 
 @functools.cache
@@ -142,49 +150,34 @@ def test_soft_solutions_are_in_equilibrium_and_inside_their_cones(name):
         assert np.abs(result.contact_wrenches[ok][..., 3]).max() > 0  # moments are used
 
 
-def test_soft_min_max_torque_matches_an_independent_conic_solver():
-    import clarabel
-    import scipy.sparse as sparse
+@functools.cache
+def barrier_case(name):
+    """The resolution-61 orientation slice solved by the barrier (``solver="conic"``)."""
+    if name == "soft":
+        return soft_results("orientation")[1][0.05]
+    _, grasps = slice_grasps("orientation", 61)
+    return solve(grasps, actuation="full", torque_limit=FULL_LIMIT)
 
-    point, soft = soft_results("orientation")
-    result = soft[0.05]
+
+@pytest.mark.parametrize("name", ["full", "soft"])
+def test_the_barrier_and_clarabel_agree_on_every_grasp_of_a_slice(name):
+    result = barrier_case(name)
     problem = result.problem
-    rng = np.random.default_rng(5)
-    rows = rng.choice(np.flatnonzero(result.feasible & ~point.feasible), 10, replace=False)
-    matrix, rhs = problem.equality_system()
-    n, q, a = problem.finger_count, problem.components, problem.actuation.count
-    scales = problem.contact.cone_scales()
-    reduction = problem.actuation.first_reduction
-    pulls = np.flatnonzero(problem.actuation.pull_only)
-    for i in rows:
-        # variables x = (lambda, e, t): min t, A x = b, |r_i e_i| <= t, e_cable >= 0, cones
-        size = n * q + a + 1
-        equality = np.c_[matrix[i], np.zeros(len(rhs[i]))]
-        torque = np.zeros((a, size))
-        torque[np.arange(a), n * q + np.arange(a)] = reduction
-        box = np.vstack([np.c_[torque[:, :-1], -np.ones(a)], np.c_[-torque[:, :-1], -np.ones(a)]])
-        sign = np.zeros((len(pulls), size))
-        sign[np.arange(len(pulls)), n * q + pulls] = -1.0
-        cone = np.zeros((n * q, size))
-        cone[np.arange(n * q), np.arange(n * q)] = -np.tile(scales, n)
-        solver = clarabel.DefaultSolver(
-            sparse.csc_matrix((size, size)),
-            np.r_[np.zeros(size - 1), 1.0],
-            sparse.csc_matrix(np.vstack([equality, box, sign, cone])),
-            np.r_[rhs[i], np.zeros(2 * a + len(pulls) + n * q)],
-            [clarabel.ZeroConeT(len(rhs[i])), clarabel.NonnegativeConeT(2 * a + len(pulls))]
-            + [clarabel.SecondOrderConeT(q)] * n,
-            _quiet_settings(clarabel),
-        )
-        solution = solver.solve()
-        assert solution.status == clarabel.SolverStatus.Solved
-        assert result.max_actuation_torque[i] == pytest.approx(solution.obj_val, rel=1e-6)
-
-
-def _quiet_settings(clarabel):
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    return settings
+    assert result.solver == "conic" and problem.batch == 2156  # 3721 poses, 2156 reached
+    held, optimum = conic_reference.min_max_torques(problem)
+    # both outcomes, many of each (full: 242 held, soft: 706)
+    assert 200 < held.sum() < problem.batch - 200, held.sum()
+    if name == "full":
+        assert (result.limit_blocks & ~held).sum() > 100  # the limit is what decides many
+    for i in np.flatnonzero(held != result.feasible):  # none at this slice
+        assert abs(conic_reference.depth(problem, i)) < BOUNDARY, i
+    both = held & result.feasible
+    barrier = result.max_actuation_torque[both]
+    # Phase II stops at a relative gap of 1e-9, clarabel at 1e-10: they agree to ~1e-9
+    # (measured: 1.1e-10 full, 1.7e-10 soft); 1e-6 leaves room.
+    np.testing.assert_allclose(barrier, optimum[both], rtol=1e-6)
+    # The barrier's member is admissible: its largest torque is never below the optimum.
+    assert np.all(barrier >= optimum[both] * (1 - 1e-9))
 
 
 def test_reduction_gives_a_solution_and_an_orthonormal_null_space():

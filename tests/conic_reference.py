@@ -1,0 +1,174 @@
+"""An independent conic solver for the grasp problem: clarabel on the problem's own matrices.
+
+The program is written here from :meth:`GraspProblem.equality_system`, the contact model's cone
+scales, the actuation's reductions and pull-only cables and the torque limits, never from the
+barrier solver's rows, so that it can hold the barrier (``solver="conic"``) to account.
+
+Variables ``x = (lambda, e, t)``: the contact wrench components (contact frames), the actuator
+efforts and the objective. With ``r`` the first reductions (torque of actuator i on its first
+joint ``r_i e_i``) and ``w`` the cone scales:
+
+- ``A (lambda, e) = b`` (equilibrium);
+- ``w * lambda_k`` in the second-order cone ``{w0 >= |w_1:|}`` of every contact k;
+- ``e_i >= 0`` for every pull-only actuator; ``|r_i e_i| <= limit_i`` with a limit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+import scipy.sparse as sparse
+
+# Clarabel's default tolerances are 1e-8; tighter ones make the optimum good to ~1e-10
+# relative, so a 1e-6 comparison with the barrier tests the barrier, not clarabel.
+TOLERANCE = 1e-10
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Clarabel's answer for one grasp.
+
+    Attributes:
+        feasible: clarabel solved the min-max program (False: it proved it infeasible).
+        min_max_torque: the smallest largest |actuation torque| (NaN where infeasible).
+        status: clarabel's status, for messages.
+    """
+
+    feasible: bool
+    min_max_torque: float
+    status: str
+
+
+def _settings():
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = TOLERANCE
+    return settings
+
+
+@dataclass(frozen=True)
+class Program:
+    """Grasp i's constraints on ``x = (lambda, e)``, in units of its largest |b| (``scale``).
+
+    ``equality x = rhs``; ``inequality x <= bound`` (torque limits, cables pulling);
+    ``cone x`` in the second-order cone of each contact, ``q`` rows a contact.
+    """
+
+    equality: np.ndarray
+    rhs: np.ndarray
+    inequality: np.ndarray
+    bound: np.ndarray
+    cone: np.ndarray
+    torque: np.ndarray  # (a, c + a): the actuation torques r_i e_i
+    contacts: int
+    components: int
+    scale: float
+
+
+def program(problem, i: int, system: tuple[np.ndarray, np.ndarray] | None = None) -> Program:
+    """The constraints of grasp ``i`` of ``problem``, from its matrices alone.
+
+    ``system``: the problem's ``equality_system()``, when the caller has it already.
+    """
+    matrix, rhs = problem.equality_system() if system is None else system
+    n, q, a = problem.finger_count, problem.components, problem.actuation.count
+    c = n * q
+    scale = max(float(np.abs(rhs[i]).max()), 1e-300)
+    torque = np.zeros((a, c + a))
+    torque[np.arange(a), c + np.arange(a)] = problem.actuation.first_reduction
+    pulls = np.flatnonzero(problem.actuation.pull_only)
+    inequality = [np.zeros((len(pulls), c + a))]
+    inequality[0][np.arange(len(pulls)), c + pulls] = -1.0  # -e_cable <= 0
+    bound = [np.zeros(len(pulls))]
+    if problem.limits is not None:  # -limit <= r_i e_i <= limit
+        inequality += [torque, -torque]
+        bound += [np.tile(problem.limits / scale, 2)]
+    cone = np.zeros((c, c + a))
+    cone[np.arange(c), np.arange(c)] = np.tile(problem.contact.cone_scales(), n)
+    return Program(
+        matrix[i], rhs[i] / scale, np.vstack(inequality), np.concatenate(bound), cone, torque,
+        n, q, scale,
+    )  # fmt: skip
+
+
+def _solve(prog: Program, extra: dict, objective_sign: float):
+    """Clarabel on ``prog`` with one more variable z, minimising ``objective_sign * z``.
+
+    ``extra`` gives z's column in the equality (``"equality"``), in the inequalities
+    (``"inequality"``), in each cone's first row (``"cone"``), and more rows
+    ``(matrix, bound)`` of ``[x, z] <= bound`` (``"rows"``).
+    """
+    size = prog.equality.shape[1] + 1
+    with_z = lambda block, column: np.c_[block, column]  # noqa: E731
+    equality = with_z(prog.equality, extra.get("equality", np.zeros(len(prog.rhs))))
+    rows, bounds = extra.get("rows", (np.zeros((0, size)), np.zeros(0)))
+    inequality = np.vstack(
+        [with_z(prog.inequality, extra.get("inequality", np.zeros(len(prog.bound)))), rows]
+    )
+    first = np.zeros(len(prog.cone))
+    first[:: prog.components] = extra.get("cone", 0.0)
+    cone = -with_z(prog.cone, -first)  # s = -(cone x) + first z: (w0 l0 - z, w1 l1, ...)
+    cones = [clarabel.ZeroConeT(len(prog.rhs)), clarabel.NonnegativeConeT(len(inequality))]
+    cones += [clarabel.SecondOrderConeT(prog.components)] * prog.contacts
+    objective = np.zeros(size)
+    objective[-1] = objective_sign
+    solver = clarabel.DefaultSolver(
+        sparse.csc_matrix((size, size)), objective,
+        sparse.csc_matrix(np.vstack([equality, inequality, cone])),
+        np.concatenate([prog.rhs, prog.bound, bounds, np.zeros(len(prog.cone))]), cones,
+        _settings(),
+    )  # fmt: skip
+    return solver.solve()
+
+
+def _status(solution, what: str) -> bool:
+    """True if solved, False if proved infeasible; anything else is a test failure."""
+    if solution.status == clarabel.SolverStatus.Solved:
+        return True
+    if solution.status == clarabel.SolverStatus.PrimalInfeasible:
+        return False
+    raise AssertionError(f"{what}: clarabel ended with {solution.status}")
+
+
+def min_max_torque(problem, i: int, system=None) -> Reference:
+    """Clarabel's feasibility and min-max |actuation torque| of grasp ``i`` of ``problem``."""
+    prog = program(problem, i, system)
+    a = len(prog.torque)
+    up = np.c_[prog.torque, -np.ones(a)]  # r e - t <= 0
+    down = np.c_[-prog.torque, -np.ones(a)]  # -r e - t <= 0
+    solution = _solve(prog, {"rows": (np.vstack([up, down]), np.zeros(2 * a))}, 1.0)
+    if _status(solution, f"grasp {i}"):
+        return Reference(True, solution.obj_val * prog.scale, str(solution.status))
+    return Reference(False, float("nan"), str(solution.status))
+
+
+def min_max_torques(problem) -> tuple[np.ndarray, np.ndarray]:
+    """``(N,)`` clarabel's feasibility and min-max |actuation torque| (NaN: infeasible)."""
+    system = problem.equality_system()
+    answers = [min_max_torque(problem, i, system) for i in range(problem.batch)]
+    return np.array([a.feasible for a in answers]), np.array([a.min_max_torque for a in answers])
+
+
+def depth(problem, i: int, cap: float = 1.0) -> float:
+    """The largest s (<= cap) with every cone, cable and limit met with slack s, scaled units.
+
+    Positive: grasp i is strictly feasible, s from the boundary; negative: infeasible, every
+    constraint must be relaxed by -s to be met. Slack in the cones is on ``mu f_n``, as the
+    barrier's phase I measures it; units of the grasp's largest load or spring torque.
+    """
+    prog = program(problem, i)
+    size = prog.equality.shape[1] + 1
+    top = np.zeros((1, size))
+    top[0, -1] = 1.0  # s <= cap: without a limit, squeezing could deepen without end
+    solution = _solve(
+        prog,
+        {"inequality": np.ones(len(prog.bound)), "cone": 1.0, "rows": (top, np.array([cap]))},
+        -1.0,
+    )
+    # Always feasible (s can be made negative enough); "almost solved" is close enough for a
+    # distance that is only measured (clarabel's reduced accuracy is about 1e-8).
+    solved = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
+    assert solution.status in solved, f"grasp {i}'s depth: clarabel ended with {solution.status}"
+    return -solution.obj_val
