@@ -21,6 +21,8 @@ import clarabel
 import numpy as np
 import scipy.sparse as sparse
 
+from parallelgrasp.statics import Load
+
 # Clarabel's default tolerances are 1e-8; tighter ones make the optimum good to ~1e-10
 # relative, so a 1e-6 comparison with the barrier tests the barrier, not clarabel.
 TOLERANCE = 1e-10
@@ -171,4 +173,33 @@ def depth(problem, i: int, cap: float = 1.0) -> float:
     # distance that is only measured (clarabel's reduced accuracy is about 1e-8).
     solved = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
     assert solution.status in solved, f"grasp {i}'s depth: clarabel ended with {solution.status}"
+    return -solution.obj_val
+
+
+def ray_length(problem, i: int, axes, direction, cap: float, system=None) -> float:
+    """Clarabel's largest t (<= cap) such that grasp i holds its load offset by ``t u``.
+
+    The exact answer a bisection on "is the load held?" converges to, found as one program:
+    ``A x = b - t (D u, 0)``, ``D u`` the offset ``u`` along the load components ``axes`` in the
+    problem's load reading (moments about the object centre or the palm origin), palm frame.
+
+    Args:
+        problem: the grasps.
+        i: the grasp.
+        axes: three load components (0-2 the force, 3-5 the moment).
+        direction: ``(3,)`` unit offset u.
+        cap: the largest t asked for [load units].
+        system: the problem's ``equality_system()``, when the caller has it already.
+    """
+    prog = program(problem, i, system)
+    offset = np.zeros(6)
+    offset[list(axes)] = direction
+    moved = Load(offset, problem.load.point).about_palm(problem.positions[i : i + 1])[0]
+    column = np.zeros(len(prog.rhs))
+    column[:6] = moved / prog.scale  # b = (-F_ext, c_tau): -t D u on the left is + t D u here
+    size = prog.equality.shape[1] + 1
+    top = np.zeros((1, size))
+    top[0, -1] = 1.0
+    solution = _solve(prog, {"equality": column, "rows": (top, np.array([cap]))}, -1.0)
+    assert _status(solution, f"grasp {i}'s ray")  # t = 0 is held when the grasp is
     return -solution.obj_val

@@ -1,6 +1,5 @@
 """The disturbance margin of problems that are not square: rays through the loads held."""
 
-import dataclasses
 import functools
 import json
 
@@ -8,10 +7,11 @@ import numpy as np
 import pytest
 
 from parallelgrasp.cli import main
-from parallelgrasp.statics import Load, disturbance_margin, solve_problem
+from parallelgrasp.statics import Load, disturbance_margin
 from parallelgrasp.statics.margin import MARGIN_PARTS
 from parallelgrasp.statics.margin_conic import TOLERANCE, ray_margin
 from parallelgrasp.workspace import make_slice, map_workspace
+from tests import conic_reference
 from tests.builders import paper_hand, variant_hand
 
 NOMINAL = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
@@ -21,8 +21,9 @@ PROBLEMS = {
     "square": {},
     "four fingers": {},  # twelve joints, eight cables: not square
 }
-# Each ray is one barrier solve to a relative gap of 1e-9, and the general solver decides a
-# load held to the same precision: a bisection meets a ray's length to ~1e-8. 1e-6 leaves room.
+# Each ray is one barrier solve to a relative gap of 1e-9 (its upper bound adds that gap), and
+# clarabel's to 1e-10: the two meet a ray's length to ~1e-8 (measured: the nearest ray's within
+# 4.1e-8 of the upper bound, no clarabel ray below the lower bound). 1e-6 leaves room.
 ROUNDING = 1e-6
 
 
@@ -33,47 +34,35 @@ def statics(name):
     return map_workspace(hand, slice_, load=Load(NOMINAL), **PROBLEMS[name]).statics
 
 
-def held(result, row, offsets, axes):
-    """``(K,)`` the general solver holds grasp ``row`` under the nominal load + offsets."""
-    problem = result.problem.rows(np.full(len(offsets), row))
-    wrenches = np.tile(NOMINAL, (len(offsets), 1))
-    wrenches[:, list(axes)] += offsets
-    palm = np.array([Load(w).about_palm(p[None])[0] for w, p in zip(wrenches, problem.positions,
-                                                                    strict=True)])  # fmt: skip
-    return solve_problem(dataclasses.replace(problem, external_wrench=palm), "conic").feasible
-
-
-def bisect(result, row, directions, axes, high):
-    """``(K,)`` the largest offset along each unit direction held (to 2^-28 of the bracket)."""
-    low, high = np.zeros(len(directions)), np.full(len(directions), high)
-    for _ in range(28):
-        middle = 0.5 * (low + high)
-        ok = held(result, row, middle[:, None] * directions, axes)
-        low, high = np.where(ok, middle, low), np.where(ok, high, middle)
-    return low
-
-
-@pytest.mark.parametrize(
-    ("name", "part"),
-    [("full", "force"), ("full", "moment"), ("soft", "force"), ("soft", "moment"),
-     ("four fingers", "force")],
-)  # fmt: skip
-def test_the_conic_margin_agrees_with_a_bisection_over_loads_on_the_ball(name, part):
+@functools.cache
+def conic_margin(name, part):
+    """Every feasible grasp of the case's slice and its ray margin (lower, upper, nearest)."""
     result = statics(name)
-    assert result.solver == "conic"
-    axes = MARGIN_PARTS[part]
-    rows = np.flatnonzero(result.feasible)[::5][:2]
-    assert rows.size == 2
-    lower, upper, nearest = ray_margin(result.problem.rows(rows), np.ones(2, bool), axes)
+    rows = np.flatnonzero(result.feasible)
+    problem = result.problem.rows(rows)
+    return problem, ray_margin(problem, np.ones(len(rows), bool), MARGIN_PARTS[part])
+
+
+@pytest.mark.parametrize("part", ["force", "moment"])
+@pytest.mark.parametrize("name", ["full", "soft", "four fingers"])
+def test_the_conic_margin_agrees_with_clarabel_rays_over_loads_on_the_ball(name, part):
+    assert statics(name).solver == "conic"
+    problem, (lower, upper, nearest) = conic_margin(name, part)
+    assert problem.batch >= 11  # 11 (full), 23 (soft), 25 (four fingers): 59 grasps in all
     assert np.all(upper - lower <= TOLERANCE * upper) and np.all(lower > 0)
+    axes, system = MARGIN_PARTS[part], problem.equality_system()
     rng = np.random.default_rng(4)
-    for i, row in enumerate(rows):
+    for i in range(problem.batch):
         directions = rng.normal(size=(16, 3))
         directions /= np.linalg.norm(directions, axis=1, keepdims=True)
         directions = np.vstack([directions, nearest[i]])
-        lengths = bisect(result, row, directions, axes, 4 * upper[i] + 1)
-        assert lengths.min() >= lower[i] * (1 - ROUNDING)  # no nearer boundary: the ball is held
-        assert lengths[-1] <= upper[i] * (1 + ROUNDING)  # and a load just beyond is lost
+        lengths = [  # clarabel's exact ray lengths: what a bisection on "held?" converges to
+            conic_reference.ray_length(problem, i, axes, u, 4 * upper[i] + 1, system)
+            for u in directions
+        ]
+        assert min(lengths) >= lower[i] * (1 - ROUNDING)  # no nearer boundary: the ball is held
+        # and the nearest ray is the barrier's: a load just beyond the upper bound is lost
+        assert lengths[-1] == pytest.approx(upper[i], rel=ROUNDING)
 
 
 def test_on_a_square_problem_the_conic_rays_give_the_square_margin():

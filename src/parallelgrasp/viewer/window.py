@@ -68,7 +68,9 @@ def import_meshcat():
             import meshcat
             import meshcat.servers.tree  # noqa: F401 - the scene tree used below
         except ImportError as e:
-            raise ImportError("the grasp viewer needs meshcat: pip install 'meshcat>=0.3.2,<0.4'") from e
+            raise ImportError(
+                "the grasp viewer needs meshcat: pip install 'meshcat>=0.3.2,<0.4'"
+            ) from e
     return meshcat
 
 
