@@ -6,9 +6,13 @@ import re
 import numpy as np
 import pytest
 
-from parallelgrasp import Load, hand_design, make_slice, map_workspace
+from parallelgrasp import Load, hand_design, inverse_kinematics, make_slice, map_workspace
 from parallelgrasp.cli import main
+from parallelgrasp.kinematics import rotation_matrices
 from parallelgrasp.report import PAPER, PAPER_DESIGNS, collapse_rows
+from parallelgrasp.screws import screw_jacobian
+from parallelgrasp.statics import solve_statics
+from parallelgrasp.workspace import grid_neighbours
 
 from .builders import paper_hand
 
@@ -43,16 +47,46 @@ def test_report_and_results_agree(quick_run):
         assert f"| {row['underactuated_percent']:.2f} | {row['full_percent']:.2f} |" in report
 
 
+def independent_position_map(resolution, designs):
+    """Kinematic and feasible counts of the position slice by another path than the map's.
+
+    The report's maps use the closed-form IK (eqs. 9-11), the closed-form screws (eq. 12) and
+    the square solver (eq. 6); here the numeric IK on Pinocchio's frames, Pinocchio's frame
+    Jacobians and the conic solver (a QR null-space solve and the cone test), pose by pose of
+    the same grid. Returns the kinematic count and ``{design: feasible count}``.
+    """
+    hand = paper_hand()
+    grid = make_slice(hand, "position", resolution)
+    positions = grid.poses[:, :3]
+    rotations = rotation_matrices(*grid.poses[:, 3:].T)
+    ik = inverse_kinematics(
+        hand, positions, rotations, method="pinocchio", joint_limits=False,
+        neighbours=grid_neighbours(grid.grid_shape),  # warm starts: only the speed changes
+    )  # fmt: skip
+    reached = ik.reachable
+    angles = ik.joint_angles[reached]
+    screws, _ = screw_jacobian(hand, angles, "pinocchio")
+    load = Load(np.array([0, 0, -1.0, 0, 0, 0]), "palm")
+    feasible = {}
+    for name in designs:
+        result = solve_statics(
+            hand, angles, screws, positions[reached], ik.contact_points[reached],
+            hand_design(hand, PAPER_DESIGNS[name]), load, solver="conic",
+        )  # fmt: skip
+        feasible[name] = int(result.feasible.sum())
+    return int(reached.sum()), feasible
+
+
 def test_our_numbers_match_an_independent_map(quick_run):
     results = json.loads((quick_run / "results.json").read_text())
-    hand = paper_hand()
-    design = hand_design(hand, PAPER_DESIGNS["eq16"])
-    load = Load(np.array([0, 0, -1.0, 0, 0, 0]), "palm")
-    workspace_slice = make_slice(hand, "position", results["resolution"]["position"])
-    again = map_workspace(hand, workspace_slice, design, load, joint_limits=False)
-    summary = results["workspace"]["position"]["real"]["palm"]["eq16"]
-    assert summary["feasible_count"] == again.feasible_count
-    assert summary["kinematic_count"] == again.kinematic_count
+    kinematic, feasible = independent_position_map(
+        results["resolution"]["position"], ("eq14", "eq16")
+    )
+    summaries = results["workspace"]["position"]["real"]["palm"]
+    assert kinematic > 1000 and feasible["eq16"] > 500  # 5446 and 1732 of 25^3 poses
+    for name in ("eq14", "eq16"):
+        assert summaries[name]["kinematic_count"] == kinematic, name
+        assert summaries[name]["feasible_count"] == feasible[name], name
     gain = next(
         row
         for row in results["comparison"]
@@ -60,8 +94,7 @@ def test_our_numbers_match_an_independent_map(quick_run):
         and row["kinematic_workspace"].startswith("real IK (")
         and row["load"].startswith("moment")
     )
-    base = results["workspace"]["position"]["real"]["palm"]["eq14"]["feasible_count"]
-    assert gain["ours"] == pytest.approx(100 * (again.feasible_count / base - 1))
+    assert gain["ours"] == pytest.approx(100 * (feasible["eq16"] / feasible["eq14"] - 1))
     assert gain["paper"] == PAPER["position_gain_eq16"]
 
 
