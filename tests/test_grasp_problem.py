@@ -1,5 +1,6 @@
 """One grasp problem under every solver: square vs general, soft contact, provenance."""
 
+import dataclasses
 import functools
 import json
 
@@ -178,6 +179,38 @@ def test_the_barrier_and_clarabel_agree_on_every_grasp_of_a_slice(name):
     np.testing.assert_allclose(barrier, optimum[both], rtol=1e-6)
     # The barrier's member is admissible: its largest torque is never below the optimum.
     assert np.all(barrier >= optimum[both] * (1 - 1e-9))
+
+
+def at_limit(result, rows, factor, solver):
+    """``(R,)`` grasps ``rows`` of ``result`` held with factor x their min-max torque as limit."""
+    held = []
+    for i in rows:
+        limit = float(result.max_actuation_torque[i] * factor)
+        problem = dataclasses.replace(result.problem.rows([i]), torque_limit=limit)
+        held.append(bool(solve_problem(problem, solver).feasible[0]))
+    return np.array(held)
+
+
+def test_a_grasp_whose_min_max_torque_is_the_limit_is_infeasible_for_the_barrier():
+    # README, "Feasible at a torque limit": the barrier decides strict feasibility. Its own
+    # min-max torque as the limit, or within 1e-15 relative, is infeasible; 1e-9 above it
+    # (beyond its phase I gap, 1e-9 in the load's units), feasible. Measured on these 20
+    # grasps: infeasible up to 1e-12 above, feasible from 1e-10 above.
+    _, grasps = slice_grasps("orientation", 21)
+    free = solve(grasps, actuation="full")
+    rows = np.flatnonzero(free.feasible)[::7][:20]
+    assert rows.size == 20
+    for factor in (1 - 1e-15, 1.0, 1 + 1e-15):
+        assert not at_limit(free, rows, factor, "conic").any(), factor
+    assert at_limit(free, rows, 1 + 1e-9, "conic").all()
+    # Where no freedom is left (the square problem), the one solution's torques are compared
+    # with the limit as they are: held just above it, where the barrier calls a grasp
+    # infeasible, and lost just below.
+    point = solve(grasps)
+    rows = np.flatnonzero(point.feasible)[::7][:20]
+    for solver in ("square", "conic"):
+        assert at_limit(point, rows, 1 + 1e-12, solver).all(), solver
+        assert not at_limit(point, rows, 1 - 1e-12, solver).any(), solver
 
 
 def test_reduction_gives_a_solution_and_an_orthonormal_null_space():
