@@ -103,15 +103,14 @@ def _solve(prog: Program, extra: dict, objective_sign: float):
     ``(matrix, bound)`` of ``[x, z] <= bound`` (``"rows"``).
     """
     size = prog.equality.shape[1] + 1
-    with_z = lambda block, column: np.c_[block, column]  # noqa: E731
-    equality = with_z(prog.equality, extra.get("equality", np.zeros(len(prog.rhs))))
+    equality = np.c_[prog.equality, extra.get("equality", np.zeros(len(prog.rhs)))]
     rows, bounds = extra.get("rows", (np.zeros((0, size)), np.zeros(0)))
     inequality = np.vstack(
-        [with_z(prog.inequality, extra.get("inequality", np.zeros(len(prog.bound)))), rows]
+        [np.c_[prog.inequality, extra.get("inequality", np.zeros(len(prog.bound)))], rows]
     )
     first = np.zeros(len(prog.cone))
     first[:: prog.components] = extra.get("cone", 0.0)
-    cone = -with_z(prog.cone, -first)  # s = -(cone x) + first z: (w0 l0 - z, w1 l1, ...)
+    cone = -np.c_[prog.cone, -first]  # s = -(cone x) + first z: (w0 l0 - z, w1 l1, ...)
     cones = [clarabel.ZeroConeT(len(prog.rhs)), clarabel.NonnegativeConeT(len(inequality))]
     cones += [clarabel.SecondOrderConeT(prog.components)] * prog.contacts
     objective = np.zeros(size)
