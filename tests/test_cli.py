@@ -30,7 +30,8 @@ STATICS_KEYS = {
 WORKSPACE_KEYS = {
     "slice", "grid_shape", "sample_count", "kinematic_count", "feasible_count",
     "feasible_percent", "singular_count", "max_actuation_torque", "parameters", "seconds",
-    "limit_blocked_count", "contact_model", "actuation",
+    "limit_blocked_count", "contact_model", "actuation", "torsional_friction", "load",
+    "load_point", "torque_limit", "solver",
 }  # fmt: skip
 
 
@@ -140,11 +141,12 @@ def test_statics_json(capfd):
     assert np.array(out["fingertip_forces"]).shape == (3, 3)
     assert out["equilibrium_residual"] < 1e-9
     assert out["parameters"]["load_point"] == "object"
-    assert "force at the object centre" in out["load"]
+    assert "force at the object centre" in out["load_description"]
     assert out["parameters"]["K2"] == 0.5 and out["parameters"]["K3"] == 2.0
     assert out["feasible"] is True  # the symmetric home grasp holds the weight
     palm = run_json(capfd, "statics", *HOME, "--load-point", "palm", "--K3", "3")
-    assert palm["parameters"]["load_point"] == "palm" and "about the palm origin" in palm["load"]
+    assert palm["parameters"]["load_point"] == "palm"
+    assert "about the palm origin" in palm["load_description"]
     assert palm["parameters"]["K3"] == 3.0
     assert palm["actuation_torques"] != out["actuation_torques"]
 

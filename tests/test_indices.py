@@ -194,7 +194,7 @@ def test_cli_json(capsys):
     expected = workspace_indices(result).summary()
     assert out["indices"]["det_ja"]["min"] == pytest.approx(expected["indices"]["det_ja"]["min"])
     assert out["parameters"]["load_point"] == "object"
-    assert out["load"].startswith("F_ext = (0, 0, -1")
+    assert out["load_description"].startswith("F_ext = (0, 0, -1")
 
 
 def test_cli_text_and_plot(tmp_path, capsys):

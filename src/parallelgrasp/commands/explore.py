@@ -33,6 +33,7 @@ from .options import (
     load_from_args,
     method_from_args,
     print_json,
+    shared_keys,
     slice_from_args,
 )
 
@@ -145,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
         torque_limit=None if args.torque_limit == "none" else args.torque_limit,
         load_box=load_box_from_args(args),
     )
-    summary = result.summary()
+    summary = {**result.summary(), **shared_keys(result.describe())}
     if args.json:
         print_json(summary)
         return 0

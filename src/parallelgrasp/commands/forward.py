@@ -15,6 +15,7 @@ from .options import (
     hand_from_args,
     load_from_args,
     print_json,
+    shared_keys,
     statics_options,
 )
 
@@ -93,10 +94,10 @@ def forward_json(hand, result: ForwardResult) -> dict[str, object]:
         },
         "parameters": {
             **result.conditions.design.describe(),
-            "load": list(result.conditions.load.wrench),
             "method": result.conditions.method,
             **statics.describe(),
         },
+        **shared_keys(statics.describe()),
     }
 
 

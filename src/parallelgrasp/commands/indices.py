@@ -17,6 +17,7 @@ from .options import (
     load_from_args,
     method_from_args,
     print_json,
+    shared_keys,
     slice_from_args,
     statics_options,
 )
@@ -94,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     if "load_box" in workspace:
         out["load_box"] = workspace["load_box"]
     out["parameters"] = workspace["parameters"]
-    out["load"] = load.describe()
+    out.update(shared_keys(result.statics.describe()))
+    out["load_description"] = load.describe()
     out["plot"] = args.plot
     out["seconds"] = time.perf_counter() - started
     if args.json:

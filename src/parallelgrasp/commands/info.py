@@ -10,7 +10,14 @@ from ..errors import UnreachablePose
 from ..kinematics import grasp_mobility, has_closed_form, rotation_matrices
 from ..statics import limit_text, solve_statics
 from ..workspace import grasp_jacobians, home_pose
-from .options import add_model_arguments, format_matrix, hand_from_args, model_load
+from .options import (
+    add_model_arguments,
+    format_matrix,
+    hand_from_args,
+    model_load,
+    print_json,
+    shared_keys,
+)
 from .screws import ROWS, singular_fingers, solve_pose
 
 
@@ -18,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
     parser = sub.add_parser("info", help="summary of a hand model and its home grasp")
     add_model_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
 
@@ -59,9 +67,90 @@ def _describe_hand(hand) -> None:
 def run(args: argparse.Namespace) -> int:
     """Print the summary."""
     hand = hand_from_args(args)
+    if args.json:
+        print_json(info_json(hand))
+        return 0
     _describe_hand(hand)
     _print_home_grasp(hand)
     return 0
+
+
+def _home_statics(hand, ik, position, jacobians, screws):
+    """The statics of the home grasp under the model's own load, contact and limit."""
+    return solve_statics(
+        hand, ik.joint_angles, screws, position, ik.contact_points, load=model_load(hand),
+        jacobians=jacobians, contact=hand.contact_model,
+        torsional_friction=hand.torsional_friction, torque_limit=hand.torque_limit,
+    )  # fmt: skip
+
+
+def info_json(hand) -> dict[str, object]:
+    """The JSON of ``info``: the hand, its home grasp and that grasp's statics (shared keys)."""
+    pose = home_pose(hand)
+    out: dict[str, object] = {
+        "name": hand.name,
+        "source": str(hand.source),
+        "description": hand.description,
+        "finger_joint_counts": list(hand.finger_joint_counts),
+        "joint_names": hand.joint_names,
+        "lower": hand.lower,
+        "upper": hand.upper,
+        "stiffness": hand.stiffness,
+        "rest_angles": hand.rest_angles,
+        "friction": hand.friction,
+        "model_contact": hand.contact_model,
+        "model_torque_limit": hand.torque_limit,
+        "closed_form": has_closed_form(hand),
+        "contact_points": hand.contact_points,
+        "actuators": [
+            {"name": a.name, "joints": [hand.joint_names[j] for j in a.joint_indices],
+             "reductions": list(a.reductions)}
+            for a in hand.actuators
+        ],
+        "home_pose": pose,
+        "reachable": False,
+    }  # fmt: skip
+    position = pose[None, :3]
+    rotation = rotation_matrices(pose[3:4], pose[4:5], pose[5:6])
+    try:
+        ik = solve_pose(hand, position, rotation)
+    except UnreachablePose as e:
+        out["unreachable"] = e.detail
+        return out
+    jacobians, screws = grasp_jacobians(hand, ik.joint_angles, "pinocchio")
+    out["reachable"] = True
+    out["joint_angles"] = ik.joint_angles[0]
+    out["mobility"] = _mobility_json(hand, jacobians[0], ik.contact_points[0], position[0])
+    singular = [] if screws is None else singular_fingers(hand, screws)
+    out["singular_fingers"] = singular
+    out["screws"] = None if screws is None or singular else screws[0]
+    if singular:
+        return out
+    statics = _home_statics(hand, ik, position, jacobians, screws)
+    out.update(shared_keys(statics.describe()))
+    out["actuation_torques"] = statics.actuation_torques[0]
+    out["feasible"] = bool(statics.feasible[0])
+    out["singular"] = bool(statics.singular[0])
+    return out
+
+
+def _mobility_json(hand, jacobians, contacts, position) -> dict[str, object]:
+    """The grasp's mobility (:func:`print_mobility`'s numbers) as JSON."""
+    mobility = grasp_mobility(jacobians, hand.finger_joint_counts, contacts, position)
+    return {
+        "grubler": mobility.grubler,
+        "constraint_rank": mobility.constraint_rank,
+        "constraint_rows": 3 * hand.finger_count,
+        "constraint_columns": hand.joint_count + 6,
+        "mobility": mobility.mobility,
+        "object_dof": mobility.object_dof,
+        "self_motions": mobility.self_motions,
+        "fingers": [
+            {"joints": f.joints, "rank": f.rank, "constrained": f.constrained,
+             "self_motions": f.self_motions}
+            for f in mobility.fingers
+        ],
+    }  # fmt: skip
 
 
 def _print_home_grasp(hand) -> None:
@@ -93,11 +182,7 @@ def _print_home_grasp(hand) -> None:
         print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
         print(format_matrix(screws[0], ROWS, columns))
     load = model_load(hand)
-    statics = solve_statics(
-        hand, ik.joint_angles, screws, position, ik.contact_points, load=load,
-        jacobians=jacobians, contact=hand.contact_model,
-        torsional_friction=hand.torsional_friction, torque_limit=hand.torque_limit,
-    )  # fmt: skip
+    statics = _home_statics(hand, ik, position, jacobians, screws)
     if statics.singular[0]:
         print(f"{load.describe()}: singular actuation (det J_a^T ~ 0), no unique torques")
         return

@@ -27,7 +27,13 @@ from ..manipulation import (
 from ..manipulation.planner import DEFAULT_SAMPLES, DEFAULT_STEPS, describe_block
 from ..workspace import SLICES, make_slice, map_workspace
 from .forward import conditions_from_args
-from .options import add_model_arguments, add_statics_arguments, hand_from_args, print_json
+from .options import (
+    add_model_arguments,
+    add_statics_arguments,
+    hand_from_args,
+    print_json,
+    shared_keys,
+)
 
 POSE = ("PX", "PY", "PZ", "YAW", "PITCH", "ROLL")
 
@@ -132,6 +138,9 @@ def path_json(hand, path: ManipulationPath) -> dict[str, object]:
         "actuator_positions": path.actuator_positions,
         "actuator_efforts": path.actuator_efforts,
         "feasible": path.feasible,
+        "step_count": path.count - 1,
+        "grasp_count": path.count,
+        "feasible_count": int(path.feasible.sum()),
         "reached": path.reached,
         "actuator_names": path.actuator_names,
         "joint_names": hand.joint_names,
@@ -147,6 +156,26 @@ def path_json(hand, path: ManipulationPath) -> dict[str, object]:
         "path_length": path.path_length,
         "raw_path_length": path.path_length if path.raw_length is None else path.raw_length,
         "parameters": _parameters(path),
+        **shared_keys(_description(path)),
+    }
+
+
+def _description(path: ManipulationPath) -> dict[str, object]:
+    """How the path's grasps were solved (the statics' description).
+
+    Where no grasp was solved, the conditions asked for, with no solver.
+    """
+    if path.statics is not None:
+        return path.statics.describe()
+    conditions = path.conditions
+    return {
+        "actuation": conditions.actuation,
+        "contact_model": conditions.contact,
+        "torsional_friction": conditions.torsional_friction,
+        "load": conditions.load.wrench,
+        "load_point": conditions.load.point,
+        "torque_limit": conditions.torque_limit,
+        "solver": None,
     }
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from ..errors import ModelError
 from ..files import atomic_write
 from ..model import default_model_path, generate_urdf, load_urdf, load_with_yourdfpy
-from .options import add_model_arguments, parse_settings
+from .options import add_model_arguments, parse_settings, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,6 +21,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_model_arguments(parser)
     parser.add_argument("-o", "--output", metavar="FILE", help="write here instead of stdout")
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object (the hand's counts, and the URDF text without --output)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -39,13 +44,25 @@ def run(args: argparse.Namespace) -> int:
         load_with_yourdfpy(urdf)
     except Exception as e:  # yourdfpy raises many types; any is a broken model
         raise ModelError(str(source), f"yourdfpy cannot load the result: {e}") from e
+    summary = {
+        "source": str(source),
+        "parameters": parse_settings(args.settings),
+        "finger_count": hand.finger_count,
+        "joint_count": hand.joint_count,
+    }
     if args.output is None:
-        print(urdf, end="")
+        if args.json:
+            print_json({**summary, "output": None, "urdf": urdf})
+        else:
+            print(urdf, end="")
         return 0
     target = Path(args.output)
     try:
         atomic_write(target, lambda stream: stream.write(urdf.encode()))
     except OSError as e:
         raise ModelError(str(target), f"cannot write: {e.strerror}") from e
+    if args.json:
+        print_json({**summary, "output": str(target)})
+        return 0
     print(f"wrote {target}: {hand.finger_count} fingers, {hand.joint_count} joints")
     return 0

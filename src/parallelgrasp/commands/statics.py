@@ -25,6 +25,7 @@ from .options import (
     method_from_args,
     pose_from_args,
     print_json,
+    shared_keys,
     statics_options,
 )
 from .screws import solve_pose
@@ -50,19 +51,12 @@ def run(args: argparse.Namespace) -> int:
     box = load_box_from_args(args)
     robust = None if box is None else robust_feasibility(result, box)
     margin = disturbance_margin(result)
+    feasible = bool(result.feasible[0] if robust is None else robust.feasible[0])
     if args.json:
         out = _json_entry(hand, design, load, method, ik, result, args.actuation)
-        out["feasible"] = bool(result.feasible[0] if robust is None else robust.feasible[0])
-        out["disturbance_margin"] = {
-            "force": margin.force[0],
-            "moment": margin.moment[0],
-            "cone_jacobian_index": margin.cone_jacobian[0],
-            "load_point": load.point,
-            "method": margin.method,
-            "relative_tolerance": margin.tolerance,
-            "force_upper": margin.force_upper[0],
-            "moment_upper": margin.moment_upper[0],
-        }
+        out["feasible"] = feasible
+        out["nominal_feasible"] = bool(result.feasible[0])
+        out["disturbance_margin"] = margin_json(margin, load)
         if robust is not None:
             out["load_box"] = {
                 **robust.describe(load),
@@ -71,12 +65,8 @@ def run(args: argparse.Namespace) -> int:
             }
         print_json(out)
         return 0
-    _print_text(hand, design, load, result)
-    print(
-        f"disturbance margin ({margin.method}, {load.point} reading): force "
-        f"{margin.force[0]:.6g}, moment {margin.moment[0]:.6g}; cone-Jacobian index "
-        f"{margin.cone_jacobian[0]:.6g}"
-    )
+    _print_text(hand, design, load, result, feasible if robust is not None else None)
+    print(margin_text(margin, load))
     if robust is not None:
         held = int(robust.vertex_feasible[0].sum())
         print(
@@ -84,6 +74,45 @@ def run(args: argparse.Namespace) -> int:
             + ("every load of the box" if robust.feasible[0] else "NOT every load of the box")
         )
     return 0
+
+
+def margin_json(margin, load) -> dict[str, object]:
+    """The JSON of a grasp's disturbance margin, with whether its bounds met their tolerance."""
+    return {
+        "force": margin.force[0],
+        "moment": margin.moment[0],
+        "cone_jacobian_index": margin.cone_jacobian[0],
+        "load_point": load.point,
+        "method": margin.method,
+        "relative_tolerance": margin.tolerance,
+        "force_upper": margin.force_upper[0],
+        "moment_upper": margin.moment_upper[0],
+        "force_converged": bool(margin.converged("force")[0]),
+        "moment_converged": bool(margin.converged("moment")[0]),
+    }
+
+
+def _bracket_text(lower: float, upper: float, converged: bool) -> str:
+    """A margin's value, or its bracket when the bounds did not meet their tolerance."""
+    if converged:
+        return f"{lower:.6g}"
+    return f"between {lower:.6g} and {upper:.6g} (the bounds did not converge)"
+
+
+def margin_text(margin, load) -> str:
+    """The text line of a grasp's disturbance margin (the same numbers as :func:`margin_json`)."""
+    force = _bracket_text(margin.force[0], margin.force_upper[0], margin.converged("force")[0])
+    moment = _bracket_text(margin.moment[0], margin.moment_upper[0], margin.converged("moment")[0])
+    index = margin.cone_jacobian[0]
+    index_text = (
+        f"cone-Jacobian index {index:.6g}"
+        if np.isfinite(index)
+        else "no cone-Jacobian index (it needs the square problem of eq. 6)"
+    )
+    return (
+        f"disturbance margin ({margin.method}, {load.point} reading): force {force}, "
+        f"moment {moment}; {index_text}"
+    )
 
 
 def _solve(hand, design, load, method: str, args: argparse.Namespace):
@@ -104,9 +133,6 @@ def _json_entry(hand, design, load, method: str, ik, result, actuation_name: str
     return {
         "joint_names": hand.joint_names,
         "joint_angles": ik.joint_angles[0],
-        "actuation": result.actuation,
-        "contact_model": result.contact_model.name,
-        "torsional_friction": result.contact_model.torsional_friction,
         "actuator_names": actuation.names,
         "actuation_torques": _per_finger(result.actuation_torques[0], actuation.owner),
         "joint_torques": result.joint_torques[0],
@@ -120,17 +146,11 @@ def _json_entry(hand, design, load, method: str, ik, result, actuation_name: str
         "feasible": bool(result.feasible[0]),
         "singular": bool(result.singular[0]),
         "torque_limit_blocks": bool(result.limit_blocks[0]),
-        "solver": result.solver,
         "equilibrium_residual": result.equilibrium_residual()[0],
         "det_Ja": result.det_ja[0],
-        "parameters": {
-            **design.describe(),
-            "load": list(load.wrench),
-            "load_point": load.point,
-            "method": method,
-            **result.describe(),
-        },
-        "load": load.describe(),
+        "parameters": {**design.describe(), "method": method, **result.describe()},
+        **shared_keys(result.describe()),
+        "load_description": load.describe(),
     }
 
 
@@ -151,13 +171,50 @@ def _limit_blocks_text(hand, result) -> str:
     return "infeasible because of the torque limit: the grasp needs " + ", ".join(parts)
 
 
-def _print_text(hand, design, load, result) -> None:
+def actuation_text(result) -> str:
+    """How a result is actuated, in words that fit the hand (a direct drive has no cables)."""
+    actuation = result.problem.actuation
+    if result.actuation == "full":
+        return "full actuation (a motor a joint)"
+    if actuation.pull_only.any():
+        return "cable actuation"
+    return "the model's transmissions (direct drive: no cables)"
+
+
+def design_text(design, result) -> str:
+    """The design line: springs, and the cable ratio r only where the hand has cables."""
+    values = design.describe()
+    if not result.problem.actuation.pull_only.any():
+        values = {k: v for k, v in values.items() if k != "r"}
+    return "design: " + ", ".join(f"{k}={v:g}" for k, v in values.items())
+
+
+def _finger_line(result, finger, k: int, torques) -> str:
+    """One finger's actuation, force, cone and (where it has any) cable state."""
+    force = result.fingertip_forces[0, k]
+    moment = ""
+    if result.contact_model.components == 4:
+        moment = f"  m_n = {result.contact_wrenches[0, k, 3]:.4f}"
+    actuation = result.problem.actuation
+    cables = ""
+    if actuation.pull_only[actuation.owner == k].any():
+        cables = "  cables pull" if result.cable_positive[0, k] else "  a cable PUSHES"
+    return (
+        f"{finger.name}: actuation {np.array2string(torques[k], precision=4)}  "
+        f"F = {np.array2string(force, precision=4)}  F_n = {result.normal_forces[0, k]:.4f}  "
+        f"|F_t| = {result.tangential_forces[0, k]:.4f}{moment}{cables}  "
+        f"{'in cone' if result.in_friction_cone[0, k] else 'OUTSIDE cone'}"
+    )
+
+
+def _print_text(hand, design, load, result, box_feasible: bool | None = None) -> None:
+    """The grasp's statics as text; ``box_feasible``: feasible for every load of a load box."""
     print(load.describe())
-    print("design: " + ", ".join(f"{k}={v:g}" for k, v in design.describe().items()))
+    print(design_text(design, result))
     how = result.describe()
     limit = how["torque_limit"]
     print(
-        f"{how['actuation']} actuation, {result.contact_model.describe()}, "
+        f"{actuation_text(result)}, {result.contact_model.describe()}, "
         + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
         + f"; {how['solver']} solver"
     )
@@ -175,20 +232,16 @@ def _print_text(hand, design, load, result) -> None:
     owner = hand_actuation(hand, result.actuation).owner
     torques = _per_finger(result.actuation_torques[0], owner)
     for k, finger in enumerate(hand.fingers):
-        force = result.fingertip_forces[0, k]
-        moment = ""
-        if result.contact_model.components == 4:
-            moment = f"  m_n = {result.contact_wrenches[0, k, 3]:.4f}"
-        print(
-            f"{finger.name}: actuation {np.array2string(torques[k], precision=4)}  "
-            f"F = {np.array2string(force, precision=4)}  F_n = {result.normal_forces[0, k]:.4f}  "
-            f"|F_t| = {result.tangential_forces[0, k]:.4f}{moment}  "
-            f"{'cables pull' if result.cable_positive[0, k] else 'a cable PUSHES'}  "
-            f"{'in cone' if result.in_friction_cone[0, k] else 'OUTSIDE cone'}"
-        )
+        print(_finger_line(result, finger, k, torques))
     det = result.det_ja[0]
     det_text = f"{det:.6g}" if np.isfinite(det) else "n/a (J_a^T is not square)"
-    print(
-        f"feasible: {bool(result.feasible[0])}   det(J_a^T) = {det_text}   "
-        f"equilibrium residual = {result.equilibrium_residual()[0]:.2e}"
+    nominal = bool(result.feasible[0])
+    feasible = (
+        f"feasible: {nominal}"
+        if box_feasible is None
+        else f"feasible for every load of the box: {box_feasible} (the nominal load alone: "
+        f"{nominal})"
     )
+    residual = result.equilibrium_residual()[0]
+    residual_text = f"{residual:.2e}" if np.isfinite(residual) else "n/a (not solved)"
+    print(f"{feasible}   det(J_a^T) = {det_text}   equilibrium residual = {residual_text}")

@@ -27,6 +27,7 @@ from .options import (
     load_from_args,
     parse_settings,
     print_json,
+    shared_keys,
     slice_options_from_args,
     statics_options,
 )
@@ -157,6 +158,15 @@ def view_command(args: argparse.Namespace, best: dict) -> str:
     return shlex.join(words)
 
 
+def _description(settings: Settings) -> dict[str, object]:
+    """The sweep's statics settings, with the shared keys' names.
+
+    The solver is picked per geometry (square where eq. 6 applies, else conic): ``"auto"``.
+    """
+    described = settings.describe()
+    return {**described, "contact_model": described["contact"], "solver": "auto"}
+
+
 def _write_summary(summary: dict, folder: Path) -> Path:
     text = json.dumps(jsonable(summary), indent=2, allow_nan=False).encode()
     try:
@@ -190,6 +200,7 @@ def run(args: argparse.Namespace) -> int:
     summary["figures"] = [str(p) for p in figures]
     best = summary["best_geometry"]
     summary["view_command"] = None if best is None else view_command(args, best)
+    summary.update(shared_keys(_description(settings)))
     _write_summary(summary, folder)
     if args.json:
         print_json(summary)

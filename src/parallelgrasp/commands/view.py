@@ -23,6 +23,8 @@ from .options import (
     load_box_from_args,
     load_from_args,
     method_from_args,
+    print_json,
+    shared_keys,
     slice_from_args,
     statics_options,
 )
@@ -54,6 +56,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_arguments(parser)
     add_statics_arguments(parser)
     _add_page_arguments(parser)
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object (the map's summary, what was written or the page's address)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -165,17 +172,30 @@ def _map(args: argparse.Namespace, hand, design, load, method: str):
     )
 
 
-def _write(viewer, args: argparse.Namespace) -> None:
-    """Write the page (``--export``) and its screenshot (``--screenshot``)."""
+def _write(viewer, args: argparse.Namespace) -> list[str]:
+    """Write the page (``--export``) and its screenshot (``--screenshot``); the files."""
     from ..viewer.chromium import screenshot
 
+    written = []
     if args.export:
-        print(f"wrote {viewer.export(args.export)}")
+        written.append(str(viewer.export(args.export)))
     if args.screenshot:
         remove_leftovers(tempfile.gettempdir(), PAGE_PREFIX)  # pages of killed runs
         with tempfile.TemporaryDirectory(prefix=owned_prefix(PAGE_PREFIX)) as folder:
             page = viewer.export(Path(folder) / "page.html")
-            print(f"wrote {screenshot(page, args.screenshot)}")
+            written.append(str(screenshot(page, args.screenshot)))
+    return written
+
+
+def _view_json(result, frames, **more) -> dict[str, object]:
+    """The JSON of ``view``: the slice mapped, what the page browses, the shared keys."""
+    return {
+        "slice": result.slice.name,
+        "feasible_percent": result.feasible_percent,
+        "configurations": frames.count,
+        **shared_keys(result.statics.describe()),
+        **more,
+    }
 
 
 def run(args: argparse.Namespace) -> int:
@@ -207,7 +227,16 @@ def run(args: argparse.Namespace) -> int:
             raise
         shown = viewer.show(args.pose) if args.pose is not None else None
         if not serve:
-            _write(viewer, args)
+            written = _write(viewer, args)
+            if args.json:
+                print_json(_view_json(result, frames, written=written))
+            for path in [] if args.json else written:
+                print(f"wrote {path}")
+            return 0
+        if args.json:
+            print_json(_view_json(result, frames, url=viewer.url, serving=True))
+            sys.stdout.flush()
+            wait_for_stop()
             return 0
         busy = f" (port {args.port} was busy)" if viewer.server.port != args.port else ""
         what = "the grasp at --pose" if shown else f"{frames.count} configurations to browse"

@@ -23,6 +23,7 @@ from .options import (
     load_from_args,
     method_from_args,
     print_json,
+    shared_keys,
     slice_from_args,
     statics_options,
 )
@@ -133,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
         load_box=load_box_from_args(args),
         **statics_options(args, hand),
     )
-    summary = result.summary()
+    summary = {**result.summary(), **shared_keys(result.statics.describe())}
     if args.save:
         save_result(result, args.save)
     if args.plot:

@@ -88,6 +88,22 @@ class ExplorationResult:
             return float("nan")
         return 100.0 * (self.best_percent / self.baseline_percent - 1.0)
 
+    def describe(self) -> dict[str, object]:
+        """How the grasps were solved, the shared keys of every command's JSON.
+
+        The design search runs only the affine family of eq. (6), with the model's cables and
+        point contacts.
+        """
+        return {
+            "actuation": "cable",
+            "contact_model": "point",
+            "torsional_friction": 0.0,
+            "load": [float(v) for v in self.load.wrench],
+            "load_point": self.load.point,
+            "torque_limit": self.torque_limit,
+            "solver": "square",
+        }
+
     def summary(self) -> dict[str, object]:
         """The JSON of ``parallelgrasp explore``."""
         out = {

@@ -69,6 +69,18 @@ class DisturbanceMargin:
             if getattr(self, name) is None:
                 object.__setattr__(self, name, exact)
 
+    def converged(self, part: str) -> np.ndarray:
+        """``(N,)`` the bounds of ``part`` (``"force"`` or ``"moment"``) met their tolerance.
+
+        True where ``upper - lower <= tolerance * upper`` (always for an exact margin); where
+        False the true margin is only known to lie in ``[lower, upper]``.
+        """
+        if part not in MARGIN_PARTS:
+            raise ValueError(f"part: expected 'force' or 'moment', got {part!r}")
+        lower, upper = getattr(self, part), getattr(self, f"{part}_upper")
+        with np.errstate(invalid="ignore"):
+            return np.isfinite(upper) & (upper - lower <= self.tolerance * upper)
+
     def rows(self, rows: np.ndarray) -> DisturbanceMargin:
         """The margins of some grasps."""
         return DisturbanceMargin(

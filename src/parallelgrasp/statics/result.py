@@ -140,8 +140,12 @@ class StaticsResult:
         residual = np.maximum(np.abs(body).max(axis=1), np.abs(joints).max(axis=1))
         if self.screws is not None and not problem.contact.transmits_moment:
             # the paper's form too, J^T tau + F_ext (a soft finger's moments are not in J^T)
+            # where a finger has no screws (a rank-deficient finger's are NaN) only the
+            # grasp problem's own form is defined
             screw_wrench = np.einsum("nij,nj->ni", self.screws, self.joint_torques)
-            residual = np.maximum(residual, np.abs(screw_wrench + self.external_wrench).max(1))
+            screw_residual = np.abs(screw_wrench + self.external_wrench).max(1)
+            defined = np.isfinite(self.screws).all(axis=(1, 2))
+            residual = np.where(defined, np.maximum(residual, screw_residual), residual)
         return residual
 
     def fingertip_wrench_residual(self) -> np.ndarray:
@@ -175,11 +179,12 @@ class StaticsResult:
         return friction_margin(self.contact_wrenches, self.contact_model)
 
     def describe(self) -> dict[str, object]:
-        """How the result was made: actuation, contact model, load reading, limit, solver."""
+        """How the result was made: actuation, contact model, load (reading), limit, solver."""
         return {
             "actuation": self.actuation,
             "contact_model": self.contact_model.name,
             "torsional_friction": self.contact_model.torsional_friction,
+            "load": [float(v) for v in self.problem.load.wrench],
             "load_point": self.load_point,
             "torque_limit": self.torque_limit,
             "solver": self.solver,

@@ -4,6 +4,7 @@ Every command module registers its own sub-parser with these helpers and turns t
 options into the API's values; :mod:`parallelgrasp.cli` only assembles the commands.
 
 - :mod:`.common`: numbers on the command line, JSON and matrix output;
+- :mod:`.schema`: the JSON keys of the concepts every command shares;
 - :mod:`.model`: the hand and the pose;
 - :mod:`.statics`: actuation, contact, torque limits, springs, load, load box, method;
 - :mod:`.slices`: the workspace slice.
@@ -18,6 +19,7 @@ from .model import (
     pose_from_args,
     typed_rotation,
 )
+from .schema import SHARED_KEYS, shared_keys
 from .slices import SLICE_OPTIONS, add_slice_arguments, slice_from_args, slice_options_from_args
 from .statics import (
     DESIGN_FLAGS,
@@ -41,6 +43,7 @@ __all__ = [
     "MAX_MAGNITUDE",
     "ROTATION_TOLERANCE",
     "SLICE_OPTIONS",
+    "SHARED_KEYS",
     "SPRING_JOINTS",
     "add_contact_arguments",
     "add_load_arguments",
@@ -61,6 +64,7 @@ __all__ = [
     "parse_settings",
     "pose_from_args",
     "print_json",
+    "shared_keys",
     "slice_from_args",
     "slice_options_from_args",
     "statics_options",
