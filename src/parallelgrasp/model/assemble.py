@@ -21,7 +21,7 @@ from ..errors import ModelError
 from ..xacro_model import generate_urdf
 from .build import build_hand, build_pinocchio_model
 from .extension import HandDeclaration, Transmission, read_transmissions
-from .hand import Finger, HandModel
+from .hand import Finger, HandModel, ik_box_problem
 from .packages import mesh_package_dirs
 from .sidecar import ObjectSpec, Part, Sidecar, read_sidecar
 
@@ -265,6 +265,11 @@ def _fingers(sidecar: Sidecar, model) -> tuple[Finger, ...]:
         q = [model.idx_qs[model.getJointId(j)] for j in spec.joints]
         lower = spec.ik_lower or tuple(-math.inf for _ in q)
         upper = spec.ik_upper or tuple(math.inf for _ in q)
+        problem = ik_box_problem(
+            spec.joints, lower, upper, model.lowerPositionLimit[q], model.upperPositionLimit[q]
+        )
+        if problem is not None:
+            raise ModelError(sidecar.source, f"key fingers[{k}] ({spec.name}): {problem}")
         low = np.maximum(lower, model.lowerPositionLimit[q])
         high = np.minimum(upper, model.upperPositionLimit[q])
         middle = np.where(np.isfinite(low + high), 0.5 * (low + high), 0.0)

@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 from ..errors import ModelError
-from .hand import Finger
+from .hand import Finger, ik_box_problem
 
 
 @dataclass(frozen=True)
@@ -105,6 +105,9 @@ def read_fingers(ext: ET.Element, source: str) -> tuple[Finger, ...]:
                 f"finger {el.get('name')}: ik_seed, ik_lower, ik_upper need one value a joint",
             )
         name = el.get("name", f"finger{len(fingers) + 1}")
+        problem = ik_box_problem(joints, lower, upper)
+        if problem is not None:
+            raise ModelError(source, f"finger {name}: {problem}")
         tip, contact = el.get("tip_frame", ""), el.get("contact_frame", "")
         fingers.append(Finger(name, joints, tip, contact, seed, lower, upper))
     if len(fingers) < 3:

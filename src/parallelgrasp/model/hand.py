@@ -4,10 +4,40 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+
+def ik_box_problem(
+    joints: Sequence[str],
+    lower: Sequence[float],
+    upper: Sequence[float],
+    limit_lower: Sequence[float] | None = None,
+    limit_upper: Sequence[float] | None = None,
+) -> str | None:
+    """Why a finger's assembly-mode box ``[ik_lower, ik_upper]`` is empty; None when it is not.
+
+    Args:
+        joints: the finger's joint names.
+        lower: the box's lower bounds, one a joint [rad].
+        upper: its upper bounds [rad].
+        limit_lower: the joints' lower limits, when known (the box must meet the limits).
+        limit_upper: the joints' upper limits.
+    """
+    for name, low, high in zip(joints, lower, upper, strict=True):
+        if low > high:
+            return f"ik_lower {low:g} is above ik_upper {high:g} for joint {name!r}"
+    if limit_lower is None or limit_upper is None:
+        return None
+    for name, low, high, a, b in zip(joints, lower, upper, limit_lower, limit_upper, strict=True):
+        if max(low, a) > min(high, b):
+            return (
+                f"the ik box [{low:g}, {high:g}] of joint {name!r} misses its joint limits "
+                f"[{a:g}, {b:g}]: no pose is in the assembly mode"
+            )
+    return None
 
 
 @dataclass(frozen=True)
