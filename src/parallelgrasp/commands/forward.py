@@ -34,10 +34,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--actuators",
         nargs="+",
-        type=float,
+        type=PrintedFloat.parse,
         required=True,
         metavar="S",
-        help="actuator coordinates s = T^T theta [rad], in the model's actuator order",
+        help="actuator coordinates s = T^T theta [rad], in the model's actuator order; "
+        "each known to half a unit of its last digit (values printed to 6 decimals, say)",
     )
     parser.add_argument(
         "--near",
@@ -49,6 +50,33 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_statics_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
+
+
+class PrintedFloat(float):
+    """A number typed as text, with the precision its digits give it.
+
+    Attributes:
+        rounding: half a unit of the last digit written (``1.545950`` -> 5e-7), what rounding
+            a value to those digits can change; 0 for an integer (taken as exact).
+    """
+
+    rounding: float = 0.0
+
+    @classmethod
+    def parse(cls, text: str) -> PrintedFloat:
+        """An argparse ``type``."""
+        try:
+            value = cls(float(text))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
+        mantissa, _, exponent = text.strip().lower().partition("e")
+        if "." in mantissa or exponent:
+            decimals = len(mantissa.partition(".")[2])
+            try:
+                value.rounding = 0.5 * 10.0 ** (int(exponent or 0) - decimals)
+            except (ValueError, OverflowError):
+                value.rounding = 0.0
+        return value
 
 
 def conditions_from_args(hand, args: argparse.Namespace) -> Conditions:
@@ -105,7 +133,8 @@ def run(args: argparse.Namespace) -> int:
     """Solve and print."""
     hand = hand_from_args(args)
     conditions = conditions_from_args(hand, args)
-    result = forward(hand, args.actuators, args.near, conditions)
+    rounding = max((value.rounding for value in args.actuators), default=0.0)
+    result = forward(hand, args.actuators, args.near, conditions, rounding=rounding)
     if args.json:
         print_json(forward_json(hand, result))
         return 0

@@ -27,12 +27,19 @@ from ..statics import StaticsResult
 from ..workspace import home_pose
 from .conditions import Conditions, actuator_coordinates
 from .evaluate import grasp_statics, limit_reasons, statics_reasons
-from .loop import SINGULAR_RATIO, ClosedLoop, ForwardFailure, NewtonResult
+from .loop import SINGULAR_RATIO, STATIONARY_STEP, ClosedLoop, ForwardFailure, NewtonResult
+from .loop import TOLERANCE as LOOP_TOLERANCE_OF_LOOP
 
 DIRECT_ITERATIONS = 12  # a direct solve from a neighbouring grasp converges in 2-4
 MIN_CONTINUATION_STEP = 1e-3  # smallest share of the way from the near grasp per stage
 CONTINUATION_ITERATIONS = 8
 STAGE_TOLERANCE = 1e-8  # intermediate stages need only stay on the branch
+# Coordinates known only to their printed digits: the loop rows are held this much harder than
+# the actuator rows, so the loop closes to about LOOP_WEIGHT^-1 of the rounding (far below
+# LOOP_TOLERANCE) while the actuator rows take up the rounding.
+LOOP_WEIGHT = 1e8
+LOOP_TOLERANCE = LOOP_TOLERANCE_OF_LOOP
+CONSISTENT_ITERATIONS = 20
 
 
 @dataclass(frozen=True)
@@ -115,13 +122,48 @@ def _continue(loop: ClosedLoop, q: np.ndarray, start: np.ndarray, targets: np.nd
     return final if final.converged else None, final, iterations + final.iterations, stages
 
 
-def solve_loop(loop: ClosedLoop, actuator_positions: object, start: np.ndarray) -> LoopSolution:
+def _consistent(loop: ClosedLoop, candidates, targets: np.ndarray, rounding: float):
+    """A closed loop whose coordinates are within rounding of inconsistent ``targets``, or None.
+
+    With more actuators than the object's DoF, coordinates rounded to some digits (as printed)
+    are no longer consistent. Some consistent set ``s*`` has ``|s* - s|_inf <= rounding``, so
+    ``|s* - s|_2 <= sqrt(a) rounding``; the loop closed nearest the targets (least squares on
+    the actuator rows, the loop rows held by a weight of :data:`LOOP_WEIGHT`) is no farther.
+    """
+    if rounding <= 0 or loop.equation_count <= loop.model.nv:
+        return None
+    import pinocchio as pin
+
+    q = min(candidates, key=lambda r: float(np.linalg.norm(r.residual))).q
+    weights = np.ones(loop.equation_count)
+    weights[: loop.loop_rows] = LOOP_WEIGHT
+    for _ in range(CONSISTENT_ITERATIONS):
+        residual, jacobian = loop.evaluate(q, targets)
+        step = -np.linalg.lstsq(weights[:, None] * jacobian, weights * residual, rcond=None)[0]
+        q = pin.integrate(loop.model, q, step)
+        if np.sqrt(step @ step) < STATIONARY_STEP:
+            break
+    residual, _ = loop.evaluate(q, targets)
+    closed = loop.loop_gaps(residual).max() <= LOOP_TOLERANCE
+    near = np.linalg.norm(residual[loop.loop_rows :]) <= np.sqrt(targets.size) * rounding
+    if not (closed and near):
+        return None
+    result = loop.newton(q, targets, max_iterations=0)
+    return NewtonResult(q, True, residual, result.iterations, result.singular_ratio, True)
+
+
+def solve_loop(
+    loop: ClosedLoop, actuator_positions: object, start: np.ndarray, rounding: float = 0.0
+) -> LoopSolution:
     """The closed-loop configuration with these actuator coordinates, from configuration q.
 
     Args:
         loop: the closed chain and its actuation.
         actuator_positions: ``(a,)`` the coordinates ``s`` [rad].
         start: Pinocchio's configuration to start from (a grasp, ideally a neighbouring one).
+        rounding: each coordinate is known only to within this [rad] (coordinates printed
+            to some digits): where more actuators than the object's DoF make rounded
+            coordinates inconsistent, a loop closed within it of them is the solution.
 
     Raises:
         ForwardFailure: no solution (Newton and the continuation stall, or an overdetermined
@@ -135,6 +177,8 @@ def solve_loop(loop: ClosedLoop, actuator_positions: object, start: np.ndarray) 
         begin = actuator_coordinates(loop.actuation, theta)
         found, last, more, stages = _continue(loop, start, begin, targets)
         iterations += more
+        if found is None:
+            found = _consistent(loop, (result, last), targets, rounding)
         if found is None:
             _raise_failure(loop, last)
         result = found
@@ -153,7 +197,9 @@ def solve_loop(loop: ClosedLoop, actuator_positions: object, start: np.ndarray) 
         rotation=rotation,
         actuator_positions=targets,
         loop_residual=float(loop.loop_gaps(residual).max()),
-        actuator_residual=float(np.abs(residual[loop.loop_rows :]).max()),
+        actuator_residual=float(
+            np.abs(actuator_coordinates(loop.actuation, joint_angles) - targets).max()
+        ),
         singular_ratio=result.singular_ratio,
         iterations=iterations,
         stages=stages,
@@ -212,6 +258,7 @@ def forward(
     actuator_positions: object,
     near: object | None = None,
     conditions: Conditions | None = None,
+    rounding: float = 0.0,
 ) -> ForwardResult:
     """The object pose, joint angles and statics for given actuator coordinates.
 
@@ -223,6 +270,7 @@ def forward(
         near: ``(6,)`` a pose whose grasp starts the solve and picks the branch; the home
             grasp when omitted.
         conditions: actuation, statics settings, IK method (defaults when omitted).
+        rounding: each coordinate's precision [rad] (:func:`solve_loop`); 0: exact.
 
     Raises:
         ForwardFailure: no solution, or a singular Jacobian.
@@ -239,7 +287,8 @@ def forward(
             f"got {values.size}",
         )
     loop = ClosedLoop(hand, actuation)
-    solution = solve_loop(loop, values, near_configuration(loop, hand, near, conditions))
+    start = near_configuration(loop, hand, near, conditions)
+    solution = solve_loop(loop, values, start, rounding)
     return forward_statics(hand, solution, conditions)
 
 
