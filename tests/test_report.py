@@ -141,5 +141,7 @@ def test_the_literature_section_is_computed_and_reported(quick_run):
         box = make_slice(hand, "position", literature["plan"]["resolution"]["position"],
                          box=study.POSITION_BOX)  # fmt: skip
         counts.append(map_workspace(hand, box, hand_design(hand, {})).kinematic_count)
-    assert row["kinematic_count"] == row["palms"][int(np.argmax(counts))]  # first of a plateau
+    best = row["palms"][int(np.argmax(counts))]  # first of a plateau
+    assert row["kinematic_count_best_at"] == best
+    assert row["kinematic_count_largest"] == max(counts)
     assert row["predicted"] == pytest.approx(row["object_diameter"] + literature["finger_length"])

@@ -30,7 +30,8 @@ def test_best_of_without_any_geometry_and_with_every_one_tied():
 
 
 def _row(best, ties, edge=None, whole=False, all_tie=False, **extra):
-    return {"kinematic_count": best, "kinematic_count_ties": ties, "kinematic_count_edge": edge,
+    return {"kinematic_count_best_at": best, "kinematic_count_ties": ties,
+            "kinematic_count_edge": edge,
             "kinematic_count_all_tie": all_tie, "whole_slice_reached": whole,
             **extra}  # fmt: skip
 
@@ -72,3 +73,39 @@ def test_the_summary_counts_verdicts_ties_and_edges_apart():
     assert _tally(verdicts) == (
         "agrees x1, smaller palm x2; 1 with tied geometries (1 reaching the whole slice), "
         "1 at an edge of the sweep or of what can be built")  # fmt: skip
+
+
+def _dataset(palms, objects, kinematic):
+    """A made-up palm x object study: the measures and what the claims read of a Dataset."""
+    from types import SimpleNamespace
+
+    from parallelgrasp.synthesis.store import DONE
+
+    shape = (len(palms), len(objects))
+    kinematic = np.asarray(kinematic, dtype=float)
+    columns = {
+        "palm_diameter": palms,
+        "object_diameter": objects,
+        "status": np.full(shape, DONE),
+        "sample_count": np.full(shape, 121),
+        "kinematic_count": kinematic,
+        "feasible_count": kinematic // 2,
+        "feasible_percent": 50.0 * np.ones(shape),
+    }
+    return {name: SimpleNamespace(values=np.asarray(v)) for name, v in columns.items()}
+
+
+def test_palm_rows_give_the_best_palm_and_the_count_under_their_own_names():
+    from parallelgrasp.synthesis.literature.claims import palm_rows
+    from parallelgrasp.synthesis.literature.study import StudySweep
+
+    palms = np.linspace(1.4, 2.6, 7)  # 1.5999999999999999 and 2.4000000000000004 on it
+    assert repr(float(palms[1])) != "1.6"  # the noise the output must not show
+    counts = np.array([[10], [40], [30], [20], [5], [3], [1]])
+    study = StudySweep("orientation", "palm", None, _dataset(palms, [0.75], counts))
+    row = palm_rows(study, 1.667)[0]
+    assert repr(row["kinematic_count_best_at"]) == "1.6"
+    assert row["kinematic_count_largest"] == 40.0  # a count, not a palm diameter
+    assert "kinematic_count" not in row
+    assert [repr(p) for p in row["palms"]] == ["1.4", "1.6", "1.8", "2.0", "2.2", "2.4", "2.6"]
+    assert repr(row["tolerance"]) == "0.2" and repr(row["predicted"]) == "2.417"

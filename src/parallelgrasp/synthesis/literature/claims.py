@@ -27,6 +27,16 @@ EDGE_TEXT = {
 }
 
 
+# Grid values come from linspace and sums (1.7999999999999998 for 1.8): 12 significant digits
+# keep every grid value a user types (and are far finer than any grid step), and drop the noise.
+GRID_DIGITS = 12
+
+
+def grid_value(value: float) -> float:
+    """A grid value for output, rounded to :data:`GRID_DIGITS` significant digits."""
+    return float(f"{float(value):.{GRID_DIGITS}g}")
+
+
 def _values(dataset, measure: str) -> np.ndarray:
     done = dataset["status"].values == DONE
     return np.where(done, dataset[measure].values.astype(float), np.nan)
@@ -54,19 +64,22 @@ def best_of(values: np.ndarray, grid: np.ndarray) -> dict[str, object]:
     elif tied[0] == valid[0]:
         edge = "buildable"
     return {
-        "best": float(grid[tied[0]]),
-        "ties": [float(grid[tied[0]]), float(grid[tied[-1]])],
+        "best": grid_value(grid[tied[0]]),
+        "ties": [grid_value(grid[tied[0]]), grid_value(grid[tied[-1]])],
         "edge": edge,
         "index": int(tied[0]),
-        "valid": [float(grid[valid[0]]), float(grid[valid[-1]])],
+        "valid": [grid_value(grid[valid[0]]), grid_value(grid[valid[-1]])],
         "all_tie": bool(len(valid) > 1 and len(tied) == len(valid)),
     }
 
 
 def _fill(row: dict, dataset, cells, grid: np.ndarray, samples: np.ndarray) -> dict:
     for measure in MEASURES:
-        found = best_of(_values(dataset, measure)[cells], grid)
-        row[measure] = found["best"]
+        values = _values(dataset, measure)[cells]
+        found = best_of(values, grid)
+        # the grid value (palm diameter, ratio) where the measure is largest, and that value
+        row[f"{measure}_best_at"] = found["best"]
+        row[f"{measure}_largest"] = None if found["best"] is None else float(np.nanmax(values))
         row[f"{measure}_ties"] = found["ties"]
         row[f"{measure}_edge"] = found["edge"]
         row[f"{measure}_all_tie"] = found["all_tie"]
@@ -87,14 +100,14 @@ def palm_rows(study: StudySweep, finger_length: float) -> list[dict[str, object]
         row = {
             "slice": study.slice_name,
             "claim": "palm",
-            "object_diameter": float(obj),
-            "predicted": float(obj) + finger_length,
-            "tolerance": step,
-            "palms": [float(p) for p in palms],
+            "object_diameter": grid_value(obj),
+            "predicted": grid_value(float(obj) + finger_length),
+            "tolerance": grid_value(step),
+            "palms": [grid_value(p) for p in palms],
         }
         row = _fill(row, dataset, (slice(None), j), palms, samples)
         for measure in MEASURES:  # a palm one step smaller would not hold the object
-            if row[measure] == palms[0] and palms[0] - step <= obj:
+            if row[f"{measure}_best_at"] == grid_value(palms[0]) and palms[0] - step <= obj:
                 row[f"{measure}_edge"] = "buildable"
         rows.append(row)
     return rows
@@ -122,8 +135,8 @@ def link_rows(study: StudySweep) -> list[dict[str, object]]:
         row = {
             "slice": study.slice_name,
             "claim": "links",
-            "total_length": float(total),
-            "ratios": [float(r) for r in ratios[order]],
+            "total_length": grid_value(total),
+            "ratios": [grid_value(r) for r in ratios[order]],
         }
         rows.append(_fill(row, dataset, where, ratios[order], samples))
     return rows
@@ -131,7 +144,7 @@ def link_rows(study: StudySweep) -> list[dict[str, object]]:
 
 def palm_verdict(row: dict, measure: str = "kinematic_count") -> str:
     """``agrees`` (D_o + L within one step of the best palm or of its plateau) or why not."""
-    found, ties = row[measure], row[f"{measure}_ties"]
+    found, ties = row[f"{measure}_best_at"], row[f"{measure}_ties"]
     if found is None:
         return "no reachable geometry"
     tolerance = row["tolerance"] + 1e-9
@@ -149,7 +162,7 @@ def ratio_verdict(row: dict, measure: str) -> str:
 
     When no ratio of the grid lies in 1 to 1.2, the grid's ratios nearest the band count.
     """
-    found, ties, ratios = row[measure], row[f"{measure}_ties"], row["ratios"]
+    found, ties, ratios = row[f"{measure}_best_at"], row[f"{measure}_ties"], row["ratios"]
     if found is None:
         return "no reachable geometry"
     lo, hi = RATIO_CLAIM

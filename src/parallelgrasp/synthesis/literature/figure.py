@@ -54,8 +54,8 @@ def _palm_panel(ax, study: StudySweep, rows_of: list[dict]):
     table = _reached(study)
     image, palms, objects = _axes(ax, study, table)
     for j, row in enumerate(r for r in rows_of if r["slice"] == study.slice_name):
-        if row["kinematic_count"] is not None:
-            _frame(ax, j, _position(palms, row["kinematic_count"]))
+        if row["kinematic_count_best_at"] is not None:
+            _frame(ax, j, _position(palms, row["kinematic_count_best_at"]))
         ax.plot(j, _position(palms, row["predicted"]), "wx", markersize=10, markeredgewidth=2)
     ax.set_title(f"{study.slice_name}: palm x object (x: D_o + L)", fontsize=10)
     return image
@@ -68,7 +68,7 @@ def _links_panel(ax, study: StudySweep, rows_of: list[dict]):
     for ratio in RATIO_CLAIM:  # the claimed band d = ratio * l
         ax.plot(_position(distal, ratio * lengths), _position(proximal, lengths), "w--", lw=1)
     for row in (r for r in rows_of if r["slice"] == study.slice_name):
-        ratio = row["kinematic_count"]
+        ratio = row["kinematic_count_best_at"]
         if ratio is not None and not row["kinematic_count_all_tie"]:  # no optimum: no frame
             length = row["total_length"] / (1.0 + ratio)
             _frame(ax, _position(distal, ratio * length), _position(proximal, length))

@@ -44,8 +44,8 @@ def _palm_table(rows: list[dict]) -> list[str]:
     for row in (r for r in rows if r["claim"] == "palm"):
         lines.append(
             f"| {row['slice']} | {row['object_diameter']:.3g} | {row['predicted']:.3g} | "
-            f"{_fmt(row['kinematic_count'])} | {_fmt(row['feasible_count'])} | "
-            f"{_fmt(row['feasible_percent'])} | {palm_verdict(row)} | "
+            f"{_fmt(row['kinematic_count_best_at'])} | {_fmt(row['feasible_count_best_at'])} | "
+            f"{_fmt(row['feasible_percent_best_at'])} | {palm_verdict(row)} | "
             f"{palm_verdict(row, 'feasible_count')} |"
         )
     return lines
@@ -66,8 +66,8 @@ def _link_table(rows: list[dict]) -> list[str]:
         grid = f"{row['ratios'][0]:.2f} to {row['ratios'][-1]:.2f} ({len(row['ratios'])})"
         lines.append(
             f"| {row['slice']} | {row['total_length']:.3g} | {grid} | "
-            f"{_fmt(row['kinematic_count'])} | {_fmt(row['feasible_count'])} | "
-            f"{_fmt(row['feasible_percent'])} | "
+            f"{_fmt(row['kinematic_count_best_at'])} | {_fmt(row['feasible_count_best_at'])} | "
+            f"{_fmt(row['feasible_percent_best_at'])} | "
             f"{ratio_verdict(row, 'kinematic_count')} | {ratio_verdict(row, 'feasible_count')} |"
         )
     return lines
@@ -106,7 +106,8 @@ def summary_sentences(rows: list[dict]) -> str:
         links = [r for r in rows if r["claim"] == "links" and r["slice"] == slice_name]
         for measure in ("kinematic_count", "feasible_count"):
             verdicts = [palm_verdict(r, measure) for r in palm]
-            offsets = [r[measure] - r["object_diameter"] for r in palm if r[measure] is not None]
+            best = f"{measure}_best_at"
+            offsets = [r[best] - r["object_diameter"] for r in palm if r[best] is not None]
             sentences.append(
                 f"{slice_name.capitalize()} slice, palm ({MEASURES[measure]}): "
                 f"{_agreeing(verdicts)} of {len(palm)} object sizes agree with D_o + L "
@@ -114,8 +115,8 @@ def summary_sentences(rows: list[dict]) -> str:
                 f"verdicts: {_tally(verdicts)})."
             )
         for measure in ("kinematic_count", "feasible_count"):
-            chosen = [r for r in links if r[measure] is not None]
-            found = [r[measure] for r in chosen if not r[f"{measure}_all_tie"]]
+            chosen = [r for r in links if r[f"{measure}_best_at"] is not None]
+            found = [r[f"{measure}_best_at"] for r in chosen if not r[f"{measure}_all_tie"]]
             verdicts = [ratio_verdict(r, measure) for r in links]
             spread = f"from {min(found):.2f} to {max(found):.2f}" if found else "nowhere"
             sentences.append(
