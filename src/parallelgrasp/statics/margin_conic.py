@@ -17,8 +17,8 @@ Two bounds, refined until they meet:
 - lower: the directions are the vertices of spherical triangles that cover the sphere. For a
   triangle with ray points ``p_a, p_b, p_c`` (inside S), S contains the tetrahedron
   ``conv(0, p_a, p_b, p_c)``, which holds the part of the ball inside the triangle's cone up
-  to the distance of the plane through the points. The smallest such distance is a radius
-  held.
+  to the distance from 0 to the triangle ``conv(p_a, p_b, p_c)``. The smallest such distance
+  is a radius held.
 
 Starting from an icosahedron's 20 triangles subdivided once, every triangle whose plane is
 nearer than the upper bound is split in four, until ``upper - lower <= TOLERANCE * upper``
@@ -43,6 +43,10 @@ PROBES = 2  # per round and grasp, rays toward the nearest points of the nearest
 # that holds every load this far (a force-closure grasp with no torque limit) reports it.
 RADIUS_CAP = 1e3
 RAY_GAP = 1e-9  # the barrier's relative gap per ray (its default): far below TOLERANCE
+# A ray whose barrier stalls (no decision in its step budget; seen on rays that run toward
+# the cap, with no torque limit) is continued from its last point, which is inside, this
+# many times; a ray still stalled gives a point inside (the lower bound) and no upper bound.
+RAY_RETRIES = 3
 PHASE_ONE_SLACK = 1e-6  # the start: every constraint met with this slack (scaled units)
 
 
@@ -161,6 +165,13 @@ def _rays(problem, family, start, owners, directions) -> tuple[np.ndarray, np.nd
     program = _program(problem.rows(owners), x0, columns, scale, cap=True)
     z0 = np.concatenate([start[owners], np.zeros((len(owners), 1))], axis=1)
     z, status = barrier.minimise(program, z0, relative_gap=RAY_GAP)
+    for _ in range(RAY_RETRIES):  # a stalled ray's point is inside: go on from it
+        stalled = np.flatnonzero(status == barrier.STALLED)
+        if not stalled.size:
+            break
+        z[stalled], status[stalled] = barrier.minimise(
+            program.take(stalled), z[stalled], relative_gap=RAY_GAP, centred_start=True
+        )
     length = -z[:, -1]
     gap = RAY_GAP * np.maximum(1.0, np.abs(length))
     upper = np.where(status == barrier.CONVERGED, length + gap, np.inf)
@@ -168,19 +179,51 @@ def _rays(problem, family, start, owners, directions) -> tuple[np.ndarray, np.nd
 
 
 def _planes(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance ``(T,)`` from 0 to the plane through each triangle's ray points ``(P, 3)``.
+    """Distance ``(T,)`` from 0 to each triangle of ray points ``(P, 3)``, and its direction.
 
-    Also the plane's unit normal ``(T, 3)`` away from 0 (the direction of its nearest point);
-    a degenerate triangle gets distance 0.
+    Every ray from 0 inside a triangle's cone leaves the tetrahedron ``conv(0, p_a, p_b, p_c)``
+    through the triangle itself, so the ball of this radius, within the cone, is held. The
+    triangle, not its plane: a small triangle whose ray points differ by the rays' own
+    tolerance can tilt its plane toward 0 (a plane distance of 1e-9 on TriFinger's home grasp,
+    whose rays are all about 33 long), while its nearest point stays about as far as its
+    vertices. The direction ``(T, 3)`` is the unit vector to that nearest point (0 where the
+    triangle touches 0).
     """
     a, b, c = (points[triangles[:, i]] for i in range(3))
-    normal = np.cross(b - a, c - a)
-    norm = np.linalg.norm(normal, axis=1)
+    nearest = _closest_to_origin(a, b, c)
+    distance = np.linalg.norm(nearest, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        unit = normal / norm[:, None]
-        signed = np.einsum("ti,ti->t", unit, a)
-    unit = np.where((norm > 0)[:, None], unit * np.sign(signed)[:, None], 0.0)
-    return np.where(norm > 0, np.abs(signed), 0.0), unit
+        unit = np.where((distance > 0)[:, None], nearest / distance[:, None], 0.0)
+    return distance, unit
+
+
+def _closest_to_origin(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``(T, 3)`` the point of each triangle ``(a, b, c)`` nearest 0 (Ericson's regions)."""
+    ab, ac = b - a, c - a
+    dot = lambda u, v: np.einsum("ti,ti->t", u, v)  # noqa: E731
+    d1, d2 = -dot(ab, a), -dot(ac, a)
+    d3, d4 = -dot(ab, b), -dot(ac, b)
+    d5, d6 = -dot(ab, c), -dot(ac, c)
+    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        on_ab = a + (d1 / (d1 - d3))[:, None] * ab
+        on_ac = a + (d2 / (d2 - d6))[:, None] * ac
+        on_bc = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6)))[:, None] * (c - b)
+        total = va + vb + vc
+        inside = a + (vb / total)[:, None] * ab + (vc / total)[:, None] * ac
+    regions = [  # in Ericson's order: the first that holds decides
+        (d1 <= 0) & (d2 <= 0),
+        (d3 >= 0) & (d4 <= d3),
+        (vc <= 0) & (d1 >= 0) & (d3 <= 0),
+        (d6 >= 0) & (d5 <= d6),
+        (vb <= 0) & (d2 >= 0) & (d6 <= 0),
+        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),
+    ]
+    points = [a, b, on_ab, c, on_ac, on_bc]
+    out = inside
+    for region, point in zip(regions[::-1], points[::-1], strict=True):
+        out = np.where(region[:, None], point, out)
+    return np.nan_to_num(out)
 
 
 def _lowest(owners: np.ndarray, values: np.ndarray, count: int, wanted: np.ndarray) -> np.ndarray:
