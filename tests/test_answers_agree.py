@@ -33,12 +33,12 @@ def run(capfd, *argv):
     return status, out, err
 
 
-def both(capfd, *argv):
-    """The command's text and its JSON, each from its own run."""
+def both(capfd, *argv, expected=0):
+    """The command's text and its JSON, each from its own run (both with status ``expected``)."""
     status, text, err = run(capfd, *argv)
-    assert status == 0, err
+    assert status == expected, err
     status, out, err = run(capfd, *argv, "--json")
-    assert status == 0 and err == "", err
+    assert status == expected and err == "", err
     return text, json.loads(out)
 
 
@@ -170,3 +170,21 @@ def test_printed_tolerance_is_half_the_last_digit():
     assert math.isclose(printed_tolerance("2.8141e+00"), 5e-5)
     assert math.isclose(printed_tolerance("6.59e-16"), 5e-19)
     assert printed_tolerance("121") == 0.5
+
+
+def test_a_path_of_unsolvable_motor_positions_prints_no_nan(capfd, tmp_path):
+    # the home grasp's CSV, its motor positions replaced by 9 rad everywhere: no forward
+    # solution at any step, so no step length, torque or friction margin is defined
+    good = tmp_path / "path.csv"
+    status, _, err = run(capfd, "manipulate", "--from", *HOME[1:], "--to", *GOAL, "--steps", "2",
+                         "--out", str(good))  # fmt: skip
+    assert status == 0, err
+    header = good.read_text().splitlines()[0]
+    bad = tmp_path / "bad.csv"
+    row = ",".join(["9"] * len(header.split(",")))
+    bad.write_text("\n".join([header, row, row]) + "\n")
+    # status 1: the command ran, and says the path does not hold
+    text, data = both(capfd, "manipulate", "--actuator-path", str(bad), expected=1)
+    assert data["largest_step"] is None and data["feasible_count"] == 0
+    assert "largest step not defined" in text and "no grasp of the path was solved" in text
+    assert_text_agrees(text, data)

@@ -152,7 +152,7 @@ def path_json(hand, path: ManipulationPath) -> dict[str, object]:
         "blocked_by": path.blocked_by,
         "planner": path.planner,
         "step_bound": path.step_bound,
-        "largest_step": float(np.nanmax(path.step_lengths)) if path.count > 1 else 0.0,
+        "largest_step": _largest_step(path),
         "path_length": path.path_length,
         "raw_path_length": path.path_length if path.raw_length is None else path.raw_length,
         "parameters": _parameters(path),
@@ -193,12 +193,30 @@ def _parameters(path: ManipulationPath) -> dict[str, object]:
     }
 
 
+def _largest_step(path: ManipulationPath) -> float | None:
+    """The longest step between grasps (|dp| + rho theta); None where no step has two poses."""
+    if path.count < 2:
+        return 0.0
+    lengths = np.asarray(path.step_lengths, dtype=float)
+    lengths = lengths[np.isfinite(lengths)]
+    return float(lengths.max()) if lengths.size else None
+
+
+def _step_text(path: ManipulationPath) -> str:
+    """The largest step and its bound as text, saying where either is not defined."""
+    largest = _largest_step(path)
+    largest_text = (
+        "not defined (no step between two solved poses)" if largest is None else (f"{largest:.4g}")
+    )
+    bound = path.step_bound
+    bound_text = f"bound {bound:.4g}" if np.isfinite(bound) else "no bound (motors played)"
+    return f"largest step {largest_text} ({bound_text}, |dp| + rho theta)"
+
+
 def _print_text(path: ManipulationPath) -> None:
     steps = path.count - 1
-    largest = float(np.nanmax(path.step_lengths)) if steps > 0 else 0.0
     print(
-        f"{path.planner} path: {steps} steps, largest step {largest:.4g} (bound "
-        f"{path.step_bound:.4g}, |dp| + rho theta), {int(path.feasible.sum())} of "
+        f"{path.planner} path: {steps} steps, {_step_text(path)}, {int(path.feasible.sum())} of "
         f"{path.count} grasps feasible"
     )
     if path.raw_length is not None:
@@ -215,8 +233,11 @@ def _print_text(path: ManipulationPath) -> None:
         print("reached the goal, every step feasible")
     else:
         print(f"no path: {path.blocked_by or describe_block(path)}")
-    torque = np.nanmax(path.max_torque) if np.isfinite(path.max_torque).any() else np.nan
-    margin = np.nanmin(path.friction_margin) if np.isfinite(path.friction_margin).any() else np.nan
+    if not np.isfinite(path.max_torque).any():
+        print("no grasp of the path was solved: no torques, no friction margins")
+        return
+    torque = np.nanmax(path.max_torque)
+    margin = np.nanmin(path.friction_margin)
     print(f"largest |actuation torque| {torque:.4g}; smallest friction margin {margin:.3g}")
 
 
