@@ -64,10 +64,11 @@ def describe_slice(result: WorkspaceResult) -> str:
     grid = " x ".join(map(str, workspace_slice.grid_shape))
     axes = workspace_slice.axes
     if workspace_slice.name == "orientation":
-        z = workspace_slice.poses[0, 2]
+        x, y, z, yaw = workspace_slice.poses[0, :4] + 0.0  # its own position and yaw (no -0)
         pitch, roll = np.degrees(axes["pitch"]), np.degrees(axes["roll"])
         return (
-            f"p = (0, 0, {z:g}), yaw 0, pitch [{pitch[0]:.0f}, {pitch[-1]:.0f}] deg, "
+            f"p = ({x:.4g}, {y:.4g}, {z:.4g}), yaw {np.degrees(yaw):.4g} deg, "
+            f"pitch [{pitch[0]:.0f}, {pitch[-1]:.0f}] deg, "
             f"roll [{roll[0]:.0f}, {roll[-1]:.0f}] deg, grid {grid}"
         )
     box = ", ".join(f"{n} [{axes[n][0]:.2f}, {axes[n][-1]:.2f}]" for n in "xyz")

@@ -357,6 +357,7 @@ class GraspViewer:
             1.0 / self._force_scale,
             tracks.MAX_ARROW * self.layout.force_length,
             self._colour_label,
+            cables=bool(hand_actuation(self.hand, self.actuation).pull_only.any()),
         )
         labels = labels or [None] * frames.count
         texts = [panel.frame_html(self.hand, frames, k, labels[k]) for k in range(frames.count)]

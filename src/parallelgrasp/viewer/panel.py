@@ -50,7 +50,11 @@ def _degrees(value: float) -> str:
 def actuator_columns(
     hand: HandModel, actuation: str = "cable"
 ) -> tuple[list[list[int]], list[str]]:
-    """Actuator indices per finger and the column label of each (from the first finger).
+    """Actuator indices per finger and a label for each column of the widest finger.
+
+    Column j holds every finger's j-th actuator. Its label is that actuator's name without its
+    finger's own prefix where every finger with a j-th actuator names it alike, else
+    ``"actuator j torque"`` (fingers of different joints, as a thumb and the others).
 
     Args:
         hand: the hand.
@@ -59,14 +63,21 @@ def actuator_columns(
     actuators = hand_actuation(hand, actuation)
     names, owner = actuators.names, actuators.owner
     per_finger = [list(np.flatnonzero(owner == k)) for k in range(hand.finger_count)]
-    prefix = hand.fingers[0].name
+    local = [
+        [_local_name(names[i], finger.name) for i in indices]
+        for finger, indices in zip(hand.fingers, per_finger, strict=True)
+    ]
     labels = []
-    for index in per_finger[0]:
-        name = names[index]
-        name = name[len(prefix) :] if name.startswith(prefix) else name
-        name = name.strip("_").removesuffix("_motor") or name
-        labels.append(f"{name} torque")
+    for j in range(max(len(indices) for indices in per_finger)):
+        found = {names_k[j] for names_k in local if j < len(names_k)}
+        labels.append(f"{found.pop()} torque" if len(found) == 1 else f"actuator {j + 1} torque")
     return per_finger, labels
+
+
+def _local_name(name: str, prefix: str) -> str:
+    """An actuator's name without its finger's prefix and the ``_motor`` suffix."""
+    short = name[len(prefix) :] if name.startswith(prefix) else name
+    return short.strip("_").removesuffix("_motor") or name
 
 
 def failure_reasons(hand: HandModel, statics: StaticsResult, row: int) -> list[str]:
@@ -143,27 +154,40 @@ def frame_html(hand: HandModel, frames: GraspFrames, row: int, label: str | None
             f"moment {_number(moment)}</div>"
         )
     if not statics.singular[row]:
-        per_finger, labels = actuator_columns(hand, statics.actuation)
-        header = "".join(f"<th>{html.escape(label)}</th>" for label in labels)
-        rows = [
-            f"<tr><th></th>{header}<th>F<sub>n</sub></th><th>|F<sub>t</sub>|/F<sub>n</sub></th>"
-            "<th>cable</th><th>cone</th></tr>"
-        ]
-        for k, finger in enumerate(hand.fingers):
-            torques = "".join(
-                f"<td>{_number(statics.actuation_torques[row, a])}</td>" for a in per_finger[k]
-            )
-            normal = statics.normal_forces[row, k]
-            ratio = statics.tangential_forces[row, k] / normal if normal > 0 else math.inf
-            cable = _flag(statics.cable_positive[row, k], "pulls", "pushes")
-            cone = _flag(statics.in_friction_cone[row, k], "inside", "outside")
-            rows.append(
-                f"<tr><td>{html.escape(finger.name)}</td>{torques}<td>{_number(normal)}</td>"
-                f"<td>{_number(ratio, 3) if math.isfinite(ratio) else '&ndash;'}</td>"
-                f"{cable}{cone}</tr>"
-            )
-        lines.append("<table>" + "".join(rows) + "</table>")
+        lines.append(_statics_table(hand, statics, row))
     return "".join(lines)
+
+
+def _statics_table(hand: HandModel, statics: StaticsResult, row: int) -> str:
+    """Per finger its own actuators' torques (padded to the widest finger), forces, cone."""
+    per_finger, labels = actuator_columns(hand, statics.actuation)
+    pull_only = hand_actuation(hand, statics.actuation).pull_only
+    cables = [bool(pull_only[indices].any()) for indices in per_finger]
+    header = "".join(f"<th>{html.escape(label)}</th>" for label in labels)
+    rows = [
+        f"<tr><th></th>{header}<th>F<sub>n</sub></th><th>|F<sub>t</sub>|/F<sub>n</sub></th>"
+        + ("<th>cable</th>" if any(cables) else "")
+        + "<th>cone</th></tr>"
+    ]
+    for k, finger in enumerate(hand.fingers):
+        torques = "".join(
+            f"<td>{_number(statics.actuation_torques[row, a])}</td>" for a in per_finger[k]
+        )
+        torques += "<td>&ndash;</td>" * (len(labels) - len(per_finger[k]))
+        normal = statics.normal_forces[row, k]
+        ratio = statics.tangential_forces[row, k] / normal if normal > 0 else math.inf
+        cable = ""
+        if cables[k]:
+            cable = _flag(statics.cable_positive[row, k], "pulls", "pushes")
+        elif any(cables):
+            cable = "<td>&ndash;</td>"
+        cone = _flag(statics.in_friction_cone[row, k], "inside", "outside")
+        rows.append(
+            f"<tr><td>{html.escape(finger.name)}</td>{torques}<td>{_number(normal)}</td>"
+            f"<td>{_number(ratio, 3) if math.isfinite(ratio) else '&ndash;'}</td>"
+            f"{cable}{cone}</tr>"
+        )
+    return "<table>" + "".join(rows) + "</table>"
 
 
 def legend_html(
@@ -174,6 +198,7 @@ def legend_html(
     force_per_length: float,
     max_length: float,
     colour_label: str = "max |actuation torque|",
+    cables: bool = True,
 ) -> str:
     """The legend: the cloud's colours, cones, the arrow scale, the design and the load.
 
@@ -185,6 +210,8 @@ def legend_html(
         force_per_length: force drawn by an arrow of unit length.
         max_length: arrows are clipped at this length.
         colour_label: what colours the feasible poses.
+        cables: the hand has pulling cables (a direct-drive hand has no cable to push, no
+            cable ratio r).
     """
     swatch = '<span class="pg-swatch" style="background: {}"></span>'
     parts = []
@@ -207,14 +234,14 @@ def legend_html(
     parts.append(
         swatch.format(hex_color(CONE_PULL_COLOR))
         + f"friction cone (atan &mu; = {math.degrees(math.atan(design.friction)):.1f}&deg;)"
-        + swatch.format(hex_color(CONE_PUSH_COLOR))
-        + "cable would push"
+        + (swatch.format(hex_color(CONE_PUSH_COLOR)) + "cable would push" if cables else "")
         + swatch.format(hex_color(ARROW_COLOR))
         + f"fingertip force (length 1 = |F| {force_per_length:.3g}, clipped at {max_length:.2g})"
         + swatch.format(hex_color(ARROW_OUT_COLOR))
         + "outside its cone"
     )
-    values = ", ".join(f"{k} = {v:g}" for k, v in design.describe().items())
+    described = {k: v for k, v in design.describe().items() if cables or k != "r"}
+    values = ", ".join(f"{k} = {v:g}" for k, v in described.items())
     parts.append(
         f'<br><span class="pg-dim">{html.escape(values)}; {html.escape(load.describe())}</span>'
     )
