@@ -9,6 +9,7 @@ object goes and the first step at which the grasp fails.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import tempfile
 from pathlib import Path
 
@@ -36,6 +37,10 @@ from .options import (
 )
 
 POSE = ("PX", "PY", "PZ", "YAW", "PITCH", "ROLL")
+# A map whose ends are not connected is refined (2 r - 1 samples per axis) while the finer map
+# holds at most this many poses: an orientation slice 61 -> 121 -> 241, a position one about
+# 17 -> 33 (a map of this size takes some seconds).
+MAP_BUDGET = 60_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -112,23 +117,41 @@ def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
     if args.from_pose is None or args.to_pose is None:
         raise InvalidInput("--from", "need --from and --to poses (or --actuator-path FILE.csv)")
     if args.map is not None:
-        resolved = conditions.for_hand(hand)
-        result = map_workspace(
-            hand,
-            make_slice(hand, args.map, args.map_resolution),
-            resolved.design,
-            resolved.load,
-            resolved.method,
-            joint_limits=resolved.joint_limits,
-            **resolved.statics_options(),
-        )
-        return plan_on_map(hand, result, args.from_pose, args.to_pose, args.max_step,
-                           shortcut_path=args.shortcut)  # fmt: skip
+        return _plan_on_finer_maps(hand, conditions.for_hand(hand), args)
     return plan_path(
         hand, args.from_pose, args.to_pose, conditions, steps=args.steps,
         max_step=args.max_step, planner=args.planner, samples=args.samples, seed=args.seed,
         shortcut_path=args.shortcut,
     )  # fmt: skip
+
+
+def _plan_on_finer_maps(hand, resolved, args: argparse.Namespace) -> ManipulationPath:
+    """The map's path; where the ends are not connected, again on finer maps within budget.
+
+    A finer map has ``2 r - 1`` samples per axis (every pose of the coarser one, and one
+    between each two), tried while it holds at most :data:`MAP_BUDGET` poses.
+    """
+    workspace_slice = make_slice(hand, args.map, args.map_resolution)
+    attempts = []
+    while True:
+        result = map_workspace(
+            hand, workspace_slice, resolved.design, resolved.load, resolved.method,
+            joint_limits=resolved.joint_limits, **resolved.statics_options(),
+        )  # fmt: skip
+        resolution = workspace_slice.grid_shape[0]
+        attempts.append({"resolution": resolution, "feasible": int(result.feasible.sum())})
+        path = plan_on_map(hand, result, args.from_pose, args.to_pose, args.max_step,
+                           shortcut_path=args.shortcut)  # fmt: skip
+        finer = make_slice(hand, args.map, 2 * resolution - 1)
+        if path.reached or not path.feasible[[0, -1]].all() or finer.sample_count > MAP_BUDGET:
+            break
+        workspace_slice = finer
+    if not path.reached and len(attempts) > 0:
+        tried = ", ".join(f"{a['resolution']} ({a['feasible']} feasible)" for a in attempts)
+        message = f"{path.blocked_by}; tried maps of {tried} samples per axis (budget: at "
+        message += f"most {MAP_BUDGET:,} poses a map)"
+        path = dataclasses.replace(path, blocked_by=message)
+    return dataclasses.replace(path, search_attempts=tuple(attempts))
 
 
 def path_json(hand, path: ManipulationPath) -> dict[str, object]:
@@ -151,6 +174,7 @@ def path_json(hand, path: ManipulationPath) -> dict[str, object]:
         "first_failure": path.first_failure,
         "blocked_by": path.blocked_by,
         "planner": path.planner,
+        "search_attempts": list(path.search_attempts),
         "step_bound": path.step_bound,
         "largest_step": _largest_step(path),
         "path_length": path.path_length,
@@ -213,12 +237,24 @@ def _step_text(path: ManipulationPath) -> str:
     return f"largest step {largest_text} ({bound_text}, |dp| + rho theta)"
 
 
+def _attempts_text(attempts) -> str:
+    """The rounds of a search, as text (samples or map resolutions, and feasible counts)."""
+    return ", then ".join(
+        f"{a['samples']} samples ({a['feasible']} feasible)"
+        if "samples" in a
+        else f"a map of {a['resolution']} per axis ({a['feasible']} feasible)"
+        for a in attempts
+    )
+
+
 def _print_text(path: ManipulationPath) -> None:
     steps = path.count - 1
     print(
         f"{path.planner} path: {steps} steps, {_step_text(path)}, {int(path.feasible.sum())} of "
         f"{path.count} grasps feasible"
     )
+    if len(path.search_attempts) > 1 and path.reached:
+        print("found after escalating the search: " + _attempts_text(path.search_attempts))
     if path.raw_length is not None:
         print(f"length {path.path_length:.4g} (the search's path before shortcuts "
               f"{path.raw_length:.4g}, |dp| + rho theta)")  # fmt: skip

@@ -131,6 +131,8 @@ class ManipulationPath:
         raw_length: a searched path's length before shortcutting (see :attr:`path_length`);
             ``None`` when the poses were not shortcut (straight, given, played, or a search
             with shortcutting off).
+        search_attempts: what the search tried, one entry a round (``samples``, ``seed``,
+            ``feasible``: the sampling roadmap's; ``resolution``: a map's), in order.
     """
 
     poses: np.ndarray
@@ -155,6 +157,7 @@ class ManipulationPath:
     blocked_by: str | None
     conditions: Conditions
     raw_length: float | None = None
+    search_attempts: tuple[dict[str, object], ...] = ()
 
     @property
     def count(self) -> int:

@@ -32,6 +32,11 @@ NEIGHBOURS = 12
 POSITION_MARGIN = 0.4
 ANGLE_MARGIN = 0.35  # [rad] ... and the sampled Euler angles this far
 PLANNERS = ("auto", "straight", "sampling")
+# Before answering "no path" the roadmap is sampled again with ESCALATION times the samples
+# (and a fresh seed) while the total stays within SAMPLE_BUDGET times the samples asked for:
+# 2000, 8000 and 32000 samples by default (the last about 16 times the first's work).
+ESCALATION = 4
+SAMPLE_BUDGET = 21
 
 
 def _ends(start: object, goal: object) -> tuple[np.ndarray, np.ndarray]:
@@ -198,14 +203,49 @@ def plan_path(
     ends_fail = not (straight.feasible[0] and straight.feasible[-1])
     if planner == "straight" or ends_fail or bound == 0.0:
         return _blocked(straight, describe_block(straight))
-    polyline, feasible_count = roadmap_path(hand, start, goal, conditions, bound, samples, seed)
+    polyline, attempts = escalating_roadmap(hand, start, goal, conditions, bound, samples, seed)
     if polyline is None:
+        tried = ", ".join(f"{a['samples']} ({a['feasible']} feasible)" for a in attempts)
         searched = (
-            f"the sampling search ({samples} samples around both ends, {feasible_count} "
-            "feasible) found no feasible way round"
+            f"the sampling search found no feasible way round with {tried} samples around "
+            f"both ends (its budget: {SAMPLE_BUDGET} x --samples in all)"
         )
-        return _blocked(straight, describe_block(straight, searched))
-    return searched_path(hand, polyline, conditions, bound, "sampling", shortcut_path)
+        blocked = _blocked(straight, describe_block(straight, searched))
+        return dataclasses.replace(blocked, search_attempts=attempts)
+    path = searched_path(hand, polyline, conditions, bound, "sampling", shortcut_path)
+    return dataclasses.replace(path, search_attempts=attempts)
+
+
+def escalating_roadmap(
+    hand: HandModel,
+    start: np.ndarray,
+    goal: np.ndarray,
+    conditions: Conditions,
+    step_bound: float,
+    samples: int,
+    seed: int,
+) -> tuple[np.ndarray | None, tuple[dict[str, object], ...]]:
+    """:func:`roadmap_path`, sampled again more densely until it joins the ends or the budget ends.
+
+    Round i samples ``samples x ESCALATION^i`` poses with seed ``seed + i`` while the total
+    stays within ``SAMPLE_BUDGET x samples``.
+
+    Returns:
+        The polyline (None when no round joined the ends) and, per round, ``samples``,
+        ``seed`` and ``feasible`` (the feasible samples its roadmap had).
+    """
+    attempts, count, total, round_seed = [], int(samples), 0, int(seed)
+    while total + count <= SAMPLE_BUDGET * samples:
+        polyline, feasible = roadmap_path(
+            hand, start, goal, conditions, step_bound, count, round_seed
+        )
+        attempts.append({"samples": count, "seed": round_seed, "feasible": feasible})
+        if polyline is not None:
+            return polyline, tuple(attempts)
+        total += count
+        count *= ESCALATION
+        round_seed += 1
+    return None, tuple(attempts)
 
 
 def searched_path(
