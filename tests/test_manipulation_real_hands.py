@@ -145,14 +145,18 @@ def test_no_path_names_the_blocking_region(name):
     assert stuck.blocked_by.endswith("(blocking regions met along it: kinematic boundary)")
 
 
-def test_a_search_too_small_to_go_round_says_what_it_tried():
+def test_a_search_too_small_to_go_round_escalates_and_says_what_it_tried():
+    # one sample gives a roadmap of the two ends alone: before "no path" the planner samples
+    # again with 4 (then 16) samples and goes round
     hand, conditions = bundled("allegro")
     begin, end = BLOCKED["allegro"]
-    stuck = plan_path(hand, begin, end, conditions, steps=20, samples=1)
-    assert not stuck.reached
-    assert "(blocking regions met along it: kinematic boundary)" in stuck.blocked_by
-    assert stuck.blocked_by.endswith("(1 samples around both ends, 0 feasible) found no "
-                                     "feasible way round")  # fmt: skip
+    straight = plan_path(hand, begin, end, conditions, steps=20, planner="straight")
+    assert "(blocking regions met along it: kinematic boundary)" in straight.blocked_by
+    found = plan_path(hand, begin, end, conditions, steps=20, samples=1)
+    assert found.reached and found.planner == "sampling"
+    attempts = found.search_attempts
+    assert attempts[0] == {"samples": 1, "seed": 0, "feasible": 0}
+    assert [a["samples"] for a in attempts] == [4**i for i in range(len(attempts))]
 
 
 def test_a_torque_limit_the_home_grasp_exceeds_blocks_the_trifinger():
