@@ -10,7 +10,7 @@ import pytest
 from parallelgrasp.cli import main
 from parallelgrasp.errors import ModelError, UnreachablePose
 from parallelgrasp.kinematics import (
-    NO_CONVERGENCE,
+    OFF_SURFACE,
     fingertip_jacobians,
     fingertip_positions,
     inverse_kinematics,
@@ -80,7 +80,8 @@ def test_ik_of_every_bundled_hand_puts_the_fingertips_on_the_contacts(bundled, s
         elif joints >= 3:
             assert reached[:, k].sum() >= 4
         else:
-            assert (ik.finger_status[~reached[:, k], k] == NO_CONVERGENCE).all()
+            # named as what it is: a finger whose tip moves in two directions only
+            assert (ik.finger_status[~reached[:, k], k] == OFF_SURFACE).all()
     tips = fingertip_positions(bundled, np.nan_to_num(ik.joint_angles))  # Pinocchio's FK
     assert np.abs(tips - ik.contact_points)[reached].max() < 1e-10
     for k, columns in enumerate(bundled.finger_columns):

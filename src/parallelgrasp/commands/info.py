@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..errors import UnreachablePose
-from ..kinematics import grasp_mobility, has_closed_form, rotation_matrices
+from ..kinematics import finger_ranks, grasp_mobility, has_closed_form, rotation_matrices
 from ..statics import limit_text, solve_statics
 from ..workspace import grasp_jacobians, home_pose
 from .options import (
@@ -124,7 +124,7 @@ def info_json(hand) -> dict[str, object]:
     singular = [] if screws is None else singular_fingers(hand, screws)
     out["singular_fingers"] = singular
     out["screws"] = None if screws is None or singular else screws[0]
-    if singular:
+    if singular and not _all_planar(hand, singular):
         return out
     statics = _home_statics(hand, ik, position, jacobians, screws)
     out.update(shared_keys(statics.describe()))
@@ -177,10 +177,12 @@ def _print_home_grasp(hand) -> None:
     else:
         singular = singular_fingers(hand, screws)
         if singular:
-            print(f"singular grasp: {', '.join(singular)} at a singular configuration; no screws")
-            return
-        print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
-        print(format_matrix(screws[0], ROWS, columns))
+            print(_no_screws_text(hand, singular))
+            if not _all_planar(hand, singular):  # a singular pose: no unique statics
+                return
+        else:
+            print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
+            print(format_matrix(screws[0], ROWS, columns))
     load = model_load(hand)
     statics = _home_statics(hand, ik, position, jacobians, screws)
     if statics.singular[0]:
@@ -191,6 +193,25 @@ def _print_home_grasp(hand) -> None:
         f"{np.array2string(statics.actuation_torques[0], precision=4)}, "
         f"feasible: {bool(statics.feasible[0])} ({statics.solver} solver)"
     )
+
+
+def _all_planar(hand, singular: list[str]) -> bool:
+    """Every finger without screws has them by design (rank below 3), not by its pose."""
+    ranks = dict(zip((f.name for f in hand.fingers), finger_ranks(hand).ranks, strict=True))
+    return all(ranks[name] < 3 for name in singular)
+
+
+def _no_screws_text(hand, singular: list[str]) -> str:
+    """Why the home grasp has no screws: planar fingers (by design) or a singular pose."""
+    ranks = dict(zip((f.name for f in hand.fingers), finger_ranks(hand).ranks, strict=True))
+    planar = [name for name in singular if ranks[name] < 3]
+    if _all_planar(hand, singular):
+        return (
+            f"no screws: {', '.join(planar)} cannot move its fingertip in three directions at "
+            "any configuration (parallel joint axes: a planar finger); the statics below are "
+            "the general grasp problem's"
+        )
+    return f"singular grasp: {', '.join(singular)} at a singular configuration; no screws"
 
 
 def print_mobility(hand, jacobians: np.ndarray, contacts: np.ndarray, position: np.ndarray) -> None:

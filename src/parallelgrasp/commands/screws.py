@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..errors import InvalidInput, UnreachablePose
-from ..kinematics import has_closed_form, inverse_kinematics, resolve_method
+from ..kinematics import finger_ranks, has_closed_form, inverse_kinematics, resolve_method
 from ..model import HandModel
 from ..screws import finger_screws, screw_jacobian
 from .options import (
@@ -67,13 +67,26 @@ def check_screws(hand: HandModel, screws: np.ndarray) -> None:
         InvalidInput: naming the singular fingers.
     """
     fingers = singular_fingers(hand, screws)
-    if fingers:
+    if not fingers:
+        return
+    ranks = finger_ranks(hand).ranks
+    named = {f.name: int(r) for f, r in zip(hand.fingers, ranks, strict=True)}
+    planar = [name for name in fingers if named[name] < 3]
+    if planar:
         raise InvalidInput(
             "--pose",
-            f"singular grasp: {', '.join(fingers)} at a singular configuration (fully "
-            "stretched or folded; the fingertip Jacobian has no inverse), so the screws J^T "
-            "(eq. 6) are undefined at this pose",
+            f"no screws: {', '.join(planar)} cannot move its fingertip in three directions at "
+            f"any configuration (its joints' fingertip Jacobian has rank "
+            f"{min(named[name] for name in planar)}: parallel axes, a planar finger), so "
+            "J_k^-T and the screws J^T (eq. 6) do not exist for this hand; the statics "
+            "solve the general grasp problem (parallelgrasp statics)",
         )
+    raise InvalidInput(
+        "--pose",
+        f"singular grasp: {', '.join(fingers)} at a singular configuration (fully "
+        "stretched or folded; the fingertip Jacobian has no inverse), so the screws J^T "
+        "(eq. 6) are undefined at this pose",
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -102,12 +102,17 @@ def refuse_measure_zero(hand, command: str = "workspace") -> None:
     """
     mobility = deficient_mobility(hand)
     if mobility is not None:
+        low = [
+            f"{finger.name} (rank {part.rank})"
+            for finger, part in zip(hand.fingers, mobility.fingers, strict=True)
+            if part.rank < 3
+        ]
         raise InvalidInput(
             command,
             f"{hand.name} holds its object with {mobility.object_dof} DoF at its home grasp "
-            "(fingers of fewer than three joints): a 2-D slice of the 6-D pose space meets its "
-            "workspace in a set of measure zero, so there is no map to draw (see info for its "
-            "mobility)",
+            f"(fingers whose joints move the fingertip in fewer than three directions: "
+            f"{', '.join(low)}): a 2-D slice of the 6-D pose space meets its workspace in a "
+            "set of measure zero, so there is no map to draw (see info for its mobility)",
         )
 
 

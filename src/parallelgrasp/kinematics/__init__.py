@@ -7,11 +7,19 @@ a grid); ``poses`` <- ``urs`` (the closed form of eqs. 9-11) <- ``methods``
 ``mobility`` (the grasp's DoF from its Jacobians) stands alone.
 """
 
-from .chains import LIMIT_SLACK, fingertip_jacobians, joint_reach
+from .chains import (
+    LIMIT_SLACK,
+    MODEL_PRECISION,
+    FingerRanks,
+    finger_ranks,
+    fingertip_jacobians,
+    joint_reach,
+)
 from .ik import (
     BELOW_PALM,
     JOINT_LIMIT,
     NO_CONVERGENCE,
+    OFF_SURFACE,
     OUT_OF_REACH,
     REACHED,
     STATUS_TEXT,
@@ -40,11 +48,14 @@ __all__ = [
     "JOINT_LIMIT",
     "LIMIT_SLACK",
     "METHODS",
+    "MODEL_PRECISION",
     "NO_CONVERGENCE",
+    "OFF_SURFACE",
     "OUT_OF_REACH",
     "REACHED",
     "STATUS_TEXT",
     "FingerMobility",
+    "FingerRanks",
     "IKSolution",
     "Mobility",
     "URSGeometry",
@@ -53,6 +64,7 @@ __all__ = [
     "contact_constraint_residual",
     "contact_points",
     "euler_angles",
+    "finger_ranks",
     "fingertip_jacobians",
     "fingertip_positions",
     "forward_kinematics",

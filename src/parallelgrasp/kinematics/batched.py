@@ -193,10 +193,11 @@ def _squared_norm(vector):  # noqa: D103  in index order, as np.sum(vector ** 2)
 
 
 @numba.njit(cache=True, nogil=True)
-def _newton_one(placements, axes, revolute, contact, angles, tolerance, iterations, work,
-                jacobian, tip, error, step):  # noqa: D103  # fmt: skip
+def _newton_one(placements, axes, revolute, contact, angles, tolerance, stall, iterations,
+                work, jacobian, tip, error, step):  # noqa: D103  # fmt: skip
     # Gauss-Newton on one fingertip; angles updated in place; returns (converged, lever);
-    # work, jacobian (3, s), tip, error (3,) and step (s,) are scratch
+    # work, jacobian (3, s), tip, error (3,) and step (s,) are scratch; a stalled finger
+    # counts as converged when its error is within ``stall`` (a rank-deficient finger)
     s = len(angles)
     best, stalled, lever = np.inf, 0, np.inf
     for _ in range(iterations):
@@ -211,7 +212,7 @@ def _newton_one(placements, axes, revolute, contact, angles, tolerance, iteratio
         stalled = 0 if size < 0.81 * best else stalled + 1
         best = min(best, size)
         if stalled >= 4:  # the error has not shrunk by 10 % for four steps
-            return False, lever
+            return size <= stall * stall, lever
         _least_squares_step(jacobian, error, step)
         norm = np.sqrt(_squared_norm(step))
         shrink = min(1.0, 1.0 / max(norm, 1e-300))  # at most 1 rad a step
@@ -221,8 +222,8 @@ def _newton_one(placements, axes, revolute, contact, angles, tolerance, iteratio
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _newtons(placements, axes, revolute, contacts, angles, solve, tolerance, iterations,
-             converged, levers):  # noqa: D103  # fmt: skip
+def _newtons(placements, axes, revolute, contacts, angles, solve, tolerance, stalls,
+             iterations, converged, levers):  # noqa: D103  # fmt: skip
     batch, n, s = angles.shape
     chunk = 64
     for first in numba.prange((batch + chunk - 1) // chunk):
@@ -233,7 +234,7 @@ def _newtons(placements, axes, revolute, contacts, angles, solve, tolerance, ite
                 if solve[b, k]:
                     converged[b, k], levers[b, k] = _newton_one(
                         placements[k], axes[k], revolute[k], contacts[b, k], angles[b, k],
-                        tolerance, iterations, work, jacobian, tip, error, step,
+                        tolerance, stalls[k], iterations, work, jacobian, tip, error, step,
                     )  # fmt: skip
 
 
@@ -244,6 +245,7 @@ def chain_newton(
     solve: np.ndarray,
     tolerance: float,
     max_iterations: int,
+    stall_tolerance: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Gauss-Newton on the fingertip positions ``(N, n, 3)`` from ``start`` ``(N, n, s)``.
 
@@ -251,7 +253,10 @@ def chain_newton(
     (:func:`chain_jacobians`' kinematics): a least-squares step (Cramer's rule for a square
     Jacobian far from singular, else the pseudo-inverse; undamped, which would stall the
     linear convergence onto a fold), at most 1 rad long. A finger stops when its error is
-    below ``tolerance`` or has not shrunk by 10 % for four steps.
+    below ``tolerance`` or has not shrunk by 10 % for four steps; a finger that stops so
+    counts as converged where its error is within its ``stall_tolerance`` ``(n,)`` (0 by
+    default: never; a rank-deficient finger's least-squares point, see
+    :meth:`.chains.FingerRanks.stall_tolerance`).
 
     Returns:
         Angles ``(N, n, s)``, converged ``(N, n)``, and ``(N, n)`` the fingertip speed per
@@ -268,6 +273,9 @@ def chain_newton(
         angles,
         np.ascontiguousarray(solve, dtype=np.bool_),
         float(tolerance),
+        np.zeros(contacts.shape[1])
+        if stall_tolerance is None
+        else np.ascontiguousarray(stall_tolerance, dtype=float),
         int(max_iterations),
         converged,
         levers,

@@ -17,6 +17,11 @@ from .batched import ChainArrays, chain_jacobians
 from .poses import as_batch
 
 LIMIT_SLACK = 1e-12  # [rad] rounding slack on joint limits and the palm plane
+# URDF numbers carry about six significant digits (half a unit of the sixth is 5e-7 relative;
+# axes such as (0, -1, -4.37114e-08), the float32 rounding of cos 90 deg): relative to a
+# finger's reach, geometry finer than this is noise of the model's data, not of its design.
+MODEL_PRECISION = 1e-6
+RANK_SAMPLES = 16  # random configurations a finger's generic rank is read at
 
 
 def joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -46,6 +51,46 @@ def joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     reach = [r + [0.0] * (width - len(r)) for r in reach]
     periodic = [p + [False] * (width - len(p)) for p in periodic]
     return np.array(reach), np.array(periodic), np.array(inner)
+
+
+@dataclass(frozen=True)
+class FingerRanks:
+    """What each finger's joints can do at generic configurations (its design, not its pose).
+
+    Attributes:
+        ranks: ``(n,)`` the largest rank of the fingertip's 3 x s linear Jacobian over
+            :data:`RANK_SAMPLES` random configurations, singular values below
+            :data:`MODEL_PRECISION` times the largest counted as zero (a finger of three
+            parallel joints has rank 2 everywhere).
+        reach: ``(n,)`` the chain's length from its first joint to the fingertip [model
+            length].
+    """
+
+    ranks: np.ndarray
+    reach: np.ndarray
+
+    def stall_tolerance(self) -> np.ndarray:
+        """``(n,)`` the fingertip error a rank-deficient finger's IK may end at [model length].
+
+        A finger of rank below 3 reaches only a surface (or curve); a contact within
+        :data:`MODEL_PRECISION` of its reach of it is reached to what the model's numbers
+        resolve. 0 for a finger of rank 3 (its IK must meet its own tolerance).
+        """
+        return np.where(self.ranks < 3, MODEL_PRECISION * self.reach, 0.0)
+
+
+@functools.lru_cache(maxsize=32)
+def finger_ranks(hand: HandModel) -> FingerRanks:
+    """:class:`FingerRanks` of the hand (seeded samples inside the joint limits, or +-pi)."""
+    rng = np.random.default_rng(0)
+    lower = np.where(np.isfinite(hand.lower), hand.lower, -np.pi)
+    upper = np.where(np.isfinite(hand.upper), hand.upper, np.pi)
+    angles = rng.uniform(lower, upper, (RANK_SAMPLES, hand.joint_count))
+    jacobians, _ = fingertip_jacobians(hand, angles, with_tips=False)  # (S, n, 3, s)
+    values = np.linalg.svd(jacobians, compute_uv=False)  # (S, n, min(3, s))
+    counted = values > MODEL_PRECISION * values[..., :1]
+    reach, _, _ = joint_reach(hand)
+    return FingerRanks(counted.sum(axis=-1).max(axis=0), reach[:, 0])
 
 
 @dataclass(frozen=True)

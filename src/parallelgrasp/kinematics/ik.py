@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..model import HandModel
-from .chains import LIMIT_SLACK, pinocchio_fingertips
+from .chains import LIMIT_SLACK, finger_ranks, pinocchio_fingertips
 from .methods import resolve_method
 from .numeric import solve_fingers
 from .poses import as_batch, check_rotations, contact_points
@@ -25,12 +25,18 @@ OUT_OF_REACH = 1
 JOINT_LIMIT = 2
 BELOW_PALM = 3
 NO_CONVERGENCE = 4
+OFF_SURFACE = 5
 STATUS_TEXT = {
     REACHED: "reached",
     OUT_OF_REACH: "out of reach (the contact is farther than the finger can stretch)",
     JOINT_LIMIT: "needs a joint angle outside its limits",
     BELOW_PALM: "fingertip below the palm plane",
     NO_CONVERGENCE: "no solution in the assembly mode within the joint limits",
+    OFF_SURFACE: (
+        "no solution within the joint limits: its joints move the fingertip in fewer than "
+        "three directions at every configuration (two joints, or parallel axes: a planar "
+        "finger), so it reaches only contacts on the surface they sweep (to 1e-6 of its reach)"
+    ),
 }
 
 
@@ -120,6 +126,9 @@ def inverse_kinematics(
     if joint_limits:
         status[~within] = JOINT_LIMIT
     status[~in_reach] = OUT_OF_REACH if method == "closed_form" else NO_CONVERGENCE
+    if method != "closed_form":  # a rank-deficient finger: name the real cause
+        deficient = finger_ranks(hand).ranks < 3
+        status[~in_reach & deficient[None, :]] = OFF_SURFACE
     failed = np.repeat(status != REACHED, hand.finger_joint_counts, axis=1)
     angles = np.where(failed, np.nan, angles)
     if jacobians is not None:

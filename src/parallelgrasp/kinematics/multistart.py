@@ -18,6 +18,7 @@ from .batched import chain_newton
 from .chains import (
     LIMIT_SLACK,
     chain_arrays,
+    finger_ranks,
     joint_reach,
     pinocchio_fingertips,
 )
@@ -116,7 +117,10 @@ def newton(
     Unconstrained: a start near the box's edge may converge to a twin solution just outside
     it, which the caller rejects.
     """
-    return chain_newton(chain_arrays(hand), contacts, start, solve, tolerance, max_iterations)
+    stall = finger_ranks(hand).stall_tolerance()
+    return chain_newton(
+        chain_arrays(hand), contacts, start, solve, tolerance, max_iterations, stall
+    )
 
 
 def _ranked_starts(

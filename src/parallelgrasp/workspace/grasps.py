@@ -11,6 +11,7 @@ from ..errors import InvalidInput
 from ..kinematics import (
     IKSolution,
     Mobility,
+    finger_ranks,
     grasp_mobility,
     inverse_kinematics,
     poses_to_transforms,
@@ -181,11 +182,13 @@ def reachable_grasps(
 def deficient_mobility(hand: HandModel) -> Mobility | None:
     """The mobility of the home grasp when the object has fewer than six DoF there, else None.
 
-    Only a hand with a finger of fewer than three joints can lack them (a finger of three or
-    more joints reaches every nearby contact point unless singular), so the others return None
-    without any IK. None too when the home grasp is out of reach.
+    Only a hand with a finger of rank below three can lack them (a finger whose joints move
+    its fingertip in three directions reaches every nearby contact point unless singular), so
+    the others return None without any IK: a finger's rank, not its joint count (three
+    parallel joints make a planar finger of rank 2). None too when the home grasp is out of
+    reach.
     """
-    if min(hand.finger_joint_counts) >= 3:
+    if (finger_ranks(hand).ranks >= 3).all():
         return None
     pose = home_pose(hand)
     positions, rotations = poses_to_transforms(pose[None])
