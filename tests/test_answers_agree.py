@@ -23,6 +23,8 @@ STEPS = ["--steps", "K2=2,K3=2,delta2=2,delta3=2,r=2"]
 NUMBER = re.compile(r"(?<![\w.^])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![\w])")
 # references to the paper's equations are not values ("eq. 6", "eqs. (6)-(8)")
 EQUATION = re.compile(r"eqs?\.\s*\(?\d+\)?(?:\s*-\s*\(?\d+\)?)?")
+# wall-clock times ("0.85 s", "12.3 /s") differ between the text run and the JSON run
+TIMING = re.compile(r"[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)? (?:s|/s)\b")
 NAN_OR_INF = re.compile(r"(?<![\w])(?:nan|inf|infinity)(?![\w])", re.IGNORECASE)
 
 
@@ -66,7 +68,7 @@ def assert_text_agrees(text: str, data) -> None:
     """Every number of ``text`` is a JSON value to its printed digits; no nan or inf."""
     assert not NAN_OR_INF.search(text), NAN_OR_INF.search(text)
     values = np.array(json_numbers(data))
-    for token in NUMBER.findall(EQUATION.sub("", text)):
+    for token in NUMBER.findall(TIMING.sub("", EQUATION.sub("", text))):
         x = float(token)
         # a value printed as 0.0000 may be any |v| below half a unit; also its sign is free
         tolerance = printed_tolerance(token) * (1 + 1e-9) + 1e-300
@@ -94,11 +96,15 @@ STATICS_COMMANDS = [
     ["forward", "--actuators", "0", "1.5459504725223365", "2.0943951023931953",
      "1.5459504725223365", "-2.094395102393196", "1.5459504725223365"],
     ["manipulate", "--from", *HOME[1:], "--to", *GOAL, "--steps", "5"],
+    ["view", "--resolution", "5", "--export", "{tmp}/page.html"],
+    ["synthesize", "--vary", "palm_diameter=1.8:2.4:2", "--resolution", "5", "--out", "{tmp}/s",
+     "--workers", "0"],
 ]  # fmt: skip
 
 
 @pytest.mark.parametrize("argv", STATICS_COMMANDS, ids=lambda a: a[0])
-def test_shared_keys_on_every_command_that_solves_statics(capfd, argv):
+def test_shared_keys_on_every_command_that_solves_statics(capfd, tmp_path, argv):
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     status, out, err = run(capfd, *argv, "--json")
     assert status == 0 and err == "", err
     data = json.loads(out)
@@ -106,7 +112,8 @@ def test_shared_keys_on_every_command_that_solves_statics(capfd, argv):
     assert data["actuation"] == "cable" and data["contact_model"] == "point"
     assert data["torsional_friction"] == 0.0 and data["torque_limit"] is None
     assert data["load_point"] == "object" and data["load"] == [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]
-    assert data["solver"] in {"square", "conic"}
+    # a sweep picks the solver per geometry
+    assert data["solver"] in ({"auto"} if argv[0] == "synthesize" else {"square", "conic"})
     parameters = data.get("parameters", {})
     for key in set(SHARED_KEYS) & set(parameters):  # where a command repeats them, the same
         assert parameters[key] == data[key], key
@@ -134,6 +141,7 @@ def test_shared_keys_follow_the_options(capfd):
         ["info"],
         ["workspace", *SLICE],
         ["indices", *SLICE],
+        ["explore", *SLICE, *STEPS],
         STATICS_COMMANDS[5],
         STATICS_COMMANDS[6],
         ["screws", *HOME],
@@ -159,6 +167,7 @@ def test_text_and_json_agree_on_a_load_box_only_partly_held(capfd):
 
 
 def test_the_number_check_can_fail():
+    assert_text_agrees("took 0.85 s, 1.2e3 /s", {})  # timings are not compared
     with pytest.raises(AssertionError, match="no JSON value"):
         assert_text_agrees("force 6.07e-12", {"force_upper": 490.5})
     with pytest.raises(AssertionError):
@@ -188,3 +197,30 @@ def test_a_path_of_unsolvable_motor_positions_prints_no_nan(capfd, tmp_path):
     assert data["largest_step"] is None and data["feasible_count"] == 0
     assert "largest step not defined" in text and "no grasp of the path was solved" in text
     assert_text_agrees(text, data)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["hands"], ["model"], ["screws", *HOME], ["quality", *HOME], ["model", "-o", "{tmp}/h.urdf"]],
+    ids=lambda a: " ".join(a[:2]),
+)
+def test_the_other_commands_answer_one_json_object(capfd, tmp_path, argv):
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    status, out, err = run(capfd, *argv, "--json")
+    assert status == 0 and err == ""
+    data = json.loads(out)  # one JSON value, nothing else on stdout
+    assert data
+
+
+def test_reproduce_json_lists_the_comparison_and_the_files(capfd, tmp_path, monkeypatch):
+    # the job itself is test_report's (a minute): here only what the command prints of it
+    from parallelgrasp.commands import reproduce
+
+    row = {"quantity": "feasible %", "paper": 50.0, "ours": 49.5, "difference": -0.5,
+           "kinematic_workspace": "real IK", "load": "object"}  # fmt: skip
+    monkeypatch.setattr(reproduce, "reproduce", lambda *a, **k: {"comparison": [row]})
+    monkeypatch.setattr(reproduce, "collapse_rows", lambda rows: rows)
+    status, out, err = run(capfd, "reproduce", "--out", str(tmp_path / "o"), "--json")
+    assert status == 0 and err == ""
+    data = json.loads(out)
+    assert data["comparison"] == [row] and data["report"].endswith("report.md")
