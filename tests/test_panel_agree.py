@@ -5,7 +5,8 @@ import re
 import numpy as np
 
 from parallelgrasp import load_hand, make_slice, map_workspace
-from parallelgrasp.plots.figures import describe_slice
+from parallelgrasp.cli import main
+from parallelgrasp.plots.figures import describe_design, describe_slice
 from parallelgrasp.statics import hand_design
 from parallelgrasp.viewer.panel import _statics_table, actuator_columns, legend_html
 
@@ -53,3 +54,19 @@ def test_a_slice_title_gives_the_slices_own_position():
     x, y, z = workspace_slice.poses[0, :3]
     assert not np.isclose(z, 1.15)  # not the paper's slice height
     assert f"p = ({x + 0.0:.4g}, {y + 0.0:.4g}, {z:.4g})" in describe_slice(result)
+
+
+def test_text_of_a_direct_drive_hand_names_no_cable(capfd):
+    hand = load_hand("trifinger")
+    result = map_workspace(hand, make_slice(hand, "orientation", 3), method="pinocchio")
+    caption = describe_design(result)
+    # "no cables" is the one mention: not "cable actuation", no ratio r, no cable state
+    assert "cable actuation" not in caption and "r = " not in caption
+    assert "direct drive: no cables" in caption
+    home = [repr(float(v)) for v in hand.home_pose]
+    assert main(["statics", "--model", "trifinger", "--pose", *home]) == 0
+    text = capfd.readouterr().out
+    assert "cable actuation" not in text and "cables pull" not in text and "PUSHES" not in text
+    assert "r=" not in text and "direct drive: no cables" in text
+    paper = map_workspace(paper_hand(), make_slice(paper_hand(), "orientation", 3))
+    assert "cable actuation" in describe_design(paper) and "r = 1" in describe_design(paper)

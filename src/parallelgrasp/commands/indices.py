@@ -22,6 +22,7 @@ from .options import (
     statics_options,
 )
 from .quality import add_quality_arguments
+from .statics import design_text
 from .workspace import how_made, refuse_measure_zero
 
 
@@ -113,7 +114,7 @@ def _print_text(out: dict, design, load, result) -> None:
         f"{out['feasible_count']} feasible of {out['kinematic_count']} reachable "
         f"({out['feasible_percent']:.2f} %); {load.describe()}"
     )
-    print("design: " + ", ".join(f"{k}={v:g}" for k, v in design.describe().items()))
+    print(design_text(design, result.statics))
     print(how_made(result))
     if "disturbance_margin" in out:
         print(f"disturbance margins: {out['disturbance_margin']['method']}")

@@ -13,6 +13,7 @@ from ..statics import (
     robust_feasibility,
     solve_statics,
 )
+from ..statics.wording import actuation_text, shown_design
 from ..workspace import grasp_jacobians
 from .options import (
     add_model_arguments,
@@ -171,21 +172,9 @@ def _limit_blocks_text(hand, result) -> str:
     return "infeasible because of the torque limit: the grasp needs " + ", ".join(parts)
 
 
-def actuation_text(result) -> str:
-    """How a result is actuated, in words that fit the hand (a direct drive has no cables)."""
-    actuation = result.problem.actuation
-    if result.actuation == "full":
-        return "full actuation (a motor a joint)"
-    if actuation.pull_only.any():
-        return "cable actuation"
-    return "the model's transmissions (direct drive: no cables)"
-
-
 def design_text(design, result) -> str:
     """The design line: springs, and the cable ratio r only where the hand has cables."""
-    values = design.describe()
-    if not result.problem.actuation.pull_only.any():
-        values = {k: v for k, v in values.items() if k != "r"}
+    values = shown_design(design.describe(), result)
     return "design: " + ", ".join(f"{k}={v:g}" for k, v in values.items())
 
 

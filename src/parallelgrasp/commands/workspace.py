@@ -12,6 +12,7 @@ from ..errors import InvalidInput
 from ..files import atomic_write
 from ..jsonio import jsonable
 from ..statics import limit_text
+from ..statics.wording import actuation_text
 from ..workspace import WorkspaceResult, deficient_mobility, map_workspace
 from .options import (
     add_model_arguments,
@@ -81,7 +82,7 @@ def how_made(result: WorkspaceResult) -> str:
     """One line: actuation, contact model, torque limit, solver, and what the limit removed."""
     limit = result.torque_limit
     text = (
-        f"{result.actuation} actuation, {result.statics.contact_model.describe()}, "
+        f"{actuation_text(result.statics)}, {result.statics.contact_model.describe()}, "
         + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
         + f"; {result.statics.solver} solver"
     )

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..statics import limit_text
+from ..statics.wording import actuation_text, shown_design
 from ..workspace import WorkspaceResult
 from .output import check_output_path, new_figure, save_figure
 
@@ -77,14 +78,15 @@ def describe_slice(result: WorkspaceResult) -> str:
 
 def describe_design(result: WorkspaceResult) -> str:
     """Two lines: the design, the load reading, the kinematic definition."""
-    design = ", ".join(f"{k} = {v:g}" for k, v in result.design.describe().items())
+    values = shown_design(result.design.describe(), result.statics)
+    design = ", ".join(f"{k} = {v:g}" for k, v in values.items())
     limits = "model joint limits" if result.joint_limits else "joint limits ignored"
     torque = (
         "no torque limit"
         if result.torque_limit is None
         else (f"torque limit {limit_text(result.torque_limit)}")
     )
-    how = f"{result.actuation} actuation, {result.statics.contact_model.describe()}, {torque}"
+    how = f"{actuation_text(result.statics)}, {result.statics.contact_model.describe()}, {torque}"
     return f"{design}\n{result.load.describe()}; {limits}; {result.method.replace('_', ' ')}; {how}"
 
 
