@@ -224,3 +224,19 @@ def test_reproduce_json_lists_the_comparison_and_the_files(capfd, tmp_path, monk
     assert status == 0 and err == ""
     data = json.loads(out)
     assert data["comparison"] == [row] and data["report"].endswith("report.md")
+
+
+def test_a_margin_whose_bounds_did_not_meet_prints_its_bracket():
+    from parallelgrasp.commands.statics import margin_json, margin_text
+    from parallelgrasp.statics import PAPER_LOAD, DisturbanceMargin
+
+    # the case: a lower bound of 6.07e-12 against an upper one of 490.5
+    margin = DisturbanceMargin(
+        np.array([6.07e-12]), np.array([0.5]), np.array([np.nan]), "conic rays", 1e-3,
+        np.array([490.5]), np.array([0.5]),
+    )  # fmt: skip
+    text, data = margin_text(margin, PAPER_LOAD), margin_json(margin, PAPER_LOAD)
+    assert "between 6.07e-12 and 490.5 (the bounds did not converge)" in text
+    assert data["force_converged"] is False and data["moment_converged"] is True
+    assert "no cone-Jacobian index" in text
+    assert_text_agrees(text, data)
