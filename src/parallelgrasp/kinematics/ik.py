@@ -106,7 +106,6 @@ def inverse_kinematics(
     if len(positions) != len(rotations):
         raise InvalidInput("pose", f"{len(positions)} positions but {len(rotations)} rotations")
     contacts = contact_points(hand, positions, rotations)
-    n = hand.finger_count
     jacobians = None
     if method == "closed_form":
         angles, in_reach = closed_form_ik(hand, contacts)
@@ -118,10 +117,20 @@ def inverse_kinematics(
         angles, in_reach, jacobians = _numeric_ik(
             hand, contacts, tolerance, max_iterations, joint_limits, neighbours
         )
+    status = _finger_status(hand, method, contacts, angles, in_reach, joint_limits)
+    failed = np.repeat(status != REACHED, hand.finger_joint_counts, axis=1)
+    angles = np.where(failed, np.nan, angles)
+    if jacobians is not None:
+        jacobians = np.where((status != REACHED)[..., None, None], np.nan, jacobians)
+    return IKSolution(angles, contacts, status, jacobians)
+
+
+def _finger_status(hand, method, contacts, angles, in_reach, joint_limits) -> np.ndarray:
+    """``(N, n)`` each finger's status code: reached, or the first reason it is not."""
     with np.errstate(invalid="ignore"):
         inside = (angles >= hand.lower - LIMIT_SLACK) & (angles <= hand.upper + LIMIT_SLACK)
     within = np.stack([inside[:, c].all(axis=1) for c in hand.finger_columns], axis=1)
-    status = np.full((len(angles), n), REACHED, dtype=np.int8)
+    status = np.full((len(angles), hand.finger_count), REACHED, dtype=np.int8)
     status[contacts[..., 2] < -LIMIT_SLACK] = BELOW_PALM
     if joint_limits:
         status[~within] = JOINT_LIMIT
@@ -129,11 +138,7 @@ def inverse_kinematics(
     if method != "closed_form":  # a rank-deficient finger: name the real cause
         deficient = finger_ranks(hand).ranks < 3
         status[~in_reach & deficient[None, :]] = OFF_SURFACE
-    failed = np.repeat(status != REACHED, hand.finger_joint_counts, axis=1)
-    angles = np.where(failed, np.nan, angles)
-    if jacobians is not None:
-        jacobians = np.where((status != REACHED)[..., None, None], np.nan, jacobians)
-    return IKSolution(angles, contacts, status, jacobians)
+    return status
 
 
 def _numeric_ik(hand, contacts, tolerance, max_iterations, joint_limits, neighbours):

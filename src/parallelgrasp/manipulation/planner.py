@@ -205,15 +205,20 @@ def plan_path(
         return _blocked(straight, describe_block(straight))
     polyline, attempts = escalating_roadmap(hand, start, goal, conditions, bound, samples, seed)
     if polyline is None:
-        tried = ", ".join(f"{a['samples']} ({a['feasible']} feasible)" for a in attempts)
-        searched = (
-            f"the sampling search found no feasible way round with {tried} samples around "
-            f"both ends (its budget: {SAMPLE_BUDGET} x --samples in all)"
-        )
-        blocked = _blocked(straight, describe_block(straight, searched))
-        return dataclasses.replace(blocked, search_attempts=attempts)
+        return _no_way_round(straight, attempts)
     path = searched_path(hand, polyline, conditions, bound, "sampling", shortcut_path)
     return dataclasses.replace(path, search_attempts=attempts)
+
+
+def _no_way_round(straight: ManipulationPath, attempts) -> ManipulationPath:
+    """The blocked straight path, with every round of the search it tried named."""
+    tried = ", ".join(f"{a['samples']} ({a['feasible']} feasible)" for a in attempts)
+    searched = (
+        f"the sampling search found no feasible way round with {tried} samples around "
+        f"both ends (its budget: {SAMPLE_BUDGET} x --samples in all)"
+    )
+    blocked = _blocked(straight, describe_block(straight, searched))
+    return dataclasses.replace(blocked, search_attempts=attempts)
 
 
 def escalating_roadmap(
