@@ -17,10 +17,12 @@ from .options import (
     load_from_args,
     method_from_args,
     print_json,
+    shared_keys,
     slice_from_args,
     statics_options,
 )
 from .quality import add_quality_arguments
+from .statics import design_text
 from .workspace import how_made, refuse_measure_zero
 
 
@@ -94,7 +96,8 @@ def run(args: argparse.Namespace) -> int:
     if "load_box" in workspace:
         out["load_box"] = workspace["load_box"]
     out["parameters"] = workspace["parameters"]
-    out["load"] = load.describe()
+    out.update(shared_keys(result.statics.describe()))
+    out["load_description"] = load.describe()
     out["plot"] = args.plot
     out["seconds"] = time.perf_counter() - started
     if args.json:
@@ -111,7 +114,7 @@ def _print_text(out: dict, design, load, result) -> None:
         f"{out['feasible_count']} feasible of {out['kinematic_count']} reachable "
         f"({out['feasible_percent']:.2f} %); {load.describe()}"
     )
-    print("design: " + ", ".join(f"{k}={v:g}" for k, v in design.describe().items()))
+    print(design_text(design, result.statics))
     print(how_made(result))
     if "disturbance_margin" in out:
         print(f"disturbance margins: {out['disturbance_margin']['method']}")

@@ -7,10 +7,17 @@ import argparse
 import numpy as np
 
 from ..errors import UnreachablePose
-from ..kinematics import grasp_mobility, has_closed_form, rotation_matrices
+from ..kinematics import finger_ranks, grasp_mobility, has_closed_form, rotation_matrices
 from ..statics import limit_text, solve_statics
 from ..workspace import grasp_jacobians, home_pose
-from .options import add_model_arguments, format_matrix, hand_from_args, model_load
+from .options import (
+    add_model_arguments,
+    format_matrix,
+    hand_from_args,
+    model_load,
+    print_json,
+    shared_keys,
+)
 from .screws import ROWS, singular_fingers, solve_pose
 
 
@@ -18,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
     parser = sub.add_parser("info", help="summary of a hand model and its home grasp")
     add_model_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
 
@@ -59,9 +67,89 @@ def _describe_hand(hand) -> None:
 def run(args: argparse.Namespace) -> int:
     """Print the summary."""
     hand = hand_from_args(args)
+    if args.json:
+        print_json(info_json(hand))
+        return 0
     _describe_hand(hand)
     _print_home_grasp(hand)
     return 0
+
+
+def _home_statics(hand, ik, position, jacobians, screws):
+    """The statics of the home grasp under the model's own load, contact and limit."""
+    return solve_statics(
+        hand, ik.joint_angles, screws, position, ik.contact_points, load=model_load(hand),
+        jacobians=jacobians, torque_limit=hand.torque_limit,
+    )  # fmt: skip
+
+
+def info_json(hand) -> dict[str, object]:
+    """The JSON of ``info``: the hand, its home grasp and that grasp's statics (shared keys)."""
+    pose = home_pose(hand)
+    out: dict[str, object] = {
+        "name": hand.name,
+        "source": str(hand.source),
+        "description": hand.description,
+        "finger_joint_counts": list(hand.finger_joint_counts),
+        "joint_names": hand.joint_names,
+        "lower": hand.lower,
+        "upper": hand.upper,
+        "stiffness": hand.stiffness,
+        "rest_angles": hand.rest_angles,
+        "friction": hand.friction,
+        "model_contact": hand.contact_model,
+        "model_torque_limit": hand.torque_limit,
+        "closed_form": has_closed_form(hand),
+        "contact_points": hand.contact_points,
+        "actuators": [
+            {"name": a.name, "joints": [hand.joint_names[j] for j in a.joint_indices],
+             "reductions": list(a.reductions)}
+            for a in hand.actuators
+        ],
+        "home_pose": pose,
+        "reachable": False,
+    }  # fmt: skip
+    position = pose[None, :3]
+    rotation = rotation_matrices(pose[3:4], pose[4:5], pose[5:6])
+    try:
+        ik = solve_pose(hand, position, rotation)
+    except UnreachablePose as e:
+        out["unreachable"] = e.detail
+        return out
+    jacobians, screws = grasp_jacobians(hand, ik.joint_angles, "pinocchio")
+    out["reachable"] = True
+    out["joint_angles"] = ik.joint_angles[0]
+    out["mobility"] = _mobility_json(hand, jacobians[0], ik.contact_points[0], position[0])
+    singular = [] if screws is None else singular_fingers(hand, screws)
+    out["singular_fingers"] = singular
+    out["screws"] = None if screws is None or singular else screws[0]
+    if singular and not _all_planar(hand, singular):
+        return out
+    statics = _home_statics(hand, ik, position, jacobians, screws)
+    out.update(shared_keys(statics.describe()))
+    out["actuation_torques"] = statics.actuation_torques[0]
+    out["feasible"] = bool(statics.feasible[0])
+    out["singular"] = bool(statics.singular[0])
+    return out
+
+
+def _mobility_json(hand, jacobians, contacts, position) -> dict[str, object]:
+    """The grasp's mobility (:func:`print_mobility`'s numbers) as JSON."""
+    mobility = grasp_mobility(jacobians, hand.finger_joint_counts, contacts, position)
+    return {
+        "grubler": mobility.grubler,
+        "constraint_rank": mobility.constraint_rank,
+        "constraint_rows": 3 * hand.finger_count,
+        "constraint_columns": hand.joint_count + 6,
+        "mobility": mobility.mobility,
+        "object_dof": mobility.object_dof,
+        "self_motions": mobility.self_motions,
+        "fingers": [
+            {"joints": f.joints, "rank": f.rank, "constrained": f.constrained,
+             "self_motions": f.self_motions}
+            for f in mobility.fingers
+        ],
+    }  # fmt: skip
 
 
 def _print_home_grasp(hand) -> None:
@@ -88,15 +176,14 @@ def _print_home_grasp(hand) -> None:
     else:
         singular = singular_fingers(hand, screws)
         if singular:
-            print(f"singular grasp: {', '.join(singular)} at a singular configuration; no screws")
-            return
-        print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
-        print(format_matrix(screws[0], ROWS, columns))
+            print(_no_screws_text(hand, singular))
+            if not _all_planar(hand, singular):  # a singular pose: no unique statics
+                return
+        else:
+            print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
+            print(format_matrix(screws[0], ROWS, columns))
     load = model_load(hand)
-    statics = solve_statics(
-        hand, ik.joint_angles, screws, position, ik.contact_points, load=load,
-        jacobians=jacobians, torque_limit=hand.torque_limit,
-    )  # fmt: skip
+    statics = _home_statics(hand, ik, position, jacobians, screws)
     if statics.singular[0]:
         print(f"{load.describe()}: singular grasp (its equilibrium equations), no unique torques")
         return
@@ -105,6 +192,25 @@ def _print_home_grasp(hand) -> None:
         f"{np.array2string(statics.actuation_torques[0], precision=4)}, "
         f"feasible: {bool(statics.feasible[0])} ({statics.solver} solver)"
     )
+
+
+def _all_planar(hand, singular: list[str]) -> bool:
+    """Every finger without screws has them by design (rank below 3), not by its pose."""
+    ranks = dict(zip((f.name for f in hand.fingers), finger_ranks(hand).ranks, strict=True))
+    return all(ranks[name] < 3 for name in singular)
+
+
+def _no_screws_text(hand, singular: list[str]) -> str:
+    """Why the home grasp has no screws: planar fingers (by design) or a singular pose."""
+    ranks = dict(zip((f.name for f in hand.fingers), finger_ranks(hand).ranks, strict=True))
+    planar = [name for name in singular if ranks[name] < 3]
+    if _all_planar(hand, singular):
+        return (
+            f"no screws: {', '.join(planar)} cannot move its fingertip in three directions at "
+            "any configuration (parallel joint axes: a planar finger); the statics below are "
+            "the general grasp problem's"
+        )
+    return f"singular grasp: {', '.join(singular)} at a singular configuration; no screws"
 
 
 def print_mobility(hand, jacobians: np.ndarray, contacts: np.ndarray, position: np.ndarray) -> None:

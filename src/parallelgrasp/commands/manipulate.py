@@ -9,6 +9,7 @@ object goes and the first step at which the grasp fails.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import tempfile
 from pathlib import Path
 
@@ -27,9 +28,19 @@ from ..manipulation import (
 from ..manipulation.planner import DEFAULT_SAMPLES, DEFAULT_STEPS, describe_block
 from ..workspace import SLICES, make_slice, map_workspace
 from .forward import conditions_from_args
-from .options import add_model_arguments, add_statics_arguments, hand_from_args, print_json
+from .options import (
+    add_model_arguments,
+    add_statics_arguments,
+    hand_from_args,
+    print_json,
+    shared_keys,
+)
 
 POSE = ("PX", "PY", "PZ", "YAW", "PITCH", "ROLL")
+# A map whose ends are not connected is refined (2 r - 1 samples per axis) while the finer map
+# holds at most this many poses: an orientation slice 61 -> 121 -> 241, a position one about
+# 17 -> 33 (a map of this size takes some seconds).
+MAP_BUDGET = 60_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -106,23 +117,41 @@ def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
     if args.from_pose is None or args.to_pose is None:
         raise InvalidInput("--from", "need --from and --to poses (or --actuator-path FILE.csv)")
     if args.map is not None:
-        resolved = conditions.for_hand(hand)
-        result = map_workspace(
-            hand,
-            make_slice(hand, args.map, args.map_resolution),
-            resolved.design,
-            resolved.load,
-            resolved.method,
-            joint_limits=resolved.joint_limits,
-            **resolved.statics_options(),
-        )
-        return plan_on_map(hand, result, args.from_pose, args.to_pose, args.max_step,
-                           shortcut_path=args.shortcut)  # fmt: skip
+        return _plan_on_finer_maps(hand, conditions.for_hand(hand), args)
     return plan_path(
         hand, args.from_pose, args.to_pose, conditions, steps=args.steps,
         max_step=args.max_step, planner=args.planner, samples=args.samples, seed=args.seed,
         shortcut_path=args.shortcut,
     )  # fmt: skip
+
+
+def _plan_on_finer_maps(hand, resolved, args: argparse.Namespace) -> ManipulationPath:
+    """The map's path; where the ends are not connected, again on finer maps within budget.
+
+    A finer map has ``2 r - 1`` samples per axis (every pose of the coarser one, and one
+    between each two), tried while it holds at most :data:`MAP_BUDGET` poses.
+    """
+    workspace_slice = make_slice(hand, args.map, args.map_resolution)
+    attempts = []
+    while True:
+        result = map_workspace(
+            hand, workspace_slice, resolved.design, resolved.load, resolved.method,
+            joint_limits=resolved.joint_limits, **resolved.statics_options(),
+        )  # fmt: skip
+        resolution = workspace_slice.grid_shape[0]
+        attempts.append({"resolution": resolution, "feasible": int(result.feasible.sum())})
+        path = plan_on_map(hand, result, args.from_pose, args.to_pose, args.max_step,
+                           shortcut_path=args.shortcut)  # fmt: skip
+        finer = make_slice(hand, args.map, 2 * resolution - 1)
+        if path.reached or not path.feasible[[0, -1]].all() or finer.sample_count > MAP_BUDGET:
+            break
+        workspace_slice = finer
+    if not path.reached and len(attempts) > 0:
+        tried = ", ".join(f"{a['resolution']} ({a['feasible']} feasible)" for a in attempts)
+        message = f"{path.blocked_by}; tried maps of {tried} samples per axis (budget: at "
+        message += f"most {MAP_BUDGET:,} poses a map)"
+        path = dataclasses.replace(path, blocked_by=message)
+    return dataclasses.replace(path, search_attempts=tuple(attempts))
 
 
 def path_json(hand, path: ManipulationPath) -> dict[str, object]:
@@ -132,6 +161,9 @@ def path_json(hand, path: ManipulationPath) -> dict[str, object]:
         "actuator_positions": path.actuator_positions,
         "actuator_efforts": path.actuator_efforts,
         "feasible": path.feasible,
+        "step_count": path.count - 1,
+        "grasp_count": path.count,
+        "feasible_count": int(path.feasible.sum()),
         "reached": path.reached,
         "actuator_names": path.actuator_names,
         "joint_names": hand.joint_names,
@@ -142,11 +174,32 @@ def path_json(hand, path: ManipulationPath) -> dict[str, object]:
         "first_failure": path.first_failure,
         "blocked_by": path.blocked_by,
         "planner": path.planner,
+        "search_attempts": list(path.search_attempts),
         "step_bound": path.step_bound,
-        "largest_step": float(np.nanmax(path.step_lengths)) if path.count > 1 else 0.0,
+        "largest_step": _largest_step(path),
         "path_length": path.path_length,
         "raw_path_length": path.path_length if path.raw_length is None else path.raw_length,
         "parameters": _parameters(path),
+        **shared_keys(_description(path)),
+    }
+
+
+def _description(path: ManipulationPath) -> dict[str, object]:
+    """How the path's grasps were solved (the statics' description).
+
+    Where no grasp was solved, the conditions asked for, with no solver.
+    """
+    if path.statics is not None:
+        return path.statics.describe()
+    conditions = path.conditions
+    return {
+        "actuation": conditions.actuation,
+        "contact_model": conditions.contact.name,
+        "torsional_friction": float(conditions.contact.torsional_friction),
+        "load": conditions.load.wrench,
+        "load_point": conditions.load.point,
+        "torque_limit": conditions.torque_limit,
+        "solver": None,
     }
 
 
@@ -159,19 +212,50 @@ def _parameters(path: ManipulationPath) -> dict[str, object]:
         "method": conditions.method,
         "actuation": conditions.actuation,
         "contact_model": conditions.contact.name,
+        "torsional_friction": float(conditions.contact.torsional_friction),
         **conditions.contact.parameters(),
         "torque_limit": conditions.torque_limit,
     }
 
 
+def _largest_step(path: ManipulationPath) -> float | None:
+    """The longest step between grasps (|dp| + rho theta); None where no step has two poses."""
+    if path.count < 2:
+        return 0.0
+    lengths = np.asarray(path.step_lengths, dtype=float)
+    lengths = lengths[np.isfinite(lengths)]
+    return float(lengths.max()) if lengths.size else None
+
+
+def _step_text(path: ManipulationPath) -> str:
+    """The largest step and its bound as text, saying where either is not defined."""
+    largest = _largest_step(path)
+    largest_text = (
+        "not defined (no step between two solved poses)" if largest is None else (f"{largest:.4g}")
+    )
+    bound = path.step_bound
+    bound_text = f"bound {bound:.4g}" if np.isfinite(bound) else "no bound (motors played)"
+    return f"largest step {largest_text} ({bound_text}, |dp| + rho theta)"
+
+
+def _attempts_text(attempts) -> str:
+    """The rounds of a search, as text (samples or map resolutions, and feasible counts)."""
+    return ", then ".join(
+        f"{a['samples']} samples ({a['feasible']} feasible)"
+        if "samples" in a
+        else f"a map of {a['resolution']} per axis ({a['feasible']} feasible)"
+        for a in attempts
+    )
+
+
 def _print_text(path: ManipulationPath) -> None:
     steps = path.count - 1
-    largest = float(np.nanmax(path.step_lengths)) if steps > 0 else 0.0
     print(
-        f"{path.planner} path: {steps} steps, largest step {largest:.4g} (bound "
-        f"{path.step_bound:.4g}, |dp| + rho theta), {int(path.feasible.sum())} of "
+        f"{path.planner} path: {steps} steps, {_step_text(path)}, {int(path.feasible.sum())} of "
         f"{path.count} grasps feasible"
     )
+    if len(path.search_attempts) > 1 and path.reached:
+        print("found after escalating the search: " + _attempts_text(path.search_attempts))
     if path.raw_length is not None:
         print(f"length {path.path_length:.4g} (the search's path before shortcuts "
               f"{path.raw_length:.4g}, |dp| + rho theta)")  # fmt: skip
@@ -186,8 +270,11 @@ def _print_text(path: ManipulationPath) -> None:
         print("reached the goal, every step feasible")
     else:
         print(f"no path: {path.blocked_by or describe_block(path)}")
-    torque = np.nanmax(path.max_torque) if np.isfinite(path.max_torque).any() else np.nan
-    margin = np.nanmin(path.friction_margin) if np.isfinite(path.friction_margin).any() else np.nan
+    if not np.isfinite(path.max_torque).any():
+        print("no grasp of the path was solved: no torques, no friction margins")
+        return
+    torque = np.nanmax(path.max_torque)
+    margin = np.nanmin(path.friction_margin)
     print(f"largest |actuation torque| {torque:.4g}; smallest friction margin {margin:.3g}")
 
 

@@ -27,6 +27,7 @@ from .options import (
     load_from_args,
     parse_settings,
     print_json,
+    shared_keys,
     slice_options_from_args,
     statics_options,
 )
@@ -117,7 +118,7 @@ def _statics_words(args: argparse.Namespace, hand) -> dict[str, object]:
     """The statics options as the settings store them: the contact model by name and numbers."""
     options = statics_options(args, hand)
     contact = options.pop("contact")
-    gamma = contact.parameters().get("torsional_friction", 0.0)
+    gamma = float(contact.torsional_friction)
     return {**options, "contact": contact.name, "torsional_friction": gamma}
 
 
@@ -165,6 +166,15 @@ def view_command(args: argparse.Namespace, best: dict) -> str:
     return shlex.join(words)
 
 
+def _description(settings: Settings) -> dict[str, object]:
+    """The sweep's statics settings, with the shared keys' names.
+
+    The solver is picked per geometry (square where eq. 6 applies, else conic): ``"auto"``.
+    """
+    described = settings.describe()
+    return {**described, "contact_model": described["contact"], "solver": "auto"}
+
+
 def _write_summary(summary: dict, folder: Path) -> Path:
     text = json.dumps(jsonable(summary), indent=2, allow_nan=False).encode()
     try:
@@ -198,6 +208,7 @@ def run(args: argparse.Namespace) -> int:
     summary["figures"] = [str(p) for p in figures]
     best = summary["best_geometry"]
     summary["view_command"] = None if best is None else view_command(args, best)
+    summary.update(shared_keys(_description(settings)))
     _write_summary(summary, folder)
     if args.json:
         print_json(summary)

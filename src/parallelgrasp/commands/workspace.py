@@ -12,6 +12,7 @@ from ..errors import InvalidInput
 from ..files import atomic_write
 from ..jsonio import jsonable
 from ..statics import PointContact, limit_text
+from ..statics.wording import actuation_text
 from ..workspace import WorkspaceResult, deficient_mobility, map_workspace
 from .options import (
     add_model_arguments,
@@ -23,6 +24,7 @@ from .options import (
     load_from_args,
     method_from_args,
     print_json,
+    shared_keys,
     slice_from_args,
     statics_options,
 )
@@ -80,7 +82,7 @@ def how_made(result: WorkspaceResult) -> str:
     """One line: actuation, contact model, torque limit, solver, and what the limit removed."""
     limit = result.torque_limit
     text = (
-        f"{result.actuation} actuation, {result.statics.contact_model.describe()}, "
+        f"{actuation_text(result.statics)}, {result.statics.contact_model.describe()}, "
         + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
         + f"; {result.statics.solver} solver"
     )
@@ -101,12 +103,17 @@ def refuse_measure_zero(hand, command: str = "workspace") -> None:
     """
     mobility = deficient_mobility(hand)
     if mobility is not None:
+        low = [
+            f"{finger.name} (rank {part.rank})"
+            for finger, part in zip(hand.fingers, mobility.fingers, strict=True)
+            if part.rank < 3
+        ]
         raise InvalidInput(
             command,
             f"{hand.name} holds its object with {mobility.object_dof} DoF at its home grasp "
-            "(fingers of fewer than three joints): a 2-D slice of the 6-D pose space meets its "
-            "workspace in a set of measure zero, so there is no map to draw (see info for its "
-            "mobility)",
+            f"(fingers whose joints move the fingertip in fewer than three directions: "
+            f"{', '.join(low)}): a 2-D slice of the 6-D pose space meets its workspace in a "
+            "set of measure zero, so there is no map to draw (see info for its mobility)",
         )
 
 
@@ -133,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
         load_box=load_box_from_args(args),
         **statics_options(args, hand),
     )
-    summary = result.summary()
+    summary = {**result.summary(), **shared_keys(result.statics.describe())}
     if args.save:
         save_result(result, args.save)
     if args.plot:

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..statics import limit_text
+from ..statics.wording import actuation_text, shown_design
 from ..workspace import WorkspaceResult
 from .output import check_output_path, new_figure, save_figure
 
@@ -64,10 +65,11 @@ def describe_slice(result: WorkspaceResult) -> str:
     grid = " x ".join(map(str, workspace_slice.grid_shape))
     axes = workspace_slice.axes
     if workspace_slice.name == "orientation":
-        z = workspace_slice.poses[0, 2]
+        x, y, z, yaw = workspace_slice.poses[0, :4] + 0.0  # its own position and yaw (no -0)
         pitch, roll = np.degrees(axes["pitch"]), np.degrees(axes["roll"])
         return (
-            f"p = (0, 0, {z:g}), yaw 0, pitch [{pitch[0]:.0f}, {pitch[-1]:.0f}] deg, "
+            f"p = ({x:.4g}, {y:.4g}, {z:.4g}), yaw {np.degrees(yaw):.4g} deg, "
+            f"pitch [{pitch[0]:.0f}, {pitch[-1]:.0f}] deg, "
             f"roll [{roll[0]:.0f}, {roll[-1]:.0f}] deg, grid {grid}"
         )
     box = ", ".join(f"{n} [{axes[n][0]:.2f}, {axes[n][-1]:.2f}]" for n in "xyz")
@@ -76,14 +78,15 @@ def describe_slice(result: WorkspaceResult) -> str:
 
 def describe_design(result: WorkspaceResult) -> str:
     """Two lines: the design, the load reading, the kinematic definition."""
-    design = ", ".join(f"{k} = {v:g}" for k, v in result.design.describe().items())
+    values = shown_design(result.design.describe(), result.statics)
+    design = ", ".join(f"{k} = {v:g}" for k, v in values.items())
     limits = "model joint limits" if result.joint_limits else "joint limits ignored"
     torque = (
         "no torque limit"
         if result.torque_limit is None
         else (f"torque limit {limit_text(result.torque_limit)}")
     )
-    how = f"{result.actuation.name} actuation, {result.statics.contact_model.describe()}, {torque}"
+    how = f"{actuation_text(result.statics)}, {result.statics.contact_model.describe()}, {torque}"
     return f"{design}\n{result.load.describe()}; {limits}; {result.method.replace('_', ' ')}; {how}"
 
 

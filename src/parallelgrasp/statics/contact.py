@@ -87,6 +87,14 @@ class ContactModel:
         """True when some component is a moment."""
         return bool(np.any(self.basis()[:, 1]))
 
+    @property
+    def torsional_friction(self) -> float:
+        """The moment about the normal resisted per unit normal force [length] (0: none).
+
+        Every command's JSON reports it (:mod:`parallelgrasp.commands.options.schema`).
+        """
+        return 0.0
+
     def parameters(self) -> dict[str, float]:
         """The model's own numbers, by their JSON key (none for a point contact)."""
         return {}

@@ -58,6 +58,14 @@ class Actuation:
         """``(..., a)`` the torque each actuator puts on its first joint."""
         return efforts * self.first_reduction
 
+    def describe(self) -> str:
+        """In words that fit the hand: cables, a motor a joint, or a direct drive."""
+        if self.name == "full":
+            return "full actuation (a motor a joint)"
+        if self.pull_only.any():
+            return "cable actuation"
+        return "the model's transmissions (direct drive: no cables)"
+
 
 def hand_actuation(hand: HandModel, name: str = "cable", ratio: float | None = None) -> Actuation:
     """A hand's actuation: its transmissions (``"cable"``) or a motor a joint (``"full"``).

@@ -100,6 +100,7 @@ class WorkspaceResult:
             "actuation": self.actuation.name,
             "torque_limit": self.torque_limit,
             "contact_model": self.contact_model.name,
+            "torsional_friction": float(self.contact_model.torsional_friction),
             **self.contact_model.parameters(),
             "solver": self.statics.solver,
         }
