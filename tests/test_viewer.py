@@ -362,7 +362,6 @@ def check_grasp_pixels(image, frames, k, layout):
     assert fraction(image, project(marker, layout, size)[0], red, 2) > 0.5
 
 
-
 # Drives the exported page's controls and records, after each step, the panel's counter and
 # the object's orientation in the scene. The "play" step advances meshcat's animator by
 # exactly six frames: its clock is made to report that much time since play was pressed.
