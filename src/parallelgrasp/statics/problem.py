@@ -55,6 +55,9 @@ class GraspProblem:
             None for none.
         screws: ``(N, 6, m)`` the paper's J^T where the caller has it (the square fast
             path), else None.
+        jacobians: ``(N, n, 6, s)`` the fingertip Jacobians J_h was made from (linear then
+            angular rows, palm axes; angular rows zero where only screws were known).
+        spring_stiffness: ``(m,)`` K of ``c_tau = -K (theta - delta)``: ``dc_tau / dtheta``.
         finger_joints: ``(n,)`` joints of each finger (for the square test); empty: unknown,
             the joints split evenly.
     """
@@ -74,6 +77,8 @@ class GraspProblem:
     torque_limit: TorqueLimit = None
     screws: np.ndarray | None = None
     finger_joints: tuple[int, ...] = ()
+    jacobians: np.ndarray | None = None
+    spring_stiffness: np.ndarray | None = None
 
     @property
     def limits(self) -> np.ndarray | None:
@@ -92,8 +97,9 @@ class GraspProblem:
             "positions",
         )
         values = {name: getattr(self, name)[rows] for name in per_grasp}
-        if self.screws is not None:
-            values["screws"] = self.screws[rows]
+        for name in ("screws", "jacobians"):
+            if getattr(self, name) is not None:
+                values[name] = getattr(self, name)[rows]
         return dataclasses.replace(self, **values)
 
     @property
@@ -264,4 +270,6 @@ def build_problem(
         torque_limit=collapsed_limit(actuator_limits(torque_limit, actuation.count)),
         screws=None if screws is None else np.asarray(screws, dtype=float),
         finger_joints=hand.finger_joint_counts,
+        jacobians=jacobians,
+        spring_stiffness=np.asarray(design.stiffness, dtype=float),
     )
