@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
     method = method_from_args(hand, args)
-    ik, result = _solve(hand, design, load, method, args)
+    ik, result = solve_grasp(hand, design, load, method, args)
     box = load_box_from_args(args)
     robust = None if box is None else robust_feasibility(result, box)
     margin = disturbance_margin(result)
@@ -115,7 +115,7 @@ def margin_text(margin, load) -> str:
     )
 
 
-def _solve(hand, design, load, method: str, args: argparse.Namespace):
+def solve_grasp(hand, design, load, method: str, args: argparse.Namespace):
     """The IK of the pose and its statics under the command's options."""
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")

@@ -11,10 +11,12 @@ import numpy as np
 from ..errors import InvalidInput
 from ..files import atomic_write
 from ..jsonio import jsonable
-from ..statics import PointContact, limit_text
+from ..statics import PointContact, hand_actuation, limit_text
 from ..statics.wording import actuation_text
 from ..workspace import WorkspaceResult, deficient_mobility, map_workspace
 from .options import (
+    actuator_models_from_args,
+    add_actuator_model_arguments,
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
@@ -36,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_slice_arguments(parser)
     add_model_arguments(parser)
     add_statics_arguments(parser)
+    add_actuator_model_arguments(parser, scale=False)
     parser.add_argument("--plot", metavar="FILE.png", help="draw the slice (Figs. 5 and 6)")
     parser.add_argument("--save", metavar="FILE.npz", help="save the per-pose arrays")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -117,6 +120,14 @@ def refuse_measure_zero(hand, command: str = "workspace") -> None:
         )
 
 
+def stability_models(args: argparse.Namespace, hand, design):
+    """``--actuator-model`` for the hand's actuators, None when not given (no stability)."""
+    if getattr(args, "actuator_model", None) is None:
+        return None
+    actuation = hand_actuation(hand, args.actuation, design.ratio)
+    return actuator_models_from_args(args, actuation)
+
+
 def run(args: argparse.Namespace) -> int:
     """Map and print."""
     if args.plot:  # refuse a bad target before the map, not after
@@ -130,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
     workspace_slice = slice_from_args(hand, args)
+    models = stability_models(args, hand, design)  # checked before the map
     result = map_workspace(
         hand,
         workspace_slice,
@@ -138,6 +150,7 @@ def run(args: argparse.Namespace) -> int:
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
         load_box=load_box_from_args(args),
+        actuator_model=models,
         **statics_options(args, hand),
     )
     summary = {**result.summary(), **shared_keys(result.statics.describe())}
@@ -178,6 +191,11 @@ def _print_text(result: WorkspaceResult, summary: dict, load) -> None:
     plain = result.actuation.name == "cable" and isinstance(result.contact_model, PointContact)
     if not plain or result.torque_limit:
         print(how_made(result))
+    if "stable_count" in summary:
+        print(
+            f"stable and feasible (actuators {', '.join(summary['actuator_model'])}): "
+            f"{summary['stable_count']} = {summary['stable_percent']:.2f} % of the reachable"
+        )
     if "load_box" in summary:
         box = summary["load_box"]
         print(

@@ -21,6 +21,7 @@ from ..statics import (
     hand_design,
     robust_feasibility,
 )
+from ..stiffness import actuator_models, grasp_stability
 from .grasps import WARM_MINIMUM, Grasps, reachable_grasps
 from .result import WorkspaceResult
 from .slices import WorkspaceSlice
@@ -38,6 +39,7 @@ def map_workspace(
     torque_limit: float | None = None,
     contact: ContactModel | None = None,
     load_box: LoadBox | None = None,
+    actuator_model: object = None,
 ) -> WorkspaceResult:
     """Kinematic and feasible workspace of a slice.
 
@@ -57,6 +59,9 @@ def map_workspace(
         contact: the contact model (the hand's own when omitted).
         load_box: half-widths around ``load`` (in its reading); a grasp is feasible only if
             it holds every load of the box (:func:`parallelgrasp.statics.robust_feasibility`).
+        actuator_model: what the actuators do when the object moves
+            (:func:`parallelgrasp.stiffness.actuator_models`: a word, a comma list, models);
+            given, the feasible grasps' stability is computed (``stable``, ``stability``).
     """
     started = time.perf_counter()
     method = resolve_method(hand, method)
@@ -75,6 +80,9 @@ def map_workspace(
     kinematic, nominal, feasible, singular, torque = _on_slice(
         workspace_slice.sample_count, grasps.indices, statics, robust
     )
+    stability = _stability(
+        statics, feasible[grasps.indices], grasps.indices, actuator_model, feasible
+    )
     return WorkspaceResult(
         workspace_slice,
         kinematic,
@@ -90,7 +98,21 @@ def map_workspace(
         time.perf_counter() - started,
         robust,
         nominal,
+        *stability,
     )
+
+
+def _stability(statics, held, indices, actuator_model, feasible):
+    """The feasible grasps' stability, the slice's stable mask and their slice indices."""
+    if actuator_model is None:
+        return None, None, None
+    rows = np.flatnonzero(held)
+    stability = grasp_stability(
+        statics.rows(rows), actuator_models(actuator_model, statics.actuation)
+    )
+    stable = np.zeros(len(feasible), dtype=bool)
+    stable[indices[rows]] = stability.stable
+    return stability, stable, indices[rows]
 
 
 def _slice_grasps(

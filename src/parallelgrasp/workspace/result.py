@@ -15,6 +15,7 @@ from ..statics import (
     RobustFeasibility,
     StaticsResult,
 )
+from ..stiffness import GraspStability
 from .grasps import Grasps
 from .slices import WorkspaceSlice
 
@@ -37,6 +38,10 @@ class WorkspaceResult:
         robust: with a load box, which grasps hold every load of it (rows follow
             ``grasps.indices``); None for the nominal load only.
         nominal_feasible: ``(N,)`` feasible under the nominal load (``feasible`` without a box).
+        stability: with actuator models, the stiffness and stability of the feasible grasps
+            (rows follow ``stable_indices``); None when not asked.
+        stable: ``(N,)`` feasible and stable (all False without ``stability``).
+        stable_indices: ``(S,)`` slice indices of the rows of ``stability``.
     """
 
     slice: WorkspaceSlice
@@ -53,6 +58,19 @@ class WorkspaceResult:
     seconds: float
     robust: RobustFeasibility | None = None
     nominal_feasible: np.ndarray | None = None
+    stability: GraspStability | None = None
+    stable: np.ndarray | None = None
+    stable_indices: np.ndarray | None = None
+
+    @property
+    def stable_count(self) -> int:
+        """Poses feasible and stable (0 without a stability question)."""
+        return 0 if self.stable is None else int(self.stable.sum())
+
+    @property
+    def stable_percent(self) -> float:
+        """Stable and feasible / kinematic x 100."""
+        return 100.0 * self.stable_count / self.kinematic_count if self.kinematic_count else 0.0
 
     @property
     def load_box(self) -> LoadBox | None:
@@ -125,7 +143,17 @@ class WorkspaceResult:
             },
             "parameters": self.parameters(),
             "seconds": self.seconds,
-        } | self._box_summary()
+        } | self._box_summary() | self._stability_summary()
+
+    def _stability_summary(self) -> dict[str, object]:
+        if self.stability is None:
+            return {}
+        return {
+            "actuator_model": list(self.stability.actuator_model),
+            "length_scale": self.stability.length_scale,
+            "stable_count": self.stable_count,
+            "stable_percent": self.stable_percent,
+        }
 
     def _box_summary(self) -> dict[str, object]:
         if self.robust is None:

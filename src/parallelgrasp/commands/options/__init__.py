@@ -7,7 +7,8 @@ options into the API's values; :mod:`parallelgrasp.cli` only assembles the comma
 - :mod:`.schema`: the JSON keys of the concepts every command shares;
 - :mod:`.model`: the hand and the pose;
 - :mod:`.statics`: actuation, contact, torque limits, springs, load, load box, method;
-- :mod:`.slices`: the workspace slice.
+- :mod:`.slices`: the workspace slice;
+- :mod:`.stiffness`: the actuator models and the eigenvalues' length scale.
 """
 
 from .common import MAX_MAGNITUDE, ROTATION_TOLERANCE, finite_float, format_matrix, print_json
@@ -37,14 +38,21 @@ from .statics import (
     statics_options,
     torque_limit_from_args,
 )
+from .stiffness import (
+    actuator_models_from_args,
+    add_actuator_model_arguments,
+    length_scale_from_args,
+)
 
 __all__ = [
     "DESIGN_FLAGS",
     "MAX_MAGNITUDE",
     "ROTATION_TOLERANCE",
-    "SLICE_OPTIONS",
     "SHARED_KEYS",
+    "SLICE_OPTIONS",
     "SPRING_JOINTS",
+    "actuator_models_from_args",
+    "add_actuator_model_arguments",
     "add_contact_arguments",
     "add_load_arguments",
     "add_model_arguments",
@@ -57,6 +65,7 @@ __all__ = [
     "finite_float",
     "format_matrix",
     "hand_from_args",
+    "length_scale_from_args",
     "load_box_from_args",
     "load_from_args",
     "method_from_args",
