@@ -42,6 +42,7 @@ from .sections import (
     workspace_tables,
     write_figures,
 )
+from .stability import stability_section
 
 
 def render_markdown(results: dict) -> str:
@@ -180,9 +181,9 @@ def reproduce(
     return results
 
 
-# grasps 4, exploration runs, actuation 4, soft contact 2 + figure, Figs. 5-8, the synthesis
-# sweeps and their heat map (the robustness section adds its own)
-STEPS = 12 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
+# grasps 4, exploration runs, actuation 4, stability 2 + figure, soft contact 2 + figure,
+# Figs. 5-8, the synthesis sweeps and their heat map (the robustness section adds its own)
+STEPS = 15 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
 SYNTHESIS_DATA = ".synthesis"  # the sweeps' stores, in the staging folder: not published
 
 
@@ -194,6 +195,7 @@ def _compute(
     summaries, rows, maps = workspace_tables(hand, resolution, progress)
     exploration = exploration_section(hand, resolution, quick, progress)
     comparison = actuation_comparison(hand, actuation_grid, progress)
+    stability = stability_section(hand, actuation_grid, exploration["rows"], progress, staging)
     soft = soft_contact_section(hand, actuation_grid, progress, staging)
     robust = robust_section(hand, quick, progress, staging)
     literature = literature_section(
@@ -215,6 +217,7 @@ def _compute(
         "figures": progress.step("Figs. 5-8", lambda: write_figures(maps, staging)),
         "exploration": exploration["rows"],
         "soft_contact": soft["rows"],
+        "stability": stability["rows"],
         "robustness": robust["rows"],
         "synthesis_literature": {
             "rows": literature["rows"],
@@ -222,7 +225,7 @@ def _compute(
             "finger_length": literature["finger_length"],
             "figure": literature["figure"],
         },
-        "sections": [exploration, comparison, soft, robust, _section(literature)],
+        "sections": [exploration, comparison, stability, soft, robust, _section(literature)],
     }
 
 
