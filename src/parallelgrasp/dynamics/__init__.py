@@ -1,4 +1,4 @@
-"""Dynamics of a grasp: its inertia through the closed loop, (simulations to come)."""
+"""Dynamics of a grasp: its inertia through the closed loop, and simulations of the loop."""
 
 from .inertia import (
     ChainIndices,
@@ -8,12 +8,20 @@ from .inertia import (
     object_inertia,
     reflected_inertia,
 )
+from .signals import growth_rate, measured_frequency
+from .simulation import Trajectory, close_loop, displaced_pose, simulate
 
 __all__ = [
     "ChainIndices",
+    "Trajectory",
     "chain_indices",
+    "close_loop",
+    "displaced_pose",
     "grasp_configuration",
+    "growth_rate",
     "loop_map",
+    "measured_frequency",
     "object_inertia",
     "reflected_inertia",
+    "simulate",
 ]
