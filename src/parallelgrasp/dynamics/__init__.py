@@ -1,5 +1,6 @@
 """Dynamics of a grasp: its inertia through the closed loop, and simulations of the loop."""
 
+from .check import ModeCheck, check_modes
 from .inertia import (
     ChainIndices,
     chain_indices,
@@ -8,16 +9,21 @@ from .inertia import (
     object_inertia,
     reflected_inertia,
 )
+from .modes import GraspModes, grasp_modes
 from .signals import growth_rate, measured_frequency
 from .simulation import Trajectory, close_loop, displaced_pose, simulate
 
 __all__ = [
     "ChainIndices",
+    "GraspModes",
+    "ModeCheck",
     "Trajectory",
     "chain_indices",
+    "check_modes",
     "close_loop",
     "displaced_pose",
     "grasp_configuration",
+    "grasp_modes",
     "growth_rate",
     "loop_map",
     "measured_frequency",
