@@ -200,3 +200,23 @@ def test_every_actuator_held_makes_the_paper_s_hand_rigid():
     stability = grasp_stability(solved(hand, (0.0, 0.0, 1.15, 0, 0, 0)), [PositionHeld()] * 6)
     assert stability.free_dof[0] == 0 and stability.stable[0]
     assert np.isnan(stability.eigenvalues[0]).all()
+
+
+def test_the_trifinger_home_grasp_under_each_actuator_model():
+    hand = HANDS["trifinger"]()
+    nominal = solved(hand, tuple(home_pose(hand)))
+    force = grasp_stability(nominal, [ForceSource()] * 9)
+    assert not force.stable[0] and force.eigenvalues[0, 0] < 0
+    held = grasp_stability(nominal, [PositionHeld()] * 9)
+    assert held.free_dof[0] == 0 and held.stable[0]
+    elastic = grasp_stability(nominal, [SeriesElastic(10.0)] * 9)
+    assert elastic.stable[0] and elastic.eigenvalues[0, 0] > 0
+
+
+@pytest.mark.parametrize("name", ["allegro", "g1"])
+def test_hands_whose_fingers_do_not_follow_a_point_uniquely_are_refused(name):
+    from parallelgrasp.errors import InvalidInput
+
+    hand = load_hand(name)
+    with pytest.raises(InvalidInput, match="the stiffness needs three joints a finger"):
+        grasp_stiffness(solved(hand, tuple(home_pose(hand))))
