@@ -81,6 +81,7 @@ def test_every_method_option_offers_the_kinematics_vocabulary():
     }
     assert offering == {
         "statics",
+        "stiffness",
         "workspace",
         "explore",
         "indices",
