@@ -28,10 +28,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from parallelgrasp.cli import main
 from parallelgrasp.files import owned_prefix, remove_leftovers
 from parallelgrasp.model import generate_urdf
+
+from .builders import paper_sidecar
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 HOME = ["--pose", "0", "0", "1.15", "0", "0", "0"]
@@ -147,6 +150,89 @@ REFUSALS: dict[str, list[tuple[list[str], str]]] = {
     ],
 }
 
+FROM_TO = ["--from", *"0 0 1.15 0 0 0".split(), "--to", *"0 0.05 1.15 0 0 0".split()]
+REFUSALS.update({
+    "tracebacks: text that is not UTF-8, nesting, bad integers": [
+        (["info", "--model", "{latin1_yaml}"], r"latin1.yaml: not a text file \(byte \d+ is"),
+        (["info", "--model", "{latin1_toml}"], r"latin1.toml: not a text file"),
+        (["info", "--model", "{binary_part_yaml}"], r"key urdf\[0\]: .*bin.urdf: not a text"),
+        (["statics", "--model", "{binary_part_yaml}", *HOME], r"key urdf\[0\]: .*not a text"),
+        (["manipulate", "--actuator-path", "{latin1_csv}"], r"latin1.csv: not a text file"),
+        (["info", "--model", "{deep_yaml}"], r"nested more than 32 levels deep \(line 1\)"),
+        (["info", "--model", "{deep_yaml_tables}"], r"nested more than 32 levels"),
+        (["info", "--model", "{deep_toml}"], r"nested more than 32 levels"),
+        (["info", "--model", "{deep_toml_tables}"], r"nested more than 32 levels"),
+        (["info", "--model", "{huge_yaml}"], r"larger than 1,000,000 bytes"),
+        (["manipulate", *FROM_TO, "--planner", "sampling", "--seed", "-1"], "--seed: need an"),
+        (["manipulate", *FROM_TO, "--seed", "1e3"], "--seed: expected an integer"),
+        (["manipulate", *FROM_TO, "--samples", "0"], "--samples: need an integer >= 1"),
+        (["manipulate", *FROM_TO, "--steps", "-5"], "--steps: need an integer >= 1"),
+        (["manipulate", *FROM_TO, "--max-step", "0"], "--max-step: need a positive"),
+    ],
+    "work without an estimate": [
+        (["manipulate", *FROM_TO, "--steps", "100000000"], r"--steps: .* needs about .* GB"),
+        (["manipulate", *FROM_TO, "--max-step", "1e-300"], r"--max-step: .*5e\+298 steps\) needs"),
+        (["manipulate", *FROM_TO, "--max-step", "1e-9"], r"--max-step: .* needs about"),
+        (["manipulate", *FROM_TO, "--samples", "900000000"], r"--samples: .* needs about"),
+        (["manipulate", *FROM_TO, "--map", "position", "--map-resolution", "5000"],
+         r"--map-resolution: .* needs about"),
+        (["quality", *HOME, "--cone-edges", "2000"], r"--cone-edges: 2000 edges on 3 contacts"),
+        (["quality", *HOME, "--cone-edges", "19"], r"8,000 points, more than 6,561"),
+        (["quality", *HOME, "--cone-edges", str(10**7)], r"--cone-edges: at most 1,000,000"),
+        (["info", "--model", "{alias_bomb_yaml}"], r"more than 100,000 values \(YAML aliases"),
+        (["info", "--model", "{alias_wide_yaml}"], r"more than 100,000 values"),
+        (["info", "--model", "{alias_loop_yaml}"], r"alias refers to a table or list holding"),
+    ],
+    "wrong messages: sidecar names": [
+        (["info", "--model", "{joint_twice_yaml}"],
+         r"fingers\[0\].joints: joint 'finger1_joint1' listed twice"),
+        (["info", "--model", "{joint_shared_yaml}"],
+         r"fingers\[1\].joints: joint 'finger1_joint1' listed in fingers\[0\] too"),
+        (["info", "--model", "{palm_joint_yaml}"],
+         r"palm.link: no link named 'finger1_joint1' .*is a joint; name a link"),
+        (["info", "--model", "{palm_missing_yaml}"], r"palm.link: no link named 'nolink' in"),
+    ],
+    "files: outputs over inputs": [
+        (["manipulate", "--actuator-path", "{good_csv}", "--out", "{good_csv}"],
+         r"--out: .*good.csv is the --actuator-path input"),
+        (["manipulate", "--actuator-path", "{good_csv}", "--out", "{tmp}/../{tmp_name}/good.csv"],
+         r"is the --actuator-path input"),
+        (["manipulate", "--actuator-path", "{good_csv}", "--out", "{linked_csv}"],
+         r"linked.csv is the --actuator-path input"),
+        (["model", "--model", "{good_yaml}", "-o", "{good_yaml}"], r"-o/--output: .* --model"),
+        (["workspace", "orientation", "--model", "{two_stiffness_urdf}", "--save",
+          "{two_stiffness_urdf}"], r"--save: .* is the --model input"),
+        (["manipulate", *FROM_TO, "--figure", "{tmp}/a.png", "--screenshot", "{tmp}/a.png"],
+         r"--screenshot: .*a.png is also the --figure output"),
+    ],
+    "numbers accepted that should not be": [
+        (["manipulate", "--from", "0", "0", "1e200", "0", "0", "0", "--to", *HOME[1:]],
+         r"--from: 1e200 is too large"),
+        (["manipulate", *FROM_TO[:7], "--to", "0", "0", "1.15", "0", "0", "1e200"],
+         r"--to: 1e200 is too large"),
+        (["forward", "--actuators", "1e308", "0", "0", "0", "0", "0"], r"--actuators: 1e308 is"),
+        (["forward", "--actuators", "1_0", "0", "0", "0", "0", "0"], r"invalid float value: '1_0'"),
+        (["quality", *HOME, "--mu", "1e60"], r"--mu: 1e60 is not a friction coefficient"),
+        (["statics", *HOME, "--mu", "1000"], r"--mu: 1000 is not a friction coefficient"),
+        (["quality", *HOME, "--torque-scale", "1e-300"], r"--torque-scale: 1e-300 is more than"),
+        (["quality", *HOME, "--torque-scale", "1e9"], r"--torque-scale: 1e\+09 is more than"),
+        (["quality", *HOME, "--torque-scale", "-1"], r"--torque-scale: need a positive"),
+        (["statics", *HOME, "--K2", "1_0"], r"--K2: invalid float value: '1_0'"),
+        (["statics", *HOME, "--torque-limit", "1_0"], r"--torque-limit: expected a number"),
+        (["manipulate", *FROM_TO, "--map-resolution", "5"], "--map-resolution: applies with"),
+        (["info", "--model", "{duplicate_key_yaml}"], r"key name given twice \(lines \d+ and"),
+        (["info", "--model", "{duplicate_nested_yaml}"], r"key link given twice"),
+        (["info", "--model", "{duplicate_key_toml}"], r"malformed TOML"),
+        (["manipulate", "--actuator-path", "{repeated_csv}"],
+         r"column 'finger1_base_motor_position' given twice \(columns 1 and 7\)"),
+        (["manipulate", "--actuator-path", "{both_names_csv}"], r"both '.*_position' and"),
+        (["manipulate", "--actuator-path", "{underscore_csv}"], r"line 2: expected a decimal"),
+        (["manipulate", "--actuator-path", "{unicode_digit_csv}"], r"line 2: expected a decimal"),
+        (["manipulate", "--actuator-path", "{extra_cells_csv}"], r"line 3: 7 cells, the header"),
+        (["manipulate", "--actuator-path", "{short_row_csv}"], r"line 2: 5 cells, the header"),
+    ],
+})  # fmt: skip
+
 # Answers (exit 0) to inputs of the same classes: what must hold of their output.
 ANSWERS: list[tuple[list[str], str]] = [
     (["statics", "--pose", "0.1", "0", "1.0", "0", "0.2", "0", *"--load 0 0 -1e-3 0 0 0".split()],
@@ -161,6 +247,8 @@ ANSWERS: list[tuple[list[str], str]] = [
     (["info", "--set", "proximal_length=0.4", "--set", "distal_length=0.3"],
      r"home grasp \(PX PY PZ YAW PITCH ROLL\) = \(0, 0, 1.15, 0, 0, 0\): out of reach"),
     (["info", "--model", "{zero_reduction_urdf}"], "singular actuation"),
+    (["info", "--model", "{good_yaml}"], "hand 'paper_by_sidecar'"),
+    (["quality", *HOME, "--torque-scale", "0.5", "--mu", "100"], "mu = 100"),
     (["screws", "--position", "0", "0", "1.1", "--rotation",
       *"0.7071068 -0.7071068 0 0.7071068 0.7071068 0 0 0 1".split()], "J\\^T"),
 ]  # fmt: skip
@@ -239,9 +327,89 @@ def _write_files(folder: Path) -> dict[str, str]:
     return {name: str(path) for name, path in files.items()}
 
 
+ACTUATORS = [f"finger{k}_{m}_motor" for k in (1, 2, 3) for m in ("base", "cable")]
+BOMB = ['a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]'] + [
+    f"{b}: &{b} [{', '.join([f'*{a}'] * 9)}]" for a, b in zip("abcdefgh", "bcdefghi", strict=True)
+]  # nine levels of nine: 387 million strings once expanded, 9 lines
+
+
+def _sidecar_files(folder: Path) -> dict[str, Path]:
+    """Sidecars of the paper's hand, each broken in one way."""
+    good = paper_sidecar()
+    fingers = good["fingers"]
+    text = yaml.safe_dump(good)
+    documents = {
+        "good_yaml": text,
+        "binary_part_yaml": yaml.safe_dump({**good, "urdf": "bin.urdf"}),
+        "joint_twice_yaml": yaml.safe_dump({**good, "fingers": [
+            {**fingers[0], "joints": ["finger1_joint1", "finger1_joint1", "finger1_joint3"]},
+            *fingers[1:]]}),
+        "joint_shared_yaml": yaml.safe_dump({**good, "fingers": [
+            fingers[0], {**fingers[1], "joints": ["finger1_joint1", *fingers[1]["joints"][1:]]},
+            fingers[2]]}),
+        "palm_joint_yaml": yaml.safe_dump({**good, "palm": {"link": "finger1_joint1"}}),
+        "palm_missing_yaml": yaml.safe_dump({**good, "palm": {"link": "nolink"}}),
+        "deep_yaml": "[" * 100_000 + "]" * 100_000,
+        "deep_yaml_tables": "".join(f"{'  ' * i}k{i}:\n" for i in range(40)) + "  " * 40 + "1\n",
+        "huge_yaml": text + "#" * 1_000_000 + "\n",
+        "alias_bomb_yaml": text + "description:\n" + "".join(f"  {line}\n" for line in BOMB),
+        "alias_wide_yaml": text + "description: [" + "0, " * 150_000 + "0]\n",
+        "alias_loop_yaml": text + "description: &loop [1, *loop]\n",
+        "duplicate_key_yaml": text + "name: another\n",
+        "duplicate_nested_yaml": text.replace("  link: palm\n", "  link: palm\n  link: base\n"),
+    }  # fmt: skip
+    paths = {}
+    for name, content in documents.items():
+        paths[name] = folder / f"{name.removesuffix('_yaml')}.yaml"
+        paths[name].write_text(content)
+    assert "link: base" in documents["duplicate_nested_yaml"]
+    toml = {
+        "deep_toml": "a = " + "[" * 100_000 + "]" * 100_000 + "\n",
+        "deep_toml_tables": "[" + ".".join(f"k{i}" for i in range(40)) + "]\nx = 1\n",
+        "duplicate_key_toml": 'name = "a"\nname = "b"\n',
+    }
+    for name, content in toml.items():
+        paths[name] = folder / f"{name.removesuffix('_toml')}.toml"
+        paths[name].write_text(content)
+    latin1 = text.replace("paper_by_sidecar", "paper_by_sidecar_\xe9").encode("latin-1")
+    for name, data in (("latin1_yaml", latin1), ("latin1_toml", b'name = "\xe9"\n')):
+        paths[name] = folder / f"latin1.{name[-4:]}"
+        paths[name].write_bytes(data)
+    return paths
+
+
+def _csv_files(folder: Path) -> dict[str, Path]:
+    """Actuator trajectories of the paper's hand, each broken in one way."""
+    header = [f"{a}_position" for a in ACTUATORS]
+    row = "0," * 5 + "0"
+    tables = {
+        "good_csv": [header, row.split(",")],
+        "repeated_csv": [[*header, header[0]], [*row.split(","), "1"]],
+        "both_names_csv": [[*header, ACTUATORS[0]], [*row.split(","), "1"]],
+        "underscore_csv": [header, ["1_0", *row.split(",")[1:]]],
+        "unicode_digit_csv": [header, ["\u0661", *row.split(",")[1:]]],
+        "extra_cells_csv": [header, row.split(","), [*row.split(","), "9"]],
+        "short_row_csv": [header, row.split(",")[1:]],
+    }
+    paths = {}
+    for name, rows in tables.items():
+        paths[name] = folder / f"{name.removesuffix('_csv')}.csv"
+        paths[name].write_text("".join(",".join(r) + "\n" for r in rows))
+    paths["latin1_csv"] = folder / "latin1.csv"
+    paths["latin1_csv"].write_bytes(",".join(header).encode() + b"\n\xe9,0,0,0,0,0\n")
+    paths["linked_csv"] = folder / "linked.csv"
+    os.link(paths["good_csv"], paths["linked_csv"])  # one file, two names
+    return paths
+
+
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
-    return _write_files(tmp_path_factory.mktemp("hostile"))
+    folder = tmp_path_factory.mktemp("hostile")
+    written = _write_files(folder)
+    written.update({k: str(v) for k, v in _sidecar_files(folder).items()})
+    written.update({k: str(v) for k, v in _csv_files(folder).items()})
+    written["tmp_name"] = folder.name
+    return written
 
 
 def _snapshot(folder: str) -> dict[str, str]:
@@ -354,6 +522,32 @@ def test_json_is_strict_and_percentages_are_shares(capfd, argv):
     assert shares or argv[0] in ("statics", "screws")
     for key, value in shares:
         assert 0.0 <= value <= 100.0, (key, value)
+
+
+def test_info_prints_nothing_of_a_hand_it_then_refuses(capfd, monkeypatch):
+    """The description is printed once the home grasp is known, never half of it."""
+    from parallelgrasp.commands import info
+    from parallelgrasp.errors import ModelError
+
+    def fail(hand):
+        print("home grasp ...")
+        raise ModelError(hand.source, "finger chains do not match Pinocchio")
+
+    monkeypatch.setattr(info, "_print_home_grasp", fail)
+    status = main(["info"])
+    out, err = capfd.readouterr()
+    assert_refused(status, out, err, "finger chains do not match")
+
+
+def test_numbers_are_decimal_and_nothing_else():
+    """The one number parser of flags and CSV cells: what float() accepts beyond decimals."""
+    from parallelgrasp.files import parse_float
+
+    for text in ("1", "-1.5e-3", ".5", "5.", "+2E+3", "inf", "-Infinity", "nan"):
+        assert parse_float(text) == float(text) or math.isnan(parse_float(text))
+    for text in ("1_0", "\u0661", " 1", "1 ", "0x10", "1e", "", "--1", "in f", "1,5"):
+        with pytest.raises(ValueError, match="not a number"):
+            parse_float(text)
 
 
 def test_version_comes_from_the_package_metadata():

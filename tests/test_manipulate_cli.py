@@ -83,7 +83,7 @@ def test_manipulate_without_a_path_names_the_region_and_exits_1(capfd):
         ),
         (["manipulate", "--from", *HOME, "--to", *GOAL, "--steps", "0"], "steps: need an integer"),
         (["manipulate", "--actuator-path", "{bad}"], "no column finger1_base_motor_position"),
-        (["manipulate", "--actuator-path", "{missing}"], "cannot read"),
+        (["manipulate", "--actuator-path", "{missing}"], "none.csv: file not found"),
     ],
 )
 def test_bad_input_is_one_line_and_status_2(capfd, tmp_path, argv, pattern):

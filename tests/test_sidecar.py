@@ -13,42 +13,9 @@ from parallelgrasp.model import default_model_path, load_hand
 from parallelgrasp.screws import screw_jacobian
 from parallelgrasp.workspace import home_pose
 
-from .builders import paper_hand
+from .builders import paper_hand, paper_sidecar
 
 PI = math.pi
-
-
-def paper_sidecar(**changes):
-    """The paper's hand described by a sidecar over its own xacro (which the sidecar ignores
-    beyond its kinematics and <transmission> elements)."""
-    fingers = [
-        {
-            "name": f"f{k}",
-            "joints": [f"finger{k}_joint{j}" for j in (1, 2, 3)],
-            "tip": f"finger{k}_tip",
-            "ik_lower": [-PI, 0.0, 0.0],
-            "ik_upper": [PI, PI, PI],
-            "ik_seed": [2 * PI * (k - 1) / 3, 0.8, 1.6],
-        }
-        for k in (1, 2, 3)
-    ]
-    contacts = [
-        [0.375 * math.cos(2 * PI * k / 3), 0.375 * math.sin(2 * PI * k / 3), 0.0] for k in range(3)
-    ]
-    document = {
-        "name": "paper_by_sidecar",
-        "urdf": str(default_model_path()),
-        "palm": {"link": "palm"},
-        "fingers": fingers,
-        "object": {"shape": "cylinder", "size": [0.75, 0.08], "mass": 0.0, "contacts": contacts},
-        "springs": [
-            {"joints": [f"finger{k}_joint2" for k in (1, 2, 3)], "stiffness": 0.5},
-            {"joints": [f"finger{k}_joint3" for k in (1, 2, 3)], "stiffness": 2.0},
-        ],
-        "home_pose": [0, 0, 1.15, 0, 0, 0],
-    }
-    document.update(changes)
-    return document
 
 
 def write(tmp_path, document, name="hand.yaml"):

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .commands import COMMANDS
+from .commands.options import check_outputs
 from .errors import ParallelGraspError
 
 DESCRIPTION = (
@@ -89,6 +90,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             # singular grasps named); numpy's own warnings would only repeat it over lines.
             warnings.simplefilter("ignore", RuntimeWarning)
             args = build_parser().parse_args(argv)
+            check_outputs(args)  # before any work: no command writes over what it reads
             return int(args.run(args) or 0)
     except ParallelGraspError as e:
         print(f"parallelgrasp: error: {_one_line(e)}", file=sys.stderr)

@@ -53,3 +53,12 @@ class UnreachablePose(ParallelGraspError):
         self.fingers = tuple(fingers)
         self.detail = detail
         super().__init__(f"pose outside the kinematic workspace: {detail}")
+
+
+class UnreadableFile(ParallelGraspError):
+    """A file that cannot be read as text: missing, a folder, not UTF-8, or too large."""
+
+    def __init__(self, path: str, detail: str) -> None:
+        self.path = path
+        self.detail = detail
+        super().__init__(f"{path}: {detail}")

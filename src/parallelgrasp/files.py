@@ -1,4 +1,8 @@
-"""Atomic file output: a temporary file in the target's folder, renamed when complete.
+"""Users' files: text read with its reason for refusal, numbers read strictly, atomic output.
+
+:func:`read_text` and :func:`parse_float` read what a user wrote (a model, a sidecar, a CSV, a
+flag's value) and say why it is refused. Output is written to a temporary file in the target's
+folder, renamed when complete.
 
 A process killed by SIGKILL cannot clean up after itself. Two things make sure nothing of it
 stays: long jobs hand their temporary paths to a small watcher process
@@ -23,6 +27,54 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
+
+from .errors import UnreadableFile
+
+# Decimal numbers as people and programs write them. Python's float() accepts more: "1_0" is
+# 10, Unicode digits, surrounding whitespace; none of them is meant in a CSV cell or a flag.
+_NUMBER = re.compile(
+    r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE
+)
+
+
+def parse_float(text: str) -> float:
+    """A number written in decimal (``-1.5e-3``, ``inf``, ``nan``), without ``float``'s extras.
+
+    Raises:
+        ValueError: anything else, an underscore (``1_0``) or a non-ASCII digit included.
+    """
+    if not isinstance(text, str) or not _NUMBER.fullmatch(text):
+        raise ValueError(f"not a number: {text!r}")
+    return float(text)
+
+
+def read_text(path: str | os.PathLike[str], max_bytes: int | None = None) -> str:
+    """The UTF-8 text of a file a user gave (a model, a sidecar, a CSV).
+
+    Args:
+        path: the file.
+        max_bytes: refuse a larger file (read no further than one byte past it).
+
+    Raises:
+        UnreadableFile: missing, a folder, unreadable, larger than ``max_bytes``, or not UTF-8
+            (naming the first byte that is not).
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as stream:
+            data = stream.read() if max_bytes is None else stream.read(max_bytes + 1)
+    except FileNotFoundError as e:
+        raise UnreadableFile(str(path), "file not found") from e
+    except IsADirectoryError as e:
+        raise UnreadableFile(str(path), "is a folder, not a file") from e
+    except OSError as e:
+        raise UnreadableFile(str(path), f"cannot read: {e.strerror or e}") from e
+    if max_bytes is not None and len(data) > max_bytes:
+        raise UnreadableFile(str(path), f"larger than {max_bytes:,} bytes; is it the right file?")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise UnreadableFile(str(path), f"not a text file (byte {e.start} is not UTF-8)") from e
 
 
 def _umask() -> int:

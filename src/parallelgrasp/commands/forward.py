@@ -12,6 +12,7 @@ from .options import (
     add_model_arguments,
     add_statics_arguments,
     design_from_args,
+    finite_float,
     hand_from_args,
     load_from_args,
     print_json,
@@ -33,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--actuators",
         nargs="+",
-        type=float,
+        type=finite_float,
         required=True,
         metavar="S",
         help="actuator coordinates s = T^T theta [rad], in the model's actuator order",
@@ -41,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--near",
         nargs=6,
-        type=float,
+        type=finite_float,
         metavar=("PX", "PY", "PZ", "YAW", "PITCH", "ROLL"),
         help="a pose near the solution; its grasp starts the solve (default: the home grasp)",
     )

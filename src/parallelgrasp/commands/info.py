@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 
 import numpy as np
 
@@ -57,10 +59,12 @@ def _describe_hand(hand) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print the summary."""
+    """Print the summary, once all of it is known (a model refused prints nothing of it)."""
     hand = hand_from_args(args)
-    _describe_hand(hand)
-    _print_home_grasp(hand)
+    with contextlib.redirect_stdout(io.StringIO()) as summary:
+        _describe_hand(hand)
+        _print_home_grasp(hand)
+    print(summary.getvalue(), end="")
     return 0
 
 

@@ -9,6 +9,7 @@ object goes and the first step at which the grasp fails.
 from __future__ import annotations
 
 import argparse
+import math
 import tempfile
 from pathlib import Path
 
@@ -21,15 +22,28 @@ from ..manipulation import (
     plan_on_map,
     plan_path,
     play_actuators,
+    pose_distance,
     read_actuator_csv,
     write_path_csv,
 )
 from ..manipulation.planner import DEFAULT_SAMPLES, DEFAULT_STEPS, describe_block
 from ..workspace import SLICES, make_slice, map_workspace
+from ..workspace.slices import DEFAULT_RESOLUTION
+from .budget import check_memory, map_bytes
 from .forward import conditions_from_args
-from .options import add_model_arguments, add_statics_arguments, hand_from_args, print_json
+from .options import (
+    add_model_arguments,
+    add_statics_arguments,
+    finite_float,
+    hand_from_args,
+    integer,
+    positive_float,
+    print_json,
+)
 
 POSE = ("PX", "PY", "PZ", "YAW", "PITCH", "ROLL")
+MAX_STEPS = 10**9  # the integers' own bound; the memory estimate is the real one
+BIG = "the memory estimate refuses far fewer"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,34 +54,35 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=__doc__.split("\n\n")[1].replace("\n", " "),
     )
     add_model_arguments(parser)
-    parser.add_argument("--from", dest="from_pose", nargs=6, type=float, metavar=POSE,
+    parser.add_argument("--from", dest="from_pose", nargs=6, type=finite_float, metavar=POSE,
                         help="start pose, palm frame [rad]")  # fmt: skip
-    parser.add_argument("--to", dest="to_pose", nargs=6, type=float, metavar=POSE,
+    parser.add_argument("--to", dest="to_pose", nargs=6, type=finite_float, metavar=POSE,
                         help="goal pose")  # fmt: skip
     parser.add_argument(
         "--actuator-path",
         metavar="FILE.csv",
         help="play these actuator coordinates (columns <actuator>_position) instead",
     )
-    parser.add_argument("--near", nargs=6, type=float, metavar=POSE,
+    parser.add_argument("--near", nargs=6, type=finite_float, metavar=POSE,
                         help="with --actuator-path: pose near step 0 (default: home)")  # fmt: skip
-    parser.add_argument("--steps", type=int, default=DEFAULT_STEPS,
+    parser.add_argument("--steps", type=integer(1, MAX_STEPS, BIG), default=DEFAULT_STEPS,
                         help=f"steps of the straight path (default {DEFAULT_STEPS})")  # fmt: skip
     parser.add_argument(
         "--max-step",
-        type=float,
+        type=positive_float,
         metavar="D",
         help="step bound |dp| + rho theta [model length] (default: the straight path's step)",
     )
     parser.add_argument("--planner", choices=PLANNERS, default="auto",
                         help="auto: straight, else the roadmap search")  # fmt: skip
-    parser.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
+    parser.add_argument("--samples", type=integer(1, MAX_STEPS, BIG), default=DEFAULT_SAMPLES,
                         help=f"poses the roadmap samples (default {DEFAULT_SAMPLES})")  # fmt: skip
-    parser.add_argument("--seed", type=int, default=0, help="the roadmap's random seed")
+    parser.add_argument("--seed", type=integer(0, 2**63 - 1), default=0,
+                        help="the roadmap's random seed (0 to 2^63 - 1)")  # fmt: skip
     parser.add_argument("--no-shortcut", dest="shortcut", action="store_false",
                         help="keep a searched path as found (no shortcutting)")  # fmt: skip
     parser.add_argument("--map", choices=SLICES, help="search this workspace map's graph")
-    parser.add_argument("--map-resolution", type=int, metavar="N",
+    parser.add_argument("--map-resolution", type=integer(2, 10**6), metavar="N",
                         help="samples per axis of the map (default: the slice's)")  # fmt: skip
     parser.add_argument("--out", metavar="FILE.csv", help="write the path, one row a step")
     parser.add_argument("--figure", metavar="FILE.png",
@@ -94,6 +109,48 @@ def _check_outputs(args: argparse.Namespace) -> None:
             raise InvalidInput(flag, f"cannot write {value}: its directory does not exist")
 
 
+def check_flags(args: argparse.Namespace) -> None:
+    """Refuse flags that would change nothing."""
+    if args.map_resolution is not None and args.map is None:
+        raise InvalidInput("--map-resolution", "applies with --map only")
+    if args.actuator_path is not None and args.map is not None:
+        raise InvalidInput("--map", "plans a path between --from and --to, not --actuator-path")
+
+
+def _grasp_bytes(hand, args: argparse.Namespace) -> int:
+    """Memory a grasp of the path needs (a map's pose: IK, screws and statics)."""
+    return map_bytes(args.actuation, args.contact or hand.contact_model)
+
+
+def check_work(hand, args: argparse.Namespace) -> None:
+    """Size the straight path and the roadmap against the memory before any work."""
+    per_grasp = _grasp_bytes(hand, args)
+    if args.actuator_path is not None or args.from_pose is None or args.to_pose is None:
+        return
+    if args.map is not None:
+        resolution = args.map_resolution or DEFAULT_RESOLUTION[args.map]
+        poses = resolution ** (2 if args.map == "orientation" else 3)
+        check_memory(
+            "--map-resolution",
+            f"the {args.map} map at {resolution} samples per axis ({poses:,} poses)",
+            poses * per_grasp,
+            "use a coarser --map-resolution",
+        )
+    steps, flag = args.steps, "--steps"
+    if args.max_step is not None:
+        length = float(pose_distance(hand, args.from_pose, args.to_pose)[0])
+        steps, flag = math.ceil(length / args.max_step), "--max-step"
+        count = f"{steps:,}" if steps < 10**12 else f"{steps:.3g}"
+        what = f"the straight path in steps of at most {args.max_step:g} ({count} steps)"
+    else:
+        what = f"the straight path in {steps:,} steps"
+    check_memory(flag, what, (steps + 1) * per_grasp, f"use a larger {flag}" if flag ==
+                 "--max-step" else "use fewer --steps")  # fmt: skip
+    if args.planner != "straight" and args.map is None:
+        check_memory("--samples", f"a roadmap of {args.samples:,} samples",
+                     args.samples * per_grasp, "use fewer --samples")  # fmt: skip
+
+
 def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
     """The path the flags ask for."""
     conditions = conditions_from_args(hand, args)
@@ -102,6 +159,9 @@ def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
             raise InvalidInput("--actuator-path", "give either --actuator-path or --from/--to")
         names = conditions.for_hand(hand).actuators(hand).names
         targets = read_actuator_csv(args.actuator_path, names)
+        check_memory("--actuator-path", f"a trajectory of {len(targets):,} steps",
+                     len(targets) * _grasp_bytes(hand, args),
+                     "play a shorter trajectory")  # fmt: skip
         return play_actuators(hand, targets, args.near, conditions)
     if args.from_pose is None or args.to_pose is None:
         raise InvalidInput("--from", "need --from and --to poses (or --actuator-path FILE.csv)")
@@ -217,7 +277,9 @@ def _write_outputs(hand, path: ManipulationPath, args: argparse.Namespace) -> No
 def run(args: argparse.Namespace) -> int:
     """Plan or play, print, write what was asked; exit status 1 when the goal is not reached."""
     _check_outputs(args)
+    check_flags(args)
     hand = hand_from_args(args)
+    check_work(hand, args)
     path = compute_path(hand, args)
     if args.json:
         print_json(path_json(hand, path))

@@ -4,30 +4,46 @@ from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
 from ..errors import InvalidInput
-from ..quality import DEFAULT_CONE_EDGES, grasp_quality
+from ..quality import DEFAULT_CONE_EDGES, default_torque_scale, grasp_quality
 from .options import (
     add_model_arguments,
     add_pose_arguments,
+    friction_coefficient,
     hand_from_args,
+    integer,
     pose_from_args,
+    positive_float,
     print_json,
 )
 from .screws import solve_pose
+
+# Epsilon L-infinity is the hull of up to (m + 1)^n points (m edges, n contacts), whose cost
+# qhull does not let one predict closely: the default 8 edges take about 1 s on three
+# contacts (729 points) and 30 s on four (6,561), 16 edges on three (4,913) 26 s. Past the
+# default on four contacts the work is refused before it starts.
+MAX_MINKOWSKI_POINTS = 9**4
+MAX_CONE_EDGES = 10**6  # the integer's own bound; the product above is the real one
+# The torque scale divides the moments: a factor past this from the grasp's own size (the
+# largest distance from the object centre to a contact) leaves the forces or the moments
+# below round-off in the wrench hull, and epsilon then measures nothing.
+TORQUE_SCALE_FACTOR = 1e6
 
 
 def add_quality_arguments(parser: argparse.ArgumentParser) -> None:
     """``--cone-edges`` and ``--torque-scale``."""
     parser.add_argument(
         "--cone-edges",
-        type=int,
+        type=integer(3, MAX_CONE_EDGES),
         default=DEFAULT_CONE_EDGES,
         metavar="M",
         help=f"edges of each linearised friction cone (default {DEFAULT_CONE_EDGES})",
     )
     parser.add_argument(
         "--torque-scale",
-        type=float,
+        type=positive_float,
         metavar="L",
         help="characteristic length dividing the moments (default: the largest distance from "
         "the object centre to a contact)",
@@ -44,7 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_model_arguments(parser)
     add_pose_arguments(parser)
-    parser.add_argument("--mu", type=float, help="friction coefficient (default: the model's)")
+    parser.add_argument(
+        "--mu", type=friction_coefficient, help="friction coefficient (default: the model's)"
+    )
     add_quality_arguments(parser)
     parser.add_argument(
         "--joint-limits", choices=("model", "ignore"), default="model",
@@ -54,11 +72,39 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
+def check_work(edges: int, contacts: int) -> None:
+    """Refuse cones whose L-infinity hull has more than :data:`MAX_MINKOWSKI_POINTS` points."""
+    points = (edges + 1) ** contacts
+    if points > MAX_MINKOWSKI_POINTS:
+        raise InvalidInput(
+            "--cone-edges",
+            f"{edges} edges on {contacts} contacts make epsilon L-infinity a hull of up to "
+            f"{points:,} points, more than {MAX_MINKOWSKI_POINTS:,} (8 edges on 4 contacts, "
+            "about 30 s); use fewer edges",
+        )
+
+
+def check_torque_scale(scale: float | None, contact_points: np.ndarray, centre) -> None:
+    """Refuse a torque scale more than :data:`TORQUE_SCALE_FACTOR` from the grasp's size."""
+    if scale is None:
+        return
+    size = float(default_torque_scale(contact_points, centre)[0])
+    if not (size / TORQUE_SCALE_FACTOR <= scale <= size * TORQUE_SCALE_FACTOR):
+        raise InvalidInput(
+            "--torque-scale",
+            f"{scale:g} is more than {TORQUE_SCALE_FACTOR:g} times from the grasp's size "
+            f"{size:.4g} (the largest centre-to-contact distance): the moments or the forces "
+            "would vanish in round-off",
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Compute and print."""
     hand = hand_from_args(args)
+    check_work(args.cone_edges, hand.finger_count)
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
+    check_torque_scale(args.torque_scale, ik.contact_points, position)
     friction = hand.friction if args.mu is None else args.mu
     try:
         quality = grasp_quality(

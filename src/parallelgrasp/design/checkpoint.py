@@ -33,12 +33,51 @@ class ResumeMismatch(ParallelGraspError):
 
     def __init__(self, path: str, field: str, saved: object, current: object) -> None:
         self.path = path
-        self.field = field
-        self.saved = saved
-        self.current = current
+        self.field, self.saved, self.current = first_difference(field, saved, current)
         super().__init__(
-            f"resume file {path} is from a different run: {field} is {saved} there, {current} here"
+            f"resume file {path} is from a different run: {self.field} is {self.saved} there, "
+            f"{self.current} here"
         )
+
+
+def first_difference(field: str, saved: object, current: object) -> tuple[str, str, str]:
+    """Where two identity values first differ (``grid.K2``, ``grid.r``), both shown briefly.
+
+    Tables are followed key by key and lists of one length index by index, so that a long
+    value cut short in the message still shows what differs; lists of two lengths say so.
+    Strings are shown as they are (callers may pass text already formatted).
+    """
+    while True:
+        if isinstance(saved, dict) and isinstance(current, dict):
+            keys = sorted(set(saved) | set(current), key=str)
+            differing = [k for k in keys if saved.get(k, _ABSENT) != current.get(k, _ABSENT)]
+            if not differing:
+                break
+            key = differing[0]
+            if key not in saved or key not in current:
+                return f"{field}.{key}", _brief(saved.get(key, _ABSENT)), _brief(
+                    current.get(key, _ABSENT)
+                )
+            field, saved, current = f"{field}.{key}", saved[key], current[key]
+        elif isinstance(saved, list) and isinstance(current, list) and saved != current:
+            if len(saved) != len(current):
+                return field, f"{len(saved)} values {_brief(saved)}", (
+                    f"{len(current)} values {_brief(current)}"
+                )
+            index = next(i for i, (a, b) in enumerate(zip(saved, current, strict=True)) if a != b)
+            field, saved, current = f"{field}[{index}]", saved[index], current[index]
+        else:
+            break
+    return field, _brief(saved), _brief(current)
+
+
+_ABSENT = object()
+
+
+def _brief(value: object) -> str:
+    if value is _ABSENT:
+        return "absent"
+    return value if isinstance(value, str) else _show(value)
 
 
 def digest(*arrays: object) -> str:
@@ -131,7 +170,7 @@ def read_checkpoint(path: str | os.PathLike[str], identity: dict[str, object]) -
     saved = {**ADDED_FIELDS, **saved}
     for field, value in identity.items():
         if field not in saved or saved[field] != value:
-            raise ResumeMismatch(name, field, _show(saved.get(field)), _show(value))
+            raise ResumeMismatch(name, field, saved.get(field, _ABSENT), value)
     grid = identity.get("grid", saved.get("grid"))
     shape = tuple(len(values) for values in grid.values()) if isinstance(grid, dict) else None
     done = _array(contents, "done", name, shape[-1:] if shape else None)

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InvalidInput
-from ..files import atomic_write
+from ..errors import InvalidInput, UnreadableFile
+from ..files import atomic_write, parse_float, read_text
 from ..model import HandModel
 from .evaluate import ManipulationPath
 
@@ -80,42 +80,43 @@ def write_path_csv(hand: HandModel, path: ManipulationPath, target: str | os.Pat
         raise InvalidInput("--out", f"cannot write {target}: {e.strerror}") from e
 
 
+MAX_CSV_BYTES = 64_000_000  # a million steps of a few actuators; larger is not a trajectory
+
+
 def read_actuator_csv(source: str | os.PathLike[str], names: tuple[str, ...]) -> np.ndarray:
     """``(K, a)`` actuator coordinates of a CSV file with a ``<name>_position`` column each.
 
-    A column named just ``<name>`` is accepted too.
+    A column named just ``<name>`` is accepted too (not both). Numbers are decimal
+    (:func:`parallelgrasp.files.parse_float`: ``1_0`` is refused, not read as 10).
 
     Raises:
-        InvalidInput: a missing file or column, a row that is not numbers, no rows.
+        InvalidInput: a missing, unreadable or non-UTF-8 file; a column missing or named twice;
+            a row with more or fewer cells than the header, or a cell that is not a number; no
+            rows; NaN or infinite values.
     """
     path = Path(source)
     label = "--actuator-path"
     try:
-        text = path.read_text()
-    except OSError as e:
-        raise InvalidInput(label, f"cannot read {path}: {e.strerror}") from e
+        text = read_text(path, MAX_CSV_BYTES)
+    except UnreadableFile as e:
+        raise InvalidInput(label, str(e)) from e
     rows = list(csv.reader(io.StringIO(text)))
     if not rows:
         raise InvalidInput(label, f"{path} is empty")
-    header = [cell.strip() for cell in rows[0]]
-    columns = []
-    for name in names:
-        for candidate in (f"{name}{POSITION_SUFFIX}", name):
-            if candidate in header:
-                columns.append(header.index(candidate))
-                break
-        else:
-            expected = ", ".join(f"{n}{POSITION_SUFFIX}" for n in names)
-            raise InvalidInput(label, f"{path}: no column {name}{POSITION_SUFFIX}; need {expected}")
+    columns = _actuator_columns(path, [cell.strip() for cell in rows[0]], names)
     values = []
     for number, row in enumerate(rows[1:], start=2):
         if not any(cell.strip() for cell in row):
             continue
-        try:
-            values.append([float(row[c]) for c in columns])
-        except (ValueError, IndexError) as e:
+        if len(row) != len(rows[0]):
             raise InvalidInput(
-                label, f"{path} line {number}: expected a number in every actuator column"
+                label, f"{path} line {number}: {len(row)} cells, the header has {len(rows[0])}"
+            )
+        try:
+            values.append([parse_float(row[c].strip()) for c in columns])
+        except ValueError as e:
+            raise InvalidInput(
+                label, f"{path} line {number}: expected a decimal number in every actuator column"
             ) from e
     if not values:
         raise InvalidInput(label, f"{path} has no rows of actuator coordinates")
@@ -123,3 +124,24 @@ def read_actuator_csv(source: str | os.PathLike[str], names: tuple[str, ...]) ->
     if not np.all(np.isfinite(array)):
         raise InvalidInput(label, f"{path}: contains NaN or infinite values")
     return array
+
+
+def _actuator_columns(path: Path, header: list[str], names: tuple[str, ...]) -> list[int]:
+    """The column of each actuator; a name given twice in the header is refused."""
+    label = "--actuator-path"
+    for i, cell in enumerate(header):
+        if cell and header.index(cell) != i:
+            raise InvalidInput(
+                label, f"{path}: column {cell!r} given twice (columns {header.index(cell) + 1} "
+                f"and {i + 1})"
+            )  # fmt: skip
+    columns = []
+    for name in names:
+        found = [c for c in (f"{name}{POSITION_SUFFIX}", name) if c in header]
+        if not found:
+            expected = ", ".join(f"{n}{POSITION_SUFFIX}" for n in names)
+            raise InvalidInput(label, f"{path}: no column {name}{POSITION_SUFFIX}; need {expected}")
+        if len(found) > 1:
+            raise InvalidInput(label, f"{path}: both {found[0]!r} and {found[1]!r}; give one")
+        columns.append(header.index(found[0]))
+    return columns

@@ -17,7 +17,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import ModelError
+from ..errors import ModelError, UnreadableFile
+from ..files import read_text
 from ..xacro_model import generate_urdf
 from .build import build_hand, build_pinocchio_model
 from .extension import HandDeclaration, Transmission, read_transmissions
@@ -52,7 +53,10 @@ def _part_root(part: Part, source: str, key: str) -> ET.Element:
     if part.path.name.endswith(".xacro"):
         text = generate_urdf(part.path, part.args)
     else:
-        text = part.path.read_text()
+        try:
+            text = read_text(part.path)
+        except UnreadableFile as e:
+            raise ModelError(source, f"key {key}: {e}") from e
     try:
         root = ET.fromstring(text)
     except ET.ParseError as e:
@@ -145,11 +149,13 @@ def _palm_placement(robot: ET.Element, sidecar: Sidecar):
     import pinocchio as pin
 
     model = build_pinocchio_model(ET.tostring(robot, encoding="unicode"), sidecar.source)
-    if not model.existFrame(sidecar.palm_link):
+    if not model.existFrame(sidecar.palm_link, pin.FrameType.BODY):
+        kind = _frame_kind(model, sidecar.palm_link)
         raise ModelError(
             sidecar.source, f"key palm.link: no link named {sidecar.palm_link!r} in the URDF"
-        )
-    frame = model.frames[model.getFrameId(sidecar.palm_link)]
+            + (f" ({sidecar.palm_link!r} is {kind}; name a link)" if kind else "")
+        )  # fmt: skip
+    frame = model.frames[model.getFrameId(sidecar.palm_link, pin.FrameType.BODY)]
     if frame.parentJoint != 0:
         raise ModelError(
             sidecar.source, f"key palm.link: {sidecar.palm_link!r} moves with joint "
@@ -158,7 +164,18 @@ def _palm_placement(robot: ET.Element, sidecar: Sidecar):
     data = model.createData()
     pin.framesForwardKinematics(model, data, pin.neutral(model))
     offset = pin.SE3(pin.rpy.rpyToMatrix(*sidecar.palm_rpy), np.array(sidecar.palm_xyz))
-    return data.oMf[model.getFrameId(sidecar.palm_link)] * offset
+    return data.oMf[model.getFrameId(sidecar.palm_link, pin.FrameType.BODY)] * offset
+
+
+def _frame_kind(model, name: str) -> str:
+    """What a name that is not a link is in the URDF ("a joint", "a fixed joint"), or ""."""
+    import pinocchio as pin
+
+    kinds = {pin.FrameType.JOINT: "a joint", pin.FrameType.FIXED_JOINT: "a fixed joint"}
+    for frame in model.frames:
+        if frame.name == name and frame.type in kinds:
+            return kinds[frame.type]
+    return ""
 
 
 def _inertia(obj: ObjectSpec) -> tuple[float, float, float]:
@@ -256,6 +273,7 @@ def grasp_urdf(sidecar: Sidecar) -> str:
 def _fingers(sidecar: Sidecar, model) -> tuple[Finger, ...]:
     """The fingers, with the joint limits as the default assembly-mode box."""
     fingers = []
+    _check_joints_once(sidecar)
     for k, spec in enumerate(sidecar.fingers):
         for joint in spec.joints:
             if not model.existJointName(joint):
@@ -274,6 +292,21 @@ def _fingers(sidecar: Sidecar, model) -> tuple[Finger, ...]:
                    seed, tuple(lower), tuple(upper))
         )  # fmt: skip
     return tuple(fingers)
+
+
+def _check_joints_once(sidecar: Sidecar) -> None:
+    """A joint belongs to one finger and is listed once there."""
+    owner: dict[str, int] = {}
+    for k, spec in enumerate(sidecar.fingers):
+        for joint in spec.joints:
+            if joint in owner:
+                first = owner[joint]
+                where = "twice" if first == k else f"in fingers[{first}] too"
+                raise ModelError(
+                    sidecar.source, f"key fingers[{k}].joints: joint {joint!r} listed {where}; "
+                    "a joint belongs to one finger, once"
+                )  # fmt: skip
+            owner[joint] = k
 
 
 def _transmissions(sidecar: Sidecar, urdf: str, joints: set[str]) -> tuple[Transmission, ...]:

@@ -12,7 +12,8 @@ import os
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..errors import ModelError
+from ..errors import ModelError, UnreadableFile
+from ..files import read_text
 from ..xacro_model import default_model_path, generate_urdf, parameter_text
 from .assemble import load_sidecar
 from .build import build_hand, build_pinocchio_model
@@ -88,11 +89,9 @@ def load_hand(
 def _read_text(path: Path) -> str:
     """The UTF-8 text of a model file, or a :class:`ModelError` saying why not."""
     try:
-        return path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise ModelError(str(path), f"not a text file (byte {e.start} is not UTF-8)") from e
-    except OSError as e:
-        raise ModelError(str(path), f"cannot read: {e.strerror or e}") from e
+        return read_text(path)
+    except UnreadableFile as e:
+        raise ModelError(str(path), e.detail) from e
 
 
 def load_with_yourdfpy(urdf: str):

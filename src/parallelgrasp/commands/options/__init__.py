@@ -6,10 +6,21 @@ options into the API's values; :mod:`parallelgrasp.cli` only assembles the comma
 - :mod:`.common`: numbers on the command line, JSON and matrix output;
 - :mod:`.model`: the hand and the pose;
 - :mod:`.statics`: actuation, contact, torque limits, springs, load, load box, method;
-- :mod:`.slices`: the workspace slice.
+- :mod:`.slices`: the workspace slice;
+- :mod:`.paths`: no output file is an input or another output.
 """
 
-from .common import MAX_MAGNITUDE, ROTATION_TOLERANCE, finite_float, format_matrix, print_json
+from .common import (
+    MAX_FRICTION,
+    MAX_MAGNITUDE,
+    ROTATION_TOLERANCE,
+    finite_float,
+    format_matrix,
+    friction_coefficient,
+    integer,
+    positive_float,
+    print_json,
+)
 from .model import (
     add_model_arguments,
     add_pose_arguments,
@@ -18,6 +29,7 @@ from .model import (
     pose_from_args,
     typed_rotation,
 )
+from .paths import check_outputs, same_file
 from .slices import SLICE_OPTIONS, add_slice_arguments, slice_from_args, slice_options_from_args
 from .statics import (
     DESIGN_FLAGS,
@@ -38,6 +50,7 @@ from .statics import (
 
 __all__ = [
     "DESIGN_FLAGS",
+    "MAX_FRICTION",
     "MAX_MAGNITUDE",
     "ROTATION_TOLERANCE",
     "SLICE_OPTIONS",
@@ -49,18 +62,23 @@ __all__ = [
     "add_slice_arguments",
     "add_solver_arguments",
     "add_statics_arguments",
+    "check_outputs",
     "design_from_args",
     "design_overrides_from_args",
     "finite_float",
     "format_matrix",
+    "friction_coefficient",
     "hand_from_args",
+    "integer",
     "load_box_from_args",
     "load_from_args",
     "method_from_args",
     "model_load",
     "parse_settings",
     "pose_from_args",
+    "positive_float",
     "print_json",
+    "same_file",
     "slice_from_args",
     "slice_options_from_args",
     "statics_options",

@@ -5,16 +5,22 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from collections.abc import Sequence
+import re
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ...files import parse_float
 from ...jsonio import jsonable
 
 # The largest magnitude a number on the command line may have: the statics square and multiply
 # values (norms, cone tests, Jacobian products), and float64 overflows past about 1e308, so
 # anything beyond 1e100 would end as inf or NaN in the answer; no hand needs it.
 MAX_MAGNITUDE = 1e100
+# The largest friction coefficient: real contacts have mu below about 2. As mu grows the cone's
+# edges n + mu t lose the normal force n in round-off (the quality measures read 0 past about
+# 1e16, the statics' cone tests flip), so a value far above any contact's is refused.
+MAX_FRICTION = 100.0
 # |R^T R - I| accepted for a typed rotation matrix: entries given to 7 significant digits
 # (0.7071068) are orthonormal to about 1e-7; the matrix is then projected onto the nearest
 # rotation before use.
@@ -31,7 +37,7 @@ def finite_float(text: str) -> float:
     (``torque limit: need a positive number``, ``--pose: contains NaN or infinite values``).
     """
     try:
-        value = float(text)
+        value = parse_float(text.strip())
     except ValueError:
         raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
     if math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
@@ -39,6 +45,50 @@ def finite_float(text: str) -> float:
             f"{text} is too large: magnitudes above {MAX_MAGNITUDE:g} overflow the statics"
         )
     return value
+
+
+def positive_float(text: str) -> float:
+    """An argparse ``type``: a finite number above 0 (and below :data:`MAX_MAGNITUDE`)."""
+    value = finite_float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"need a positive finite number, got {text!r}")
+    return value
+
+
+def friction_coefficient(text: str) -> float:
+    """An argparse ``type``: a friction coefficient, at most :data:`MAX_FRICTION`."""
+    value = finite_float(text)
+    if math.isfinite(value) and value > MAX_FRICTION:
+        raise argparse.ArgumentTypeError(
+            f"{text} is not a friction coefficient: contacts have mu below about 2, and past "
+            f"{MAX_FRICTION:g} the cones' edges lose the normal force in round-off"
+        )
+    return value
+
+
+def integer(minimum: int, maximum: int, why: str = "") -> Callable[[str], int]:
+    """An argparse ``type``: a decimal integer in ``[minimum, maximum]``.
+
+    Args:
+        minimum: the smallest value accepted.
+        maximum: the largest; ``why`` says what it bounds (shown when it is passed).
+        why: the reason for the maximum, e.g. ``"the roadmap's samples are held in memory"``.
+    """
+
+    def parse(text: str) -> int:
+        stripped = text.strip()
+        if not re.fullmatch(r"[+-]?[0-9]+", stripped):
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+        value = int(stripped)
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"need an integer >= {minimum:,}, got {value:,}")
+        if value > maximum:
+            reason = f" ({why})" if why else ""
+            raise argparse.ArgumentTypeError(f"at most {maximum:,}{reason}, got {value:,}")
+        return value
+
+    parse.__name__ = "integer"  # argparse names the type in its own messages
+    return parse
 
 
 def print_json(value: object) -> None:

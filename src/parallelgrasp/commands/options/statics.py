@@ -7,10 +7,11 @@ import argparse
 import numpy as np
 
 from ...errors import InvalidInput
+from ...files import parse_float
 from ...kinematics import METHODS, resolve_method
 from ...model import HandModel
 from ...statics import CONTACT_MODELS, LOAD_POINTS, Design, Load, LoadBox, hand_design
-from .common import finite_float
+from .common import finite_float, friction_coefficient
 
 
 def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,7 +30,7 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
         "one), repeatable; a name the model has not is refused",
     )
     group.add_argument("--ratio", type=finite_float, help="cable transmission ratio r = r3 / r2")
-    group.add_argument("--mu", type=finite_float, help="friction coefficient")
+    group.add_argument("--mu", type=friction_coefficient, help="friction coefficient")
     add_load_arguments(parser)
     parser.add_argument(
         "--actuation",
@@ -73,7 +74,7 @@ def _torque_limit(text: str) -> float | tuple[float, ...] | str:
         return "none"
     parts = [part.strip() for part in text.split(",")]
     try:
-        [float(part) for part in parts]
+        [parse_float(part) for part in parts]
     except ValueError as e:
         raise argparse.ArgumentTypeError(
             f"expected a number, numbers separated by commas, or none, got {text!r}"
@@ -158,7 +159,7 @@ def add_load_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--load-box",
         nargs=6,
-        type=float,
+        type=finite_float,
         metavar=("HFX", "HFY", "HFZ", "HMX", "HMY", "HMZ"),
         help="half-widths of a box of loads around --load (in its --load-point reading): "
         "feasible means feasible for every load of the box (default: the load alone)",

@@ -7,11 +7,12 @@ knows Pinocchio: :mod:`parallelgrasp.model.assemble` checks the names against th
 model.
 
 ``spec`` (the data types) and ``reader`` (the parsed document, typed access) <- ``read``
-(:func:`read_sidecar`, every key checked).
+(:func:`read_sidecar`, every key checked); ``document`` parses the file
+(:func:`parse_document`, bounded).
 """
 
+from .document import parse_document
 from .read import FINGER_KEYS, TOP_KEYS, check_contact, read_sidecar
-from .reader import parse_document
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,

@@ -13,7 +13,8 @@ from pathlib import Path
 
 from ..extension import Spring, Transmission
 from ..packages import resolve_uri
-from .reader import Reader, parse_document
+from .document import parse_document
+from .reader import Reader
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,

@@ -1,13 +1,13 @@
 """Typed access to a sidecar document: a YAML or TOML file parsed, and its values checked.
 
-Every failure names the file, the key and what was expected.
+Every failure names the file, the key and what was expected; the file is parsed by
+:mod:`.document`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from pathlib import Path
 
 from ...errors import ModelError
 
@@ -80,38 +80,3 @@ class Reader:
         if not isinstance(value, (list, tuple)) or not value:
             raise self.fail(key, "a non-empty list", value)
         return list(value)
-
-
-def parse_document(path: Path) -> Mapping[str, object]:
-    """The sidecar's top-level table, from YAML (``.yaml``/``.yml``) or TOML (``.toml``).
-
-    Raises:
-        ModelError: a missing file, or text that does not parse (with the parser's reason).
-    """
-    source = str(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError as e:
-        raise ModelError(source, "file not found") from e
-    except OSError as e:
-        raise ModelError(source, f"cannot read: {e.strerror}") from e
-    if path.suffix == ".toml":
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # Python 3.10
-            import tomli as tomllib
-        try:
-            document = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise ModelError(source, f"malformed TOML: {e}") from e
-    else:
-        import yaml
-
-        try:
-            document = yaml.safe_load(text)
-        except yaml.YAMLError as e:
-            reason = " ".join(str(e).split())
-            raise ModelError(source, f"malformed YAML: {reason}") from e
-    if not isinstance(document, Mapping):
-        raise ModelError(source, "expected a table of keys at the top level")
-    return document
