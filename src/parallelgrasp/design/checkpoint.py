@@ -55,14 +55,18 @@ def first_difference(field: str, saved: object, current: object) -> tuple[str, s
                 break
             key = differing[0]
             if key not in saved or key not in current:
-                return f"{field}.{key}", _brief(saved.get(key, _ABSENT)), _brief(
-                    current.get(key, _ABSENT)
+                return (
+                    f"{field}.{key}",
+                    _brief(saved.get(key, _ABSENT)),
+                    _brief(current.get(key, _ABSENT)),
                 )
             field, saved, current = f"{field}.{key}", saved[key], current[key]
         elif isinstance(saved, list) and isinstance(current, list) and saved != current:
             if len(saved) != len(current):
-                return field, f"{len(saved)} values {_brief(saved)}", (
-                    f"{len(current)} values {_brief(current)}"
+                return (
+                    field,
+                    f"{len(saved)} values {_brief(saved)}",
+                    (f"{len(current)} values {_brief(current)}"),
                 )
             index = next(i for i, (a, b) in enumerate(zip(saved, current, strict=True)) if a != b)
             field, saved, current = f"{field}[{index}]", saved[index], current[index]
