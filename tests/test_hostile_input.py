@@ -13,6 +13,7 @@ added to its list as they are found.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import hashlib
 import json
 import math
@@ -233,6 +234,60 @@ REFUSALS.update({
     ],
 })  # fmt: skip
 
+SWEEP = ["synthesize", "--vary", "palm_diameter=1.8:2.2:2", "--resolution", "5", "--workers", "0"]
+REFUSALS.update({
+    "a corrupt synthesize store": [
+        ([*SWEEP, "--out", "{store_zarr_json_garbage}", "--resume"],
+         r"--resume: .*synthesis.zarr is damaged \(JSONDecodeError"),
+        ([*SWEEP, "--out", "{store_status_removed}", "--resume"], r"damaged \(KeyError: 'status'"),
+        ([*SWEEP, "--out", "{store_chunk_garbled}", "--resume"], r"is damaged \(RuntimeError"),
+        ([*SWEEP, "--out", "{store_chunk_empty}", "--resume"], r"is damaged"),
+        ([*SWEEP, "--out", "{store_count_chunk_garbled}", "--resume"], r"is damaged"),
+        ([*SWEEP, "--out", "{store_identity_not_json}", "--resume"], r"is damaged \(JSONDecode"),
+        ([*SWEEP, "--out", "{store_identity_a_list}", "--resume"], r"identity is not a JSON obj"),
+        ([*SWEEP, "--out", "{store_status_metadata}", "--resume"], r"is damaged"),
+        ([*SWEEP, "--out", "{store_status_values}", "--resume"], r"status holds values other"),
+        ([*SWEEP, "--out", "{store_invalid_json}", "--resume"], r"invalid.json is damaged"),
+        ([*SWEEP, "--out", "{store_no_zarr_json}", "--resume"],
+         r"--resume: cannot resume: .* is not a sweep store \(it has no zarr.json\)"),
+        ([*SWEEP, "--out", "{store_no_zarr_json}"],
+         r"--out: cannot write: .* is not a sweep store \(it has no zarr.json\)"),
+        ([*SWEEP, "--out", "{store_good}"], r"already holds synthesis.zarr: add --resume"),
+        ([*SWEEP, "--out", "{tmp}/none", "--resume"], r"nothing to resume: .* does not exist"),
+        ([*SWEEP, "--out", "{store_other_sweep}", "--resume"],
+         r"different run: varied parameters.palm_diameter is 3 values .* there, 2 values"),
+    ],
+    "synthesize: work, folders and numbers": [
+        ([*SWEEP[:-2], "--workers", "1000", "--out", "{tmp}/s"], r"--workers: at most \d+ \(4 a"),
+        ([*SWEEP, "--out", "{tmp}/s", "--scheduler", "tcp://127.0.0.1:99999"],
+         r"--scheduler: port 99999 of tcp://127.0.0.1:99999 is not from 1 to 65535"),
+        ([*SWEEP[:-2], "--out", "{tmp}/s", "--scheduler", "tcp://127.0.0.1"], r"expected tcp://HOST"),
+        ([*SWEEP[:-2], "--out", "{tmp}/s", "--scheduler", "tcp://127.0.0.1:1"],
+         r"cannot reach a Dask scheduler at tcp://127.0.0.1:1: Connection refused"),
+        (["synthesize", "--vary", "palm_diameter=1.6:3.2:1000000000", "--out", "{tmp}/s"],
+         r"--vary: N = 1,000,000,000 .* at most 1,000,000"),
+        (["synthesize", "--vary", "palm_diameter=1:1e200:2", "--out", "{tmp}/s"],
+         r"--vary: invalid value 1e\+200 for palm_diameter: magnitudes above"),
+        (["synthesize", "--vary", "palm_diameter=2:2:3", "--out", "{tmp}/s"],
+         r"--vary: 3 values from 2 to 2 are not distinct"),
+        (["synthesize", "--vary", "palm_diameter=1:1.0000000000000002:3", "--out", "{tmp}/s"],
+         r"not distinct"),
+        (["synthesize", "--vary", "palm_diameter=1_0:2:2", "--out", "{tmp}/s"], "--vary: expect"),
+        (["synthesize", "--vary", "palm_diameter=1:2:1_0", "--out", "{tmp}/s"], "--vary: expect"),
+        ([*SWEEP, "--out", "{tmp}/s", "--steps", "r=3"], r"--steps: applies with --search springs"),
+        ([*SWEEP, "--out", "{tmp}/s", "--ranges", "r=1:2"], r"--ranges: applies with --search"),
+        ([*SWEEP, "--out", "{tmp}/s", "--sample-stride", "2"], r"--sample-stride: applies with"),
+        ([*SWEEP, "--out", "{tmp}/s", "--sample", "whole"], r"--sample: applies with"),
+        ([*SWEEP, "--out", "{tmp}/s", "--ratio", "2", "--actuation", "full"], "--ratio: --actu"),
+        ([*SWEEP, "--out", "{user_folder}"], r"holds feasible_palm_diameter.png, invalid.json, "
+         r"summary.json, which the sweep would overwrite"),
+        ([*SWEEP, "--out", "{binary_urdf}"], r"--out: .*bin.urdf is a file, not a folder"),
+        (["statics", "--model", "trifinger", "--pose", *"0 0 0.2505 0 0 0".split(), "--ratio", "2"],
+         r"--ratio: hand 'trifinger' has no cable coupling joints"),
+        (["statics", *HOME, "--ratio", "2", "--actuation", "full"], r"--ratio: --actuation full"),
+    ],
+})  # fmt: skip
+
 # Answers (exit 0) to inputs of the same classes: what must hold of their output.
 ANSWERS: list[tuple[list[str], str]] = [
     (["statics", "--pose", "0.1", "0", "1.0", "0", "0.2", "0", *"--load 0 0 -1e-3 0 0 0".split()],
@@ -402,10 +457,59 @@ def _csv_files(folder: Path) -> dict[str, Path]:
     return paths
 
 
+def _damage(store: Path, name: str) -> None:
+    """Break one thing of a copied synthesize store (``store`` is its synthesis.zarr)."""
+    meta = json.loads((store / "zarr.json").read_text())
+    actions = {
+        "zarr_json_garbage": lambda: (store / "zarr.json").write_text("garbage{"),
+        "no_zarr_json": lambda: (store / "zarr.json").unlink(),
+        "status_removed": lambda: shutil.rmtree(store / "status"),
+        "chunk_garbled": lambda: (store / "status/c/0").write_bytes(b"\x00\x01garbage"),
+        "chunk_empty": lambda: (store / "status/c/0").write_bytes(b""),
+        "count_chunk_garbled": lambda: (store / "kinematic_count/c/0").write_bytes(b"\x01" * 9),
+        "identity_not_json": lambda: (store / "zarr.json").write_text(json.dumps(
+            {**meta, "attributes": {**meta["attributes"], "identity": "{not json"}})),
+        "identity_a_list": lambda: (store / "zarr.json").write_text(json.dumps(
+            {**meta, "attributes": {**meta["attributes"], "identity": "[1, 2]"}})),
+        "status_metadata": lambda: (store / "status/zarr.json").write_text("[]"),
+        "invalid_json": lambda: (store.parent / "invalid.json").write_text("{broken"),
+    }  # fmt: skip
+    if name == "status_values":
+        import zarr
+
+        zarr.open_group(str(store), mode="r+")["status"][0] = 7
+        return
+    actions[name]()
+
+
+def _store_files(folder: Path) -> dict[str, Path]:
+    """A small synthesize store, copies of it broken in one way each, and a user's folder."""
+    good = folder / "store_good"
+    assert main([*SWEEP, "--out", str(good), "--json"]) == 0
+    other = folder / "store_other_sweep"
+    assert main(["synthesize", "--vary", "palm_diameter=1.8:2.2:3", "--resolution", "5",
+                 "--workers", "0", "--out", str(other), "--json"]) == 0  # fmt: skip
+    paths = {"store_good": good, "store_other_sweep": other}
+    for name in ("zarr_json_garbage", "no_zarr_json", "status_removed", "chunk_garbled",
+                 "chunk_empty", "count_chunk_garbled", "identity_not_json", "identity_a_list",
+                 "status_metadata", "status_values", "invalid_json"):  # fmt: skip
+        copy = folder / f"store_{name}"
+        shutil.copytree(good, copy)
+        _damage(copy / "synthesis.zarr", name)
+        paths[f"store_{name}"] = copy
+    user = folder / "user_folder"
+    user.mkdir()
+    for name in ("summary.json", "invalid.json", "feasible_palm_diameter.png", "notes.txt"):
+        (user / name).write_text("the user's own file")
+    paths["user_folder"] = user
+    return paths
+
+
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     folder = tmp_path_factory.mktemp("hostile")
     written = _write_files(folder)
+    written.update({k: str(v) for k, v in _store_files(folder).items()})
     written.update({k: str(v) for k, v in _sidecar_files(folder).items()})
     written.update({k: str(v) for k, v in _csv_files(folder).items()})
     written["tmp_name"] = folder.name
@@ -686,3 +790,125 @@ def test_memory_refusal_names_the_estimate_and_the_limit(capfd):
     assert estimate > limit
     # 2000^3 poses at the stated 5 kiB a pose; three significant digits in the message
     assert math.isclose(estimate, 2000**3 * 5 * 1024, rel_tol=5e-3)
+
+
+# ---------------------------------------------------------------------------------------------
+# schedulers that are not: refused in bounded time, naming the address
+
+
+@pytest.fixture
+def fake_scheduler():
+    """A TCP server on 127.0.0.1 that answers like ``kind`` ("silent" or "http")."""
+    import socket
+    import threading
+
+    servers = []
+
+    def start(kind: str) -> str:
+        server = socket.create_server(("127.0.0.1", 0))
+        servers.append(server)
+
+        def serve() -> None:
+            with contextlib.suppress(OSError):
+                while True:
+                    connection, _ = server.accept()
+                    servers.append(connection)
+                    if kind == "http":
+                        connection.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n")
+
+        threading.Thread(target=serve, daemon=True).start()
+        return f"tcp://127.0.0.1:{server.getsockname()[1]}"
+
+    yield start
+    for item in servers:
+        item.close()
+
+
+@pytest.mark.parametrize(
+    ("kind", "pattern"),
+    [
+        ("silent", r"tcp://127.0.0.1:\d+ did not answer within 0.5 s: not a Dask scheduler"),
+        ("http", r"tcp://127.0.0.1:\d+ answered 'HTTP/1.1'\.\.\., not as a Dask scheduler"),
+    ],
+)
+def test_a_server_that_is_no_scheduler_is_refused_in_bounded_time(
+    capfd, tmp_path, monkeypatch, fake_scheduler, kind, pattern
+):
+    from parallelgrasp.synthesis import cluster
+
+    monkeypatch.setattr(cluster, "PROBE_SECONDS", 0.5)
+    address = fake_scheduler(kind)
+    started = time.monotonic()
+    status = main([*SWEEP[:-2], "--out", str(tmp_path / "s"), "--scheduler", address])
+    seconds = time.monotonic() - started
+    out, err = capfd.readouterr()
+    assert_refused(status, out, err, pattern)
+    assert seconds < 10, seconds  # the probe's 0.5 s and the checks; never Dask's 20 s wait
+    assert not (tmp_path / "s").exists()  # nothing partial: no folder, no store
+
+
+# ---------------------------------------------------------------------------------------------
+# a killed synthesize: its LocalCluster's workers end with it
+
+
+def _descendants(pid: int) -> set[int]:
+    children: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            with contextlib.suppress(OSError, ValueError, IndexError):
+                parent = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+                children.setdefault(parent, []).append(int(entry.name))
+    found, todo = set(), [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            if child not in found:
+                found.add(child)
+                todo.append(child)
+    return found
+
+
+def _running(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _is_worker(pid: int) -> bool:
+    with contextlib.suppress(OSError):
+        return b"multiprocessing.spawn" in Path(f"/proc/{pid}/cmdline").read_bytes()
+    return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="Linux /proc")
+def test_killed_synthesize_leaves_no_worker_running(tmp_path):
+    """SIGKILL while the workers start: every worker process ends within seconds."""
+    argv = ["synthesize", "--vary", "palm_diameter=1.8:2.2:4", "--resolution", "5"]
+    argv += ["--workers", "2", "--out", "out"]
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "parallelgrasp", *argv], cwd=tmp_path, env=env,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    workers: set[int] = set()
+    deadline = time.monotonic() + 120
+    try:
+        while process.poll() is None and time.monotonic() < deadline and not workers:
+            workers = {p for p in _descendants(process.pid) if _is_worker(p)}
+            time.sleep(0.005)
+        assert workers, "no worker process was seen starting"
+        time.sleep(0.3)  # the workers are importing now (about a second): Dask cannot see yet
+        process.send_signal(signal.SIGKILL)
+        process.wait(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == -signal.SIGKILL
+    deadline = time.monotonic() + 1.0  # a worker importing Dask takes longer than this
+    while any(_running(p) for p in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    left = [p for p in workers if _running(p)]
+    for pid in left:  # do not leave them behind for the next test either
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGKILL)
+    assert left == [], "workers outlived their parent"

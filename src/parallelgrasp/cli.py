@@ -8,6 +8,7 @@ turns the toolkit's errors into one line on stderr.
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 import warnings
@@ -16,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .commands import COMMANDS
-from .commands.options import check_outputs
+from .commands.options import check_outputs, finite_float, integer
 from .errors import ParallelGraspError
 
 DESCRIPTION = (
@@ -69,11 +70,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     for module in COMMANDS:
         module.register(sub)
-    for command in sub.choices.values():  # no text option takes "" (it would be ignored)
+    for command in sub.choices.values():
         for action in command._actions:
             if action.option_strings and action.type is None and action.nargs is None:
                 if isinstance(action, (argparse._StoreAction, argparse._AppendAction)):
-                    action.type = _non_empty
+                    action.type = _non_empty  # no text option takes "" (it would be ignored)
+            # numbers are decimal everywhere: int() and float() also take "1_0" for 10
+            if action.type is int:
+                action.type = integer(-math.inf, math.inf)  # their own checks say the range
+            elif action.type is float:
+                action.type = finite_float
     return parser
 
 

@@ -131,18 +131,22 @@ def remove_leftovers(folder: str | os.PathLike[str], prefix: str, suffix: str = 
     return removed
 
 
-# The watcher: reads ["+", path] / ["-", path] lines until its stdin closes, which happens when
-# this process ends, normally or killed; it then removes the paths still registered.
+# The watcher: reads ["+", path] / ["-", path] lines (and ["k+", mark] / ["k-", mark] of
+# lifeline.py) until its stdin closes, which happens when this process ends, normally or
+# killed; it then removes the paths still registered and SIGKILLs every process whose initial
+# environment holds a mark still registered (/proc/<pid>/environ: what the process inherited,
+# whatever it did since).
 _WATCHER = """
 import json, os, shutil, signal, sys
 signal.signal(signal.SIGINT, signal.SIG_IGN)
-paths = set()
+paths, marks = set(), set()
 for line in sys.stdin:
     try:
-        op, path = json.loads(line)
+        op, value = json.loads(line)
     except ValueError:
         continue
-    (paths.add if op == "+" else paths.discard)(path)
+    group = marks if op.startswith("k") else paths
+    (group.add if op.endswith("+") else group.discard)(value)
 for path in paths:
     if os.path.isdir(path) and not os.path.islink(path):
         shutil.rmtree(path, ignore_errors=True)
@@ -150,6 +154,16 @@ for path in paths:
         try:
             os.unlink(path)
         except OSError:
+            pass
+marks = {mark.encode() for mark in marks}
+for _ in range(3 if marks else 0):  # again: a process may have started one as it died
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/environ", "rb") as stream:
+                found = set(stream.read().split(b"\\0")) & marks
+            if found and int(pid) != os.getpid():
+                os.kill(int(pid), signal.SIGKILL)
+        except (OSError, ValueError):
             pass
 """
 _watcher: subprocess.Popen | None = None
@@ -186,6 +200,17 @@ def _stop_watcher() -> None:
             _watcher.stdin.close()
         with contextlib.suppress(subprocess.TimeoutExpired):
             _watcher.wait(timeout=2.0)
+
+
+def watch(op: str, value: str) -> None:
+    """Tell the watcher something to undo when this process ends (see :func:`make_temporary`).
+
+    Args:
+        op: ``"+"``/``"-"`` a path to remove, ``"k+"``/``"k-"`` a process mark
+            (:mod:`parallelgrasp.lifeline`).
+        value: the absolute path, or the mark (``NAME=VALUE`` as in ``/proc/<pid>/environ``).
+    """
+    _tell_watcher(op, value)
 
 
 def make_temporary(

@@ -10,20 +10,28 @@ import sys
 from pathlib import Path
 
 from ..design import design_space, parse_ranges, parse_steps
+from ..design.kernel import worker_count
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
-from ..errors import InvalidInput
+from ..errors import InvalidInput, InvalidParameter
 from ..files import atomic_write
 from ..jsonio import jsonable
 from ..model import load_hand
 from ..synthesis import SEARCHES, Settings, make_sweep, parse_vary, synthesize
+from ..synthesis.cluster import check_address
 from ..synthesis.figures import write_heat_maps
+from ..synthesis.store import check_folder
 from ..synthesis.summary import sweep_summary
+from ..synthesis.sweep import Varied
 from ..workspace import PAPER_Z
+from .budget import check_memory
 from .options import (
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
+    check_parameter_number,
+    check_ratio,
     design_overrides_from_args,
+    integer,
     load_from_args,
     parse_settings,
     print_json,
@@ -32,6 +40,10 @@ from .options import (
 )
 
 SUMMARY_NAME = "summary.json"
+MAX_WORKERS_PER_CPU = 4  # more processes than that only share the same cores
+# A worker process with the toolkit, numba's loops and Pinocchio loaded, at work on a geometry
+# (its resident size measured about 300 MB on the paper's hand; rounded up).
+WORKER_BYTES = 500 * 1024**2
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -59,18 +71,19 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--steps", metavar="K2=13,K3=13,delta2=7,delta3=7,r=30", help="values per parameter"
     )
     search.add_argument("--ranges", metavar="K2=0:3,...", help="LO:HI per parameter")
-    search.add_argument("--sample", choices=SAMPLES, default="whole")
-    search.add_argument("--sample-stride", type=int, default=DEFAULT_STRIDE, metavar="S")
+    search.add_argument("--sample", choices=SAMPLES, help="the search's sample (default whole)")
+    search.add_argument("--sample-stride", type=integer(1, 10**6), metavar="S",
+                        help=f"the sample's stride (default {DEFAULT_STRIDE})")  # fmt: skip
     cluster = parser.add_argument_group("where the work runs")
     cluster.add_argument(
         "--scheduler", metavar="ADDRESS", help="an existing Dask cluster, tcp://host:8786"
     )
     cluster.add_argument(
         "--workers",
-        type=int,
+        type=integer(0, MAX_WORKERS_PER_CPU * worker_count(), f"{MAX_WORKERS_PER_CPU} a CPU"),
         metavar="N",
-        help="LocalCluster worker processes, one thread each (default: one per CPU); "
-        "0: in this process, without Dask",
+        help="LocalCluster worker processes, one thread each (default: one per CPU; never "
+        "more than there are geometries); 0: in this process, without Dask",
     )
     parser.add_argument("--out", metavar="DIR", required=True, help="output folder")
     parser.add_argument("--resume", action="store_true", help="continue the sweep in DIR")
@@ -87,6 +100,7 @@ def settings_from_args(args: argparse.Namespace, sweep) -> Settings:
     first = next((i for i in sweep.indices() if sweep.invalid_reason(i) is None), None)
     # the model's defaults (its declared load, contact and torque limit) from a valid geometry
     hand = None if first is None else load_hand(sweep.model, sweep.parameters_at(first))
+    check_ratio(hand, args)
     if args.search == "springs" and (args.steps or args.ranges) and hand is not None:
         space = design_space(hand)
         steps = tuple(parse_steps(args.steps, space).items()) if args.steps else None
@@ -107,8 +121,8 @@ def settings_from_args(args: argparse.Namespace, sweep) -> Settings:
         search=args.search,
         steps=steps,
         ranges=ranges,
-        sample=args.sample,
-        stride=args.sample_stride,
+        sample=args.sample or "whole",
+        stride=DEFAULT_STRIDE if args.sample_stride is None else args.sample_stride,
         **statics_options(args, hand),
     )
 
@@ -165,11 +179,42 @@ def _write_summary(summary: dict, folder: Path) -> Path:
         raise InvalidInput("--out", f"cannot write {folder / SUMMARY_NAME}: {e.strerror}") from e
 
 
+def check_args(args: argparse.Namespace) -> list[Varied]:
+    """The cheap checks, before the model is read: the folder, the flags, the grid's size.
+
+    Returns:
+        The varied parameters.
+    """
+    check_folder(Path(args.out), args.resume, (SUMMARY_NAME,))
+    if args.search != "springs":
+        for flag, value in (
+            ("--steps", args.steps),
+            ("--ranges", args.ranges),
+            ("--sample", args.sample),
+            ("--sample-stride", args.sample_stride),
+        ):
+            if value is not None:
+                raise InvalidInput(flag, "applies with --search springs only")  # fmt: skip
+    if args.scheduler is not None:
+        check_address(args.scheduler)
+    varied = [parse_vary(v) for v in args.vary]
+    for v in varied:
+        try:
+            check_parameter_number(v.name, max(abs(v.values[0]), abs(v.values[-1])))
+        except InvalidParameter as e:
+            raise InvalidInput("--vary", str(e)) from e
+    if args.workers:
+        check_memory(
+            "--workers", f"{args.workers} worker processes", args.workers * WORKER_BYTES,
+            "use fewer --workers",
+        )  # fmt: skip
+    return varied
+
+
 def run(args: argparse.Namespace) -> int:
     """Sweep, store, draw and print."""
-    sweep = make_sweep(
-        args.model, parse_settings(args.settings), [parse_vary(v) for v in args.vary]
-    )
+    varied = check_args(args)
+    sweep = make_sweep(args.model, parse_settings(args.settings), varied)
     settings = settings_from_args(args, sweep)
     folder = Path(args.out)
     result = synthesize(

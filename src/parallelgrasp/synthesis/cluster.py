@@ -24,8 +24,13 @@ from dataclasses import dataclass
 
 from ..design.kernel import worker_count
 from ..errors import InvalidInput
+from ..lifeline import lifeline
 
 CONNECT_TIMEOUT = "20s"
+# A Dask scheduler speaks first: on a new connection it sends its handshake, a frame whose
+# 8-byte length prefix is a few hundred bytes. Anything else within this time is no scheduler.
+PROBE_SECONDS = 5.0
+HANDSHAKE_MAX_BYTES = 1 << 20
 # None removes the variable from what the nannies set before spawning a worker
 KEEP_MALLOC_TRIM = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
 
@@ -46,6 +51,73 @@ class ClusterInfo:
     threads: int
     dashboard: str
     local: bool
+
+
+def check_address(address: str) -> tuple[str, int] | None:
+    """The host and port of ``tcp://host:port`` (or ``host:port``), checked without a network.
+
+    Returns:
+        ``(host, port)`` for TCP, None for another protocol (``tls://``, ``ucx://``: given to
+        Dask as they are).
+
+    Raises:
+        InvalidInput: no host, or a port that is not an integer from 1 to 65535.
+    """
+    scheme, sep, rest = address.partition("://")
+    if not sep:
+        scheme, rest = "tcp", address
+    if scheme != "tcp":
+        return None
+    host, colon, port = rest.rpartition(":")
+    host = host.strip("[]")
+    if not colon or not host or not port.isascii() or not port.isdigit():
+        raise InvalidInput("--scheduler", f"expected tcp://HOST:PORT, got {address!r}")
+    if not 1 <= int(port) <= 65535:
+        raise InvalidInput("--scheduler", f"port {port} of {address} is not from 1 to 65535")
+    return host, int(port)
+
+
+def probe_scheduler(address: str, seconds: float | None = None) -> None:
+    """Connect to ``address`` and read the first bytes a Dask scheduler sends, within a time.
+
+    Raises:
+        InvalidInput: naming the address: nothing listens, it does not answer within
+            ``seconds`` (default :data:`PROBE_SECONDS`), it closes the connection, or what it
+            sends is not a Dask handshake
+            (an HTTP server's reply, say).
+    """
+    import socket
+
+    seconds = PROBE_SECONDS if seconds is None else seconds
+    where = check_address(address)
+    if where is None:
+        return
+    try:
+        with socket.create_connection(where, timeout=seconds) as connection:
+            connection.settimeout(seconds)
+            head = b""
+            while len(head) < 8:
+                chunk = connection.recv(8 - len(head))
+                if not chunk:
+                    raise InvalidInput(
+                        "--scheduler", f"{address} closed the connection: not a Dask scheduler"
+                    )
+                head += chunk
+    except TimeoutError as e:
+        raise InvalidInput(
+            "--scheduler", f"{address} did not answer within {seconds:g} s: not a Dask scheduler"
+            " (a Dask scheduler speaks first)"
+        ) from e  # fmt: skip
+    except OSError as e:
+        raise InvalidInput(
+            "--scheduler", f"cannot reach a Dask scheduler at {address}: {e.strerror or e}"
+        ) from e
+    length = int.from_bytes(head, "little")
+    if not 0 < length <= HANDSHAKE_MAX_BYTES:
+        shown = head.decode("ascii", "replace").split("\r")[0]
+        raise InvalidInput(
+            "--scheduler", f"{address} answered {shown!r}..., not as a Dask scheduler does"
+        )
 
 
 def has_bokeh() -> bool:
@@ -109,7 +181,9 @@ def local_cluster(workers: int | None = None) -> Iterator[object]:
         raise InvalidInput("--workers", f"need at least 1 worker, got {count}")
     # NUMBA_NUM_THREADS sizes numba's pool in each worker process to its one thread.
     env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    with dask.config.set({KEEP_MALLOC_TRIM: None}):  # read by the nannies as they start
+    # lifeline: every worker, restarted ones too, is killed by the kernel when this process
+    # ends, even by SIGKILL while the workers are still starting
+    with lifeline(), dask.config.set({KEEP_MALLOC_TRIM: None}):  # read by the nannies
         cluster = LocalCluster(
             n_workers=count,
             threads_per_worker=1,
@@ -119,10 +193,10 @@ def local_cluster(workers: int | None = None) -> Iterator[object]:
             env=env,
             silence_logs=logging.ERROR,
         )
-    try:
-        yield cluster
-    finally:
-        cluster.close()
+        try:
+            yield cluster
+        finally:
+            cluster.close()
 
 
 @contextlib.contextmanager
@@ -153,9 +227,9 @@ def dask_client(
         return
     if workers is not None:
         raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")
-    try:
+    try:  # synthesize probed the address first (probe_scheduler): this is a Dask scheduler
         client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-    except (OSError, TimeoutError, ValueError) as e:
+    except (OSError, TimeoutError, ValueError, MemoryError) as e:
         raise InvalidInput("--scheduler", f"cannot reach a Dask scheduler at {scheduler}") from e
     try:
         workers_info = client.scheduler_info(n_workers=-1)["workers"]

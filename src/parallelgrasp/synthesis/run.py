@@ -19,7 +19,7 @@ from pathlib import Path
 
 from ..design.checkpoint import digest
 from ..errors import InvalidInput, ParallelGraspError
-from .cluster import ClusterInfo, dask_client, default_workers
+from .cluster import ClusterInfo, dask_client, default_workers, probe_scheduler
 from .evaluate import (
     Settings,
     evaluate,
@@ -28,7 +28,7 @@ from .evaluate import (
     load_geometry,
     model_reference,
 )
-from .store import STORE_NAME, SweepStore
+from .store import SweepStore, check_folder
 from .sweep import Sweep
 
 
@@ -110,6 +110,7 @@ def prepare(
             store without ``resume`` (or none with it), a store of another sweep.
     """
     folder = Path(out)
+    check_folder(folder, resume)  # the cheap checks first
     reasons = {}
     for index in sweep.indices():
         reason = sweep.invalid_reason(index)
@@ -121,7 +122,6 @@ def prepare(
     hand = load_geometry(reference, parameters)
     warm_settings = settings.warm(hand)
     warm = functools.partial(evaluate_task, reference, parameters, warm_settings)
-    evaluate(reference, parameters, warm_settings)  # raises on a bad setting, fills the cache
     design_names = None
     if settings.search == "springs":
         from ..design import design_space
@@ -130,12 +130,9 @@ def prepare(
     store = SweepStore(folder, sweep, design_names)
     model_digest = digest(hand.urdf)
     identity = _identity(sweep, settings, model_digest)
-    if resume:
+    if resume:  # a store of another sweep, or a damaged one, is refused before the work
         store.open_existing(identity)
-    elif store.path.exists():
-        raise InvalidInput(
-            "--out", f"{folder} already holds {STORE_NAME}: add --resume or choose another"
-        )
+    evaluate(reference, parameters, warm_settings)  # raises on a bad setting, fills the cache
 
     def open_store() -> None:
         if not resume:
@@ -182,6 +179,8 @@ def synthesize(
     """
     stream = stream or sys.stderr
     _check_workers(workers, scheduler)
+    if scheduler is not None:  # seconds at most, before the work: a silent or wrong server
+        probe_scheduler(scheduler)
     store, model_digest, warm, open_store = prepare(sweep, settings, out, resume)
     work = _Work(sweep, settings, store, _bar_factory(progress, stream), on_result)
     started = time.perf_counter()
@@ -191,7 +190,8 @@ def synthesize(
         work.run(None, 1)
     else:
         pending = store.pending() if resume else list(sweep.indices())  # invalid ones too
-        count = default_workers(len(pending)) if workers is None and scheduler is None else workers
+        count = default_workers(len(pending)) if workers is None else min(workers, len(pending))
+        count = None if scheduler is not None else count  # an existing cluster has its own
         with dask_client(scheduler, count, warm) as (client, cluster):
             open_store()  # only once the cluster is up: a failed start leaves no store
             if announce or progress:

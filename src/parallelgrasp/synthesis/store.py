@@ -13,6 +13,7 @@ stable zarr v3 type).
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from .sweep import Sweep
 
 STORE_NAME = "synthesis.zarr"
 INVALID_NAME = "invalid.json"
+FIGURE_PATTERN = "feasible_*.png"  # synthesis.figures.write_heat_maps's names
 PENDING, DONE, INVALID = 0, 1, 2
 CHUNK_CELLS = 1024  # geometries a chunk: 8 kB a variable, rewritten whole by a write into it
 STATUS_MEANING = "0 pending, 1 done, 2 invalid geometry (reason in invalid.json)"
@@ -39,6 +41,50 @@ COUNTS = {
 SHARES = {"feasible_percent": "feasible / kinematic x 100 with the model's springs"}
 SEARCH_COUNTS = {"best_sample_feasible": "feasible sampled grasps of the search's winner"}
 SEARCH_SHARES = {"best_percent": "feasible / kinematic x 100 with the search's winner"}
+
+
+def check_folder(folder: Path, resume: bool, outputs: Sequence[str] = ()) -> None:
+    """The output folder's checks, cheap and before any work.
+
+    Without ``resume`` the folder must be new, empty of what a sweep writes (the store,
+    ``invalid.json``, the figures and ``outputs``: a user's file of such a name would be
+    overwritten); with it, it must hold a store (whose contents :meth:`SweepStore.open_existing`
+    then checks).
+
+    Raises:
+        InvalidInput: a file where the folder should be, a place that cannot be written, a
+            folder holding files of those names, or (with ``resume``) no store.
+    """
+    if folder.exists() and not folder.is_dir():
+        raise InvalidInput("--out", f"{folder} is a file, not a folder")
+    ancestor = folder
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InvalidInput("--out", f"cannot write in {ancestor}")
+    store = folder / STORE_NAME
+    is_store = (store / "zarr.json").is_file()
+    if store.exists() and not is_store:
+        verb = "cannot resume" if resume else "cannot write"
+        raise InvalidInput(
+            "--resume" if resume else "--out", f"{verb}: {store} is not a sweep store (it has no "
+            "zarr.json); remove it or choose another --out"
+        )  # fmt: skip
+    if resume:
+        if not is_store:
+            raise InvalidInput("--resume", f"nothing to resume: {store} does not exist")
+        return
+    if is_store:
+        raise InvalidInput(
+            "--out", f"{folder} already holds {STORE_NAME}: add --resume or choose another"
+        )
+    names = (INVALID_NAME, FIGURE_PATTERN, *outputs)
+    found = sorted({p.name for name in names for p in folder.glob(name)}) if folder.is_dir() else []
+    if found:
+        raise InvalidInput(
+            "--out", f"{folder} holds {', '.join(found)}, which the sweep would overwrite; "
+            "choose another folder"
+        )  # fmt: skip
 
 
 def _variables(design_names: Sequence[str] | None) -> dict[str, tuple[str, str]]:
@@ -131,21 +177,58 @@ class SweepStore:
         self._open()
 
     def open_existing(self, identity: dict[str, object]) -> None:
-        """Open a store to resume, after checking it belongs to this sweep.
+        """Open a store to resume, after checking it belongs to this sweep and reads whole.
+
+        Every variable is read once (a store is a few bytes a geometry): a damaged one is found
+        here, before any work, not after it.
 
         Raises:
-            InvalidInput: no store there; ResumeMismatch: a store of another sweep.
+            InvalidInput: no store there, or a damaged one; ResumeMismatch: a store of another
+                sweep.
         """
-        if not (self.path / "zarr.json").is_file():
-            raise InvalidInput("--resume", f"nothing to resume: {self.path} does not exist")
-        self._open()
-        saved = json.loads(self._group.attrs.get("identity", "{}"))
+        check_folder(self.folder, resume=True)
+        try:
+            self._open()
+            saved = json.loads(self._group.attrs.get("identity", "{}"))
+        except Exception as e:  # zarr and json raise many kinds for a damaged file
+            raise self._damaged(e) from e
+        if not isinstance(saved, dict):
+            raise self._damaged(ValueError("its identity is not a JSON object"))
         for key in sorted(set(identity) | set(saved)):
             if saved.get(key) != identity.get(key):
                 raise ResumeMismatch(str(self.path), key, saved.get(key), identity.get(key))
+        self._check_arrays()
         invalid = self.folder / INVALID_NAME
         if invalid.is_file():
-            self._invalid = json.loads(invalid.read_text())
+            try:
+                self._invalid = json.loads(invalid.read_text())
+            except (OSError, ValueError) as e:
+                raise self._damaged(e, invalid) from e
+            if not isinstance(self._invalid, dict):
+                raise self._damaged(ValueError("not a JSON object"), invalid)
+
+    def _check_arrays(self) -> None:
+        """Read every variable: its shape, its type and (status) its values."""
+        for name, (kind, _) in {"status": ("status", ""), **self.variables}.items():
+            try:
+                values = np.asarray(self._group[name][...])
+            except Exception as e:  # a chunk garbled, emptied or removed; a variable missing
+                raise self._damaged(e) from e
+            expected = {"status": "i", "count": "i", "share": "f"}[kind]
+            if values.shape != self.sweep.shape or values.dtype.kind != expected:
+                raise self._damaged(ValueError(
+                    f"{name} is {values.dtype} of shape {values.shape}, expected "
+                    f"{self.sweep.shape}"
+                ))  # fmt: skip
+            if name == "status" and not np.isin(values, (PENDING, DONE, INVALID)).all():
+                raise self._damaged(ValueError("status holds values other than 0, 1, 2"))
+
+    def _damaged(self, error: Exception, path: Path | None = None) -> InvalidInput:
+        reason = f"{type(error).__name__}: {error}" if str(error) else type(error).__name__
+        return InvalidInput(
+            "--resume", f"{path or self.path} is damaged ({reason}); remove the folder's "
+            "sweep and run again without --resume"
+        )  # fmt: skip
 
     def _open(self) -> None:
         import zarr

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInput, ParallelGraspError
+from ..files import parse_float
 from ..xacro_model import default_model_path, parameter_text, validate_parameters, xacro_parameters
 
 MAX_GEOMETRIES = 1_000_000  # a typo in N should fail at once, not after a day
@@ -34,15 +35,19 @@ def parse_vary(text: str) -> Varied:
     """``"palm_diameter=1.6:3.2:5"`` -> five values from 1.6 to 3.2.
 
     Raises:
-        InvalidInput: not ``NAME=LO:HI:N``, N not an integer >= 1, LO or HI not finite, LO > HI,
-            or N = 1 with LO != HI.
+        InvalidInput: not ``NAME=LO:HI:N``, N not an integer >= 1 or above
+            :data:`MAX_GEOMETRIES` (checked before the values are made), LO or HI not a finite
+            decimal number, LO > HI, or values that are not distinct (N > 1 with LO = HI, or
+            steps below the numbers' resolution).
     """
     name, sep, spec = text.partition("=")
     parts = spec.split(":")
     if not sep or not name.strip() or len(parts) != 3:
         raise InvalidInput("--vary", f"expected NAME=LO:HI:N, got {text!r}")
     try:
-        lo, hi = float(parts[0]), float(parts[1])
+        lo, hi = parse_float(parts[0].strip()), parse_float(parts[1].strip())
+        if not parts[2].strip().isascii() or not parts[2].strip().lstrip("+-").isdigit():
+            raise ValueError(parts[2])
         count = int(parts[2])
     except ValueError as e:
         raise InvalidInput("--vary", f"expected numbers LO:HI and an integer N in {text!r}") from e
@@ -52,7 +57,15 @@ def parse_vary(text: str) -> Varied:
         raise InvalidInput(
             "--vary", f"need LO <= HI and N >= 1 (N = 1 only with LO = HI) in {text!r}"
         )
-    return Varied(name.strip(), tuple(float(v) for v in np.linspace(lo, hi, count)))
+    if count > MAX_GEOMETRIES:
+        raise InvalidInput("--vary", f"N = {count:,} in {text!r}; at most {MAX_GEOMETRIES:,}")
+    values = np.linspace(lo, hi, count)
+    if count > 1 and not np.all(np.diff(values) > 0):
+        raise InvalidInput(
+            "--vary", f"{count} values from {lo:g} to {hi:g} are not distinct in {text!r}: "
+            "the same geometry would be computed again (use N = 1 for one value)"
+        )  # fmt: skip
+    return Varied(name.strip(), tuple(float(v) for v in values))
 
 
 def value_text(value: float) -> str:

@@ -66,7 +66,7 @@ def friction_coefficient(text: str) -> float:
     return value
 
 
-def integer(minimum: int, maximum: int, why: str = "") -> Callable[[str], int]:
+def integer(minimum: float, maximum: float, why: str = "") -> Callable[[str], int]:
     """An argparse ``type``: a decimal integer in ``[minimum, maximum]``.
 
     Args:

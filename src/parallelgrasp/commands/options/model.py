@@ -9,6 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ...errors import InvalidInput, InvalidParameter
+from ...files import parse_float
 from ...kinematics import as_batch, check_rotations, rotation_matrices
 from ...model import HandModel, load_hand
 from .common import MAX_MAGNITUDE, ROTATION_TOLERANCE, finite_float
@@ -42,14 +43,31 @@ def parse_settings(settings: Sequence[str]) -> dict[str, str]:
             raise InvalidInput("--set", f"expected NAME=VALUE, got {item!r}")
         if name in values:
             raise InvalidInput("--set", f"{name} given twice ({values[name]!r} and {value!r})")
-        try:
-            magnitude = abs(float(value))
-        except ValueError:
-            magnitude = 0.0  # not a number: the model's own check names what it expects
-        if math.isfinite(magnitude) and magnitude > MAX_MAGNITUDE:
-            raise InvalidParameter(name, value, f"magnitudes above {MAX_MAGNITUDE:g} overflow")
+        check_parameter_number(name, value)
         values[name] = value
     return values
+
+
+def check_parameter_number(name: str, value: object) -> None:
+    """A model parameter's value (``--set``, ``--vary``) within :data:`MAX_MAGNITUDE`, decimal.
+
+    Text that is no number at all is left to the model's own check (it names what it
+    expects); text Python reads as a number but people do not (``1_0``) is refused here.
+
+    Raises:
+        InvalidParameter: too large, or a number with underscores or non-ASCII digits.
+    """
+    text = str(value).strip()
+    try:
+        magnitude = abs(parse_float(text))
+    except ValueError:
+        try:
+            float(text)
+        except ValueError:
+            return  # not a number: the model's own check names what it expects
+        raise InvalidParameter(name, value, "write the number in plain decimals") from None
+    if math.isfinite(magnitude) and magnitude > MAX_MAGNITUDE:
+        raise InvalidParameter(name, value, f"magnitudes above {MAX_MAGNITUDE:g} overflow")
 
 
 def hand_from_args(args: argparse.Namespace) -> HandModel:

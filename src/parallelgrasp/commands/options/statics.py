@@ -214,8 +214,26 @@ def design_overrides_from_args(args: argparse.Namespace) -> dict[str, float | No
 
 
 def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
-    """The model's design with the command-line overrides."""
+    """The model's design with the command-line overrides (``--ratio`` only where it acts)."""
+    check_ratio(hand, args)
     return hand_design(hand, design_overrides_from_args(args))
+
+
+def check_ratio(hand: HandModel | None, args: argparse.Namespace) -> None:
+    """Refuse ``--ratio`` where it changes nothing: no cable couples joints, or full actuation.
+
+    Raises:
+        InvalidInput: naming why the ratio has no effect.
+    """
+    if getattr(args, "ratio", None) is None or hand is None:
+        return
+    if getattr(args, "actuation", "cable") == "full":
+        raise InvalidInput("--ratio", "--actuation full drives every joint: no cable ratio")
+    if not any(len(actuator.joint_indices) > 1 for actuator in hand.actuators):
+        raise InvalidInput(
+            "--ratio", f"hand {hand.name!r} has no cable coupling joints (each actuator drives "
+            "one joint): the ratio would change nothing"
+        )  # fmt: skip
 
 
 def load_from_args(args: argparse.Namespace, hand: HandModel | None = None) -> Load:
