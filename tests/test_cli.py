@@ -214,7 +214,7 @@ ERRORS = [
     (["statics", *HOME, "--delta3", "4"], "delta3: outside the joint limits"),
     (["statics", *HOME, "--load", "0", "0", "nan", "0", "0", "0"], "load: contains NaN"),
     (["workspace", "orientation", "--resolution", "1"], "need an integer >= 2"),
-    (["workspace", "orientation", "--resolution", "2.5"], "invalid int value"),
+    (["workspace", "orientation", "--resolution", "2.5"], "--resolution: expected an integer"),
     (["workspace", "position", "--box", "0", "1", "0", "1", "1", "1"], "box z: empty range"),
     (["workspace", "orientation", "--pitch-range", "1", "0"], "pitch range: empty range"),
     (["workspace", "orientation", "--roll-range", "0", "0"], "roll range: empty range"),

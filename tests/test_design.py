@@ -559,7 +559,7 @@ def test_resume_from_another_run_names_what_differs(tmp_path, capsys):
         (["explore", "position", "--resolution", "11", "--steps", SMALL_STEPS_TEXT], "slice is"),
         ([*base[:-1], "--set", "friction=0.5"], "model is"),
         ([*base[:-1], "--load-point", "palm"], "load point is"),
-        (["explore", *SMALL_CLI, "--steps", "K2=5,K3=4,delta2=3,delta3=2,r=3"], "grid is"),
+        (["explore", *SMALL_CLI, "--steps", "K2=5,K3=4,delta2=3,delta3=2,r=3"], "grid.K2 is 4"),
         ([*base[:-1], "--sample", "third"], "sample is"),
     ]
     for argv, match in cases:

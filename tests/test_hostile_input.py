@@ -79,6 +79,7 @@ REFUSALS: dict[str, list[tuple[list[str], str]]] = {
         ([*RESUME, "{npy_npz}"], "not an npz"),
         ([*RESUME, "{missing_npz}"], "no 'done'"),
         ([*RESUME, "{json_npz}"], "not JSON"),
+        ([*RESUME, "{deep_json_npz}"], "identity is nested too deeply"),
         ([*RESUME, "{shape_npz}"], "has shape"),
         ([*RESUME, "{text_npz}"], "not an npz"),
         ([*RESUME, "{tmp}"], "is a folder"),
@@ -248,6 +249,7 @@ REFUSALS.update({
         ([*SWEEP, "--out", "{store_status_metadata}", "--resume"], r"is damaged"),
         ([*SWEEP, "--out", "{store_status_values}", "--resume"], r"status holds values other"),
         ([*SWEEP, "--out", "{store_invalid_json}", "--resume"], r"invalid.json is damaged"),
+        ([*SWEEP, "--out", "{store_invalid_json_deep}", "--resume"], r"invalid.json is damaged"),
         ([*SWEEP, "--out", "{store_no_zarr_json}", "--resume"],
          r"--resume: cannot resume: .* is not a sweep store \(it has no zarr.json\)"),
         ([*SWEEP, "--out", "{store_no_zarr_json}"],
@@ -370,6 +372,7 @@ def _write_files(folder: Path) -> dict[str, str]:
     variants = {
         "missing_npz": {k: v for k, v in saved.items() if k != "done"},
         "json_npz": {**saved, "identity": np.array("{not json")},
+        "deep_json_npz": {**saved, "identity": np.array("[" * 100_000 + "]" * 100_000)},
         "shape_npz": {**saved, "feasible_counts": np.zeros((3, 3), np.int64)},
     }
     for name, arrays in variants.items():
@@ -473,6 +476,7 @@ def _damage(store: Path, name: str) -> None:
             {**meta, "attributes": {**meta["attributes"], "identity": "[1, 2]"}})),
         "status_metadata": lambda: (store / "status/zarr.json").write_text("[]"),
         "invalid_json": lambda: (store.parent / "invalid.json").write_text("{broken"),
+        "invalid_json_deep": lambda: (store.parent / "invalid.json").write_text("[" * 10**5),
     }  # fmt: skip
     if name == "status_values":
         import zarr
@@ -492,7 +496,8 @@ def _store_files(folder: Path) -> dict[str, Path]:
     paths = {"store_good": good, "store_other_sweep": other}
     for name in ("zarr_json_garbage", "no_zarr_json", "status_removed", "chunk_garbled",
                  "chunk_empty", "count_chunk_garbled", "identity_not_json", "identity_a_list",
-                 "status_metadata", "status_values", "invalid_json"):  # fmt: skip
+                 "status_metadata", "status_values", "invalid_json",
+                 "invalid_json_deep"):  # fmt: skip
         copy = folder / f"store_{name}"
         shutil.copytree(good, copy)
         _damage(copy / "synthesis.zarr", name)

@@ -240,6 +240,8 @@ def _json_field(contents: dict[str, np.ndarray], key: str, name: str) -> object:
         return json.loads(str(value))
     except json.JSONDecodeError as e:
         raise _broken(name, f"{key} is not JSON ({e.msg})") from e
+    except RecursionError as e:  # json recurses into nested lists and objects
+        raise _broken(name, f"{key} is nested too deeply to be an identity") from e
 
 
 def _array(

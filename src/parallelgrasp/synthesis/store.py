@@ -202,7 +202,7 @@ class SweepStore:
         if invalid.is_file():
             try:
                 self._invalid = json.loads(invalid.read_text())
-            except (OSError, ValueError) as e:
+            except (OSError, ValueError, RecursionError) as e:
                 raise self._damaged(e, invalid) from e
             if not isinstance(self._invalid, dict):
                 raise self._damaged(ValueError("not a JSON object"), invalid)
