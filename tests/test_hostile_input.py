@@ -917,3 +917,25 @@ def test_killed_synthesize_leaves_no_worker_running(tmp_path):
         with contextlib.suppress(OSError):
             os.kill(pid, signal.SIGKILL)
     assert left == [], "workers outlived their parent"
+
+
+def test_a_store_garbled_while_the_sweep_runs_stops_it_in_one_line(capfd, tmp_path, monkeypatch):
+    """A chunk found garbled on writing: one line; the cells stored before it stand."""
+    from parallelgrasp.synthesis import run
+
+    original = run._Work._store
+    stored = []
+
+    def store_then_garble(self, batch, records, client, bar):
+        original(self, batch, records, client, bar)
+        stored.extend(batch)
+        (self.store.path / "status" / "c" / "0").write_bytes(b"\x00\x01garbage")
+
+    monkeypatch.setattr(run._Work, "_store", store_then_garble)
+    out = tmp_path / "s"
+    status = main(["synthesize", "--vary", "palm_diameter=1.8:2.2:3", "--resolution", "5",
+                   "--workers", "0", "--out", str(out)])  # fmt: skip
+    printed, err = capfd.readouterr()
+    assert_refused(status, printed, err, r"--out: .*synthesis.zarr was damaged while the sweep")
+    assert len(stored) == 1  # the second write found the damage
+    assert not (out / "summary.json").exists()  # no summary of a sweep that did not finish

@@ -12,9 +12,10 @@ stable zarr v3 type).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -237,7 +238,8 @@ class SweepStore:
 
     def status(self) -> np.ndarray:
         """``sweep.shape`` int8: pending, done or invalid per geometry."""
-        return np.asarray(self._group["status"][...])
+        with self._reading():
+            return np.asarray(self._group["status"][...])
 
     def pending(self) -> list[tuple[int, ...]]:
         """The geometries still to compute, in grid order."""
@@ -260,10 +262,11 @@ class SweepStore:
         if not done:
             return
         cells = _cells([index for index, _ in done])
-        for name in self.variables:
-            array = self._group[name]
-            array.vindex[cells] = np.array([values[name] for _, values in done], array.dtype)
-        self._group["status"].vindex[cells] = np.full(len(done), DONE, np.int8)
+        with self._reading():  # a write reads the chunks it changes part of
+            for name in self.variables:
+                array = self._group[name]
+                array.vindex[cells] = np.array([values[name] for _, values in done], array.dtype)
+            self._group["status"].vindex[cells] = np.full(len(done), DONE, np.int8)
 
     def mark_invalid(self, index: tuple[int, ...], reason: str) -> None:
         """Record an invalid geometry and why (the reason first, then its status)."""
@@ -293,5 +296,19 @@ class SweepStore:
         """The whole store as an in-memory :class:`xarray.Dataset`."""
         import xarray as xr
 
-        with xr.open_zarr(self.path, consolidated=False) as dataset:
+        with self._reading(), xr.open_zarr(self.path, consolidated=False) as dataset:
             return dataset[["status", *self.variables]].load()
+
+    @contextlib.contextmanager
+    def _reading(self) -> Iterator[None]:
+        """A store damaged while the sweep runs (a chunk garbled meanwhile) is one line.
+
+        Each cell is written whole or not at all: what the store held stays resumable.
+        """
+        try:
+            yield
+        except Exception as e:  # zarr and its codecs raise many kinds for a damaged file
+            raise InvalidInput(
+                "--out", f"{self.path} was damaged while the sweep ran ({type(e).__name__}: "
+                f"{e}); its completed cells stand: remove the damaged part or run again"
+            ) from e  # fmt: skip
