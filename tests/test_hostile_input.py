@@ -193,6 +193,11 @@ REFUSALS.update({
         (["info", "--model", "{palm_joint_yaml}"],
          r"palm.link: no link named 'finger1_joint1' .*is a joint; name a link"),
         (["info", "--model", "{palm_missing_yaml}"], r"palm.link: no link named 'nolink' in"),
+        (["info", "--model", "{tip_shared_yaml}"],
+         r"fingers\[1\].tip: 'finger1_tip' is also the tip of fingers\[0\]"),
+        (["info", "--model", "{tip_joint_yaml}"], r"fingers\[0\].tip: .*is a joint; name a link"),
+        (["info", "--model", "{spring_twice_yaml}"], r"springs\[0\].joints: .* once \('finger1_j"),
+        (["info", "--model", "{spring_two_yaml}"], r"springs\[1\].joints: expected a joint in one"),
     ],
     "files: outputs over inputs": [
         (["manipulate", "--actuator-path", "{good_csv}", "--out", "{good_csv}"],
@@ -407,6 +412,15 @@ def _sidecar_files(folder: Path) -> dict[str, Path]:
             fingers[2]]}),
         "palm_joint_yaml": yaml.safe_dump({**good, "palm": {"link": "finger1_joint1"}}),
         "palm_missing_yaml": yaml.safe_dump({**good, "palm": {"link": "nolink"}}),
+        "tip_shared_yaml": yaml.safe_dump({**good, "fingers": [
+            fingers[0], {**fingers[1], "tip": fingers[0]["tip"]}, fingers[2]]}),
+        "tip_joint_yaml": yaml.safe_dump({**good, "fingers": [
+            {**fingers[0], "tip": "finger1_joint3"}, *fingers[1:]]}),
+        "spring_twice_yaml": yaml.safe_dump({**good, "springs": [
+            {"joints": ["finger1_joint2", "finger1_joint2"], "stiffness": 1.0}]}),
+        "spring_two_yaml": yaml.safe_dump({**good, "springs": [
+            {"joints": ["finger1_joint2"], "stiffness": 1.0},
+            {"joints": ["finger1_joint2"], "stiffness": 2.0}]}),
         "deep_yaml": "[" * 100_000 + "]" * 100_000,
         "deep_yaml_tables": "".join(f"{'  ' * i}k{i}:\n" for i in range(40)) + "  " * 40 + "1\n",
         "huge_yaml": text + "#" * 1_000_000 + "\n",

@@ -255,11 +255,14 @@ def grasp_urdf(sidecar: Sidecar) -> str:
         robot, f"{PALM_LINK}_to_{root_link}", PALM_LINK, root_link, palm.translation,
         pin.rpy.matrixToRpy(palm.rotation),
     )  # fmt: skip
+    joint_names = {joint.get("name") for joint in robot.iter("joint")}
     for k, finger in enumerate(sidecar.fingers):
         if finger.tip not in link_names:
+            kind = f" ({finger.tip!r} is a joint; name a link)" if finger.tip in joint_names else ""
             raise ModelError(
                 sidecar.source, f"key fingers[{k}].tip: no link named {finger.tip!r} in the URDF"
-            )
+                + kind
+            )  # fmt: skip
         ET.SubElement(robot, "link", name=f"{finger.name}_fingertip")
         _fixed_joint(
             robot, f"{finger.name}_fingertip_joint", finger.tip, f"{finger.name}_fingertip",
@@ -273,7 +276,6 @@ def grasp_urdf(sidecar: Sidecar) -> str:
 def _fingers(sidecar: Sidecar, model) -> tuple[Finger, ...]:
     """The fingers, with the joint limits as the default assembly-mode box."""
     fingers = []
-    _check_joints_once(sidecar)
     for k, spec in enumerate(sidecar.fingers):
         for joint in spec.joints:
             if not model.existJointName(joint):
@@ -295,7 +297,7 @@ def _fingers(sidecar: Sidecar, model) -> tuple[Finger, ...]:
 
 
 def _check_joints_once(sidecar: Sidecar) -> None:
-    """A joint belongs to one finger and is listed once there."""
+    """A joint belongs to one finger and is listed once there; each finger has its own tip."""
     owner: dict[str, int] = {}
     for k, spec in enumerate(sidecar.fingers):
         for joint in spec.joints:
@@ -307,6 +309,13 @@ def _check_joints_once(sidecar: Sidecar) -> None:
                     "a joint belongs to one finger, once"
                 )  # fmt: skip
             owner[joint] = k
+    tips = [spec.tip for spec in sidecar.fingers]
+    for k, tip in enumerate(tips):
+        if tips.index(tip) != k:
+            raise ModelError(
+                sidecar.source, f"key fingers[{k}].tip: {tip!r} is also the tip of "
+                f"fingers[{tips.index(tip)}]; each finger has its own"
+            )  # fmt: skip
 
 
 def _transmissions(sidecar: Sidecar, urdf: str, joints: set[str]) -> tuple[Transmission, ...]:
@@ -353,6 +362,7 @@ def load_sidecar(path) -> HandModel:
         MissingPackage: a ``package://example-robot-data`` file without that package.
     """
     sidecar = read_sidecar(path)
+    _check_joints_once(sidecar)  # before the URDF work: a joint or tip named twice
     urdf = grasp_urdf(sidecar)
     model = build_pinocchio_model(urdf, sidecar.source)
     fingers = _fingers(sidecar, model)

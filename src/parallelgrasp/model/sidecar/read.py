@@ -223,7 +223,10 @@ def _read_springs(reader: Reader, value: object) -> tuple[Spring, ...]:
         joints = reader.names(reader.required(entry, "joints", f"{key}."), f"{key}.joints")
         stiffness = reader.number(entry.get("stiffness", 0.0), f"{key}.stiffness", minimum=0.0)
         rest = reader.number(entry.get("rest_angle", 0.0), f"{key}.rest_angle")
-        springs.extend(Spring(joint, stiffness, rest) for joint in joints)
+        for joint in joints:  # a joint has one spring: a second one would silently win
+            if any(spring.joint == joint for spring in springs):
+                raise reader.fail(f"{key}.joints", f"a joint in one spring, once ({joint!r} again)")
+            springs.append(Spring(joint, stiffness, rest))
     return tuple(springs)
 
 
