@@ -20,7 +20,7 @@ from .options import (
     slice_from_args,
     statics_options,
 )
-from .quality import add_quality_arguments
+from .quality import add_quality_arguments, check_map_work, cone_edges
 from .workspace import how_made, refuse_measure_zero
 
 
@@ -68,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
 
         check_output_path(args.plot)  # fail before the map, not after it
     hand = hand_from_args(args)
+    check_map_work(args, hand)
     refuse_measure_zero(hand, "indices")
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
@@ -82,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
         **statics_options(args, hand),
     )
     summary = workspace_indices(
-        result, quality=args.quality, cone_edges=args.cone_edges, torque_scale=args.torque_scale
+        result, quality=args.quality, cone_edges=cone_edges(args), torque_scale=args.torque_scale
     ).summary()
     if args.plot:
         from ..plots import plot_torque_determinant

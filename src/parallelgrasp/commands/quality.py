@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..errors import InvalidInput
-from ..quality import DEFAULT_CONE_EDGES, default_torque_scale, grasp_quality
+from ..quality import DEFAULT_CONE_EDGES, grasp_quality
 from .options import (
     add_model_arguments,
     add_pose_arguments,
@@ -26,6 +26,9 @@ from .screws import solve_pose
 # default on four contacts the work is refused before it starts.
 MAX_MINKOWSKI_POINTS = 9**4
 MAX_CONE_EDGES = 10**6  # the integer's own bound; the product above is the real one
+# epsilon L1 of every grasp of a map (indices --quality) is a hull of n m points a grasp:
+# 10 ms at 24 points (8 edges, 3 contacts), 20 ms at 48, 0.16 s at 96, 2 s at 192.
+MAX_MAP_HULL_POINTS = 64
 # The torque scale divides the moments: a factor past this from the grasp's own size (the
 # largest distance from the object centre to a contact) leaves the forces or the moments
 # below round-off in the wrench hull, and epsilon then measures nothing.
@@ -37,7 +40,6 @@ def add_quality_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--cone-edges",
         type=integer(3, MAX_CONE_EDGES),
-        default=DEFAULT_CONE_EDGES,
         metavar="M",
         help=f"edges of each linearised friction cone (default {DEFAULT_CONE_EDGES})",
     )
@@ -72,6 +74,33 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
+def cone_edges(args: argparse.Namespace) -> int:
+    """``--cone-edges``, or the default."""
+    return DEFAULT_CONE_EDGES if args.cone_edges is None else args.cone_edges
+
+
+def check_map_work(args: argparse.Namespace, hand) -> None:
+    """``indices``: the quality flags need ``--quality``; its hulls are bounded a grasp."""
+    if not args.quality:
+        for flag, value in (
+            ("--cone-edges", args.cone_edges),
+            ("--torque-scale", args.torque_scale),
+        ):
+            if value is not None:
+                raise InvalidInput(flag, "applies with --quality only")
+        return
+    contacts = hand.finger_count
+    points = cone_edges(args) * contacts
+    check_torque_scale(args.torque_scale, hand)
+    if points > MAX_MAP_HULL_POINTS:
+        raise InvalidInput(
+            "--cone-edges",
+            f"{cone_edges(args)} edges on {contacts} contacts make every grasp's epsilon L1 a "
+            f"hull of {points} points, more than {MAX_MAP_HULL_POINTS} (about 50 ms a grasp; "
+            "192 points take 2 s); use fewer edges",
+        )
+
+
 def check_work(edges: int, contacts: int) -> None:
     """Refuse cones whose L-infinity hull has more than :data:`MAX_MINKOWSKI_POINTS` points."""
     points = (edges + 1) ** contacts
@@ -84,11 +113,15 @@ def check_work(edges: int, contacts: int) -> None:
         )
 
 
-def check_torque_scale(scale: float | None, contact_points: np.ndarray, centre) -> None:
-    """Refuse a torque scale more than :data:`TORQUE_SCALE_FACTOR` from the grasp's size."""
+def check_torque_scale(scale: float | None, hand) -> None:
+    """Refuse a torque scale more than :data:`TORQUE_SCALE_FACTOR` from the grasp's size.
+
+    The size is the default scale: the largest distance from the object centre to a contact,
+    the same for every grasp of the hand's rigid object.
+    """
     if scale is None:
         return
-    size = float(default_torque_scale(contact_points, centre)[0])
+    size = float(np.linalg.norm(np.asarray(hand.contact_points), axis=1).max())
     if not (size / TORQUE_SCALE_FACTOR <= scale <= size * TORQUE_SCALE_FACTOR):
         raise InvalidInput(
             "--torque-scale",
@@ -101,15 +134,14 @@ def check_torque_scale(scale: float | None, contact_points: np.ndarray, centre) 
 def run(args: argparse.Namespace) -> int:
     """Compute and print."""
     hand = hand_from_args(args)
-    check_work(args.cone_edges, hand.finger_count)
+    edges = cone_edges(args)
+    check_work(edges, hand.finger_count)
+    check_torque_scale(args.torque_scale, hand)
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
-    check_torque_scale(args.torque_scale, ik.contact_points, position)
     friction = hand.friction if args.mu is None else args.mu
     try:
-        quality = grasp_quality(
-            ik.contact_points, position, friction, args.cone_edges, args.torque_scale
-        )
+        quality = grasp_quality(ik.contact_points, position, friction, edges, args.torque_scale)
     except InvalidInput as e:
         flag = {"cone edges": "--cone-edges", "torque scale": "--torque-scale", "friction": "--mu"}
         raise InvalidInput(flag.get(e.name, e.name), e.detail) from e
