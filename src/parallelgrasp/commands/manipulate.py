@@ -65,7 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--near", nargs=6, type=finite_float, metavar=POSE,
                         help="with --actuator-path: pose near step 0 (default: home)")  # fmt: skip
-    parser.add_argument("--steps", type=integer(1, MAX_STEPS, BIG), default=DEFAULT_STEPS,
+    parser.add_argument("--steps", type=integer(1, MAX_STEPS, BIG),
                         help=f"steps of the straight path (default {DEFAULT_STEPS})")  # fmt: skip
     parser.add_argument(
         "--max-step",
@@ -73,12 +73,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="D",
         help="step bound |dp| + rho theta [model length] (default: the straight path's step)",
     )
-    parser.add_argument("--planner", choices=PLANNERS, default="auto",
+    parser.add_argument("--planner", choices=PLANNERS,
                         help="auto: straight, else the roadmap search")  # fmt: skip
-    parser.add_argument("--samples", type=integer(1, MAX_STEPS, BIG), default=DEFAULT_SAMPLES,
+    parser.add_argument("--samples", type=integer(1, MAX_STEPS, BIG),
                         help=f"poses the roadmap samples (default {DEFAULT_SAMPLES})")  # fmt: skip
-    parser.add_argument("--seed", type=integer(0, 2**63 - 1), default=0,
-                        help="the roadmap's random seed (0 to 2^63 - 1)")  # fmt: skip
+    parser.add_argument("--seed", type=integer(0, 2**63 - 1),
+                        help="the roadmap's random seed (0 to 2^63 - 1; default 0)")  # fmt: skip
     parser.add_argument("--no-shortcut", dest="shortcut", action="store_false",
                         help="keep a searched path as found (no shortcutting)")  # fmt: skip
     parser.add_argument("--map", choices=SLICES, help="search this workspace map's graph")
@@ -110,11 +110,41 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
 
 def check_flags(args: argparse.Namespace) -> None:
-    """Refuse flags that would change nothing."""
-    if args.map_resolution is not None and args.map is None:
-        raise InvalidInput("--map-resolution", "applies with --map only")
-    if args.actuator_path is not None and args.map is not None:
-        raise InvalidInput("--map", "plans a path between --from and --to, not --actuator-path")
+    """Refuse flags that would change nothing; then fill in the defaults."""
+    given = [flag for flag, value in (
+        ("--steps", args.steps), ("--max-step", args.max_step), ("--planner", args.planner),
+        ("--samples", args.samples), ("--seed", args.seed), ("--map", args.map),
+        ("--no-shortcut", None if args.shortcut else True), ("--near", args.near),
+        ("--map-resolution", args.map_resolution),
+    ) if value is not None]  # fmt: skip
+    if args.actuator_path is not None:
+        unused = [(f, "applies to a path between --from and --to, not to --actuator-path")
+                  for f in given if f != "--near"]  # fmt: skip
+    else:
+        unused = [(f, "applies with --actuator-path only") for f in given if f == "--near"]
+        if args.map is not None:
+            unused += [
+                (f, "does not apply with --map (the path follows the map's graph)")
+                for f in ("--steps", "--planner", "--samples", "--seed")
+                if f in given
+            ]
+        elif "--map-resolution" in given:
+            unused.append(("--map-resolution", "applies with --map only"))
+        if "--steps" in given and "--max-step" in given:
+            unused.append(("--steps", "does not apply with --max-step (the steps then are the "
+                           "path's length over the bound)"))  # fmt: skip
+        if args.planner == "straight":
+            unused += [
+                (f, "applies to the sampling search, not --planner straight")
+                for f in ("--samples", "--seed", "--no-shortcut")
+                if f in given
+            ]
+    if unused:
+        raise InvalidInput(*unused[0])
+    args.steps = DEFAULT_STEPS if args.steps is None else args.steps
+    args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples
+    args.seed = 0 if args.seed is None else args.seed
+    args.planner = args.planner or "auto"
 
 
 def _grasp_bytes(hand, args: argparse.Namespace) -> int:
