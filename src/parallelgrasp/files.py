@@ -48,12 +48,17 @@ def parse_float(text: str) -> float:
     return float(text)
 
 
-def read_text(path: str | os.PathLike[str], max_bytes: int | None = None) -> str:
+# The largest text file a user gives (a URDF, a trajectory): the largest bundled URDF is about
+# 100 kB; a file past this is not what was meant, and reading it whole would cost its size.
+MAX_TEXT_BYTES = 64_000_000
+
+
+def read_text(path: str | os.PathLike[str], max_bytes: int | None = MAX_TEXT_BYTES) -> str:
     """The UTF-8 text of a file a user gave (a model, a sidecar, a CSV).
 
     Args:
         path: the file.
-        max_bytes: refuse a larger file (read no further than one byte past it).
+        max_bytes: refuse a larger file (read no further than one byte past it); None: any.
 
     Raises:
         UnreadableFile: missing, a folder, unreadable, larger than ``max_bytes``, or not UTF-8

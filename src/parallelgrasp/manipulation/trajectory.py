@@ -80,9 +80,6 @@ def write_path_csv(hand: HandModel, path: ManipulationPath, target: str | os.Pat
         raise InvalidInput("--out", f"cannot write {target}: {e.strerror}") from e
 
 
-MAX_CSV_BYTES = 64_000_000  # a million steps of a few actuators; larger is not a trajectory
-
-
 def read_actuator_csv(source: str | os.PathLike[str], names: tuple[str, ...]) -> np.ndarray:
     """``(K, a)`` actuator coordinates of a CSV file with a ``<name>_position`` column each.
 
@@ -97,7 +94,7 @@ def read_actuator_csv(source: str | os.PathLike[str], names: tuple[str, ...]) ->
     path = Path(source)
     label = "--actuator-path"
     try:
-        text = read_text(path, MAX_CSV_BYTES)
+        text = read_text(path)  # at most files.MAX_TEXT_BYTES
     except UnreadableFile as e:
         raise InvalidInput(label, str(e)) from e
     rows = list(csv.reader(io.StringIO(text)))
