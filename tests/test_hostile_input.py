@@ -226,6 +226,9 @@ REFUSALS.update({
         (["forward", "--actuators", "1_0", "0", "0", "0", "0", "0"], r"invalid float value: '1_0'"),
         (["quality", *HOME, "--mu", "1e60"], r"--mu: 1e60 is not a friction coefficient"),
         (["statics", *HOME, "--mu", "1000"], r"--mu: 1000 is not a friction coefficient"),
+        (["explore", "orientation", "--mu", "1e60"], r"--mu: 1e60 is not a friction coeff"),
+        (["info", "--model", "{huge_friction_yaml}"], r"contact.friction: expected a number <="),
+        (["info", "--model", "{huge_friction_urdf}"], r"friction 1e\+60 is above 100"),
         (["quality", *HOME, "--torque-scale", "1e-300"], r"--torque-scale: 1e-300 is more than"),
         (["quality", *HOME, "--torque-scale", "1e9"], r"--torque-scale: 1e\+09 is more than"),
         (["quality", *HOME, "--torque-scale", "-1"], r"--torque-scale: need a positive"),
@@ -377,6 +380,7 @@ def _write_files(folder: Path) -> dict[str, str]:
         "no_reduction_urdf": (r"<mechanicalReduction>[^<]*<", "<mechanicalReduction><"),
         "zero_reduction_urdf": (r"<mechanicalReduction>[^<]*<", "<mechanicalReduction>0<"),
         "infinite_friction_urdf": (r'friction="[^"]*"', 'friction="inf"'),
+        "huge_friction_urdf": (r'friction="[^"]*"', 'friction="1e60"'),
     }
     for name, (pattern, replacement) in edits.items():
         text, count = re.subn(pattern, replacement, urdf, count=1)
@@ -426,6 +430,7 @@ def _sidecar_files(folder: Path) -> dict[str, Path]:
             fingers[2]]}),
         "palm_joint_yaml": yaml.safe_dump({**good, "palm": {"link": "finger1_joint1"}}),
         "palm_missing_yaml": yaml.safe_dump({**good, "palm": {"link": "nolink"}}),
+        "huge_friction_yaml": yaml.safe_dump({**good, "contact": {"friction": 1e60}}),
         "tip_shared_yaml": yaml.safe_dump({**good, "fingers": [
             fingers[0], {**fingers[1], "tip": fingers[0]["tip"]}, fingers[2]]}),
         "tip_joint_yaml": yaml.safe_dump({**good, "fingers": [

@@ -28,6 +28,7 @@ from .options import (
     add_slice_arguments,
     add_solver_arguments,
     finite_float,
+    friction_coefficient,
     hand_from_args,
     load_box_from_args,
     load_from_args,
@@ -67,7 +68,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"sample every S-th pose along each axis of the slice (default {DEFAULT_STRIDE})",
     )
     parser.add_argument(
-        "--mu", type=finite_float, help="friction coefficient (default: the model's)"
+        "--mu", type=friction_coefficient, help="friction coefficient (default: the model's)"
     )
     parser.add_argument(
         "--torque-limit",

@@ -15,6 +15,14 @@ from dataclasses import dataclass
 from ..errors import ModelError
 from .hand import Finger
 
+# The largest friction coefficient a model or a flag may give: real contacts have mu below
+# about 2, and as mu grows the cones' edges n + mu t lose the normal force n in round-off (the
+# quality measures read 0 past about 1e16, the statics' cone tests flip).
+MAX_FRICTION = 100.0
+MAX_FRICTION_REASON = (
+    "contacts have mu below about 2, and past it the cones lose the normal in round-off"
+)
+
 
 @dataclass(frozen=True)
 class Spring:
@@ -146,10 +154,14 @@ def read_transmissions(root: ET.Element, source: str) -> tuple[Transmission, ...
 
 
 def read_object(ext: ET.Element, source: str) -> tuple[str, float]:
-    """The object's joint name and the friction coefficient (which must be positive)."""
+    """The object's joint name and the friction coefficient (in (0, :data:`MAX_FRICTION`])."""
     friction = _number(ext.get("friction", "nan"), "friction", source)
     if not friction > 0:
         raise ModelError(source, f"friction must be positive, got {friction}")
+    if friction > MAX_FRICTION:
+        raise ModelError(
+            source, f"friction {friction:g} is above {MAX_FRICTION:g}: {MAX_FRICTION_REASON}"
+        )
     return ext.get("object_joint", ""), friction
 
 

@@ -12,15 +12,12 @@ import numpy as np
 
 from ...files import parse_float
 from ...jsonio import jsonable
+from ...model.extension import MAX_FRICTION, MAX_FRICTION_REASON
 
 # The largest magnitude a number on the command line may have: the statics square and multiply
 # values (norms, cone tests, Jacobian products), and float64 overflows past about 1e308, so
 # anything beyond 1e100 would end as inf or NaN in the answer; no hand needs it.
 MAX_MAGNITUDE = 1e100
-# The largest friction coefficient: real contacts have mu below about 2. As mu grows the cone's
-# edges n + mu t lose the normal force n in round-off (the quality measures read 0 past about
-# 1e16, the statics' cone tests flip), so a value far above any contact's is refused.
-MAX_FRICTION = 100.0
 # |R^T R - I| accepted for a typed rotation matrix: entries given to 7 significant digits
 # (0.7071068) are orthonormal to about 1e-7; the matrix is then projected onto the nearest
 # rotation before use.
@@ -60,8 +57,7 @@ def friction_coefficient(text: str) -> float:
     value = finite_float(text)
     if math.isfinite(value) and value > MAX_FRICTION:
         raise argparse.ArgumentTypeError(
-            f"{text} is not a friction coefficient: contacts have mu below about 2, and past "
-            f"{MAX_FRICTION:g} the cones' edges lose the normal force in round-off"
+            f"{text} is not a friction coefficient, above {MAX_FRICTION:g}: {MAX_FRICTION_REASON}"
         )
     return value
 

@@ -11,7 +11,7 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..extension import Spring, Transmission
+from ..extension import MAX_FRICTION, Spring, Transmission
 from ..packages import resolve_uri
 from .document import parse_document
 from .reader import Reader
@@ -78,7 +78,9 @@ def read_sidecar(path: str | Path) -> Sidecar:
         springs=_read_springs(reader, doc.get("springs", [])),
         transmissions=_read_transmission(reader, doc.get("transmission", "urdf")),
         torque_limit=limit,
-        friction=reader.number(contact.get("friction", 0.7), "contact.friction", positive=True),
+        friction=reader.number(
+            contact.get("friction", 0.7), "contact.friction", positive=True, maximum=MAX_FRICTION
+        ),
         contact_model=contact_model,
         torsional_friction=gamma,
         gravity=gravity,

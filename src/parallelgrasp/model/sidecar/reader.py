@@ -49,8 +49,8 @@ class Reader:
         return value.strip()
 
     def number(self, value: object, key: str, minimum: float | None = None,
-               positive: bool = False) -> float:  # fmt: skip
-        """``value`` as a finite number, at least ``minimum`` or positive when asked."""
+               positive: bool = False, maximum: float | None = None) -> float:  # fmt: skip
+        """``value`` as a finite number, at least ``minimum`` (or positive), at most ``maximum``."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(key, "a number", value)
         number = float(value)
@@ -60,6 +60,8 @@ class Reader:
             raise self.fail(key, "a positive number", value)
         if minimum is not None and number < minimum:
             raise self.fail(key, f"a number >= {minimum:g}", value)
+        if maximum is not None and number > maximum:
+            raise self.fail(key, f"a number <= {maximum:g}", value)
         return number
 
     def numbers(self, value: object, key: str, length: int | None = None) -> tuple[float, ...]:
