@@ -179,8 +179,6 @@ def synthesize(
     """
     stream = stream or sys.stderr
     _check_workers(workers, scheduler)
-    if scheduler is not None:  # seconds at most, before the work: a silent or wrong server
-        probe_scheduler(scheduler)
     store, model_digest, warm, open_store = prepare(sweep, settings, out, resume)
     work = _Work(sweep, settings, store, _bar_factory(progress, stream), on_result)
     started = time.perf_counter()
@@ -206,10 +204,13 @@ def synthesize(
 
 
 def _check_workers(workers: int | None, scheduler: str | None) -> None:
+    """A worker count for a LocalCluster only; an existing cluster answers as Dask does."""
     if workers is not None and scheduler is not None:
         raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")
     if workers is not None and workers < 0:
         raise InvalidInput("--workers", f"need 0 (in this process) or more, got {workers}")
+    if scheduler is not None:  # seconds at most, before the work: a silent or wrong server
+        probe_scheduler(scheduler)
 
 
 TASK_SECONDS = 2.0  # a task's target duration: its round trip and store write are ~2 % of it
