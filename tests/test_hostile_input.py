@@ -254,6 +254,7 @@ REFUSALS.update({
         (["manipulate", "--actuator-path", "{unicode_digit_csv}"], r"line 2: expected a decimal"),
         (["manipulate", "--actuator-path", "{extra_cells_csv}"], r"line 3: 7 cells, the header"),
         (["manipulate", "--actuator-path", "{short_row_csv}"], r"line 2: 5 cells, the header"),
+        (["manipulate", "--actuator-path", "{long_cell_csv}"], r"not a CSV table \(field larger"),
     ],
 })  # fmt: skip
 
@@ -481,6 +482,7 @@ def _csv_files(folder: Path) -> dict[str, Path]:
         "unicode_digit_csv": [header, ["\u0661", *row.split(",")[1:]]],
         "extra_cells_csv": [header, row.split(","), [*row.split(","), "9"]],
         "short_row_csv": [header, row.split(",")[1:]],
+        "long_cell_csv": [header, ["1" * 200_000, *row.split(",")[1:]]],
     }
     paths = {}
     for name, rows in tables.items():

@@ -97,7 +97,10 @@ def read_actuator_csv(source: str | os.PathLike[str], names: tuple[str, ...]) ->
         text = read_text(path)  # at most files.MAX_TEXT_BYTES
     except UnreadableFile as e:
         raise InvalidInput(label, str(e)) from e
-    rows = list(csv.reader(io.StringIO(text)))
+    try:
+        rows = list(csv.reader(io.StringIO(text)))
+    except csv.Error as e:  # a cell past the csv module's field limit, a NUL byte
+        raise InvalidInput(label, f"{path}: not a CSV table ({e})") from e
     if not rows:
         raise InvalidInput(label, f"{path} is empty")
     columns = _actuator_columns(path, [cell.strip() for cell in rows[0]], names)
