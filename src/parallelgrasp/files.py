@@ -161,7 +161,8 @@ for path in paths:
         except OSError:
             pass
 marks = {mark.encode() for mark in marks}
-for _ in range(3 if marks else 0):  # again: a process may have started one as it died
+rounds = 3 if marks and os.path.isdir("/proc") else 0  # Linux: /proc/<pid>/environ
+for _ in range(rounds):  # again: a process may have started one as it died
     for pid in filter(str.isdigit, os.listdir("/proc")):
         try:
             with open(f"/proc/{pid}/environ", "rb") as stream:
