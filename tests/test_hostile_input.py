@@ -974,3 +974,35 @@ def test_a_store_garbled_while_the_sweep_runs_stops_it_in_one_line(capfd, tmp_pa
     assert_refused(status, printed, err, r"--out: .*synthesis.zarr was damaged while the sweep")
     assert len(stored) == 1  # the second write found the damage
     assert not (out / "summary.json").exists()  # no summary of a sweep that did not finish
+
+
+@pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="Linux /proc")
+def test_a_lifeline_child_dies_with_its_killed_parent_and_no_other(tmp_path):
+    """The mechanism alone: a child started inside lifeline() dies when its parent is killed
+    inside it; one started outside any lifeline is left alone."""
+    program = (
+        "import subprocess, sys, time\n"
+        "from parallelgrasp.lifeline import lifeline\n"
+        "sleep = [sys.executable, '-c', 'import time; time.sleep(120)']\n"
+        "outside = subprocess.Popen(sleep)\n"
+        "with lifeline():\n"
+        "    inside = subprocess.Popen(sleep)\n"
+        "    print(inside.pid, outside.pid, flush=True)\n"
+        "    time.sleep(120)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    parent = subprocess.Popen([sys.executable, "-c", program], env=env, stdout=subprocess.PIPE,
+                              text=True)  # fmt: skip
+    try:
+        inside, outside = (int(v) for v in parent.stdout.readline().split())
+        parent.send_signal(signal.SIGKILL)
+        parent.wait(timeout=30)
+        deadline = time.monotonic() + 5
+        while _running(inside) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert not _running(inside), "the child of the lifeline outlived its parent"
+        assert _running(outside)  # not marked: nothing but its own end ends it
+    finally:
+        for pid in (inside, outside):
+            with contextlib.suppress(OSError, NameError, UnboundLocalError):
+                os.kill(pid, signal.SIGKILL)
