@@ -212,6 +212,8 @@ REFUSALS.update({
         (["manipulate", "--actuator-path", "{good_csv}", "--out", "{linked_csv}"],
          r"linked.csv is the --actuator-path input"),
         (["model", "--model", "{good_yaml}", "-o", "{good_yaml}"], r"-o/--output: .* --model"),
+        (["workspace", "orientation", "--model", "{local_part_yaml}", "--save",
+          "{tmp}/models/three_urs_hand.urdf.xacro"], r"is the --model sidecar's urdf\[0\] input"),
         (["workspace", "orientation", "--model", "{two_stiffness_urdf}", "--save",
           "{two_stiffness_urdf}"], r"--save: .* is the --model input"),
         (["manipulate", *FROM_TO, "--figure", "{tmp}/a.png", "--screenshot", "{tmp}/a.png"],
@@ -432,6 +434,8 @@ def _sidecar_files(folder: Path) -> dict[str, Path]:
         "palm_joint_yaml": yaml.safe_dump({**good, "palm": {"link": "finger1_joint1"}}),
         "palm_missing_yaml": yaml.safe_dump({**good, "palm": {"link": "nolink"}}),
         "huge_friction_yaml": yaml.safe_dump({**good, "contact": {"friction": 1e60}}),
+        "local_part_yaml": yaml.safe_dump(
+            {**good, "urdf": str(folder / "models" / "three_urs_hand.urdf.xacro")}),
         "tip_shared_yaml": yaml.safe_dump({**good, "fingers": [
             fingers[0], {**fingers[1], "tip": fingers[0]["tip"]}, fingers[2]]}),
         "tip_joint_yaml": yaml.safe_dump({**good, "fingers": [

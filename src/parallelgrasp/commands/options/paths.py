@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from ...errors import InvalidInput
+from ...model.sidecar import SUFFIXES, read_sidecar
 
 # attribute of the parsed options -> the flag as the user typed it
 OUTPUT_FLAGS = {
@@ -40,20 +41,31 @@ def check_outputs(args: argparse.Namespace) -> None:
         InvalidInput: naming both flags and the file.
     """
     outputs = [(key, getattr(args, key)) for key in OUTPUT_FLAGS if _is_path(args, key)]
-    inputs = [(key, getattr(args, key)) for key in INPUT_FLAGS if _is_path(args, key)]
+    inputs = [(key, INPUT_FLAGS[key], getattr(args, key)) for key in INPUT_FLAGS
+              if _is_path(args, key)]  # fmt: skip
+    inputs += _sidecar_parts(args)
     for i, (key, path) in enumerate(outputs):
-        for other, source in inputs:
+        for other, name, source in inputs:
             if (key, other) not in MAY_BE_THE_SAME and same_file(path, source):
                 raise InvalidInput(
                     OUTPUT_FLAGS[key],
-                    f"{path} is the {INPUT_FLAGS[other]} input; writing it would destroy it, "
-                    "choose another name",
+                    f"{path} is the {name} input; writing it would destroy it, choose another name",
                 )
         for other, second in outputs[i + 1 :]:
             if same_file(path, second):
                 raise InvalidInput(
                     OUTPUT_FLAGS[other], f"{second} is also the {OUTPUT_FLAGS[key]} output"
                 )
+
+
+def _sidecar_parts(args: argparse.Namespace) -> list[tuple[str, str, str]]:
+    """The URDF and xacro files a ``--model`` sidecar names: inputs too."""
+    if not _is_path(args, "model") or Path(args.model).suffix not in SUFFIXES:
+        return []
+    if not any(_is_path(args, key) for key in OUTPUT_FLAGS) or not Path(args.model).is_file():
+        return []
+    parts = read_sidecar(args.model).parts  # a bad sidecar is refused here as it would be later
+    return [("model", f"--model sidecar's urdf[{i}]", str(p.path)) for i, p in enumerate(parts)]
 
 
 def _is_path(args: argparse.Namespace, key: str) -> bool:
