@@ -80,6 +80,7 @@ REFUSALS: dict[str, list[tuple[list[str], str]]] = {
         ([*RESUME, "{missing_npz}"], "no 'done'"),
         ([*RESUME, "{json_npz}"], "not JSON"),
         ([*RESUME, "{deep_json_npz}"], "identity is nested too deeply"),
+        ([*RESUME, "{huge_header_npz}"], r"done.npy declares 100,000,000,000 bytes of data in"),
         ([*RESUME, "{shape_npz}"], "has shape"),
         ([*RESUME, "{text_npz}"], "not an npz"),
         ([*RESUME, "{tmp}"], "is a folder"),
@@ -360,6 +361,21 @@ def _checkpoint(folder: Path) -> dict[str, np.ndarray]:
         return {key: data[key] for key in data.files}
 
 
+def _write_huge_header(path: Path, saved: dict[str, np.ndarray]) -> None:
+    """A checkpoint whose ``done`` header declares 10^11 elements over its few bytes."""
+    import io
+    import zipfile
+
+    with zipfile.ZipFile(path, "w") as archive:
+        for key, array in saved.items():
+            stream = io.BytesIO()
+            header = np.lib.format.header_data_from_array_1_0(array)
+            if key == "done":
+                header["shape"] = (10**11,)
+            np.lib.format.write_array_header_1_0(stream, header)
+            archive.writestr(f"{key}.npy", stream.getvalue() + array.tobytes())
+
+
 def _write_files(folder: Path) -> dict[str, str]:
     rng = np.random.default_rng(11)
     urdf = generate_urdf()
@@ -404,6 +420,8 @@ def _write_files(folder: Path) -> dict[str, str]:
     for name, arrays in variants.items():
         files[name] = folder / f"{name}.npz"
         np.savez(files[name], **arrays)
+    files["huge_header_npz"] = folder / "huge_header.npz"
+    _write_huge_header(files["huge_header_npz"], saved)
     files["text_npz"] = folder / "text.npz"
     files["text_npz"].write_text("not an archive")
     files["truncated_npz"] = folder / "truncated.npz"

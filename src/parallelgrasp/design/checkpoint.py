@@ -208,12 +208,31 @@ def _read_archive(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
     try:
         if not zipfile.is_zipfile(target):
             raise _broken(name, "not an npz archive")
+        _check_declared_sizes(target, name)
         with np.load(target, allow_pickle=False) as data:
             return {key: data[key] for key in data.files}
     except InvalidInput:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, KeyError) as e:
         raise InvalidInput("--resume", f"cannot read {name}: {e}") from e
+
+
+def _check_declared_sizes(target: Path, name: str) -> None:
+    """Each array's header against its data: a damaged header must not read as a huge array.
+
+    A header declaring 10^11 elements would otherwise be allocated first ("out of memory").
+    """
+    with zipfile.ZipFile(target) as archive:
+        for info in archive.infolist():
+            with archive.open(info) as stream:
+                version = np.lib.format.read_magic(stream)
+                read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                        else np.lib.format.read_array_header_2_0)  # fmt: skip
+                shape, _, dtype = read(stream)
+            declared = math.prod(shape) * dtype.itemsize
+            if declared > info.file_size:
+                raise _broken(name, f"{info.filename} declares {declared:,} bytes of data in "
+                              f"{info.file_size:,}: a damaged file")  # fmt: skip
 
 
 def _field(contents: dict[str, np.ndarray], key: str, name: str) -> np.ndarray:
