@@ -42,7 +42,8 @@ from .options import (
 SUMMARY_NAME = "summary.json"
 MAX_WORKERS_PER_CPU = 4  # more processes than that only share the same cores
 # A worker process with the toolkit, numba's loops and Pinocchio loaded, at work on a geometry
-# (its resident size measured about 300 MB on the paper's hand; rounded up).
+# (a peak resident size of 330 MB measured on the paper's hand, orientation slice at 41 with
+# the spring search; rounded up for larger grids and hands).
 WORKER_BYTES = 500 * 1024**2
 
 
