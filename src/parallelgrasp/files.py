@@ -1,4 +1,8 @@
-"""Atomic file output: a temporary file in the target's folder, renamed when complete.
+"""Users' files: text read with its reason for refusal, numbers read strictly, atomic output.
+
+:func:`read_text` and :func:`parse_float` read what a user wrote (a model, a sidecar, a CSV, a
+flag's value) and say why it is refused. Output is written to a temporary file in the target's
+folder, renamed when complete.
 
 A process killed by SIGKILL cannot clean up after itself. Two things make sure nothing of it
 stays: long jobs hand their temporary paths to a small watcher process
@@ -23,6 +27,59 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
+
+from .errors import UnreadableFile
+
+# Decimal numbers as people and programs write them. Python's float() accepts more: "1_0" is
+# 10, Unicode digits, surrounding whitespace; none of them is meant in a CSV cell or a flag.
+_NUMBER = re.compile(
+    r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE
+)
+
+
+def parse_float(text: str) -> float:
+    """A number written in decimal (``-1.5e-3``, ``inf``, ``nan``), without ``float``'s extras.
+
+    Raises:
+        ValueError: anything else, an underscore (``1_0``) or a non-ASCII digit included.
+    """
+    if not isinstance(text, str) or not _NUMBER.fullmatch(text):
+        raise ValueError(f"not a number: {text!r}")
+    return float(text)
+
+
+# The largest text file a user gives (a URDF, a trajectory): the largest bundled URDF is about
+# 100 kB; a file past this is not what was meant, and reading it whole would cost its size.
+MAX_TEXT_BYTES = 64_000_000
+
+
+def read_text(path: str | os.PathLike[str], max_bytes: int | None = MAX_TEXT_BYTES) -> str:
+    """The UTF-8 text of a file a user gave (a model, a sidecar, a CSV).
+
+    Args:
+        path: the file.
+        max_bytes: refuse a larger file (read no further than one byte past it); None: any.
+
+    Raises:
+        UnreadableFile: missing, a folder, unreadable, larger than ``max_bytes``, or not UTF-8
+            (naming the first byte that is not).
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as stream:
+            data = stream.read() if max_bytes is None else stream.read(max_bytes + 1)
+    except FileNotFoundError as e:
+        raise UnreadableFile(str(path), "file not found") from e
+    except IsADirectoryError as e:
+        raise UnreadableFile(str(path), "is a folder, not a file") from e
+    except OSError as e:
+        raise UnreadableFile(str(path), f"cannot read: {e.strerror or e}") from e
+    if max_bytes is not None and len(data) > max_bytes:
+        raise UnreadableFile(str(path), f"larger than {max_bytes:,} bytes; is it the right file?")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise UnreadableFile(str(path), f"not a text file (byte {e.start} is not UTF-8)") from e
 
 
 def _umask() -> int:
@@ -79,18 +136,22 @@ def remove_leftovers(folder: str | os.PathLike[str], prefix: str, suffix: str = 
     return removed
 
 
-# The watcher: reads ["+", path] / ["-", path] lines until its stdin closes, which happens when
-# this process ends, normally or killed; it then removes the paths still registered.
+# The watcher: reads ["+", path] / ["-", path] lines (and ["k+", mark] / ["k-", mark] of
+# lifeline.py) until its stdin closes, which happens when this process ends, normally or
+# killed; it then removes the paths still registered and SIGKILLs every process whose initial
+# environment holds a mark still registered (/proc/<pid>/environ: what the process inherited,
+# whatever it did since).
 _WATCHER = """
 import json, os, shutil, signal, sys
 signal.signal(signal.SIGINT, signal.SIG_IGN)
-paths = set()
+paths, marks = set(), set()
 for line in sys.stdin:
     try:
-        op, path = json.loads(line)
+        op, value = json.loads(line)
     except ValueError:
         continue
-    (paths.add if op == "+" else paths.discard)(path)
+    group = marks if op.startswith("k") else paths
+    (group.add if op.endswith("+") else group.discard)(value)
 for path in paths:
     if os.path.isdir(path) and not os.path.islink(path):
         shutil.rmtree(path, ignore_errors=True)
@@ -98,6 +159,17 @@ for path in paths:
         try:
             os.unlink(path)
         except OSError:
+            pass
+marks = {mark.encode() for mark in marks}
+rounds = 3 if marks and os.path.isdir("/proc") else 0  # Linux: /proc/<pid>/environ
+for _ in range(rounds):  # again: a process may have started one as it died
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/environ", "rb") as stream:
+                found = set(stream.read().split(b"\\0")) & marks
+            if found and int(pid) != os.getpid():
+                os.kill(int(pid), signal.SIGKILL)
+        except (OSError, ValueError):
             pass
 """
 _watcher: subprocess.Popen | None = None
@@ -134,6 +206,17 @@ def _stop_watcher() -> None:
             _watcher.stdin.close()
         with contextlib.suppress(subprocess.TimeoutExpired):
             _watcher.wait(timeout=2.0)
+
+
+def watch(op: str, value: str) -> None:
+    """Tell the watcher something to undo when this process ends (see :func:`make_temporary`).
+
+    Args:
+        op: ``"+"``/``"-"`` a path to remove, ``"k+"``/``"k-"`` a process mark
+            (:mod:`parallelgrasp.lifeline`).
+        value: the absolute path, or the mark (``NAME=VALUE`` as in ``/proc/<pid>/environ``).
+    """
+    _tell_watcher(op, value)
 
 
 def make_temporary(

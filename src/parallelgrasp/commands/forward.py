@@ -12,6 +12,7 @@ from .options import (
     add_model_arguments,
     add_statics_arguments,
     design_from_args,
+    finite_float,
     hand_from_args,
     load_from_args,
     print_json,
@@ -43,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--near",
         nargs=6,
-        type=float,
+        type=finite_float,
         metavar=("PX", "PY", "PZ", "YAW", "PITCH", "ROLL"),
         help="a pose near the solution; its grasp starts the solve (default: the home grasp)",
     )
@@ -64,11 +65,8 @@ class PrintedFloat(float):
 
     @classmethod
     def parse(cls, text: str) -> PrintedFloat:
-        """An argparse ``type``."""
-        try:
-            value = cls(float(text))
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
+        """An argparse ``type``: :func:`.options.finite_float`'s number, with its precision."""
+        value = cls(finite_float(text))
         mantissa, _, exponent = text.strip().lower().partition("e")
         if "." in mantissa or exponent:
             decimals = len(mantissa.partition(".")[2])

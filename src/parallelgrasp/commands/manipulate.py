@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import tempfile
 from pathlib import Path
 
@@ -22,16 +23,22 @@ from ..manipulation import (
     plan_on_map,
     plan_path,
     play_actuators,
+    pose_distance,
     read_actuator_csv,
     write_path_csv,
 )
 from ..manipulation.planner import DEFAULT_SAMPLES, DEFAULT_STEPS, describe_block
 from ..workspace import SLICES, make_slice, map_workspace
+from ..workspace.slices import DEFAULT_RESOLUTION
+from .budget import check_memory, map_bytes
 from .forward import conditions_from_args
 from .options import (
     add_model_arguments,
     add_statics_arguments,
+    finite_float,
     hand_from_args,
+    integer,
+    positive_float,
     print_json,
     shared_keys,
 )
@@ -41,6 +48,8 @@ POSE = ("PX", "PY", "PZ", "YAW", "PITCH", "ROLL")
 # holds at most this many poses: an orientation slice 61 -> 121 -> 241, a position one about
 # 17 -> 33 (a map of this size takes some seconds).
 MAP_BUDGET = 60_000
+MAX_STEPS = 10**9  # the integers' own bound; the memory estimate is the real one
+BIG = "the memory estimate refuses far fewer"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,34 +60,35 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=__doc__.split("\n\n")[1].replace("\n", " "),
     )
     add_model_arguments(parser)
-    parser.add_argument("--from", dest="from_pose", nargs=6, type=float, metavar=POSE,
+    parser.add_argument("--from", dest="from_pose", nargs=6, type=finite_float, metavar=POSE,
                         help="start pose, palm frame [rad]")  # fmt: skip
-    parser.add_argument("--to", dest="to_pose", nargs=6, type=float, metavar=POSE,
+    parser.add_argument("--to", dest="to_pose", nargs=6, type=finite_float, metavar=POSE,
                         help="goal pose")  # fmt: skip
     parser.add_argument(
         "--actuator-path",
         metavar="FILE.csv",
         help="play these actuator coordinates (columns <actuator>_position) instead",
     )
-    parser.add_argument("--near", nargs=6, type=float, metavar=POSE,
+    parser.add_argument("--near", nargs=6, type=finite_float, metavar=POSE,
                         help="with --actuator-path: pose near step 0 (default: home)")  # fmt: skip
-    parser.add_argument("--steps", type=int, default=DEFAULT_STEPS,
+    parser.add_argument("--steps", type=integer(1, MAX_STEPS, BIG),
                         help=f"steps of the straight path (default {DEFAULT_STEPS})")  # fmt: skip
     parser.add_argument(
         "--max-step",
-        type=float,
+        type=positive_float,
         metavar="D",
         help="step bound |dp| + rho theta [model length] (default: the straight path's step)",
     )
-    parser.add_argument("--planner", choices=PLANNERS, default="auto",
+    parser.add_argument("--planner", choices=PLANNERS,
                         help="auto: straight, else the roadmap search")  # fmt: skip
-    parser.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
+    parser.add_argument("--samples", type=integer(1, MAX_STEPS, BIG),
                         help=f"poses the roadmap samples (default {DEFAULT_SAMPLES})")  # fmt: skip
-    parser.add_argument("--seed", type=int, default=0, help="the roadmap's random seed")
+    parser.add_argument("--seed", type=integer(0, 2**63 - 1),
+                        help="the roadmap's random seed (0 to 2^63 - 1; default 0)")  # fmt: skip
     parser.add_argument("--no-shortcut", dest="shortcut", action="store_false",
                         help="keep a searched path as found (no shortcutting)")  # fmt: skip
     parser.add_argument("--map", choices=SLICES, help="search this workspace map's graph")
-    parser.add_argument("--map-resolution", type=int, metavar="N",
+    parser.add_argument("--map-resolution", type=integer(2, 10**6), metavar="N",
                         help="samples per axis of the map (default: the slice's)")  # fmt: skip
     parser.add_argument("--out", metavar="FILE.csv", help="write the path, one row a step")
     parser.add_argument("--figure", metavar="FILE.png",
@@ -105,6 +115,78 @@ def _check_outputs(args: argparse.Namespace) -> None:
             raise InvalidInput(flag, f"cannot write {value}: its directory does not exist")
 
 
+def check_flags(args: argparse.Namespace) -> None:
+    """Refuse flags that would change nothing; then fill in the defaults."""
+    given = [flag for flag, value in (
+        ("--steps", args.steps), ("--max-step", args.max_step), ("--planner", args.planner),
+        ("--samples", args.samples), ("--seed", args.seed), ("--map", args.map),
+        ("--no-shortcut", None if args.shortcut else True), ("--near", args.near),
+        ("--map-resolution", args.map_resolution),
+    ) if value is not None]  # fmt: skip
+    if args.actuator_path is not None:
+        unused = [(f, "applies to a path between --from and --to, not to --actuator-path")
+                  for f in given if f != "--near"]  # fmt: skip
+    else:
+        unused = [(f, "applies with --actuator-path only") for f in given if f == "--near"]
+        if args.map is not None:
+            unused += [
+                (f, "does not apply with --map (the path follows the map's graph)")
+                for f in ("--steps", "--planner", "--samples", "--seed")
+                if f in given
+            ]
+        elif "--map-resolution" in given:
+            unused.append(("--map-resolution", "applies with --map only"))
+        if "--steps" in given and "--max-step" in given:
+            unused.append(("--steps", "does not apply with --max-step (the steps then are the "
+                           "path's length over the bound)"))  # fmt: skip
+        if args.planner == "straight":
+            unused += [
+                (f, "applies to the sampling search, not --planner straight")
+                for f in ("--samples", "--seed", "--no-shortcut")
+                if f in given
+            ]
+    if unused:
+        raise InvalidInput(*unused[0])
+    args.steps = DEFAULT_STEPS if args.steps is None else args.steps
+    args.samples = DEFAULT_SAMPLES if args.samples is None else args.samples
+    args.seed = 0 if args.seed is None else args.seed
+    args.planner = args.planner or "auto"
+
+
+def _grasp_bytes(hand, args: argparse.Namespace) -> int:
+    """Memory a grasp of the path needs (a map's pose: IK, screws and statics)."""
+    return map_bytes(args.actuation, args.contact or hand.contact_model)
+
+
+def check_work(hand, args: argparse.Namespace) -> None:
+    """Size the straight path and the roadmap against the memory before any work."""
+    per_grasp = _grasp_bytes(hand, args)
+    if args.actuator_path is not None or args.from_pose is None or args.to_pose is None:
+        return
+    if args.map is not None:
+        resolution = args.map_resolution or DEFAULT_RESOLUTION[args.map]
+        poses = resolution ** (2 if args.map == "orientation" else 3)
+        check_memory(
+            "--map-resolution",
+            f"the {args.map} map at {resolution} samples per axis ({poses:,} poses)",
+            poses * per_grasp,
+            "use a coarser --map-resolution",
+        )
+    steps, flag = args.steps, "--steps"
+    if args.max_step is not None:
+        length = float(pose_distance(hand, args.from_pose, args.to_pose)[0])
+        steps, flag = math.ceil(length / args.max_step), "--max-step"
+        count = f"{steps:,}" if steps < 10**12 else f"{steps:.3g}"
+        what = f"the straight path in steps of at most {args.max_step:g} ({count} steps)"
+    else:
+        what = f"the straight path in {steps:,} steps"
+    check_memory(flag, what, (steps + 1) * per_grasp, f"use a larger {flag}" if flag ==
+                 "--max-step" else "use fewer --steps")  # fmt: skip
+    if args.planner != "straight" and args.map is None:
+        check_memory("--samples", f"a roadmap of {args.samples:,} samples",
+                     args.samples * per_grasp, "use fewer --samples")  # fmt: skip
+
+
 def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
     """The path the flags ask for."""
     conditions = conditions_from_args(hand, args)
@@ -113,6 +195,9 @@ def compute_path(hand, args: argparse.Namespace) -> ManipulationPath:
             raise InvalidInput("--actuator-path", "give either --actuator-path or --from/--to")
         names = conditions.for_hand(hand).actuators(hand).names
         targets = read_actuator_csv(args.actuator_path, names)
+        check_memory("--actuator-path", f"a trajectory of {len(targets):,} steps",
+                     len(targets) * _grasp_bytes(hand, args),
+                     "play a shorter trajectory")  # fmt: skip
         return play_actuators(hand, targets, args.near, conditions)
     if args.from_pose is None or args.to_pose is None:
         raise InvalidInput("--from", "need --from and --to poses (or --actuator-path FILE.csv)")
@@ -304,7 +389,9 @@ def _write_outputs(hand, path: ManipulationPath, args: argparse.Namespace) -> No
 def run(args: argparse.Namespace) -> int:
     """Plan or play, print, write what was asked; exit status 1 when the goal is not reached."""
     _check_outputs(args)
+    check_flags(args)
     hand = hand_from_args(args)
+    check_work(hand, args)
     path = compute_path(hand, args)
     if args.json:
         print_json(path_json(hand, path))

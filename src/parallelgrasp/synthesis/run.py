@@ -19,7 +19,7 @@ from pathlib import Path
 
 from ..design.checkpoint import digest
 from ..errors import InvalidInput, ParallelGraspError
-from .cluster import ClusterInfo, dask_client, default_workers
+from .cluster import ClusterInfo, dask_client, default_workers, probe_scheduler
 from .evaluate import (
     Settings,
     evaluate,
@@ -28,7 +28,7 @@ from .evaluate import (
     load_geometry,
     model_reference,
 )
-from .store import STORE_NAME, SweepStore
+from .store import SweepStore, check_folder
 from .sweep import Sweep
 
 
@@ -110,6 +110,7 @@ def prepare(
             store without ``resume`` (or none with it), a store of another sweep.
     """
     folder = Path(out)
+    check_folder(folder, resume)  # the cheap checks first
     reasons = {}
     for index in sweep.indices():
         reason = sweep.invalid_reason(index)
@@ -121,7 +122,6 @@ def prepare(
     hand = load_geometry(reference, parameters)
     warm_settings = settings.warm(hand)
     warm = functools.partial(evaluate_task, reference, parameters, warm_settings)
-    evaluate(reference, parameters, warm_settings)  # raises on a bad setting, fills the cache
     design_names = None
     if settings.search == "springs":
         from ..design import design_space
@@ -130,12 +130,9 @@ def prepare(
     store = SweepStore(folder, sweep, design_names)
     model_digest = digest(hand.urdf)
     identity = _identity(sweep, settings, model_digest)
-    if resume:
+    if resume:  # a store of another sweep, or a damaged one, is refused before the work
         store.open_existing(identity)
-    elif store.path.exists():
-        raise InvalidInput(
-            "--out", f"{folder} already holds {STORE_NAME}: add --resume or choose another"
-        )
+    evaluate(reference, parameters, warm_settings)  # raises on a bad setting, fills the cache
 
     def open_store() -> None:
         if not resume:
@@ -191,7 +188,8 @@ def synthesize(
         work.run(None, 1)
     else:
         pending = store.pending() if resume else list(sweep.indices())  # invalid ones too
-        count = default_workers(len(pending)) if workers is None and scheduler is None else workers
+        count = default_workers(len(pending)) if workers is None else min(workers, len(pending))
+        count = None if scheduler is not None else count  # an existing cluster has its own
         with dask_client(scheduler, count, warm) as (client, cluster):
             open_store()  # only once the cluster is up: a failed start leaves no store
             if announce or progress:
@@ -206,10 +204,13 @@ def synthesize(
 
 
 def _check_workers(workers: int | None, scheduler: str | None) -> None:
+    """A worker count for a LocalCluster only; an existing cluster answers as Dask does."""
     if workers is not None and scheduler is not None:
         raise InvalidInput("--workers", "sizes a LocalCluster; an existing cluster has its own")
     if workers is not None and workers < 0:
         raise InvalidInput("--workers", f"need 0 (in this process) or more, got {workers}")
+    if scheduler is not None:  # seconds at most, before the work: a silent or wrong server
+        probe_scheduler(scheduler)
 
 
 TASK_SECONDS = 2.0  # a task's target duration: its round trip and store write are ~2 % of it

@@ -8,18 +8,31 @@ options into the API's values; :mod:`parallelgrasp.cli` only assembles the comma
 - :mod:`.model`: the hand and the pose;
 - :mod:`.statics`: actuation, contact, torque limits, springs, load, load box, method;
 - :mod:`.slices`: the workspace slice;
-- :mod:`.stiffness`: the actuator models and the eigenvalues' length scale.
+- :mod:`.stiffness`: the actuator models and the eigenvalues' length scale;
+- :mod:`.paths`: no output file is an input or another output.
 """
 
-from .common import MAX_MAGNITUDE, ROTATION_TOLERANCE, finite_float, format_matrix, print_json
+from .common import (
+    MAX_FRICTION,
+    MAX_MAGNITUDE,
+    ROTATION_TOLERANCE,
+    finite_float,
+    format_matrix,
+    friction_coefficient,
+    integer,
+    positive_float,
+    print_json,
+)
 from .model import (
     add_model_arguments,
     add_pose_arguments,
+    check_parameter_number,
     hand_from_args,
     parse_settings,
     pose_from_args,
     typed_rotation,
 )
+from .paths import check_outputs, same_file
 from .schema import SHARED_KEYS, shared_keys
 from .slices import SLICE_OPTIONS, add_slice_arguments, slice_from_args, slice_options_from_args
 from .statics import (
@@ -29,6 +42,7 @@ from .statics import (
     add_load_arguments,
     add_solver_arguments,
     add_statics_arguments,
+    check_ratio,
     design_from_args,
     design_overrides_from_args,
     load_box_from_args,
@@ -46,6 +60,7 @@ from .stiffness import (
 
 __all__ = [
     "DESIGN_FLAGS",
+    "MAX_FRICTION",
     "MAX_MAGNITUDE",
     "ROTATION_TOLERANCE",
     "SHARED_KEYS",
@@ -60,20 +75,27 @@ __all__ = [
     "add_slice_arguments",
     "add_solver_arguments",
     "add_statics_arguments",
+    "check_outputs",
+    "check_parameter_number",
+    "check_ratio",
     "design_from_args",
     "design_overrides_from_args",
     "finite_float",
     "format_matrix",
+    "friction_coefficient",
     "hand_from_args",
     "length_scale_from_args",
+    "integer",
     "load_box_from_args",
     "load_from_args",
     "method_from_args",
     "model_load",
     "parse_settings",
     "pose_from_args",
+    "positive_float",
     "print_json",
     "shared_keys",
+    "same_file",
     "slice_from_args",
     "slice_options_from_args",
     "statics_options",

@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from ...errors import InvalidInput
+from ...files import parse_float
 from ...kinematics import METHODS, resolve_method
 from ...model import HandModel
 from ...statics import (
@@ -18,7 +19,7 @@ from ...statics import (
     contact_model,
     hand_design,
 )
-from .common import finite_float
+from .common import finite_float, friction_coefficient
 
 
 def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,7 +38,7 @@ def add_statics_arguments(parser: argparse.ArgumentParser) -> None:
         "one), repeatable; a name the model has not is refused",
     )
     group.add_argument("--ratio", type=finite_float, help="cable transmission ratio r = r3 / r2")
-    group.add_argument("--mu", type=finite_float, help="friction coefficient")
+    group.add_argument("--mu", type=friction_coefficient, help="friction coefficient")
     add_load_arguments(parser)
     parser.add_argument(
         "--actuation",
@@ -81,7 +82,7 @@ def _torque_limit(text: str) -> float | tuple[float, ...] | str:
         return "none"
     parts = [part.strip() for part in text.split(",")]
     try:
-        [float(part) for part in parts]
+        [parse_float(part) for part in parts]
     except ValueError as e:
         raise argparse.ArgumentTypeError(
             f"expected a number, numbers separated by commas, or none, got {text!r}"
@@ -165,7 +166,7 @@ def add_load_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--load-box",
         nargs=6,
-        type=float,
+        type=finite_float,
         metavar=("HFX", "HFY", "HFZ", "HMX", "HMY", "HMZ"),
         help="half-widths of a box of loads around --load (in its --load-point reading): "
         "feasible means feasible for every load of the box (default: the load alone)",
@@ -220,8 +221,26 @@ def design_overrides_from_args(args: argparse.Namespace) -> dict[str, float | No
 
 
 def design_from_args(hand: HandModel, args: argparse.Namespace) -> Design:
-    """The model's design with the command-line overrides."""
+    """The model's design with the command-line overrides (``--ratio`` only where it acts)."""
+    check_ratio(hand, args)
     return hand_design(hand, design_overrides_from_args(args))
+
+
+def check_ratio(hand: HandModel | None, args: argparse.Namespace) -> None:
+    """Refuse ``--ratio`` where it changes nothing: no cable couples joints, or full actuation.
+
+    Raises:
+        InvalidInput: naming why the ratio has no effect.
+    """
+    if getattr(args, "ratio", None) is None or hand is None:
+        return
+    if getattr(args, "actuation", "cable") == "full":
+        raise InvalidInput("--ratio", "--actuation full drives every joint: no cable ratio")
+    if not any(len(actuator.joint_indices) > 1 for actuator in hand.actuators):
+        raise InvalidInput(
+            "--ratio", f"hand {hand.name!r} has no cable coupling joints (each actuator drives "
+            "one joint): the ratio would change nothing"
+        )  # fmt: skip
 
 
 def load_from_args(args: argparse.Namespace, hand: HandModel | None = None) -> Load:

@@ -11,9 +11,10 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..extension import Spring, Transmission
+from ..extension import MAX_FRICTION, Spring, Transmission
 from ..packages import resolve_uri
-from .document import Reader, parse_document
+from .document import parse_document
+from .reader import Reader
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,
@@ -77,7 +78,9 @@ def read_sidecar(path: str | Path) -> Sidecar:
         springs=_read_springs(reader, doc.get("springs", [])),
         transmissions=_read_transmission(reader, doc.get("transmission", "urdf")),
         torque_limit=limit,
-        friction=reader.number(contact.get("friction", 0.7), "contact.friction", positive=True),
+        friction=reader.number(
+            contact.get("friction", 0.7), "contact.friction", positive=True, maximum=MAX_FRICTION
+        ),
         contact_model=contact_model,
         torsional_friction=gamma,
         gravity=gravity,
@@ -222,7 +225,10 @@ def _read_springs(reader: Reader, value: object) -> tuple[Spring, ...]:
         joints = reader.names(reader.required(entry, "joints", f"{key}."), f"{key}.joints")
         stiffness = reader.number(entry.get("stiffness", 0.0), f"{key}.stiffness", minimum=0.0)
         rest = reader.number(entry.get("rest_angle", 0.0), f"{key}.rest_angle")
-        springs.extend(Spring(joint, stiffness, rest) for joint in joints)
+        for joint in joints:  # a joint has one spring: a second one would silently win
+            if any(spring.joint == joint for spring in springs):
+                raise reader.fail(f"{key}.joints", f"a joint in one spring, once ({joint!r} again)")
+            springs.append(Spring(joint, stiffness, rest))
     return tuple(springs)
 
 
