@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import ModelError
 from .build import build_hand, build_pinocchio_model
-from .extension import HandDeclaration, Transmission, read_transmissions
+from .extension import HandDeclaration, Transmission, read_mimics, read_transmissions
 from .hand import Finger, HandModel, ik_box_problem
 from .packages import mesh_package_dirs
 from .sidecar import ObjectSpec, Part, Sidecar, read_sidecar
@@ -289,6 +289,16 @@ def _transmissions(sidecar: Sidecar, urdf: str, joints: set[str]) -> tuple[Trans
     return tuple(t for t in found if set(t.joints) & joints)
 
 
+def _couplings(sidecar: Sidecar, urdf: str, model) -> tuple:
+    """The URDF's ``<mimic>`` couplings and the sidecar's; a joint of neither is refused."""
+    declared = sidecar.couplings
+    for coupling in declared:
+        for joint in (coupling.follower, coupling.leader):
+            if not model.existJointName(joint):
+                raise ModelError(sidecar.source, f"{coupling.origin}: no joint named {joint!r}")
+    return read_mimics(ET.fromstring(urdf), sidecar.source) + declared
+
+
 def _effort_limit(hand: HandModel) -> float | tuple[float, ...] | None:
     """The actuators' torque limits from the URDF effort limits of their first joints.
 
@@ -336,6 +346,7 @@ def load_sidecar(path) -> HandModel:
         _transmissions(sidecar, urdf, finger_joints),
         OBJECT_JOINT,
         sidecar.friction,
+        _couplings(sidecar, urdf, model),
     )
     hand = build_hand(urdf, sidecar.source, model, declaration, unsprung_rest_free=True)
     _check_limit(sidecar, hand)

@@ -14,8 +14,14 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..errors import ModelError
+from .couplings import Coupling, check_couplings, independent_coordinates
 from .extension import HandDeclaration, Spring, Transmission
 from .hand import Actuator, Finger, HandModel
+
+# Transmission types whose mechanics are a linear map: a reduction per joint. A one-joint
+# SimpleTransmission is a gear; several sharing one actuator couple their joints' positions;
+# a transmission over several joints (the project's cables) is a tendon, tau = T e.
+LINEAR_TRANSMISSIONS = ("SimpleTransmission", "DifferentialTransmission", "")
 
 
 @contextmanager
@@ -90,18 +96,76 @@ def spring_arrays(
     return stiffness, rest
 
 
+def check_transmission(transmission: Transmission, source: str) -> None:
+    """Refuse, naming it, a transmission whose mechanics no reduction per joint holds."""
+    kind = transmission.kind.rsplit("/", 1)[-1]
+    if kind not in LINEAR_TRANSMISSIONS:
+        extra = f" ({', '.join(transmission.unmodelled)})" if transmission.unmodelled else ""
+        raise ModelError(
+            source, f"transmission {transmission.name}: type {transmission.kind}{extra} cannot "
+            "be modelled (a reduction per joint is; give the sidecar key transmission instead)"
+        )  # fmt: skip
+    if transmission.unmodelled:
+        raise ModelError(
+            source, f"transmission {transmission.name}: <{transmission.unmodelled[0]}> cannot "
+            "be modelled (a saturation or dead band is no reduction)"
+        )  # fmt: skip
+
+
+def shared_actuator(
+    transmissions: Sequence[Transmission], source: str
+) -> tuple[Transmission, tuple[Coupling, ...]]:
+    """One-joint transmissions sharing an actuator: a gear on the first joint, the rest coupled.
+
+    ROS's SimpleTransmission reads ``actuator position = reduction x joint position``, so with
+    reductions ``r_i`` on one actuator ``theta_j = (r_1 / r_j) theta_1``; the actuator's effort
+    acts on that one coordinate (``r_1`` on joint 1; the coupling carries the rest).
+    """
+    names = ", ".join(str(t.name) for t in transmissions)
+    if any(len(t.joints) != 1 for t in transmissions):
+        raise ModelError(
+            source, f"actuator {transmissions[0].actuator!r} is shared by transmissions {names}: "
+            "only one-joint SimpleTransmissions can share an actuator"
+        )  # fmt: skip
+    lead = transmissions[0]
+    couplings = tuple(
+        Coupling(t.joints[0], lead.joints[0], lead.reductions[0] / t.reductions[0], 0.0,
+                 f"transmission {t.name} (actuator {t.actuator!r})")
+        for t in transmissions[1:]
+    )  # fmt: skip
+    return lead, couplings
+
+
 def hand_actuators(
-    transmissions: Sequence[Transmission], joint_names: Sequence[str], source: str
-) -> tuple[Actuator, ...]:
-    """One actuator a transmission, and a direct motor for every joint none drives."""
+    transmissions: Sequence[Transmission],
+    joint_names: Sequence[str],
+    source: str,
+    followers: Sequence[str] = (),
+) -> tuple[tuple[Actuator, ...], tuple[Coupling, ...]]:
+    """One actuator a transmission, and a direct motor for every free joint none drives.
+
+    Transmissions that share an actuator couple their joints (:func:`shared_actuator`); a
+    joint that follows another (``followers``, or coupled so) gets no motor of its own.
+
+    Returns:
+        The actuators and the couplings the shared actuators make.
+    """
     index_of = {name: i for i, name in enumerate(joint_names)}
-    actuators = []
+    groups: dict[str, list[Transmission]] = {}
     for transmission in transmissions:
+        check_transmission(transmission, source)
         for name in transmission.joints:
             if name not in index_of:
                 raise ModelError(
                     source, f"transmission {transmission.name}: unknown joint {name!r}"
                 )
+        groups.setdefault(transmission.actuator, []).append(transmission)
+    actuators, couplings = [], []
+    for group in groups.values():
+        transmission = group[0]
+        if len(group) > 1:
+            transmission, shared = shared_actuator(group, source)
+            couplings.extend(shared)
         indices = tuple(index_of[name] for name in transmission.joints)
         actuators.append(
             Actuator(
@@ -111,10 +175,47 @@ def hand_actuators(
     driven = [i for a in actuators for i in a.joint_indices]
     if len(driven) != len(set(driven)):
         raise ModelError(source, "a joint is driven by two transmissions")
-    for i, name in enumerate(joint_names):  # undeclared joints are driven directly
-        if i not in driven:
+    coupled = set(followers) | {c.follower for c in couplings}
+    for i, name in enumerate(joint_names):  # undeclared free joints are driven directly
+        if i not in driven and name not in coupled:
             actuators.append(Actuator(f"{name}_motor", (i,), (1.0,)))
-    return tuple(actuators)
+    return tuple(actuators), tuple(couplings)
+
+
+def check_mimic_joints(
+    model, couplings: Sequence[Coupling], joint_names: Sequence[str], source: str
+) -> None:
+    """Every finger joint's coupling follows a joint of the model.
+
+    A mimic between joints outside the fingers moves no contact (they are held at rest):
+    a broken one elsewhere in a whole robot's URDF does not stop its hand.
+    """
+    fingers = set(joint_names)
+    for coupling in couplings:
+        if coupling.follower in fingers and not model.existJointName(coupling.leader):
+            raise ModelError(
+                source, f"{coupling.origin}: follows joint {coupling.leader!r}, which does "
+                "not exist"
+            )  # fmt: skip
+
+
+def hand_couplings(
+    model, declared: Sequence[Coupling], shared: Sequence[Coupling],
+    joint_names: Sequence[str], lower: np.ndarray, upper: np.ndarray, source: str,
+) -> tuple[Coupling, ...]:  # fmt: skip
+    """The checked couplings; every coordinate keeps a position within every joint's limits."""
+    check_mimic_joints(model, declared, joint_names, source)
+    couplings = check_couplings(tuple(declared) + tuple(shared), joint_names, source)
+    if couplings:
+        coordinates = independent_coordinates(joint_names, couplings)
+        low, high = coordinates.box(lower, upper)
+        for name, a, b in zip(coordinates.names, low, high, strict=True):
+            if a > b:
+                raise ModelError(
+                    source, f"the couplings of joint {name!r} leave it no position within "
+                    "every coupled joint's limits (check the multipliers' sign and scale)"
+                )  # fmt: skip
+    return couplings
 
 
 def contact_and_base_points(
@@ -179,9 +280,13 @@ def build_hand(
     joint_names, q_indices = finger_joints(model, fingers, source)
     stiffness, rest = spring_arrays(declaration.springs, joint_names, source)
     sprung_only = stiffness if unsprung_rest_free else None
-    actuators = hand_actuators(declaration.transmissions, joint_names, source)
+    followers = [c.follower for c in declaration.couplings]
+    actuators, shared = hand_actuators(declaration.transmissions, joint_names, source, followers)
     contacts, bases = contact_and_base_points(model, fingers, declaration.object_joint, source)
     lower, upper = joint_limits(model, q_indices, rest, joint_names, source, sprung_only)
+    couplings = hand_couplings(
+        model, declaration.couplings, shared, joint_names, lower, upper, source
+    )
     if sprung_only is not None:  # a joint without a spring rests anywhere: keep it in range
         rest = np.where(stiffness > 0, rest, np.clip(rest, lower, upper))
     return HandModel(
@@ -203,4 +308,5 @@ def build_hand(
         tip_frame_ids=np.array([model.getFrameId(f.tip_frame) for f in fingers]),
         object_joint=declaration.object_joint,
         parameters=dict(parameters or {}),
+        couplings=couplings,
     )

@@ -1,4 +1,5 @@
-"""A hand's URDF read into plain data: the ``<parallelgrasp>`` extension and ``<transmission>``.
+"""A hand's URDF read into plain data: the ``<parallelgrasp>`` extension, ``<transmission>``
+and ``<mimic>`` elements.
 
 Nothing here knows Pinocchio: the names read are checked against the kinematic model when the
 :class:`~parallelgrasp.model.HandModel` is built (:mod:`.build`). The ``<loop>`` elements of
@@ -13,7 +14,11 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 from ..errors import ModelError
+from .couplings import Coupling
 from .hand import Finger, ik_box_problem
+
+# Children of a transmission's <joint> or <actuator> that only name a ROS control interface.
+INTERFACE_TAGS = ("hardwareInterface", "mechanicalReduction")
 
 
 @dataclass(frozen=True)
@@ -30,6 +35,9 @@ class Transmission:
     """A URDF ``<transmission>``: its actuator drives each joint with ``tau = reduction * e``.
 
     ``pull_only``: a cable (effort >= 0); None: a cable when it drives two joints or more.
+    ``kind``: its declared type (``transmission_interface/SimpleTransmission``; empty for a
+    sidecar's or an untyped one); ``unmodelled``: the tags of its joints and actuators beyond a
+    reduction and a control interface (a saturation, a dead band), which no linear map holds.
     """
 
     name: str | None
@@ -37,6 +45,8 @@ class Transmission:
     joints: tuple[str, ...]
     reductions: tuple[float, ...]
     pull_only: bool | None = None
+    kind: str = ""
+    unmodelled: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -50,6 +60,7 @@ class HandDeclaration:
         transmissions: the ``<transmission>`` elements.
         object_joint: the name of the object's floating joint.
         friction: Coulomb friction coefficient mu at every contact (positive).
+        couplings: the position couplings declared (``<mimic>``, a sidecar's ``couplings``).
     """
 
     name: str
@@ -58,6 +69,7 @@ class HandDeclaration:
     transmissions: tuple[Transmission, ...]
     object_joint: str
     friction: float
+    couplings: tuple[Coupling, ...] = ()
 
 
 def _floats(text: str | None, name: str, source: str) -> tuple[float, ...]:
@@ -132,20 +144,52 @@ def read_springs(ext: ET.Element, source: str) -> tuple[Spring, ...]:
 
 
 def read_transmissions(root: ET.Element, source: str) -> tuple[Transmission, ...]:
-    """The URDF ``<transmission>`` elements (a missing ``mechanicalReduction`` is 1)."""
+    """The URDF ``<transmission>`` elements.
+
+    A joint's reduction is its ``mechanicalReduction`` times the actuator's (each 1 when
+    missing): ROS puts it on either side. What else the joint or actuator elements hold is kept
+    in ``unmodelled``, for :mod:`.build` to refuse by name where it drives a finger joint.
+    """
     transmissions = []
     for el in root.findall("transmission"):
-        joints, reductions = [], []
+        actuator_el = el.find("actuator")
+        actuator = actuator_el.get("name") if actuator_el is not None else el.get("name", "")
+        scale = 1.0 if actuator_el is None else _number(
+            actuator_el.findtext("mechanicalReduction", default="1"), "mechanicalReduction", source
+        )
+        joints, reductions, unmodelled = [], [], []
         for joint_el in el.findall("joint"):
             text = joint_el.findtext("mechanicalReduction", default="1")
             joints.append(joint_el.get("name", ""))
-            reductions.append(_number(text, "mechanicalReduction", source))
-        actuator_el = el.find("actuator")
-        actuator = actuator_el.get("name") if actuator_el is not None else el.get("name", "")
+            reductions.append(_number(text, "mechanicalReduction", source) * scale)
+        for part in el.findall("joint") + el.findall("actuator"):
+            unmodelled += [c.tag for c in part if c.tag not in INTERFACE_TAGS]
+        kind = (el.findtext("type") or el.get("type") or "").strip()
         transmissions.append(
-            Transmission(el.get("name"), actuator, tuple(joints), tuple(reductions))
+            Transmission(
+                el.get("name"), actuator, tuple(joints), tuple(reductions), None, kind,
+                tuple(dict.fromkeys(unmodelled)),
+            )  # fmt: skip
         )
     return tuple(transmissions)
+
+
+def read_mimics(root: ET.Element, source: str) -> tuple[Coupling, ...]:
+    """The ``<mimic joint multiplier offset>`` of every ``<joint>``: a position coupling."""
+    couplings = []
+    for joint in root.findall("joint"):
+        mimic = joint.find("mimic")
+        if mimic is None:
+            continue
+        name = joint.get("name", "")
+        where = f"joint {name!r}: <mimic>"
+        leader = (mimic.get("joint") or "").strip()
+        if not leader:
+            raise ModelError(source, f"{where} names no joint to follow")
+        multiplier = _number(mimic.get("multiplier", "1"), f"{where} multiplier", source)
+        offset = _number(mimic.get("offset", "0"), f"{where} offset", source)
+        couplings.append(Coupling(name, leader, multiplier, offset, f"<mimic> of {name!r}"))
+    return tuple(couplings)
 
 
 def read_object(ext: ET.Element, source: str) -> tuple[str, float]:
@@ -163,5 +207,6 @@ def read_declaration(root: ET.Element, ext: ET.Element, source: str) -> HandDecl
     transmissions = read_transmissions(root, source)
     object_joint, friction = read_object(ext, source)
     return HandDeclaration(
-        root.get("name", "hand"), fingers, springs, transmissions, object_joint, friction
-    )
+        root.get("name", "hand"), fingers, springs, transmissions, object_joint, friction,
+        read_mimics(root, source),
+    )  # fmt: skip

@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .couplings import Coordinates, Coupling, independent_coordinates
+
 
 def ik_box_problem(
     joints: Sequence[str],
@@ -114,6 +116,8 @@ class HandModel:
             gamma [length].
         package_dirs: folders holding the packages of ``package://`` mesh URIs.
         description: where the hand comes from (one line; empty for the project's models).
+        couplings: the position couplings of finger joints, each follower to its independent
+            leader (:mod:`.couplings`); empty: every joint is a coordinate.
     """
 
     name: str
@@ -141,6 +145,17 @@ class HandModel:
     torsional_friction: float = 0.0
     package_dirs: tuple[str, ...] = ()
     description: str = ""
+    couplings: tuple[Coupling, ...] = ()
+
+    @property
+    def coordinates(self) -> Coordinates:
+        """The independent coordinates, ``theta = E u + c`` (E the identity without couplings)."""
+        return _coordinates(self)
+
+    @property
+    def coordinate_count(self) -> int:
+        """Number of independent joint coordinates u (m without couplings)."""
+        return self.coordinates.count
 
     @property
     def finger_count(self) -> int:
@@ -244,6 +259,11 @@ class HandModel:
 
 
 @functools.lru_cache(maxsize=32)
+def _coordinates(hand: HandModel) -> Coordinates:
+    return independent_coordinates(hand.joint_names, hand.couplings)
+
+
+@functools.lru_cache(maxsize=32)
 def _finger_groups(hand: HandModel) -> tuple[tuple[tuple[int, ...], HandModel], ...]:
     counts = hand.finger_joint_counts
     if len(set(counts)) == 1:
@@ -263,6 +283,7 @@ def _finger_groups(hand: HandModel) -> tuple[tuple[tuple[int, ...], HandModel], 
                 stiffness=hand.stiffness[joints],
                 rest_angles=hand.rest_angles[joints],
                 actuators=(),
+                couplings=(),
                 contact_points=hand.contact_points[list(fingers)],
                 base_points=hand.base_points[list(fingers)],
                 tip_frame_ids=hand.tip_frame_ids[list(fingers)],

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from .xacro_source import models_dir
 
-BUNDLED = ("trifinger", "allegro", "g1")
+BUNDLED = ("trifinger", "allegro", "g1", "romeo_left")
 
 
 def bundled_sidecar(name: str) -> Path | None:

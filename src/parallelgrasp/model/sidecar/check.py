@@ -11,6 +11,7 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
+from ..couplings import Coupling
 from ..extension import Spring, Transmission
 from ..packages import resolve_uri
 from .document import Reader, parse_document
@@ -27,7 +28,7 @@ from .spec import (
 
 TOP_KEYS = (
     "name", "description", "urdf", "package_dirs", "palm", "fingers", "object", "springs",
-    "transmission", "torque_limit", "friction", "contact", "gravity", "home_pose",
+    "transmission", "torque_limit", "friction", "contact", "gravity", "home_pose", "couplings",
 )  # fmt: skip
 
 
@@ -82,6 +83,7 @@ def read_sidecar(path: str | Path) -> Sidecar:
         torsional_friction=gamma,
         gravity=gravity,
         home_pose=reader.numbers(reader.required(doc, "home_pose", ""), "home_pose", 6),
+        couplings=_read_couplings(reader, doc.get("couplings", [])),
     )
 
 
@@ -257,3 +259,24 @@ def _read_transmission(reader: Reader, value: object) -> tuple[Transmission, ...
         name = reader.text(entry.get("name", f"motor{i + 1}"), f"{key}.name")
         actuators.append(Transmission(name, name, tuple(joints), reductions, pull))
     return tuple(actuators)
+
+
+def _read_couplings(reader: Reader, value: object) -> tuple[Coupling, ...]:
+    """``couplings``: a list of ``{joint, follows, multiplier, offset}``, beyond the ``<mimic>``.
+
+    ``theta_joint = multiplier * theta_follows + offset`` (multiplier 1 and offset 0 by default).
+    """
+    if value in ([], None):
+        return ()
+    couplings = []
+    for i, entry in enumerate(reader.items(value, "couplings")):
+        key = f"couplings[{i}]"
+        entry = reader.table(entry, key, ("joint", "follows", "multiplier", "offset"))
+        joint = reader.text(reader.required(entry, "joint", f"{key}."), f"{key}.joint")
+        leader = reader.text(reader.required(entry, "follows", f"{key}."), f"{key}.follows")
+        multiplier = reader.number(entry.get("multiplier", 1.0), f"{key}.multiplier")
+        if multiplier == 0:
+            raise reader.fail(f"{key}.multiplier", "a non-zero number", multiplier)
+        offset = reader.number(entry.get("offset", 0.0), f"{key}.offset")
+        couplings.append(Coupling(joint, leader, multiplier, offset, f"key {key}"))
+    return tuple(couplings)

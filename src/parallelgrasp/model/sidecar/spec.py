@@ -10,6 +10,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..couplings import Coupling
 from ..extension import Spring, Transmission
 
 SHAPES = {"box": 3, "sphere": 1, "cylinder": 2}  # size values: edges; diameter; diameter, length
@@ -106,6 +107,8 @@ class Sidecar:
         torsional_friction: a soft contact's gamma [m].
         gravity: ``(3,)`` gravity in the palm frame [m/s^2] (the load is mass x gravity).
         home_pose: ``(6,)`` ``PX PY PZ YAW PITCH ROLL`` of the home grasp [m, rad].
+        couplings: position couplings beyond the URDF's ``<mimic>`` elements (key
+            ``couplings``).
     """
 
     source: str
@@ -126,3 +129,4 @@ class Sidecar:
     torsional_friction: float
     gravity: Vector
     home_pose: tuple[float, ...]
+    couplings: tuple[Coupling, ...] = ()
