@@ -227,3 +227,17 @@ def closed_form_screws(hand: HandModel, joint_angles: np.ndarray) -> tuple[np.nd
     forces = np.stack([f1, f2, f3], axis=2)  # (N, n, 3, 3): joint j along axis 2
     forces = np.where(singular[..., None, None], np.nan, forces)
     return _assemble(forces, tip), singular.any(axis=1)
+
+
+def coordinate_screws(hand: HandModel, screws: np.ndarray) -> np.ndarray:
+    """``(N, 6, u)`` J^T E: a column per independent coordinate of a hand with couplings.
+
+    Column i is the wrench the fingers apply for unit torques ``E[:, i]`` at the joints of
+    coordinate i (a unit torque on the coordinate, shared as the coupling's multipliers); for a
+    hand without couplings E = I and these are the joints' screws.
+
+    Args:
+        hand: the hand.
+        screws: ``(N, 6, m)`` J^T, moments about the palm origin.
+    """
+    return np.asarray(screws, dtype=float) @ hand.coordinates.matrix

@@ -22,12 +22,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def describe(name: str, hand: HandModel) -> dict[str, object]:
-    """One hand's entry: name, fingers, joints per finger, actuators, source, home pose."""
+    """One hand's entry: name, fingers, joints per finger, coordinates, actuators, home pose."""
     return {
         "name": name,
         "fingers": hand.finger_count,
         "finger_names": [f.name for f in hand.fingers],
         "joints": [len(f.joint_names) for f in hand.fingers],
+        "coordinates": hand.coordinate_count,
         "actuators": len(hand.actuators),
         "torque_limit": hand.torque_limit,
         "source": hand.description,
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
         pose = " ".join(f"{v:g}" for v in entry["home_pose"])
         print(
             f"{entry['name']:10s} {entry['fingers']} fingers ({joints} joints), "
-            f"{entry['actuators']} actuators; home pose {pose}"
+            f"{entry['coordinates']} coordinates, {entry['actuators']} actuators; home pose {pose}"
         )
         if entry["source"]:
             print(f"{'':10s} {entry['source']}")

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import UnreachablePose
 from ..kinematics import finger_ranks, grasp_mobility, has_closed_form, rotation_matrices
+from ..screws import coordinate_screws
 from ..statics import limit_text, solve_statics
 from ..workspace import grasp_jacobians, home_pose
 from .options import (
@@ -62,6 +63,20 @@ def _describe_hand(hand) -> None:
             for j, r in zip(actuator.joint_indices, actuator.reductions, strict=True)
         )
         print(f"  actuator {actuator.name}: {joints}")
+    _describe_coordinates(hand)
+
+
+def _describe_coordinates(hand) -> None:
+    """The independent coordinates and the couplings that make them, for a coupled hand."""
+    if not hand.couplings:
+        return
+    names = hand.coordinates.names
+    print(
+        f"  {len(names)} independent coordinate(s) for {hand.joint_count} joints "
+        f"({', '.join(names)}), {len(hand.actuators)} motor(s); position couplings:"
+    )
+    for c in hand.couplings:
+        print(f"    {c.follower} = {c.multiplier:g} x {c.leader} + {c.offset:g}  ({c.origin})")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -73,6 +88,23 @@ def run(args: argparse.Namespace) -> int:
     _describe_hand(hand)
     _print_home_grasp(hand)
     return 0
+
+
+def _mobility(hand, jacobians, contacts, position):
+    """The grasp's mobility in the hand's independent coordinates."""
+    coordinates = hand.coordinates.matrix if hand.couplings else None
+    return grasp_mobility(jacobians, hand.finger_joint_counts, contacts, position, coordinates)
+
+
+def _structure_text(hand, mobility) -> str:
+    """A structure in words: what it can do and what its statics are."""
+    return (
+        f"a structure: {mobility.coordinates} coordinate(s) for {3 * hand.finger_count} "
+        f"contact constraints (Grubler {mobility.grubler}), the object keeps no DoF with the "
+        "contacts held; the hand holds it at the configuration built for it and cannot move "
+        "it, and its statics are indeterminate (the couplings' reactions among the unknowns: "
+        "the conic solver)"
+    )
 
 
 def _home_statics(hand, ik, position, jacobians, screws):
@@ -106,6 +138,14 @@ def info_json(hand) -> dict[str, object]:
              "reductions": list(a.reductions)}
             for a in hand.actuators
         ],
+        "coordinates": list(hand.coordinates.names),
+        "coordinate_count": hand.coordinate_count,
+        "motors": len(hand.actuators),
+        "couplings": [
+            {"joint": c.follower, "follows": c.leader, "multiplier": c.multiplier,
+             "offset": c.offset, "origin": c.origin}
+            for c in hand.couplings
+        ],
         "home_pose": pose,
         "reachable": False,
     }  # fmt: skip
@@ -123,6 +163,9 @@ def info_json(hand) -> dict[str, object]:
     singular = [] if screws is None else singular_fingers(hand, screws)
     out["singular_fingers"] = singular
     out["screws"] = None if screws is None or singular else screws[0]
+    out["coordinate_screws"] = (
+        None if screws is None or singular else coordinate_screws(hand, screws)[0]
+    )
     if singular and not _all_planar(hand, singular):
         return out
     statics = _home_statics(hand, ik, position, jacobians, screws)
@@ -135,15 +178,18 @@ def info_json(hand) -> dict[str, object]:
 
 def _mobility_json(hand, jacobians, contacts, position) -> dict[str, object]:
     """The grasp's mobility (:func:`print_mobility`'s numbers) as JSON."""
-    mobility = grasp_mobility(jacobians, hand.finger_joint_counts, contacts, position)
+    mobility = _mobility(hand, jacobians, contacts, position)
     return {
         "grubler": mobility.grubler,
         "constraint_rank": mobility.constraint_rank,
         "constraint_rows": 3 * hand.finger_count,
-        "constraint_columns": hand.joint_count + 6,
+        "constraint_columns": mobility.coordinates + 6,
+        "coordinates": mobility.coordinates,
         "mobility": mobility.mobility,
         "object_dof": mobility.object_dof,
         "self_motions": mobility.self_motions,
+        "structure": mobility.is_structure,
+        "summary": _structure_text(hand, mobility) if mobility.is_structure else None,
         "fingers": [
             {"joints": f.joints, "rank": f.rank, "constrained": f.constrained,
              "self_motions": f.self_motions}
@@ -222,15 +268,18 @@ def print_mobility(hand, jacobians: np.ndarray, contacts: np.ndarray, position: 
         contacts: ``(n, 3)`` contact points, palm frame.
         position: ``(3,)`` the object's centre, palm frame.
     """
-    mobility = grasp_mobility(jacobians, hand.finger_joint_counts, contacts, position)
-    n, m = hand.finger_count, hand.joint_count
+    mobility = _mobility(hand, jacobians, contacts, position)
+    n, m = hand.finger_count, mobility.coordinates
+    counted = f"{m} coordinates" if hand.couplings else f"{m}"
     print(
-        f"mobility (point contacts as spherical pairs): Grubler count 6 - 3 x {n} + {m} = "
+        f"mobility (point contacts as spherical pairs): Grubler count 6 - 3 x {n} + {counted} = "
         f"{mobility.grubler}; the {3 * n} x {m + 6} constraint system has rank "
         f"{mobility.constraint_rank} here: {mobility.mobility} DoF, the object "
         f"{mobility.object_dof}, finger self-motions {mobility.self_motions}"
     )
-    if mobility.constraint_rank < 3 * n:
+    if mobility.is_structure:
+        print(f"  {_structure_text(hand, mobility)}")
+    if mobility.constraint_rank < 3 * n and not mobility.is_structure:
         print(
             f"  the contact constraints are dependent at this grasp (rank "
             f"{mobility.constraint_rank} < {3 * n}): the object keeps more DoF than the count"
@@ -250,6 +299,9 @@ def print_mobility(hand, jacobians: np.ndarray, contacts: np.ndarray, position: 
                 f"redundant, {part.self_motions} self-motion(s) that move no fingertip "
                 "(balanced by its motors, springs or a coupling)"
             )
+        elif hand.couplings:
+            text += "every contact force component reaches its joints (what the motors do not "
+            text += "balance, the couplings carry)"
         else:
             text += "every contact force component is balanced by its joints"
         print(text)

@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..model import HandModel
 from .chains import LIMIT_SLACK, finger_ranks, pinocchio_fingertips
+from .coupled import coupled_ik
 from .methods import resolve_method
 from .numeric import solve_fingers
 from .poses import as_batch, check_rotations, contact_points
@@ -115,7 +116,8 @@ def inverse_kinematics(
         positions: ``(N, 3)`` object positions p, palm frame.
         rotations: ``(N, 3, 3)`` object orientations R, palm from object.
         method: ``"closed_form"`` (eqs. 9-11, U-R-S fingers), ``"pinocchio"`` (numeric, any
-            hand with three joints a finger) or ``"auto"`` (see :mod:`.methods`).
+            hand with three joints a finger; a hand with couplings is solved in its
+            independent coordinates, :mod:`.coupled`) or ``"auto"`` (see :mod:`.methods`).
         tolerance: numeric path, fingertip position error to stop at.
         max_iterations: numeric path, Newton steps per attempt.
         joint_limits: reject solutions outside the model's joint limits. ``False`` keeps
@@ -133,6 +135,10 @@ def inverse_kinematics(
     jacobians = None
     if method == "closed_form":
         angles, in_reach = closed_form_ik(hand, contacts)
+    elif hand.couplings:  # the fingers share coordinates: one problem in u, not n
+        angles, in_reach, jacobians = coupled_ik(
+            hand, contacts, tolerance, max_iterations, joint_limits
+        )
     else:
         if neighbours is not None:
             neighbours = np.asarray(neighbours)
@@ -158,7 +164,7 @@ def _finger_status(hand, method, contacts, angles, in_reach, joint_limits) -> np
     if joint_limits:
         status[~within] = JOINT_LIMIT
     status[~in_reach] = OUT_OF_REACH if method == "closed_form" else NO_CONVERGENCE
-    if method != "closed_form":  # a rank-deficient finger: name the real cause
+    if method != "closed_form" and not hand.couplings:  # a rank-deficient finger's cause
         deficient = finger_ranks(hand).ranks < 3
         status[~in_reach & deficient[None, :]] = OFF_SURFACE
     return status

@@ -13,6 +13,11 @@ A finger of ``s_k`` joints whose 3 x s_k Jacobian ``J_k`` has rank ``r_k`` < 3 l
 them, and a contact force along them reaches no joint (a constraint wrench that no motor
 controls: the structure carries it). A finger with ``s_k > r_k`` is redundant: ``s_k - r_k``
 self-motions that move no fingertip (balanced by its motors, its springs or a coupling).
+
+Position couplings (``theta = E u + c``) take coordinates away: the joint rates are ``E u'``,
+the count is ``6 - 3 n + u`` and the system ``3 n x (u + 6)``. A grasp whose object keeps no
+DoF is a structure: with the contacts held it stands at the configuration built for it, and
+its statics are indeterminate (the couplings' reactions among the unknowns).
 """
 
 from __future__ import annotations
@@ -47,12 +52,13 @@ class Mobility:
     """The mobility of one grasp (point contacts).
 
     Attributes:
-        grubler: the generic count ``6 - 3 n + sum s_k``.
-        constraint_rank: rank of the ``3 n x (m + 6)`` velocity constraint system at the pose.
-        mobility: ``m + 6 - constraint_rank``, the DoF of the closed chain at the pose.
+        grubler: the generic count ``6 - 3 n + u`` (``u = sum s_k`` without couplings).
+        constraint_rank: rank of the ``3 n x (u + 6)`` velocity constraint system at the pose.
+        mobility: ``u + 6 - constraint_rank``, the DoF of the closed chain at the pose.
         object_dof: how many independent twists the object has in the grasp (0 to 6).
         self_motions: ``mobility - object_dof``: joint motions that leave the object still.
         fingers: per finger, :class:`FingerMobility`.
+        coordinates: u, the independent joint coordinates.
     """
 
     grubler: int
@@ -61,6 +67,12 @@ class Mobility:
     object_dof: int
     self_motions: int
     fingers: tuple[FingerMobility, ...]
+    coordinates: int = 0
+
+    @property
+    def is_structure(self) -> bool:
+        """The object keeps no DoF with the contacts held: the grasp is a structure."""
+        return self.object_dof == 0
 
 
 def _rank(matrix: np.ndarray) -> int:
@@ -73,6 +85,7 @@ def grasp_mobility(
     joint_counts: tuple[int, ...],
     contact_points: np.ndarray,
     position: np.ndarray,
+    coordinates: np.ndarray | None = None,
 ) -> Mobility:
     """The mobility of one grasp from its fingertip Jacobians.
 
@@ -82,6 +95,7 @@ def grasp_mobility(
         joint_counts: ``(n,)`` joints of each finger s_k.
         contact_points: ``(n, 3)`` the contacts c_k, palm frame.
         position: ``(3,)`` the object's centre p, palm frame (the twist's reference point).
+        coordinates: ``(m, u)`` E of the hand's position couplings; None: every joint free.
     """
     n, m = len(joint_counts), int(sum(joint_counts))
     system = np.zeros((3 * n, m + 6))
@@ -100,9 +114,13 @@ def grasp_mobility(
         u, values, _ = np.linalg.svd(jk)
         rank = int(np.sum(values > RANK_TOLERANCE * max(values.max(initial=0.0), 1e-300)))
         fingers.append(FingerMobility(s, rank, u[:, rank:].T.copy(), s - rank))
+    if coordinates is not None:  # joint rates E u': the coupled columns add up
+        e = np.asarray(coordinates, dtype=float)
+        system = np.concatenate([system[:, :m] @ e, system[:, m:]], axis=1)
+        m = e.shape[1]
     rank = _rank(system)
     _, values, vt = np.linalg.svd(system)
-    null = vt[rank:].T  # (m + 6, d) joint rates and object twists that meet every constraint
+    null = vt[rank:].T  # (u + 6, d) coordinate rates and object twists meeting every constraint
     object_dof = _rank(null[m:]) if null.size else 0
     mobility = m + 6 - rank
     return Mobility(
@@ -112,4 +130,5 @@ def grasp_mobility(
         object_dof=object_dof,
         self_motions=mobility - object_dof,
         fingers=tuple(fingers),
+        coordinates=m,
     )

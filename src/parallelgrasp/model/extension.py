@@ -1,5 +1,4 @@
-"""A hand's URDF read into plain data: the ``<parallelgrasp>`` extension, ``<transmission>``
-and ``<mimic>`` elements.
+"""A hand's URDF read into plain data: the extension, ``<transmission>`` and ``<mimic>``.
 
 Nothing here knows Pinocchio: the names read are checked against the kinematic model when the
 :class:`~parallelgrasp.model.HandModel` is built (:mod:`.build`). The ``<loop>`` elements of

@@ -7,7 +7,10 @@ see :mod:`.contact`) and the actuator efforts ``e``. Equations:
   palm origin);
 - joint equilibrium ``J_h^T lambda = T e + c_tau``, ``J_h`` the hand Jacobian (the
   contact-frame velocity components of each fingertip per joint rate), ``T`` the
-  motor-to-joint transmission, ``c_tau = -K (theta - delta)`` the springs.
+  motor-to-joint transmission, ``c_tau = -K (theta - delta)`` the springs. A hand with
+  position couplings (``theta = E u + c``) holds it only along its coordinates,
+  ``E^T (J_h^T lambda - T e - c_tau) = 0``: the rest of each coupled joint's torque is the
+  coupling's reaction, which the equations leave free (a family: the conic solver).
 
 Constraints: every contact wrench in its cone, every cable pulling (``e > 0``) and, with a
 limit, every ``|actuation torque| <= T_max``. With point contacts, fingers whose ``J_h`` block
@@ -57,6 +60,8 @@ class GraspProblem:
             path), else None.
         finger_joints: ``(n,)`` joints of each finger (for the square test); empty: unknown,
             the joints split evenly.
+        coordinates: ``(m, u)`` E of a hand with position couplings (the joint rows are
+            projected on it), None for a hand whose every joint is a coordinate.
     """
 
     grasp_matrix: np.ndarray
@@ -74,6 +79,7 @@ class GraspProblem:
     torque_limit: TorqueLimit = None
     screws: np.ndarray | None = None
     finger_joints: tuple[int, ...] = ()
+    coordinates: np.ndarray | None = None
 
     @property
     def limits(self) -> np.ndarray | None:
@@ -121,6 +127,7 @@ class GraspProblem:
         fingers = self.finger_joints or (m / self.finger_count,) * self.finger_count
         return (
             q == 3
+            and self.coordinates is None
             and not self.contact.transmits_moment
             and all(s == 3 for s in fingers)
             and self.actuation.count == 6
@@ -130,15 +137,35 @@ class GraspProblem:
         """The contact model's cone ``S (p, q)``, ``L (r, q)`` at this problem's friction."""
         return self.contact.cone(self.friction)
 
+    def joint_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The joint equilibrium along the coordinates: ``J_h E``, ``E^T T``, ``E^T c_tau``.
+
+        Returns:
+            ``(N, n q, u)``, ``(u, a)`` and ``(N, u)``; ``u = m`` (E = I) without couplings.
+        """
+        if self.coordinates is None:
+            return self.hand_jacobian, self.transmission, self.spring_torques
+        e = self.coordinates
+        return self.hand_jacobian @ e, e.T @ self.transmission, self.spring_torques @ e
+
+    def joint_residual(self, wrenches: np.ndarray, joint_torques: np.ndarray) -> np.ndarray:
+        """``(N, u)`` ``E^T (J_h^T lambda - tau)`` of wrenches ``(N, n q)``, torques ``(N, m)``."""
+        residual = np.einsum("nji,nj->ni", self.hand_jacobian, wrenches) - joint_torques
+        return residual if self.coordinates is None else residual @ self.coordinates
+
     def equality_system(self) -> tuple[np.ndarray, np.ndarray]:
-        """``A (N, 6 + m, n q + a)`` and ``b (N, 6 + m)`` with ``A [lambda; e] = b``."""
-        batch, m, a = self.batch, self.transmission.shape[0], self.actuation.count
+        """``A (N, 6 + u, n q + a)`` and ``b (N, 6 + u)`` with ``A [lambda; e] = b``.
+
+        ``u`` the coordinates (``m`` joints without couplings).
+        """
+        jacobian, transmission, springs = self.joint_rows()
+        batch, u, a = self.batch, transmission.shape[0], self.actuation.count
         c = self.grasp_matrix.shape[2]
-        matrix = np.zeros((batch, 6 + m, c + a))  # filled block by block: no concatenations
+        matrix = np.zeros((batch, 6 + u, c + a))  # filled block by block: no concatenations
         matrix[:, :6, :c] = self.grasp_matrix
-        matrix[:, 6:, :c] = self.hand_jacobian.transpose(0, 2, 1)
-        matrix[:, 6:, c:] = -self.transmission
-        return matrix, np.concatenate([-self.external_wrench, self.spring_torques], axis=1)
+        matrix[:, 6:, :c] = jacobian.transpose(0, 2, 1)
+        matrix[:, 6:, c:] = -transmission
+        return matrix, np.concatenate([-self.external_wrench, springs], axis=1)
 
 
 def contact_directions(frames: np.ndarray, model: ContactModel) -> tuple[np.ndarray, np.ndarray]:
@@ -264,4 +291,5 @@ def build_problem(
         torque_limit=collapsed_limit(actuator_limits(torque_limit, actuation.count)),
         screws=None if screws is None else np.asarray(screws, dtype=float),
         finger_joints=hand.finger_joint_counts,
+        coordinates=hand.coordinates.matrix if hand.couplings else None,
     )

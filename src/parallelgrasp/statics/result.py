@@ -132,14 +132,21 @@ class StaticsResult:
         )
 
     def equilibrium_residual(self) -> np.ndarray:
-        """``(N,)`` max of |G lambda + F_ext| and |J_h^T lambda - tau|; NaN where unsolved."""
+        """``(N,)`` max of |G lambda + F_ext| and |E^T (J_h^T lambda - tau)|; NaN where unsolved.
+
+        ``E`` the identity without couplings: every joint balanced.
+        """
         problem = self.problem
         q, n = problem.components, problem.finger_count
         wrenches = self.contact_wrenches[..., :q].reshape(len(self.feasible), n * q)
         body = np.einsum("nij,nj->ni", problem.grasp_matrix, wrenches) + self.external_wrench
-        joints = np.einsum("nji,nj->ni", problem.hand_jacobian, wrenches) - self.joint_torques
+        joints = problem.joint_residual(wrenches, self.joint_torques)  # along the coordinates
         residual = np.maximum(np.abs(body).max(axis=1), np.abs(joints).max(axis=1))
-        if self.screws is not None and not problem.contact.transmits_moment:
+        if (
+            self.screws is not None
+            and not problem.contact.transmits_moment
+            and problem.coordinates is None  # J^T tau omits the couplings' reactions
+        ):
             # the paper's form too, J^T tau + F_ext (a soft finger's moments are not in J^T)
             # where a finger has no screws (a rank-deficient finger's are NaN) only the
             # grasp problem's own form is defined
