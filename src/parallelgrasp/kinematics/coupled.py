@@ -102,8 +102,10 @@ def coupled_ik(
     low, high = coordinate_box(hand, joint_limits)
     if np.any(low > high + LIMIT_SLACK):
         empty = np.zeros((batch, n), dtype=bool)
-        return np.full((batch, hand.joint_count), np.nan), empty, np.zeros(
-            (batch, n, 6, hand.max_joints)
+        return (
+            np.full((batch, hand.joint_count), np.nan),
+            empty,
+            np.zeros((batch, n, 6, hand.max_joints)),
         )
     seeds = _seeds(low, high)
     seed_tips = _tips_and_jacobians(hand, hand.coordinates.joint_angles(seeds))[0]

@@ -153,8 +153,14 @@ def read_transmissions(root: ET.Element, source: str) -> tuple[Transmission, ...
     for el in root.findall("transmission"):
         actuator_el = el.find("actuator")
         actuator = actuator_el.get("name") if actuator_el is not None else el.get("name", "")
-        scale = 1.0 if actuator_el is None else _number(
-            actuator_el.findtext("mechanicalReduction", default="1"), "mechanicalReduction", source
+        scale = (
+            1.0
+            if actuator_el is None
+            else _number(
+                actuator_el.findtext("mechanicalReduction", default="1"),
+                "mechanicalReduction",
+                source,
+            )
         )
         joints, reductions, unmodelled = [], [], []
         for joint_el in el.findall("joint"):
@@ -166,7 +172,12 @@ def read_transmissions(root: ET.Element, source: str) -> tuple[Transmission, ...
         kind = (el.findtext("type") or el.get("type") or "").strip()
         transmissions.append(
             Transmission(
-                el.get("name"), actuator, tuple(joints), tuple(reductions), None, kind,
+                el.get("name"),
+                actuator,
+                tuple(joints),
+                tuple(reductions),
+                None,
+                kind,
                 tuple(dict.fromkeys(unmodelled)),
             )  # fmt: skip
         )
