@@ -33,6 +33,9 @@
   <xacro:arg name="joint3_rest_angle" default="0"/>
   <!-- Cable coupling of joints 2 and 3: tau_3 = r tau_2 (r = r_3 / r_2, pulley radii) -->
   <xacro:arg name="transmission_ratio" default="1"/>
+  <!-- Cable motors: 3 (one a finger's cable; any finger count) or 1 (the cables joined by a
+       differential into one motor, cable_motor: equal tensions) -->
+  <xacro:arg name="cable_motors" default="3"/>
   <!-- Hard-finger contact, Coulomb friction coefficient -->
   <xacro:arg name="friction" default="0.7"/>
   <!-- Colours, "r g b a" -->
@@ -83,7 +86,8 @@
 
   <xacro:urs_fingers k="1" n="${finger_count}"
                      palm_radius="${palm_radius}" object_radius="${object_radius}"
-                     proximal="${proximal_length}" distal="${distal_length}"/>
+                     proximal="${proximal_length}" distal="${distal_length}"
+                     cable_motors="$(arg cable_motors)"/>
 
   <parallelgrasp version="1" palm_link="palm" object_link="object"
                  object_joint="object_joint" friction="$(arg friction)">

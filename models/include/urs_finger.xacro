@@ -28,7 +28,7 @@
     </link>
   </xacro:macro>
 
-  <xacro:macro name="urs_finger" params="k n palm_radius object_radius proximal distal">
+  <xacro:macro name="urs_finger" params="k n palm_radius object_radius proximal distal cable_motors:=3">
     <xacro:property name="azimuth" value="${2 * pi * (k - 1) / n}"/>
     <xacro:property name="l_k" value="${float(str(proximal_lengths).split()[k - 1]) if str(proximal_lengths).strip() else proximal}"/>
     <xacro:property name="d_k" value="${float(str(distal_lengths).split()[k - 1]) if str(distal_lengths).strip() else distal}"/>
@@ -95,31 +95,62 @@
         <mechanicalReduction>1</mechanicalReduction>
       </actuator>
     </transmission>
+    <xacro:unless value="${int(cable_motors) == 1}">
     <!-- One pulling cable over both flexion joints: tau_2 = r_2 t, tau_3 = r_3 t, r = r_3 / r_2 -->
-    <transmission name="finger${k}_cable">
-      <type>transmission_interface/DifferentialTransmission</type>
-      <joint name="finger${k}_joint2">
-        <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
-        <mechanicalReduction>1</mechanicalReduction>
-      </joint>
-      <joint name="finger${k}_joint3">
-        <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
-        <mechanicalReduction>$(arg transmission_ratio)</mechanicalReduction>
-      </joint>
-      <actuator name="finger${k}_cable_motor">
-        <mechanicalReduction>1</mechanicalReduction>
-      </actuator>
-    </transmission>
+      <transmission name="finger${k}_cable">
+        <type>transmission_interface/DifferentialTransmission</type>
+        <joint name="finger${k}_joint2">
+          <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+          <mechanicalReduction>1</mechanicalReduction>
+        </joint>
+        <joint name="finger${k}_joint3">
+          <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+          <mechanicalReduction>$(arg transmission_ratio)</mechanicalReduction>
+        </joint>
+        <actuator name="finger${k}_cable_motor">
+          <mechanicalReduction>1</mechanicalReduction>
+        </actuator>
+      </transmission>
+    </xacro:unless>
 
     <xacro:if value="${k &lt; n}">
       <xacro:urs_finger k="${k + 1}" n="${n}" palm_radius="${palm_radius}"
-                        object_radius="${object_radius}" proximal="${proximal}" distal="${distal}"/>
+                        object_radius="${object_radius}" proximal="${proximal}" distal="${distal}"
+                        cable_motors="${cable_motors}"/>
     </xacro:if>
   </xacro:macro>
 
-  <xacro:macro name="urs_fingers" params="k n palm_radius object_radius proximal distal">
+  <xacro:macro name="urs_fingers"
+               params="k n palm_radius object_radius proximal distal cable_motors:=3">
     <xacro:urs_finger k="${k}" n="${n}" palm_radius="${palm_radius}"
-                      object_radius="${object_radius}" proximal="${proximal}" distal="${distal}"/>
+                      object_radius="${object_radius}" proximal="${proximal}" distal="${distal}"
+                      cable_motors="${cable_motors}"/>
+    <!-- cable_motors = 1: the fingers' cables joined by a differential into one motor (equal
+         tensions), one tendon over every finger's joints 2 and 3, after the base motors -->
+    <xacro:if value="${int(cable_motors) == 1}">
+      <transmission name="cable">
+        <type>transmission_interface/DifferentialTransmission</type>
+        <xacro:urs_cable_joints k="${k}" n="${n}"/>
+        <actuator name="cable_motor">
+          <mechanicalReduction>1</mechanicalReduction>
+        </actuator>
+      </transmission>
+    </xacro:if>
+  </xacro:macro>
+
+  <!-- The joint entries of the joined cable for fingers k..n -->
+  <xacro:macro name="urs_cable_joints" params="k n">
+    <joint name="finger${k}_joint2">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+      <mechanicalReduction>1</mechanicalReduction>
+    </joint>
+    <joint name="finger${k}_joint3">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+      <mechanicalReduction>$(arg transmission_ratio)</mechanicalReduction>
+    </joint>
+    <xacro:if value="${k &lt; n}">
+      <xacro:urs_cable_joints k="${k + 1}" n="${n}"/>
+    </xacro:if>
   </xacro:macro>
 
   <!-- Entries of the <parallelgrasp> extension element for fingers k..n -->

@@ -133,6 +133,15 @@ def _check_lengths(name: str, value: str, finger_count: str) -> None:
             raise InvalidParameter(name, value, "a length must be positive")
 
 
+def _check_cable_motors(value: str) -> None:
+    """``cable_motors``: 3 (a cable motor a finger, whatever their count) or 1 (one, joined)."""
+    if value.strip() not in ("1", "3"):
+        raise InvalidParameter(
+            "cable_motors", value, "expected 3 (a cable motor a finger) or 1 (the cables "
+            "joined by a differential into one motor)"
+        )  # fmt: skip
+
+
 def validate_parameters(values: Mapping[str, str], declared: Mapping[str, str]) -> None:
     """Check xacro parameter values for type and physical sense.
 
@@ -167,6 +176,8 @@ def validate_parameters(values: Mapping[str, str], declared: Mapping[str, str]) 
             _number(name, text)
 
     count = numeric("finger_count")
+    if "cable_motors" in values:
+        _check_cable_motors(values["cable_motors"])
     if count is not None and (count != int(count) or count < 3):
         raise InvalidParameter("finger_count", merged["finger_count"], "need an integer >= 3")
     if count is not None and count > 12:
