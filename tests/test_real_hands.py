@@ -66,20 +66,24 @@ def test_bundled_hands_are_read_from_example_robot_data():
 def test_ik_of_every_bundled_hand_puts_the_fingertips_on_the_contacts(bundled, spread):
     positions, rotations = home(bundled) if spread == 0 else near_home(bundled, 12, 1, spread)
     ik = inverse_kinematics(bundled, positions, rotations, method="pinocchio")
-    assert ik.reachable[0] or (spread and min(bundled.finger_joint_counts) < 3)
+    # Planar fingers reach only a surface; a rigidly coupled hand (Romeo) only its home grasp.
+    coupled = bool(bundled.couplings)
+    assert ik.reachable[0] or (spread and (min(bundled.finger_joint_counts) < 3 or coupled))
     reached = ik.finger_status == 0  # (N, n)
     # A finger of three or more joints reaches many nearby contacts; a two-joint one only the
     # contacts on its 2-D fingertip surface (at the home grasp; at random poses almost never).
     for k, joints in enumerate(bundled.finger_joint_counts):
         if spread == 0:
             assert reached[0, k]
+        elif coupled:
+            continue  # tested in test_couplings.py
         elif joints >= 3:
             assert reached[:, k].sum() >= 4
         else:
             # named as what it is: a finger whose tip moves in two directions only
             assert (ik.finger_status[~reached[:, k], k] == OFF_SURFACE).all()
     tips = fingertip_positions(bundled, np.nan_to_num(ik.joint_angles))  # Pinocchio's FK
-    assert np.abs(tips - ik.contact_points)[reached].max() < 1e-10
+    assert np.abs(tips - ik.contact_points)[reached].max(initial=0.0) < 1e-10
     for k, columns in enumerate(bundled.finger_columns):
         angles = ik.joint_angles[reached[:, k]][:, columns]
         assert np.all(angles >= bundled.lower[columns] - 1e-12)
@@ -205,7 +209,8 @@ def test_home_grasps_are_held_through_the_general_problem(bundled):
     assert result.solver == "conic"  # a motor a joint: not the square problem
     assert result.feasible[0]
     assert np.abs(result.equilibrium_residual()).max() < 1e-8 * np.abs(weight).max()
-    assert np.all(np.abs(result.actuation_torques[0]) <= result.problem.limits)
+    limits = result.problem.limits  # None: the URDF gives none (Romeo's efforts are 0)
+    assert limits is None or np.all(np.abs(result.actuation_torques[0]) <= limits)
 
 
 def test_warm_started_workspace_equals_the_cold_one():

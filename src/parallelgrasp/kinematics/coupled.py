@@ -59,22 +59,77 @@ def _seeds(low: np.ndarray, high: np.ndarray) -> np.ndarray:
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, low.size)
 
 
-def _gauss_newton(hand, targets, start, low, high, tolerance, max_iterations) -> np.ndarray:
-    """``(R, u)`` damped Gauss-Newton on ``|tips(E u + c) - targets|^2``, kept in the box."""
-    coordinates, matrix = hand.coordinates, hand.coordinates.matrix
-    u = start.copy()
+def coupled_groups(hand: HandModel) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """The fingers that couplings join, and their coordinates: ``((fingers, coordinates), ...)``.
+
+    Fingers no coupling joins are solved apart (their own groups), which keeps the seed grid
+    fine: a group's grid spans only its own coordinates.
+    """
+    finger_of = {j: k for k, cols in enumerate(hand.finger_columns) for j in cols}
+    index = {name: j for j, name in enumerate(hand.joint_names)}
+    parent = list(range(hand.finger_count))
+
+    def root(k: int) -> int:
+        while parent[k] != k:
+            k = parent[k]
+        return k
+
+    for coupling in hand.couplings:
+        a, b = finger_of[index[coupling.follower]], finger_of[index[coupling.leader]]
+        parent[root(a)] = root(b)
+    owners = np.array([root(finger_of[int(j)]) for j in hand.coordinates.columns])
+    groups = []
+    for r in sorted({root(k) for k in range(hand.finger_count)}):
+        fingers = np.array([k for k in range(hand.finger_count) if root(k) == r])
+        groups.append((fingers, np.flatnonzero(owners == r)))
+    return tuple(groups)
+
+
+def _gauss_newton(hand, targets, u, rows, columns, low, high, tolerance, max_iterations):
+    """``(R, u)`` damped Gauss-Newton on some fingertip rows, in some coordinates.
+
+    Only ``rows`` of the stacked fingertip errors and the coordinates ``columns`` take part
+    (the others held); the coordinates are kept in the box ``[low, high]`` ``(u,)``.
+    """
+    coordinates = hand.coordinates
+    matrix = coordinates.matrix[:, columns]
+    u = u.copy()
     for _ in range(max_iterations):
         tips, jacobian = _tips_and_jacobians(hand, coordinates.joint_angles(u))
-        error = targets - tips
+        error = (targets - tips)[:, rows]
         if np.abs(error).max(initial=0.0) <= tolerance:
             break
-        reduced = jacobian @ matrix  # (R, 3 n, u)
+        reduced = jacobian[:, rows] @ matrix  # (R, rows, c)
         normal = np.swapaxes(reduced, 1, 2) @ reduced
-        trace = np.trace(normal, axis1=1, axis2=2)[:, None, None] / u.shape[1]
-        normal += DAMPING * (trace + 1e-300) * np.eye(u.shape[1])
+        trace = np.trace(normal, axis1=1, axis2=2)[:, None, None] / columns.size
+        normal += DAMPING * (trace + 1e-300) * np.eye(columns.size)
         step = np.linalg.solve(normal, (np.swapaxes(reduced, 1, 2) @ error[..., None]))[..., 0]
-        u = np.clip(u + step, low, high)
+        u[:, columns] = np.clip(u[:, columns] + step, low[columns], high[columns])
     return u
+
+
+def _solve_group(hand, targets, base, fingers, columns, box, tolerance, max_iterations):
+    """``(N, u)`` ``base`` with one group's coordinates solved from its nearest seeds."""
+    low, high = box
+    batch = len(targets)
+    rows = (3 * fingers[:, None] + np.arange(3)).ravel()
+    grid = _seeds(low[columns], high[columns])
+    seeds = np.repeat(base[:1], len(grid), axis=0)
+    seeds[:, columns] = grid
+    seed_tips = _tips_and_jacobians(hand, hand.coordinates.joint_angles(seeds))[0][:, rows]
+    distance = np.linalg.norm(targets[:, None, rows] - seed_tips[None], axis=2)  # (N, G)
+    starts = min(STARTS, len(grid))
+    nearest = np.argsort(distance, axis=1)[:, :starts]  # (N, K)
+    start = np.repeat(base, starts, axis=0)
+    start[:, columns] = grid[nearest.ravel()]
+    found = _gauss_newton(
+        hand, np.repeat(targets, starts, axis=0), start, rows, columns, low, high, tolerance,
+        max_iterations,
+    )  # fmt: skip
+    tips = _tips_and_jacobians(hand, hand.coordinates.joint_angles(found))[0]
+    gaps = np.abs(tips[:, rows] - np.repeat(targets[:, rows], starts, axis=0)).max(axis=1)
+    best = np.argmin(gaps.reshape(batch, starts), axis=1)
+    return found.reshape(batch, starts, -1)[np.arange(batch), best]
 
 
 def coupled_ik(
@@ -85,6 +140,8 @@ def coupled_ik(
     joint_limits: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Joint angles ``E u + c`` that put the fingertips on their contacts, solved for u.
+
+    Each group of fingers that couplings join (:func:`coupled_groups`) is solved on its own.
 
     Args:
         hand: a hand with couplings.
@@ -101,31 +158,18 @@ def coupled_ik(
     batch, n = contacts.shape[:2]
     low, high = coordinate_box(hand, joint_limits)
     if np.any(low > high + LIMIT_SLACK):
-        empty = np.zeros((batch, n), dtype=bool)
         return (
             np.full((batch, hand.joint_count), np.nan),
-            empty,
+            np.zeros((batch, n), dtype=bool),
             np.zeros((batch, n, 6, hand.max_joints)),
         )
-    seeds = _seeds(low, high)
-    seed_tips = _tips_and_jacobians(hand, hand.coordinates.joint_angles(seeds))[0]
     targets = contacts.reshape(batch, 3 * n)
-    distance = np.linalg.norm(targets[:, None, :] - seed_tips[None], axis=2)  # (N, G)
-    starts = min(STARTS, len(seeds))
-    nearest = np.argsort(distance, axis=1)[:, :starts]  # (N, K)
-    found = _gauss_newton(
-        hand, np.repeat(targets, starts, axis=0), seeds[nearest.ravel()], low, high,
-        tolerance, max_iterations,
-    ).reshape(batch, starts, -1)  # fmt: skip
-    angles = hand.coordinates.joint_angles(found)  # (N, K, m)
-    tips = _tips_and_jacobians(hand, angles.reshape(batch * starts, -1))[0]
-    gaps = np.linalg.norm(
-        tips.reshape(batch, starts, n, 3) - contacts[:, None], axis=3
-    )  # (N, K, n)
-    best = np.argmin(gaps.max(axis=2), axis=1)
-    rows = np.arange(batch)
-    angles, gaps = angles[rows, best], gaps[rows, best]
+    u = np.repeat(0.5 * (low + high)[None], batch, axis=0)
+    for fingers, columns in coupled_groups(hand):
+        u = _solve_group(hand, targets, u, fingers, columns, (low, high), tolerance, max_iterations)
+    angles = hand.coordinates.joint_angles(u)
+    tips = _tips_and_jacobians(hand, angles)[0].reshape(batch, n, 3)
     reach = float(joint_reach(hand)[0][:, 0].max())
-    solved = gaps <= max(tolerance, REACHED_TOLERANCE * reach)
+    solved = np.linalg.norm(tips - contacts, axis=2) <= max(tolerance, REACHED_TOLERANCE * reach)
     jacobians = fingertip_jacobians(hand, angles, angular=True, with_tips=False)[0]
     return angles, solved, jacobians

@@ -17,6 +17,7 @@ from .assemble import load_sidecar
 from .build import build_hand, build_pinocchio_model
 from .extension import parse_urdf, read_declaration
 from .hand import HandModel
+from .refused import REFUSED, refuse_hand
 from .registry import BUNDLED, bundled_sidecar
 from .sidecar import SUFFIXES
 from .xacro_source import default_model_path, generate_urdf, parameter_text
@@ -74,6 +75,8 @@ def load_hand(
         return load_sidecar(sidecar or path)
     if sidecar is None and path.is_dir():
         raise ModelError(text, "is a folder; expected a *.urdf.xacro or *.urdf file")
+    if not path.is_file() and text in REFUSED:
+        refuse_hand(text)
     if not path.is_file():
         names = ", ".join(BUNDLED)
         raise ModelError(text, f"file not found (and not a bundled hand: {names})")
