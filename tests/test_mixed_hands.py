@@ -202,7 +202,8 @@ def test_cli_commands_on_the_g1_hand(capsys):
         assert err[0].startswith(f"parallelgrasp: error: {command}:")
 
     assert main(["hands"]) == 0
-    assert "g1         3 fingers (3+2+2 joints), 7 actuators" in capsys.readouterr().out
+    listed = capsys.readouterr().out
+    assert "g1         3 fingers (3+2+2 joints), 7 coordinates, 7 actuators" in listed
 
 
 def test_the_viewer_finds_every_g1_mesh(g1):
