@@ -39,7 +39,8 @@ def follow_error(hand, joint_angles):
 
 
 def home_statics(hand, ik, position):
-    load = Load(np.concatenate([hand.weight, np.zeros(3)]))
+    weight = hand.weight if hand.weight is not None else (0.0, 0.0, -1.0)
+    load = Load(np.concatenate([weight, np.zeros(3)]))
     return solve_statics(
         hand, ik.joint_angles, None, position, ik.contact_points, load=load,
         jacobians=ik.jacobians,
@@ -320,3 +321,29 @@ def test_a_sidecar_coupling_of_an_unknown_joint_is_refused(tmp_path):
     path.write_text(yaml.safe_dump(document))
     with pytest.raises(ModelError, match=r"missing key couplings\[0\]\.follows"):
         load_hand(path)
+
+
+def test_screws_have_a_column_per_independent_coordinate(tmp_path, capsys):
+    """The paper's hand with finger 1's joint 3 following its joint 2: eight columns.
+
+    The offset is chosen so that finger 1 (now of two coordinates) reaches its home contact.
+    """
+    free = load_hand()
+    angles = inverse_kinematics(free, *home(free)).joint_angles[0]
+    offset = float(angles[2] - 0.5 * angles[1])
+    text = mimic(generate_urdf(), "finger1_joint3", "finger1_joint2", 0.5, repr(offset))
+    path = tmp_path / "coupled.urdf"
+    path.write_text(text)
+    hand = load_urdf(text)
+    position, rotation = home(hand)
+    ik = inverse_kinematics(hand, position, rotation, method="auto")
+    assert ik.reachable.all() and follow_error(hand, ik.joint_angles) <= FOLLOW
+    pose = [str(v) for v in home_pose(hand)]
+    assert main(["screws", "--json", "--model", str(path), "--pose", *pose]) == 0
+    out = json.loads(capsys.readouterr().out)
+    columns = np.array(out["screws_coordinates"])
+    assert columns.shape == (6, 8) and len(out["coordinate_names"]) == 8
+    joints = np.array(out["screws_pinocchio"])
+    np.testing.assert_allclose(columns[:, 1], joints[:, 1] + 0.5 * joints[:, 2], atol=1e-12)
+    result = home_statics(hand, ik, position)
+    assert result.solver == "conic" and result.equilibrium_residual()[0] < 1e-9

@@ -236,8 +236,9 @@ def test_screws_json_keys_are_the_same_for_every_model(capsys, model):
     out = json.loads(capsys.readouterr().out)
     assert set(out) == {
         "joint_names", "joint_angles", "contact_points", "screws_pinocchio",
-        "screws_closed_form", "max_abs_difference",
+        "screws_closed_form", "max_abs_difference", "coordinate_names", "screws_coordinates",
     }  # fmt: skip
+    assert out["screws_coordinates"] == out["screws_pinocchio"]  # no couplings: E = I
     if model is None:
         assert out["max_abs_difference"] < 1e-9
     else:

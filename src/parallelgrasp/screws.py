@@ -240,4 +240,10 @@ def coordinate_screws(hand: HandModel, screws: np.ndarray) -> np.ndarray:
         hand: the hand.
         screws: ``(N, 6, m)`` J^T, moments about the palm origin.
     """
-    return np.asarray(screws, dtype=float) @ hand.coordinates.matrix
+    screws = np.asarray(screws, dtype=float)
+    matrix = hand.coordinates.matrix
+    columns = np.zeros(screws.shape[:2] + (matrix.shape[1],))
+    for i in range(matrix.shape[1]):  # only the coordinate's own joints: a NaN screw elsewhere
+        joints = np.flatnonzero(matrix[:, i])  # (a planar finger's) stays out of this column
+        columns[..., i] = screws[..., joints] @ matrix[joints, i]
+    return columns

@@ -9,7 +9,7 @@ import numpy as np
 from ..errors import InvalidInput, UnreachablePose
 from ..kinematics import finger_ranks, has_closed_form, inverse_kinematics, resolve_method
 from ..model import HandModel
-from ..screws import finger_screws, screw_jacobian
+from ..screws import coordinate_screws, finger_screws, screw_jacobian
 from .options import (
     add_model_arguments,
     add_pose_arguments,
@@ -104,6 +104,8 @@ def run(args: argparse.Namespace) -> int:
     )
     check_screws(hand, pinocchio if closed is None else np.concatenate([pinocchio, closed]))
     difference = float(np.abs(pinocchio - closed).max()) if closed is not None else None
+    # A column per independent coordinate (J^T E): the joints' own without couplings.
+    per_coordinate = None if pinocchio is None else coordinate_screws(hand, pinocchio)
     if args.json:
         print_json(
             {
@@ -113,6 +115,8 @@ def run(args: argparse.Namespace) -> int:
                 "screws_pinocchio": pinocchio[0] if pinocchio is not None else None,
                 "screws_closed_form": closed[0] if closed is not None else None,
                 "max_abs_difference": difference,
+                "coordinate_names": hand.coordinates.names,
+                "screws_coordinates": per_coordinate[0] if per_coordinate is not None else None,
             }
         )
         return 0
@@ -136,6 +140,9 @@ def run(args: argparse.Namespace) -> int:
             f"no screws (nan) for {', '.join(others)}: fingers of {joints} joints, a screw a "
             "joint only in a three-joint finger (null in --json)"
         )
+    if hand.couplings:
+        print("\nJ^T E, a column per independent coordinate (unit torques E[:, i] at its joints)")
+        print(format_matrix(per_coordinate[0], ROWS, list(hand.coordinates.names)))
     if closed is not None:
         print("\nJ^T in closed form, eq. (12)")
         print(format_matrix(closed[0], ROWS, columns))

@@ -127,6 +127,11 @@ def inverse_kinematics(
             none) whose solution warm-starts its IK (a grid's previous sample along an axis).
     """
     method = resolve_method(hand, method)
+    if method == "closed_form" and hand.couplings:
+        raise InvalidInput(
+            "method", "the closed form (eqs. 9-11) solves each finger's joints freely; this "
+            "hand's joints are coupled: use 'pinocchio' or 'auto'"
+        )  # fmt: skip
     positions = as_batch(positions, "position", (3,))
     rotations = check_rotations(rotations)
     if len(positions) != len(rotations):

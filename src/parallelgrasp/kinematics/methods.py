@@ -20,11 +20,11 @@ def resolve_method(hand: HandModel, method: str) -> str:
     An explicit ``"closed_form"`` is returned as is: a hand without the closed form then fails
     where the closed form is computed, with a :class:`~parallelgrasp.errors.ModelError`.
 
-    A hand with position couplings has no closed form: ``auto`` is ``pinocchio`` for it.
+    A hand with position couplings has no closed-form IK (it solves each finger's joints
+    freely): ``auto`` is ``pinocchio`` for it, and its IK refuses ``closed_form``.
 
     Raises:
-        InvalidInput: ``method`` is not one of :data:`METHODS`, or ``closed_form`` for a hand
-            with couplings.
+        InvalidInput: ``method`` is not one of :data:`METHODS`.
     """
     if method == "auto":
         return "closed_form" if has_closed_form(hand) and not hand.couplings else "pinocchio"
@@ -32,9 +32,4 @@ def resolve_method(hand: HandModel, method: str) -> str:
         names = [repr(name) for name in METHODS]
         expected = ", ".join(names[:-1]) + " or " + names[-1]
         raise InvalidInput("method", f"expected {expected}, got {method!r}")
-    if method == "closed_form" and hand.couplings:
-        raise InvalidInput(
-            "method", "the closed form (eqs. 9-11) solves each finger's joints freely; this "
-            "hand's joints are coupled: use 'pinocchio' or 'auto'"
-        )  # fmt: skip
     return method
