@@ -347,3 +347,9 @@ def test_screws_have_a_column_per_independent_coordinate(tmp_path, capsys):
     np.testing.assert_allclose(columns[:, 1], joints[:, 1] + 0.5 * joints[:, 2], atol=1e-12)
     result = home_statics(hand, ik, position)
     assert result.solver == "conic" and result.equilibrium_residual()[0] < 1e-9
+
+
+def test_a_structure_has_no_pose_slice(capsys):
+    assert main(["workspace", "orientation", "--model", "romeo_left", "--resolution", "5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "0 DoF" in err[0] and "a structure" in err[0]

@@ -108,11 +108,17 @@ def refuse_measure_zero(hand, command: str = "workspace") -> None:
             for finger, part in zip(hand.fingers, mobility.fingers, strict=True)
             if part.rank < 3
         ]
+        why = (
+            f"{mobility.coordinates} independent joint coordinate(s), coupled: "
+            + ("a structure" if mobility.is_structure else "fewer than its joints")
+            if hand.couplings
+            else "fingers whose joints move the fingertip in fewer than three directions: "
+            + ", ".join(low)
+        )
         raise InvalidInput(
             command,
             f"{hand.name} holds its object with {mobility.object_dof} DoF at its home grasp "
-            f"(fingers whose joints move the fingertip in fewer than three directions: "
-            f"{', '.join(low)}): a 2-D slice of the 6-D pose space meets its workspace in a "
+            f"({why}): a 2-D slice of the 6-D pose space meets its workspace in a "
             "set of measure zero, so there is no map to draw (see info for its mobility)",
         )
 

@@ -185,17 +185,19 @@ def deficient_mobility(hand: HandModel) -> Mobility | None:
     Only a hand with a finger of rank below three can lack them (a finger whose joints move
     its fingertip in three directions reaches every nearby contact point unless singular), so
     the others return None without any IK: a finger's rank, not its joint count (three
-    parallel joints make a planar finger of rank 2). None too when the home grasp is out of
-    reach.
+    parallel joints make a planar finger of rank 2), or a hand with position couplings (fewer
+    coordinates: Romeo's one is a structure). None too when the home grasp is out of reach.
     """
-    if (finger_ranks(hand).ranks >= 3).all():
+    if (finger_ranks(hand).ranks >= 3).all() and not hand.couplings:
         return None
     pose = home_pose(hand)
     positions, rotations = poses_to_transforms(pose[None])
     ik = inverse_kinematics(hand, positions, rotations, method="pinocchio")
     if not ik.reachable[0]:
         return None
+    coordinates = hand.coordinates.matrix if hand.couplings else None
     mobility = grasp_mobility(
-        ik.jacobians[0], hand.finger_joint_counts, ik.contact_points[0], positions[0]
-    )
+        ik.jacobians[0], hand.finger_joint_counts, ik.contact_points[0], positions[0],
+        coordinates,
+    )  # fmt: skip
     return mobility if mobility.object_dof < 6 else None
