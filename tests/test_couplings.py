@@ -353,3 +353,11 @@ def test_a_structure_has_no_pose_slice(capsys):
     assert main(["workspace", "orientation", "--model", "romeo_left", "--resolution", "5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "0 DoF" in err[0] and "a structure" in err[0]
+
+
+def test_info_of_the_one_cable_motor_hand_says_why_it_has_no_statics(capsys):
+    assert main(["info", "--set", "cable_motors=1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["motors"] == 4 and out["coordinate_count"] == 9
+    assert out["mobility"]["object_dof"] == 6 and "settles" in out["statics_note"]
+    assert [a["name"] for a in out["actuators"]][-1] == "cable_motor"

@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from ..errors import UnreachablePose
+from ..errors import InvalidInput, UnreachablePose
 from ..kinematics import finger_ranks, grasp_mobility, has_closed_form, rotation_matrices
 from ..screws import coordinate_screws
 from ..statics import limit_text, solve_statics
@@ -107,6 +107,14 @@ def _structure_text(hand, mobility) -> str:
     )
 
 
+def _fewer_motors_text(hand, error: InvalidInput) -> str:
+    """Why a hand with fewer motors than the grasp's equations has no statics at a given pose."""
+    return (
+        f"no statics at a given pose: {error.detail}; with {len(hand.actuators)} motors the "
+        "object is in equilibrium only where it settles for the motors' inputs"
+    )
+
+
 def _home_statics(hand, ik, position, jacobians, screws):
     """The statics of the home grasp under the model's own load, contact and limit."""
     return solve_statics(
@@ -168,7 +176,13 @@ def info_json(hand) -> dict[str, object]:
     )
     if singular and not _all_planar(hand, singular):
         return out
-    statics = _home_statics(hand, ik, position, jacobians, screws)
+    try:
+        statics = _home_statics(hand, ik, position, jacobians, screws)
+    except InvalidInput as e:
+        if e.name != "grasp problem":
+            raise
+        out["statics_note"] = _fewer_motors_text(hand, e)
+        return out
     out.update(shared_keys(statics.describe()))
     out["actuation_torques"] = statics.actuation_torques[0]
     out["feasible"] = bool(statics.feasible[0])
@@ -229,7 +243,13 @@ def _print_home_grasp(hand) -> None:
             print("screw Jacobian J^T (Pinocchio; rows: force, moment about the palm origin):")
             print(format_matrix(screws[0], ROWS, columns))
     load = model_load(hand)
-    statics = _home_statics(hand, ik, position, jacobians, screws)
+    try:
+        statics = _home_statics(hand, ik, position, jacobians, screws)
+    except InvalidInput as e:
+        if e.name != "grasp problem":
+            raise
+        print(f"{load.describe()}: {_fewer_motors_text(hand, e)}")
+        return
     if statics.singular[0]:
         print(f"{load.describe()}: singular grasp (its equilibrium equations), no unique torques")
         return
