@@ -45,5 +45,6 @@ def main() -> None:
             line += f", {result.stable_count} of them stable"
         print(line)
 
+
 if __name__ == "__main__":
     main()

@@ -20,7 +20,7 @@ from .builders import paper_hand
 HOME = ["--pose", "0", "0", "1.15", "0", "0", "0"]
 SCREWS_KEYS = {
     "joint_names", "joint_angles", "contact_points", "screws_pinocchio", "screws_closed_form",
-    "max_abs_difference",
+    "max_abs_difference", "screws_coordinates", "coordinate_names",
 }  # fmt: skip
 STATICS_KEYS = {
     "actuation_torques", "joint_torques", "fingertip_forces", "normal_forces",

@@ -4,6 +4,10 @@ Romeo's URDF (example-robot-data) writes the middle finger's axes as (0, -1, -4.
 float noise that tilts the plane of the finger by 4.4e-8 rad. The hand built here holds a ball
 between the thumb, the middle and the ring finger at joint angles chosen inside the limits;
 its home pose and contacts come from the fingertips there, so the home grasp is exact.
+
+Romeo's fingers also follow one joint through ``<mimic>`` tags, which the toolkit reads (the
+couplings' own tests: tests/test_couplings.py); this test is of one finger's rank, so it reads
+the installed URDF and drops its mimics into a temporary file: the same chains, uncoupled.
 """
 
 import numpy as np
@@ -23,12 +27,27 @@ from parallelgrasp.workspace import deficient_mobility
 
 from .builders import paper_hand
 
-URDF = "package://example-robot-data/robots/romeo_description/urdf/romeo.urdf"
+ROMEO = "robots/romeo_description/urdf/romeo.urdf"
 TIP = [0.015, 0, 0]  # the fingertip point in the last link's frame [m]
 ANGLES = [-0.5, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]  # thumb, middle, ring [rad]
 
 
-def _sidecar(contacts, size, home):
+def _uncoupled(folder):
+    """The installed Romeo URDF without its <mimic> tags, in ``folder``."""
+    import xml.etree.ElementTree as ET
+
+    from parallelgrasp.model import robot_data_share
+
+    tree = ET.parse(robot_data_share() / ROMEO)
+    for joint in tree.getroot().iter("joint"):
+        for mimic in joint.findall("mimic"):
+            joint.remove(mimic)
+    target = folder / "romeo_uncoupled.urdf"
+    tree.write(target)
+    return str(target)
+
+
+def _sidecar(urdf, contacts, size, home):
     fingers = [
         {"name": name, "joints": joints, "tip": f"{joints[-1]}Link", "contact_offset": TIP}
         for name, joints in (
@@ -39,7 +58,7 @@ def _sidecar(contacts, size, home):
     ]
     return {
         "name": "romeo_left",
-        "urdf": [{"file": URDF, "root": "l_wrist"}],
+        "urdf": [{"file": urdf, "root": "l_wrist"}],
         "palm": {"link": "l_wrist", "rpy": [float(np.pi), 0.0, 0.0]},  # z toward the fingers
         "fingers": fingers,
         "object": {"shape": "sphere", "size": [size], "mass": 0.01, "contacts": contacts},
@@ -53,7 +72,8 @@ def romeo(tmp_path_factory):
     folder = tmp_path_factory.mktemp("romeo")
     path = folder / "romeo.yaml"
     rough = [[0.02, 0, 0], [-0.02, 0, 0], [0, 0.02, 0]]  # any sphere: only the chains matter
-    path.write_text(yaml.safe_dump(_sidecar(rough, 0.04, [0.1, 0, 0])))
+    urdf = _uncoupled(folder)
+    path.write_text(yaml.safe_dump(_sidecar(urdf, rough, 0.04, [0.1, 0, 0])))
     tips = pinocchio_fingertips(load_hand(path), np.array([ANGLES]))[0]
     a, b, c = tips
     ab, ac = b - a, c - a
@@ -63,7 +83,8 @@ def romeo(tmp_path_factory):
     )
     radius = float(np.linalg.norm(a - centre))
     contacts = [[float(v) for v in tip - centre] for tip in tips]
-    path.write_text(yaml.safe_dump(_sidecar(contacts, 2 * radius, [float(v) for v in centre])))
+    home = [float(v) for v in centre]
+    path.write_text(yaml.safe_dump(_sidecar(urdf, contacts, 2 * radius, home)))
     return path
 
 

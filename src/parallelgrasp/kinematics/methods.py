@@ -20,11 +20,14 @@ def resolve_method(hand: HandModel, method: str) -> str:
     An explicit ``"closed_form"`` is returned as is: a hand without the closed form then fails
     where the closed form is computed, with a :class:`~parallelgrasp.errors.ModelError`.
 
+    A hand with position couplings has no closed-form IK (it solves each finger's joints
+    freely): ``auto`` is ``pinocchio`` for it, and its IK refuses ``closed_form``.
+
     Raises:
         InvalidInput: ``method`` is not one of :data:`METHODS`.
     """
     if method == "auto":
-        return "closed_form" if has_closed_form(hand) else "pinocchio"
+        return "closed_form" if has_closed_form(hand) and not hand.couplings else "pinocchio"
     if method not in METHODS:
         names = [repr(name) for name in METHODS]
         expected = ", ".join(names[:-1]) + " or " + names[-1]

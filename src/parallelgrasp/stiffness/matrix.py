@@ -56,7 +56,8 @@ def check_stiffness_problem(statics: StaticsResult) -> None:
 
     Raises:
         InvalidInput: a contact that transmits a moment, a finger of other than three
-            joints, or a problem without the fingertip Jacobians' angular rows.
+            joints, position couplings, or a problem without the fingertip Jacobians'
+            angular rows.
     """
     problem = statics.problem
     if problem.contact.transmits_moment:
@@ -71,6 +72,12 @@ def check_stiffness_problem(statics: StaticsResult) -> None:
             "model",
             "the stiffness needs three joints a finger (a square fingertip Jacobian: the "
             f"fingers follow the contacts uniquely); this hand has {list(joints)}",
+        )
+    if problem.coordinates is not None:
+        raise InvalidInput(
+            "model",
+            "the stiffness takes every finger joint as its own coordinate; this hand couples "
+            "joints' positions (mimic joints, gears): not modelled here",
         )
     jacobians = problem.jacobians
     if jacobians is None or (len(jacobians) and not np.any(jacobians[:, :, 3:])):

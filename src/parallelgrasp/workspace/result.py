@@ -126,24 +126,28 @@ class WorkspaceResult:
     def summary(self) -> dict[str, object]:
         """The JSON summary of ``parallelgrasp workspace``."""
         torque = self.max_actuation_torque[self.feasible]
-        return {
-            "slice": self.slice.name,
-            "grid_shape": list(self.slice.grid_shape),
-            "sample_count": self.slice.sample_count,
-            "kinematic_count": self.kinematic_count,
-            "feasible_count": self.feasible_count,
-            "feasible_percent": self.feasible_percent,
-            "singular_count": int(self.singular.sum()),
-            "limit_blocked_count": int(self.statics.limit_blocks.sum()),
-            "contact_model": self.contact_model.name,
-            "actuation": self.actuation.name,
-            "max_actuation_torque": {
-                "min": float(torque.min()) if torque.size else None,
-                "max": float(torque.max()) if torque.size else None,
-            },
-            "parameters": self.parameters(),
-            "seconds": self.seconds,
-        } | self._box_summary() | self._stability_summary()
+        return (
+            {
+                "slice": self.slice.name,
+                "grid_shape": list(self.slice.grid_shape),
+                "sample_count": self.slice.sample_count,
+                "kinematic_count": self.kinematic_count,
+                "feasible_count": self.feasible_count,
+                "feasible_percent": self.feasible_percent,
+                "singular_count": int(self.singular.sum()),
+                "limit_blocked_count": int(self.statics.limit_blocks.sum()),
+                "contact_model": self.contact_model.name,
+                "actuation": self.actuation.name,
+                "max_actuation_torque": {
+                    "min": float(torque.min()) if torque.size else None,
+                    "max": float(torque.max()) if torque.size else None,
+                },
+                "parameters": self.parameters(),
+                "seconds": self.seconds,
+            }
+            | self._box_summary()
+            | self._stability_summary()
+        )
 
     def _stability_summary(self) -> dict[str, object]:
         if self.stability is None:
