@@ -88,6 +88,7 @@ def test_every_method_option_offers_the_kinematics_vocabulary():
         "view",
         "synthesize",
         "forward",
+        "settle",
         "manipulate",
     }
 

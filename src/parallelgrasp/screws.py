@@ -14,6 +14,7 @@ import numpy as np
 from .errors import InvalidInput
 from .kinematics import (
     as_batch,
+    cross,
     fingertip_jacobians,
     resolve_method,
     urs_fingertips,
@@ -89,7 +90,7 @@ def finger_forces(jacobians: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _assemble(forces: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Stack forces ``(N, n, s, 3)`` applied at ``(N, n, 3)`` into J^T ``(N, 6, n*s)``."""
-    moments = np.cross(points[:, :, None, :], forces)
+    moments = cross(points[:, :, None, :], forces)
     batch = len(forces)
     screws = np.concatenate([forces, moments], axis=-1)  # (N, n, s, 6)
     return screws.reshape(batch, -1, 6).transpose(0, 2, 1)
@@ -168,9 +169,9 @@ def finger_jacobians(
     axis = np.stack([np.sin(t1), -np.cos(t1), np.zeros_like(t1)], axis=-1)
     linear = np.stack(
         [
-            np.cross(up, tip - geometry.bases),
-            np.cross(axis, tip - geometry.bases),
-            np.cross(axis, tip - knuckle),
+            cross(up, tip - geometry.bases),
+            cross(axis, tip - geometry.bases),
+            cross(axis, tip - knuckle),
         ],
         axis=-1,
     )

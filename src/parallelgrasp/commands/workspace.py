@@ -14,6 +14,7 @@ from ..jsonio import jsonable
 from ..statics import PointContact, hand_actuation, limit_text
 from ..statics.wording import actuation_text
 from ..workspace import WorkspaceResult, deficient_mobility, map_workspace
+from .motors import add_motor_arguments, check_motor_options, run_motors
 from .options import (
     actuator_models_from_args,
     add_actuator_model_arguments,
@@ -35,10 +36,11 @@ from .options import (
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
     parser = sub.add_parser("workspace", help="kinematic and feasible workspace of a slice")
-    add_slice_arguments(parser)
+    add_slice_arguments(parser, extra=("motors",))
     add_model_arguments(parser)
     add_statics_arguments(parser)
     add_actuator_model_arguments(parser, scale=False)
+    add_motor_arguments(parser)
     parser.add_argument("--plot", metavar="FILE.png", help="draw the slice (Figs. 5 and 6)")
     parser.add_argument("--save", metavar="FILE.npz", help="save the per-pose arrays")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -142,7 +144,10 @@ def run(args: argparse.Namespace) -> int:
         check_output_path(args.plot)
     if args.save and Path(args.save).suffix != ".npz":
         raise InvalidInput("--save", f"expected a .npz file name, got {args.save!r}")
+    check_motor_options(args)
     hand = hand_from_args(args)
+    if args.slice == "motors":
+        return run_motors(args, hand)
     refuse_measure_zero(hand)
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)

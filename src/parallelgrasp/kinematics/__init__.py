@@ -37,6 +37,7 @@ from .poses import (
     as_batch,
     check_rotations,
     contact_points,
+    cross,
     euler_angles,
     poses_to_transforms,
     rotation_matrices,
@@ -45,6 +46,7 @@ from .poses import (
 from .urs import URSGeometry, has_closed_form, urs_fingertips, urs_geometry
 
 __all__ = [
+    "cross",
     "BELOW_PALM",
     "JOINT_LIMIT",
     "LIMIT_SLACK",

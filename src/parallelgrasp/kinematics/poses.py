@@ -98,3 +98,15 @@ def transforms_to_poses(positions: object, rotations: object) -> np.ndarray:
     """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` from p ``(N, 3)`` and R ``(N, 3, 3)``."""
     positions = as_batch(positions, "position", (3,))
     return np.concatenate([positions, euler_angles(rotations)], axis=1)
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` of broadcast ``(..., 3)`` arrays, as numpy's ``cross`` computes it.
+
+    The same products and differences, without numpy's axis bookkeeping, which costs more than
+    the arithmetic on the small arrays of one grasp.
+    """
+    a, b = np.asarray(a), np.asarray(b)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)

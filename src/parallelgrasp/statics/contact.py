@@ -32,6 +32,7 @@ import numba
 import numpy as np
 
 from ..errors import InvalidInput
+from ..kinematics import cross
 from ..model import HandModel
 
 
@@ -200,9 +201,9 @@ def hand_contact(hand: HandModel) -> ContactModel:
 def tangent_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit tangents ``(..., 3)`` completing each unit normal to an orthonormal frame."""
     helper = np.where(np.abs(normals[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    first = np.cross(normals, helper)
+    first = cross(normals, helper)
     first /= np.linalg.norm(first, axis=-1, keepdims=True)
-    return first, np.cross(normals, first)
+    return first, cross(normals, first)
 
 
 def contact_frames(positions: np.ndarray, contact_points: np.ndarray) -> np.ndarray:

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInput
-from ..kinematics import as_batch
+from ..kinematics import as_batch, cross
 from ..model import HandModel
 from .contact import ContactModel, contact_frames
 from .load import Load
@@ -195,7 +195,7 @@ def grasp_matrix(frames: np.ndarray, contact_points: np.ndarray, model: ContactM
     Column ``(d, c_k x d + u)`` for a component of force d and moment u at contact k.
     """
     forces, moments = contact_directions(frames, model)
-    torques = np.cross(contact_points[:, :, None, :], forces)
+    torques = cross(contact_points[:, :, None, :], forces)
     if moments is not None:
         torques += moments
     wrenches = np.concatenate([forces, torques], axis=3)  # (N, n, q, 6)

@@ -8,13 +8,21 @@ from .actuators import (
     actuator_model,
     actuator_models,
 )
-from .matrix import grasp_stiffness, screws_about_centre, skew
+from .matrix import (
+    LoopState,
+    grasp_stiffness,
+    joint_stiffness,
+    screws_about_centre,
+    skew,
+    stiffness_matrix,
+)
 from .stability import GraspStability, default_length_scale, grasp_stability
 
 __all__ = [
     "ActuatorModel",
     "ForceSource",
     "GraspStability",
+    "LoopState",
     "PositionHeld",
     "SeriesElastic",
     "actuator_model",
@@ -22,6 +30,8 @@ __all__ = [
     "default_length_scale",
     "grasp_stability",
     "grasp_stiffness",
+    "joint_stiffness",
     "screws_about_centre",
     "skew",
+    "stiffness_matrix",
 ]

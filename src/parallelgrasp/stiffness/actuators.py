@@ -44,12 +44,19 @@ class ActuatorModel:
         """The command line's word for it."""
         return self.name
 
+    def effort(self, value: float, coordinate: float) -> float:
+        """Its effort for the input ``value`` at its coordinate ``s`` (NaN: a reaction)."""
+        raise NotImplementedError
+
 
 @dataclass(frozen=True)
 class ForceSource(ActuatorModel):
-    """Holds its effort whatever the motion (the paper's statics)."""
+    """Holds its effort whatever the motion (the paper's statics); its input is the effort."""
 
     name: ClassVar[str] = "force"
+
+    def effort(self, value: float, coordinate: float) -> float:  # noqa: D102
+        return value
 
 
 @dataclass(frozen=True)
@@ -61,6 +68,9 @@ class PositionHeld(ActuatorModel):
     @property
     def holds_position(self) -> bool:  # noqa: D102
         return True
+
+    def effort(self, value: float, coordinate: float) -> float:  # noqa: D102
+        return math.nan  # whatever holds the coordinate at its input: a reaction
 
 
 @dataclass(frozen=True)
@@ -86,6 +96,10 @@ class SeriesElastic(ActuatorModel):
 
     def describe(self) -> str:  # noqa: D102
         return f"elastic:{self.spring:g}"
+
+    def effort(self, value: float, coordinate: float) -> float:
+        """``k (u - s)``: the input is the spring's rest coordinate (the motor side)."""
+        return self.spring * (value - coordinate)
 
 
 def actuator_model(word: str) -> ActuatorModel:

@@ -34,11 +34,13 @@ plus the palm reading's load term. ``docs/stiffness.md`` derives it.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InvalidInput
-from ..statics import StaticsResult
+from ..kinematics import cross
+from ..statics import Load, StaticsResult
 from .actuators import ActuatorModel, actuator_springs
 
 
@@ -86,51 +88,106 @@ def check_stiffness_problem(statics: StaticsResult) -> None:
         )
 
 
-def screws_about_centre(statics: StaticsResult) -> tuple[np.ndarray, np.ndarray]:
+@dataclass(frozen=True)
+class LoopState:
+    """What the closed loop knows of N grasps: where the contacts are and what they carry.
+
+    Attributes:
+        jacobians: ``(N, n, 6, 3)`` fingertip Jacobians, linear then angular rows, palm axes.
+        contact_points: ``(N, n, 3)``; positions ``(N, 3)`` the object centres; palm frame.
+        forces: ``(N, n, 3)`` the force each finger applies to the object, palm frame.
+    """
+
+    jacobians: np.ndarray
+    contact_points: np.ndarray
+    positions: np.ndarray
+    forces: np.ndarray
+
+    @classmethod
+    def of(cls, statics: StaticsResult) -> LoopState:
+        """The state of solved grasps."""
+        problem = statics.problem
+        return cls(
+            problem.jacobians[:, :, :, :3],
+            problem.contact_points,
+            problem.positions,
+            statics.fingertip_forces,
+        )
+
+    @property
+    def arms(self) -> np.ndarray:
+        """``(N, n, 3)`` r_k = c_k - p."""
+        return self.contact_points - self.positions[:, None, :]
+
+
+def screws_about_centre(state: LoopState) -> tuple[np.ndarray, np.ndarray]:
     """``P (N, 6, m)`` (moments about the object centre) and ``J_k^-T (N, n, 3, 3)``.
 
     NaN where a finger's Jacobian is singular.
     """
-    problem = statics.problem
-    linear = problem.jacobians[:, :, :3, :3]
+    linear = state.jacobians[:, :, :3, :3]
     batch, n = linear.shape[:2]
     finite = np.isfinite(linear).all(axis=(2, 3))
     safe = np.where(finite[..., None, None], linear, np.eye(3))
     with np.errstate(all="ignore"):
         inverse_t = np.swapaxes(np.linalg.inv(safe), 2, 3)
     inverse_t = np.where(finite[..., None, None], inverse_t, np.nan)
-    arms = problem.contact_points - problem.positions[:, None, :]
-    blocks = np.concatenate([inverse_t, skew(arms) @ inverse_t], axis=2)  # (N, n, 6, 3)
+    blocks = np.concatenate([inverse_t, skew(state.arms) @ inverse_t], axis=2)  # (N, n, 6, 3)
     return blocks.transpose(0, 2, 1, 3).reshape(batch, 6, 3 * n), inverse_t
 
 
-def screw_change(statics: StaticsResult) -> np.ndarray:
-    """``(N, n, 3, 3)`` H_k: ``(H_k)_ij = f_k . z_min(i,j) x J_max(i,j)``, revolute joints."""
-    jacobians = statics.problem.jacobians
-    linear, axes = jacobians[:, :, :3, :3], jacobians[:, :, 3:, :3]
-    forces = statics.fingertip_forces  # (N, n, 3), on the object
+def screw_change(state: LoopState) -> np.ndarray:
+    """``(N, n, 3, 3)`` H_k: ``(H_k)_ij = f_k . z_min(i,j) x J_max(i,j)``, revolute joints.
+
+    A finger's joints are in chain order (its first joint nearest the palm).
+    """
+    linear, axes = state.jacobians[:, :, :3, :3], state.jacobians[:, :, 3:, :3]
     # X[a, b] = f . (z_a x J_b) = (J_b x f) . z_a
-    moments = np.cross(np.swapaxes(linear, 2, 3), forces[:, :, None, :])  # (N, n, b, 3)
+    moments = cross(np.swapaxes(linear, 2, 3), state.forces[:, :, None, :])  # (N, n, b, 3)
     table = np.einsum("nkia,nkbi->nkab", axes, moments)  # (N, n, a, b)
     upper = np.triu(np.ones((3, 3), dtype=bool))
     return np.where(upper, table, np.swapaxes(table, 2, 3))  # X[min, max]
 
 
-def joint_stiffness(statics: StaticsResult, models: Sequence[ActuatorModel]) -> np.ndarray:
+def joint_stiffness(
+    spring_stiffness: np.ndarray, coupling: np.ndarray, models: Sequence[ActuatorModel]
+) -> np.ndarray:
     """``(m, m)`` K_theta: the springs' ``diag(K_j)`` and the series-elastic ``T k T^T``."""
-    problem = statics.problem
-    coupling = problem.transmission
-    springs = actuator_springs(models)
-    return np.diag(problem.spring_stiffness) + (coupling * springs) @ coupling.T
+    springs = actuator_springs(models) if len(models) else np.zeros(coupling.shape[1])
+    return np.diag(spring_stiffness) + (coupling * springs) @ coupling.T
 
 
-def load_stiffness(statics: StaticsResult) -> np.ndarray:
+def load_stiffness(load: Load, batch: int) -> np.ndarray:
     """``(N, 6, 6)`` ``-dW_load/dx``: zero for a force at the object centre."""
-    problem = statics.problem
-    out = np.zeros((problem.batch, 6, 6))
-    if problem.load.point == "palm":  # moment about the palm held: m - p x f about the centre
-        out[:, 3:, :3] = -skew(np.asarray(problem.load.wrench[:3], dtype=float))
+    out = np.zeros((batch, 6, 6))
+    if load.point == "palm":  # moment about the palm held: m - p x f about the centre
+        out[:, 3:, :3] = -skew(np.asarray(load.wrench[:3], dtype=float))
     return out
+
+
+def stiffness_matrix(
+    state: LoopState, joints: np.ndarray, load: Load, screws: np.ndarray | None = None
+) -> np.ndarray:
+    """``(N, 6, 6)`` K = P (K_theta + H) P^T - sum_k [[0, 0], [0, [f_k]x [r_k]x]] - dW_load/dx.
+
+    Args:
+        state: the grasps' loop state.
+        joints: ``(m, m)`` K_theta (:func:`joint_stiffness`).
+        load: the load, in its reading.
+        screws: ``(N, 6, m)`` P where the caller has it (:func:`screws_about_centre`).
+    """
+    if screws is None:
+        screws = screws_about_centre(state)[0]
+    batch, n = state.forces.shape[:2]
+    full = np.broadcast_to(joints, (batch, 3 * n, 3 * n)).copy()
+    change = screw_change(state)
+    for k in range(n):
+        full[:, 3 * k : 3 * k + 3, 3 * k : 3 * k + 3] += change[:, k]
+    stiffness = screws @ full @ screws.transpose(0, 2, 1)
+    stiffness[:, 3:, 3:] -= np.einsum("nkij,nkjl->nil", skew(state.forces), skew(state.arms))
+    stiffness += load_stiffness(load, batch)
+    stiffness[~np.isfinite(state.forces).all(axis=(1, 2))] = np.nan
+    return stiffness
 
 
 def grasp_stiffness(
@@ -154,21 +211,5 @@ def grasp_stiffness(
     """
     check_stiffness_problem(statics)
     problem = statics.problem
-    models = models if models is not None else ()
-    screws, _ = screws_about_centre(statics)
-    batch, n = problem.batch, problem.finger_count
-    joints = np.broadcast_to(
-        joint_stiffness(statics, models) if models else np.diag(problem.spring_stiffness),
-        (batch, 3 * n, 3 * n),
-    ).copy()
-    change = screw_change(statics)
-    for k in range(n):
-        joints[:, 3 * k : 3 * k + 3, 3 * k : 3 * k + 3] += change[:, k]
-    stiffness = screws @ joints @ screws.transpose(0, 2, 1)
-    arms = problem.contact_points - problem.positions[:, None, :]
-    forces = statics.fingertip_forces
-    stiffness[:, 3:, 3:] -= np.einsum("nkij,nkjl->nil", skew(forces), skew(arms))
-    stiffness += load_stiffness(statics)
-    unsolved = ~np.isfinite(forces).all(axis=(1, 2))
-    stiffness[unsolved] = np.nan
-    return stiffness
+    joints = joint_stiffness(problem.spring_stiffness, problem.transmission, models or ())
+    return stiffness_matrix(LoopState.of(statics), joints, problem.load)

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..statics import StaticsResult
 from .actuators import ActuatorModel, describe_models, held_columns
-from .matrix import grasp_stiffness, screws_about_centre
+from .matrix import LoopState, grasp_stiffness, screws_about_centre
 
 SYMMETRY_TOLERANCE = 1e-8  # |K - K^T| / |K| below this: symmetric (rounding is ~1e-15)
 RANK_TOLERANCE = 1e-10  # a held coordinate's singular value below this share of the largest
@@ -93,7 +93,7 @@ def free_motions(
     if not held.any():
         basis[:] = np.eye(6)
         return basis, np.full(batch, 6)
-    screws, _ = screws_about_centre(statics)
+    screws, _ = screws_about_centre(LoopState.of(statics))
     rows = statics.problem.transmission[:, held].T @ screws.transpose(0, 2, 1) * scale
     finite = np.isfinite(rows).all(axis=(1, 2))
     safe = np.where(finite[:, None, None], rows, 0.0)

@@ -12,15 +12,22 @@ from .common import finite_float
 
 
 def add_slice_arguments(
-    parser: argparse.ArgumentParser, optional: bool = False, flag: bool = False
+    parser: argparse.ArgumentParser,
+    optional: bool = False,
+    flag: bool = False,
+    extra: tuple[str, ...] = (),
 ) -> None:
-    """The slice and its grid; ``flag`` names the slice with ``--slice`` (default orientation)."""
+    """The slice and its grid; ``flag`` names the slice with ``--slice`` (default orientation).
+
+    ``extra``: slice names beyond the pose slices that the command handles itself.
+    """
+    choices = (*SLICES, *extra)
     if flag:
-        parser.add_argument("--slice", choices=SLICES, default="orientation")
+        parser.add_argument("--slice", choices=choices, default="orientation")
     elif optional:
-        parser.add_argument("slice", choices=SLICES, nargs="?", default="orientation")
+        parser.add_argument("slice", choices=choices, nargs="?", default="orientation")
     else:
-        parser.add_argument("slice", choices=SLICES)
+        parser.add_argument("slice", choices=choices)
     defaults = ", ".join(f"{name} {value}" for name, value in DEFAULT_RESOLUTION.items())
     parser.add_argument(
         "--resolution",
