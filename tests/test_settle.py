@@ -196,3 +196,17 @@ def test_workspace_motors_sweeps_the_one_motor_hand_from_neighbour_to_neighbour(
 def test_bad_motor_sweeps_are_one_line(capsys, argv, message):
     status, _, err = run(capsys, "workspace", *argv)
     assert status == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["forward", "--model", "romeo_left", "--actuators", "0.5"],
+        ["manipulate", "--model", "romeo_left", "--from", *["0"] * 6, "--to", *["0"] * 6],
+        ["settle", "--model", "romeo_left", "--actuators", "0.5"],
+    ],
+    ids=["forward", "manipulate", "settle"],
+)
+def test_a_structure_is_answered_in_one_line(capsys, argv):
+    status, _, err = run(capsys, *argv)
+    assert status == 2 and "structure" in err and len(err.strip().splitlines()) == 1

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InvalidInput
 from ..kinematics import as_batch, resolve_method, rotation_matrices
 from ..model import HandModel
 from ..statics import (
@@ -27,6 +28,7 @@ from ..statics import (
     hand_contact,
     hand_design,
 )
+from ..workspace import deficient_mobility
 
 HOME_POSE = (0.0, 0.0, 1.15, 0.0, 0.0, 0.0)  # the paper's home grasp: p = (0, 0, 1.15), R = I
 
@@ -135,3 +137,25 @@ def interpolate_poses(start: object, goal: object, fractions: object) -> np.ndar
     poses[t == 0.0] = start  # the ends exactly as given (Euler angles are not unique)
     poses[t == 1.0] = goal
     return poses
+
+
+def refuse_structure(hand: HandModel, what: str) -> None:
+    """Refuse, in one line, to move the object of a hand that is a structure.
+
+    A hand whose couplings leave its grasp no mobility (Romeo's left hand: one coordinate for
+    twelve joints) holds the object at the configuration built for it and cannot move it; a
+    forward problem, a path or a settle would be an empty search.
+
+    Raises:
+        InvalidInput: ``what`` cannot be asked of such a hand.
+    """
+    if not hand.couplings:
+        return
+    mobility = deficient_mobility(hand)
+    if mobility is not None and mobility.is_structure:
+        raise InvalidInput(
+            what,
+            f"{hand.name} is a structure with the contacts held ({mobility.coordinates} "
+            "coordinate(s), mobility 0): it holds its object at its home grasp and cannot move "
+            "it (see info)",
+        )

@@ -25,7 +25,7 @@ from ..kinematics import (
 from ..model import HandModel
 from ..statics import StaticsResult
 from ..workspace import home_pose
-from .conditions import Conditions, actuator_coordinates
+from .conditions import Conditions, actuator_coordinates, refuse_structure
 from .evaluate import grasp_statics, limit_reasons, statics_reasons
 from .loop import SINGULAR_RATIO, STATIONARY_STEP, ClosedLoop, ForwardFailure, NewtonResult
 from .loop import TOLERANCE as LOOP_TOLERANCE_OF_LOOP
@@ -277,6 +277,7 @@ def forward(
         UnreachablePose: ``near`` is outside the kinematic workspace.
         InvalidInput: not one coordinate per actuator.
     """
+    refuse_structure(hand, "forward")
     conditions = (conditions or Conditions()).for_hand(hand)
     actuation = conditions.actuators(hand)
     values = np.asarray(actuator_positions, dtype=float).reshape(-1)

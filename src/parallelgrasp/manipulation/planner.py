@@ -20,7 +20,13 @@ from ..errors import InvalidInput
 from ..kinematics import as_batch, rotation_matrices
 from ..model import HandModel
 from ..workspace import WorkspaceResult
-from .conditions import Conditions, contact_radius, interpolate_poses, pose_distance
+from .conditions import (
+    Conditions,
+    contact_radius,
+    interpolate_poses,
+    pose_distance,
+    refuse_structure,
+)
 from .evaluate import ManipulationPath, evaluate_path, feasible_poses
 from .search import densify, edge_checker, lazy_shortest_path, polyline_length, shortcut
 
@@ -184,6 +190,7 @@ def plan_path(
         The path; when it does not reach, the straight path with ``blocked_by`` naming the
         blocking region.
     """
+    refuse_structure(hand, "manipulate")
     if planner not in PLANNERS:
         raise InvalidInput("planner", f"expected one of {', '.join(PLANNERS)}, got {planner!r}")
     if int(samples) != samples or samples < 1:
@@ -346,6 +353,7 @@ def plan_on_map(
     but are no longer all map poses); with ``shortcut_path=False`` and no ``max_step``
     every step is a map pose.
     """
+    refuse_structure(hand, "manipulate")
     start, goal = _ends(start, goal)
     conditions = map_conditions(result).for_hand(hand)
     nodes, grid_edges = map_graph(result)

@@ -7,7 +7,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..kinematics import contact_points
 from ..model import HandModel
-from .conditions import Conditions
+from .conditions import Conditions, refuse_structure
 from .evaluate import NO_SOLUTION, ManipulationPath, assemble_path, limit_reasons
 from .forward import near_configuration, solve_loop
 from .loop import ClosedLoop, ForwardFailure
@@ -37,6 +37,7 @@ def play_actuators(
         InvalidInput: not one column per actuator, or no row.
         UnreachablePose: ``near`` is outside the kinematic workspace.
     """
+    refuse_structure(hand, "manipulate --actuator-path")
     conditions = (conditions or Conditions()).for_hand(hand)
     actuation = conditions.actuators(hand)
     targets = np.asarray(actuator_positions, dtype=float)
