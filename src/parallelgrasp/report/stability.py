@@ -155,7 +155,7 @@ def stability_figure(shown: dict[str, WorkspaceResult]) -> Figure:
 def _axes(name: str, poses: np.ndarray):
     if name == "orientation":
         return np.degrees(poses[:, 4]), np.degrees(poses[:, 5]), ("pitch [deg]", "roll [deg]")
-    return poses[:, 0], poses[:, 2], ("x (section |y| small)", "z")
+    return poses[:, 0], poses[:, 2], ("x (the section nearest y = 0)", "z")
 
 
 def _section(poses: np.ndarray) -> np.ndarray:
