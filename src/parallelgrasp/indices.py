@@ -13,6 +13,7 @@ depend on the length unit of the model, while the determinant's sign and zeros d
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -47,11 +48,13 @@ INDEX_LABELS = {
     "force_margin": "force disturbance margin",
     "moment_margin": "moment disturbance margin",
     "cone_jacobian": "cone-Jacobian index",
+    "stability_margin": "stability margin",
     "epsilon_l1": "epsilon L1",
     "volume_l1": "L1 wrench-space volume",
     "sigma_min_G": "sigma_min(G)",
     "isotropy_G": "isotropy of G",
 }
+STABILITY_NAMES = ("stability_margin",)
 REFERENCE_INDEX = "mean_actuation_torque"  # the Spearman correlations are taken against it
 
 
@@ -89,6 +92,10 @@ class GraspIndices:
         quality: the quality indices of the literature, when computed.
         margin_method, margin_tolerance: how the margins were computed, and their relative
             tolerance.
+        stability_margin: ``(N,)`` with actuator models, the smallest eigenvalue of the
+            restricted stiffness in the scaled coordinates (inf where rigid, NaN where not
+            feasible); None without them.
+        stable: ``(N,)`` feasible and stable, with actuator models; None without them.
     """
 
     det_ja: np.ndarray
@@ -105,11 +112,20 @@ class GraspIndices:
     quality: GraspQuality | None = None
     margin_method: str | None = None
     margin_tolerance: float | None = None
+    stability_margin: np.ndarray | None = None
+    stable: np.ndarray | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
-        """The indices computed: :data:`INDEX_NAMES` and, with quality, :data:`QUALITY_NAMES`."""
-        return INDEX_NAMES + (QUALITY_NAMES if self.quality is not None else ())
+        """The indices computed: :data:`INDEX_NAMES` and the optional ones.
+
+        With quality :data:`QUALITY_NAMES`; with actuator models :data:`STABILITY_NAMES`.
+        """
+        return (
+            INDEX_NAMES
+            + (QUALITY_NAMES if self.quality is not None else ())
+            + (STABILITY_NAMES if self.stability_margin is not None else ())
+        )
 
     @property
     def abs_det_ja(self) -> np.ndarray:
@@ -137,6 +153,7 @@ class GraspIndices:
         ``spearman`` holds, for every index but the reference, the rank correlation with the
         mean |actuation torque| over the feasible set (``rho`` and its two-sided ``p_value``;
         ``None`` when it is undefined: fewer than 3 feasible grasps or a constant index).
+        With actuator models, ``stable_count`` counts the feasible grasps that are stable.
         """
         feasible = self.feasible & np.isfinite(self.mean_actuation_torque)
         reference = self.mean_actuation_torque[feasible]
@@ -157,6 +174,8 @@ class GraspIndices:
                 "method": self.margin_method,
                 "relative_tolerance": self.margin_tolerance,
             }
+        if self.stable is not None:
+            out["stable_count"] = int((self.stable & feasible).sum())
         if self.quality is not None:
             out["quality_conventions"] = {
                 "friction": self.quality.friction,
@@ -265,10 +284,19 @@ def workspace_indices(result: WorkspaceResult, **quality_options) -> GraspIndice
 
     The summaries are over the map's feasible set (robust under its load box, if any);
     ``quality_options`` go to :func:`grasp_indices` (``quality``, ``cone_edges``,
-    ``torque_scale``).
+    ``torque_scale``). A map made with actuator models adds the stability margin and the
+    stable mask of its feasible grasps.
     """
     feasible = result.feasible[result.grasps.indices]
-    return grasp_indices(result.statics, result.grasps.positions, feasible, **quality_options)
+    indices = grasp_indices(result.statics, result.grasps.positions, feasible, **quality_options)
+    if result.stability is None:
+        return indices
+    rows = np.searchsorted(result.grasps.indices, result.stable_indices)
+    margin = np.full(len(indices), np.nan)
+    margin[rows] = result.stability.margin
+    return dataclasses.replace(
+        indices, stability_margin=margin, stable=result.stable[result.grasps.indices]
+    )
 
 
 def roc_auc(scores: np.ndarray, labels: np.ndarray) -> float | None:

@@ -8,6 +8,7 @@ import time
 from ..indices import INDEX_LABELS, REFERENCE_INDEX, workspace_indices
 from ..workspace import map_workspace
 from .options import (
+    add_actuator_model_arguments,
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
@@ -23,7 +24,7 @@ from .options import (
 )
 from .quality import add_quality_arguments, check_map_work, cone_edges
 from .statics import design_text
-from .workspace import how_made, refuse_measure_zero
+from .workspace import how_made, refuse_measure_zero, stability_models
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,11 +33,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "indices",
         help="performance indices (det, condition, torques, friction margin) of a slice",
         description="Per-grasp indices over the feasible workspace of a slice, their summaries "
-        "and their Spearman correlation with the mean |actuation torque| (Sec. III.C).",
+        "and their Spearman correlation with the mean |actuation torque| (Sec. III.C); with "
+        "--actuator-model also the stability margin and the stable count.",
     )
     add_slice_arguments(parser)
     add_model_arguments(parser)
     add_statics_arguments(parser)
+    add_actuator_model_arguments(parser, scale=False)
     parser.add_argument(
         "--plot", metavar="FILE.png", help="draw Fig. 8: mean |actuation torque| vs det(J_a^T)"
     )
@@ -60,6 +63,7 @@ WORKSPACE_KEYS = (
     "feasible_percent",
     "singular_count",
 )
+STABILITY_KEYS = ("actuator_model", "length_scale", "stable_count", "stable_percent")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -74,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
     refuse_measure_zero(hand, "indices")
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
+    models = stability_models(args, hand, design)  # checked before the map
     result = map_workspace(
         hand,
         slice_from_args(hand, args),
@@ -82,6 +87,7 @@ def run(args: argparse.Namespace) -> int:
         method_from_args(hand, args),
         joint_limits=args.joint_limits == "model",
         load_box=load_box_from_args(args),
+        actuator_model=models,
         **statics_options(args, hand),
     )
     summary = workspace_indices(
@@ -96,6 +102,9 @@ def run(args: argparse.Namespace) -> int:
     out.update(summary)
     if "load_box" in workspace:
         out["load_box"] = workspace["load_box"]
+    for key in STABILITY_KEYS:
+        if key in workspace:
+            out[key] = workspace[key]
     out["parameters"] = workspace["parameters"]
     out.update(shared_keys(result.statics.describe()))
     out["load_description"] = load.describe()
@@ -134,5 +143,11 @@ def _print_text(out: dict, design, load, result) -> None:
         print(f"{INDEX_LABELS[name]:<26}{cells}  {correlation}")
     if "load_box" in out:
         print(f"feasible set: every load of the {out['load_box']['vertex_count']}-vertex load box")
+    if "stable_count" in out:
+        print(
+            f"stable and feasible (actuators {', '.join(out['actuator_model'])}): "
+            f"{out['stable_count']} = {out['stable_percent']:.2f} % of the reachable; "
+            f"stability margin in (dp / {out['length_scale']:.4g}, dphi)"
+        )
     if out["plot"]:
         print(f"wrote {out['plot']}")
