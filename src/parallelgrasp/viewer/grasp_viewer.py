@@ -23,13 +23,14 @@ from ..statics import (
     Load,
     check_contact,
     check_torque_limit,
-    disturbance_margin,
     hand_actuation,
     hand_contact,
     hand_design,
 )
+from ..stiffness import actuator_models, grasp_stability
 from ..workspace import WorkspaceResult, home_pose
 from . import panel, scene, tracks
+from .colouring import COLOURS, CloudColours, cloud_colours
 from .sequence import (
     GraspSequence,
     browse_indices,
@@ -41,8 +42,6 @@ from .server import DEFAULT_PORT, ViewerServer
 from .window import SceneWindow, import_meshcat
 
 DEFAULT_MAX_FRAMES = 200
-# What may colour a slice's feasible poses, and how the legend names it
-COLOURS = {"torque": "max |actuation torque|", "margin": "force disturbance margin"}
 HAND_NODE = "hand"
 
 
@@ -66,6 +65,9 @@ class GraspViewer:
         actuation: ``"cable"`` or ``"full"``, as for :func:`parallelgrasp.map_workspace`.
         torque_limit: per-actuator limit on |actuation torque| for :meth:`show`.
         contact: the contact model (the hand's own when omitted).
+        actuator_model: what the actuators do when the object moves
+            (:func:`parallelgrasp.stiffness.actuator_models`); given, the panel says whether a
+            grasp of :meth:`show` is stable (a workspace brings its own stability).
         serve: start the server (127.0.0.1 only); ``False`` only records the scene, for
             :meth:`export` and :meth:`static_html`.
         port: first web port to try; when busy, the next free one is used (see :attr:`url`).
@@ -91,6 +93,7 @@ class GraspViewer:
         actuation: str = "cable",
         torque_limit: float | None = None,
         contact: ContactModel | None = None,
+        actuator_model: object = None,
         serve: bool = True,
         port: int = DEFAULT_PORT,
         max_frames: int = DEFAULT_MAX_FRAMES,
@@ -105,6 +108,9 @@ class GraspViewer:
         self.actuation = actuation
         self.torque_limit = check_torque_limit(torque_limit)
         self.contact = hand_contact(self.hand) if contact is None else check_contact(contact)
+        self.actuator_model = actuator_model
+        if actuator_model is not None:  # refused here, not at the first pose
+            actuator_models(actuator_model, hand_actuation(self.hand, actuation))
         if int(max_frames) < 1:
             raise InvalidInput("max_frames", f"need at least 1 configuration, got {max_frames}")
         self.max_frames = int(max_frames)
@@ -115,7 +121,7 @@ class GraspViewer:
         self.layout = scene.layout_for(self.hand, home_pose(self.hand)[2], beside=False)
         self._workspace: WorkspaceResult | None = None
         self._torque_range: tuple[float, float] | None = None
-        self._colour_label = COLOURS["torque"]
+        self._colours = CloudColours(COLOURS["torque"])
         self._force_scale: float | None = None
         try:
             if serve:
@@ -176,7 +182,7 @@ class GraspViewer:
             return None
         if self._force_scale is None:
             self._force_scale = tracks.force_scale(frames, self.layout.force_length)
-        self._display(frames, 0, "grasp")
+        self._display(self._with_stability(frames), 0, "grasp")
         return frames
 
     def show_workspace(
@@ -196,15 +202,16 @@ class GraspViewer:
                 feasible one nearest the slice's centre.
             colour: what colours the feasible poses (:data:`COLOURS`): ``"torque"`` their
                 max |actuation torque|, ``"margin"`` their force disturbance margin (then
-                the panel also shows each configuration's force and moment margins).
+                the panel also shows each configuration's force and moment margins),
+                ``"stability"`` (a map made with actuator models) the stable ones their
+                stability margin, the unstable ones their own colour. With actuator models
+                the panel says whether each configuration is stable, and its margin.
 
         Returns:
             The browsed configurations.
         """
         if not isinstance(result, WorkspaceResult):
             raise InvalidInput("result", f"expected a WorkspaceResult, got {type(result).__name__}")
-        if colour not in COLOURS:
-            raise InvalidInput("colour", f"expected one of {', '.join(COLOURS)}, got {colour!r}")
         joints = result.grasps.joint_angles.shape[1]
         if joints != self.hand.joint_count:
             raise InvalidInput(
@@ -214,6 +221,7 @@ class GraspViewer:
         if frames is None:
             frames = browse_indices(result.slice.grid_shape, result.kinematic, self.max_frames)
         shown = workspace_frames(result, frames)
+        colours, shown = cloud_colours(result, shown, colour)
         if start is None:
             start = central_frame(result, shown)
         elif not 0 <= int(start) < shown.count:
@@ -226,11 +234,10 @@ class GraspViewer:
         )
         scene.place_camera(self.visualizer, self.layout)
         scene.draw_contacts(self.visualizer, self.hand, self.layout, self.design.friction)
-        values = None
-        self._colour_label = COLOURS[colour]
-        if colour == "margin":
-            values, shown = _with_margins(result, shown)
-        self._torque_range = scene.draw_workspace(self.visualizer, result, self.layout, values)
+        self._colours = colours
+        self._torque_range = scene.draw_workspace(
+            self.visualizer, result, self.layout, colours.values, colours.unstable
+        )
         self._force_scale = tracks.force_scale(shown, self.layout.force_length)
         self._display(shown, int(start), panel.slice_title(result))
         return shown
@@ -340,6 +347,16 @@ class GraspViewer:
         if home is None:
             self._pinocchio.display(pin.neutral(self.hand.model))
 
+    def _with_stability(self, frames: GraspSequence) -> GraspSequence:
+        """A shown pose's stability under the viewer's actuator models (feasible grasps)."""
+        if self.actuator_model is None or not frames.statics.feasible.all():
+            return frames
+        models = actuator_models(self.actuator_model, frames.statics.actuation)
+        stability = grasp_stability(frames.statics, models)
+        return dataclasses.replace(
+            frames, stable=stability.stable, stability_margin=stability.margin
+        )
+
     def _display(
         self, frames: GraspSequence, start: int, title: str, labels: list[str] | None = None
     ) -> None:
@@ -355,8 +372,9 @@ class GraspViewer:
             self._torque_range,
             1.0 / self._force_scale,
             tracks.MAX_ARROW * self.layout.force_length,
-            self._colour_label,
+            self._colours.label,
             cables=bool(hand_actuation(self.hand, self.actuation).pull_only.any()),
+            unstable=self._colours.unstable is not None,
         )
         labels = labels or [None] * frames.count
         texts = [panel.frame_html(self.hand, frames, k, labels[k]) for k in range(frames.count)]
@@ -365,13 +383,3 @@ class GraspViewer:
             title, texts, legend, tracks.FRAMES_PER_SECOND, start, target
         )
         self.window.send(control)
-
-
-def _with_margins(
-    result: WorkspaceResult, shown: GraspSequence
-) -> tuple[np.ndarray, GraspSequence]:
-    """The force margin of every reachable grasp ``(G,)``, and the frames with their margins."""
-    margin = disturbance_margin(result.statics)
-    rows = np.searchsorted(result.grasps.indices, shown.slice_indices)
-    margins = np.stack([margin.force[rows], margin.moment[rows]], axis=1)
-    return margin.force, dataclasses.replace(shown, margins=margins)

@@ -11,6 +11,7 @@ CONE_OPACITY = 0.32
 ARROW_COLOR = 0x26282E  # fingertip force inside its friction cone
 ARROW_OUT_COLOR = 0xE01B1B  # ... outside it
 INFEASIBLE_GREY = 0.70  # reachable but not feasible points
+UNSTABLE_COLOR = 0xE040FB  # feasible but unstable points (coloured by stability)
 MARKER_COLOR = 0xE8232A
 ATTITUDE_COLOR = 0x4DBF66
 NORMAL_COLOR = 0x333333
@@ -203,6 +204,11 @@ def colormap_css(stops: int = 9) -> str:
         for t in np.linspace(0.0, 1.0, stops)
     ]
     return f"linear-gradient(to right, {', '.join(colors)})"
+
+
+def rgb(color: int) -> np.ndarray:
+    """``0xRRGGBB`` as ``(3,)`` floats in [0, 1]."""
+    return np.array([(color >> 16) & 0xFF, (color >> 8) & 0xFF, color & 0xFF]) / 255.0
 
 
 def hex_color(color: int) -> str:

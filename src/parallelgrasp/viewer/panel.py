@@ -23,6 +23,7 @@ from .meshes import (
     CONE_PUSH_COLOR,
     INFEASIBLE_GREY,
     MARKER_COLOR,
+    UNSTABLE_COLOR,
     colormap_css,
     hex_color,
 )
@@ -154,9 +155,19 @@ def frame_html(hand: HandModel, frames: GraspSequence, row: int, label: str | No
             f'<div class="pg-margin">disturbance margin: force {_number(force)} &middot; '
             f"moment {_number(moment)}</div>"
         )
+    if frames.stability_margin is not None and not np.isnan(frames.stability_margin[row]):
+        lines.append(stability_html(bool(frames.stable[row]), frames.stability_margin[row]))
     if not statics.singular[row]:
         lines.append(_statics_table(hand, statics, row))
     return "".join(lines)
+
+
+def stability_html(stable: bool, margin: float) -> str:
+    """One line: stable or unstable, and the stability margin (inf: rigid, no free motion)."""
+    word = '<span class="pg-ok">stable</span>' if stable else '<span class="pg-bad">unstable</span>'
+    if math.isinf(margin):
+        return f'<div class="pg-stability">{word}: rigid, the actuators leave no free motion</div>'
+    return f'<div class="pg-stability">{word} &middot; stability margin {_number(margin)}</div>'
 
 
 def _statics_table(hand: HandModel, statics: StaticsResult, row: int) -> str:
@@ -200,6 +211,7 @@ def legend_html(
     max_length: float,
     colour_label: str = "max |actuation torque|",
     cables: bool = True,
+    unstable: bool = False,
 ) -> str:
     """The legend: the cloud's colours, cones, the arrow scale, the design and the load.
 
@@ -213,6 +225,7 @@ def legend_html(
         colour_label: what colours the feasible poses.
         cables: the hand has pulling cables (a direct-drive hand has no cable to push, no
             cable ratio r).
+        unstable: the cloud shows the unstable feasible poses in their own colour.
     """
     swatch = '<span class="pg-swatch" style="background: {}"></span>'
     parts = []
@@ -227,9 +240,11 @@ def legend_html(
         if torque_range is not None:
             bar = f'<span class="pg-bar" style="background: {colormap_css()}"></span>'
             parts.append(
-                f"feasible, by {html.escape(colour_label)}: {torque_range[0]:.3g}{bar}"
-                f"{torque_range[1]:.3g}"
+                f"{'stable' if unstable else 'feasible'}, by {html.escape(colour_label)}: "
+                f"{torque_range[0]:.3g}{bar}{torque_range[1]:.3g}"
             )
+        if unstable:
+            parts.append(swatch.format(hex_color(UNSTABLE_COLOR)) + "feasible, unstable")
         grey = hex_color(int(round(255 * INFEASIBLE_GREY)) * 0x010101)
         parts.append(swatch.format(grey) + "reachable, not feasible<br>")
     parts.append(

@@ -139,22 +139,29 @@ def cloud_points(
 
 
 def draw_workspace(
-    vis, result: WorkspaceResult, layout: Layout, values: np.ndarray | None = None
+    vis,
+    result: WorkspaceResult,
+    layout: Layout,
+    values: np.ndarray | None = None,
+    unstable: np.ndarray | None = None,
 ) -> tuple[float, float] | None:
     """The slice's point cloud, the direction sphere (orientation slice) and the marker.
 
     Feasible poses are coloured by ``values`` (by default their maximum actuation torque),
-    the other reachable poses grey; unreachable poses are not drawn.
+    those marked ``unstable`` in the unstable colour, the other reachable poses grey;
+    unreachable poses are not drawn.
 
     Args:
         vis: the meshcat visualizer.
         result: the mapped slice.
         layout: where things go.
         values: ``(G,)`` the colour value of each reachable grasp (rows of
-            ``result.grasps``); None for the max |actuation torque|.
+            ``result.grasps``); None for the max |actuation torque|. Infinite values take
+            the end of the map.
+        unstable: ``(G,)`` feasible grasps drawn in :data:`meshes.UNSTABLE_COLOR`.
 
     Returns:
-        The range of the colour map, ``None`` when no pose is feasible.
+        The range of the colour map, ``None`` when no pose takes it.
     """
     import meshcat.geometry as mg
 
@@ -163,23 +170,21 @@ def draw_workspace(
     orientation = result.slice.name == "orientation"
     grasps = result.grasps
     feasible = result.feasible[grasps.indices]
+    unstable = np.zeros(len(feasible), bool) if unstable is None else feasible & unstable
+    mapped = feasible & ~unstable
     points = cloud_points(result.slice.name, layout, grasps.positions, grasps.rotations)
     if values is None:
-        torques = result.max_actuation_torque[grasps.indices[feasible]]
-    else:
-        torques = np.asarray(values, dtype=float)[feasible]
-    if orientation:
-        size = 1.6 * np.pi * layout.sphere_radius / max(result.slice.grid_shape)
-        other_size, other_opacity = 0.65 * size, 1.0
-    else:  # a volume: the reachable shell must not hide the feasible core
-        axes = result.slice.axes.values()
-        spacing = min(np.ptp(axis) / max(len(axis) - 1, 1) for axis in axes)
-        size, other_size, other_opacity = 0.9 * spacing, 0.45 * spacing, 0.3
-    torque_range = None
-    if torques.size:
-        torque_range = (float(torques.min()), float(torques.max()))
-        colors = meshes.torque_colors(torques, *torque_range)
-        node["feasible"].set_object(meshes.point_cloud(points[feasible], colors, size))
+        values = result.max_actuation_torque[grasps.indices]
+    values = np.asarray(values, dtype=float)[mapped]
+    size, other_size, other_opacity = _point_sizes(result, layout)
+    finite = values[np.isfinite(values)]
+    torque_range = (float(finite.min()), float(finite.max())) if finite.size else None
+    if values.size:
+        colors = meshes.torque_colors(values, *(torque_range or (0.0, 1.0)))
+        node["feasible"].set_object(meshes.point_cloud(points[mapped], colors, size))
+    if unstable.any():
+        red = np.tile(meshes.rgb(meshes.UNSTABLE_COLOR), (int(unstable.sum()), 1))
+        node["unstable"].set_object(meshes.point_cloud(points[unstable], red, size))
     if (~feasible).any():
         grey = np.full((int((~feasible).sum()), 3), meshes.INFEASIBLE_GREY)
         cloud = meshes.point_cloud(points[~feasible], grey, other_size, other_opacity)
@@ -189,6 +194,17 @@ def draw_workspace(
     marker = mg.Sphere(0.045 * layout.scale)
     node["marker"].set_object(marker, meshes.opaque(meshes.MARKER_COLOR))
     return torque_range
+
+
+def _point_sizes(result: WorkspaceResult, layout: Layout) -> tuple[float, float, float]:
+    """Sizes of the feasible and the other points, and the others' opacity."""
+    if result.slice.name == "orientation":
+        size = 1.6 * np.pi * layout.sphere_radius / max(result.slice.grid_shape)
+        return size, 0.65 * size, 1.0
+    # a volume: the reachable shell must not hide the feasible core
+    axes = result.slice.axes.values()
+    spacing = min(np.ptp(axis) / max(len(axis) - 1, 1) for axis in axes)
+    return 0.9 * spacing, 0.45 * spacing, 0.3
 
 
 def _draw_sphere(node, layout: Layout) -> None:

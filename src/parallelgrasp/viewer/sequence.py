@@ -25,6 +25,10 @@ class GraspSequence:
         slice_indices: ``(K,)`` index of each pose in its workspace slice, -1 for a pose
             given to :meth:`GraspViewer.show`.
         margins: ``(K, 2)`` force and moment disturbance margins when shown, else None.
+        stable: ``(K,)`` with actuator models: feasible and stable; else None.
+        stability_margin: ``(K,)`` with actuator models: the smallest eigenvalue of the
+            restricted stiffness, scaled coordinates (NaN where not feasible, inf where
+            rigid); else None.
     """
 
     poses: np.ndarray
@@ -35,6 +39,8 @@ class GraspSequence:
     statics: StaticsResult
     slice_indices: np.ndarray
     margins: np.ndarray | None = None
+    stable: np.ndarray | None = None
+    stability_margin: np.ndarray | None = None
 
     @property
     def count(self) -> int:
@@ -124,6 +130,9 @@ def workspace_frames(result: WorkspaceResult, indices: np.ndarray) -> GraspSeque
         raise InvalidInput("frames", "no reachable pose to show")
     rows = np.searchsorted(result.grasps.indices, indices)
     grasps = result.grasps
+    stable = margin = None
+    if result.stability is not None:
+        stable, margin = result.stable[indices], slice_stability_margin(result)[indices]
     return GraspSequence(
         result.slice.poses[indices],
         grasps.positions[rows],
@@ -132,7 +141,16 @@ def workspace_frames(result: WorkspaceResult, indices: np.ndarray) -> GraspSeque
         grasps.contact_points[rows],
         statics_rows(result.statics, rows),
         indices,
+        stable=stable,
+        stability_margin=margin,
     )
+
+
+def slice_stability_margin(result: WorkspaceResult) -> np.ndarray:
+    """``(N,)`` the stability margin of each slice pose: NaN where not feasible, inf rigid."""
+    margin = np.full(result.slice.sample_count, np.nan)
+    margin[result.stable_indices] = result.stability.margin
+    return margin
 
 
 def central_frame(result: WorkspaceResult, frames: GraspSequence) -> int:
