@@ -14,6 +14,7 @@ from ..files import owned_prefix, remove_leftovers
 from ..kinematics import as_batch, rotation_matrices
 from ..workspace import deficient_mobility, home_pose, map_workspace
 from .options import (
+    add_actuator_model_arguments,
     add_model_arguments,
     add_slice_arguments,
     add_statics_arguments,
@@ -29,6 +30,7 @@ from .options import (
     statics_options,
 )
 from .screws import solve_pose
+from .workspace import stability_models
 
 # Samples per swept axis when --resolution is not given: the orientation slice at the
 # workspace default; the position slice coarser (41^3 = 68921 poses keeps the page ~2.5 MB).
@@ -55,6 +57,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             )
     add_model_arguments(parser)
     add_statics_arguments(parser)
+    add_actuator_model_arguments(parser, scale=False)
     _add_page_arguments(parser)
     parser.add_argument(
         "--json",
@@ -101,9 +104,10 @@ def _add_page_arguments(parser: argparse.ArgumentParser) -> None:
         choices=sorted(COLOURS),
         default="torque",
         help="what colours the slice's feasible poses: their max |actuation torque| "
-        "(default) or their force disturbance margin (then the panel shows each "
+        "(default), their force disturbance margin (then the panel shows each "
         "configuration's force and moment margins; exact and fast on the paper's square "
-        "problem, about 0.2 s a grasp otherwise)",
+        "problem, about 0.2 s a grasp otherwise) or, with --actuator-model, their stability "
+        "(the stable ones by their stability margin, the unstable ones in their own colour)",
     )
     parser.add_argument(
         "--pose",
@@ -137,6 +141,10 @@ def _check_outputs(args: argparse.Namespace) -> bool:
         raise InvalidInput("--screenshot", f"expected a .png file name, got {args.screenshot!r}")
     if args.frames < 1:
         raise InvalidInput("--frames", f"need at least 1 configuration, got {args.frames}")
+    if args.colour == "stability" and args.actuator_model is None:
+        raise InvalidInput(
+            "--colour", "stability needs --actuator-model (force, position or elastic:K)"
+        )
     serve = not (args.export or args.screenshot)
     if args.port is not None and not serve:
         raise InvalidInput(
@@ -150,7 +158,10 @@ def _check_outputs(args: argparse.Namespace) -> bool:
 
 
 def _map(args: argparse.Namespace, hand, design, load, method: str):
-    """Check ``--pose`` (an unreachable one is refused, as by screws and statics), map."""
+    """Check ``--pose`` (an unreachable one is refused, as by screws and statics), map.
+
+    With ``--actuator-model`` the map carries the feasible grasps' stability.
+    """
     joint_limits = args.joint_limits == "model"
     if args.resolution is None:
         args.resolution = VIEW_RESOLUTION[args.slice]
@@ -160,6 +171,7 @@ def _map(args: argparse.Namespace, hand, design, load, method: str):
         pose = as_batch(args.pose, "--pose", (6,))
         rotation = rotation_matrices(pose[:, 3], pose[:, 4], pose[:, 5])
         solve_pose(hand, pose[:, :3], rotation, joint_limits=joint_limits)
+    models = stability_models(args, hand, design)  # checked before the map
     return map_workspace(
         hand,
         slice_from_args(hand, args),
@@ -168,6 +180,7 @@ def _map(args: argparse.Namespace, hand, design, load, method: str):
         method,
         joint_limits=joint_limits,
         load_box=load_box_from_args(args),
+        actuator_model=models,
         **statics_options(args, hand),
     )
 
@@ -187,12 +200,24 @@ def _write(viewer, args: argparse.Namespace) -> list[str]:
     return written
 
 
+def _stability_json(result) -> dict[str, object]:
+    """With ``--actuator-model``: the actuator models and the stable count and share."""
+    if result.stability is None:
+        return {}
+    return {
+        "actuator_model": list(result.stability.actuator_model),
+        "stable_count": result.stable_count,
+        "stable_percent": result.stable_percent,
+    }
+
+
 def _view_json(result, frames, **more) -> dict[str, object]:
     """The JSON of ``view``: the slice mapped, what the page browses, the shared keys."""
     return {
         "slice": result.slice.name,
         "feasible_percent": result.feasible_percent,
         "configurations": frames.count,
+        **_stability_json(result),
         **shared_keys(result.statics.describe()),
         **more,
     }
@@ -215,6 +240,7 @@ def run(args: argparse.Namespace) -> int:
         method=method,
         joint_limits=args.joint_limits == "model",
         **statics_options(args, hand),
+        actuator_model=args.actuator_model,
         serve=serve,
         port=args.port,
         max_frames=args.frames,
