@@ -33,7 +33,8 @@ from ..statics import (
     hand_actuation,
 )
 from ..statics.solve import screw_jacobians
-from ..statics.square import square_solution
+from ..statics.problem import GraspProblem
+from ..statics.square import SquareSolution, square_solution
 from .space import design_space
 
 BASIS = ("1", "K_a", "K_a*delta_a", "K_b", "K_b*delta_b")
@@ -125,6 +126,96 @@ def check_fast_path(hand: HandModel, spring_joints: tuple[int, ...]) -> None:
         )
 
 
+@dataclass(frozen=True)
+class AffineSolution:
+    """The grasp problem at one ratio and its square solve with the spring torque columns.
+
+    Attributes:
+        problem: the grasp problem (the searched springs zeroed in its constant column).
+        solution: its square solve, ``efforts_per_torque`` and ``wrenches_per_torque`` one
+            column per :data:`BASIS` entry past the constant.
+        searched: ``(m,)`` the joints whose springs are searched.
+        spring_joints: the two joints (positions within a finger, 0-based) each cable drives.
+        ratio: the cable ratio r.
+    """
+
+    problem: GraspProblem
+    solution: SquareSolution
+    searched: np.ndarray
+    spring_joints: tuple[int, ...]
+    ratio: float
+
+    def wrenches(self) -> np.ndarray:
+        """``(N, n, 3, 5)`` contact-frame force components, columns in :data:`BASIS` order."""
+        s = self.solution
+        return np.concatenate([s.wrenches[..., None], s.wrenches_per_torque], axis=3)
+
+    def statics(self) -> AffineStatics:
+        """The feasibility rows of :class:`AffineStatics`."""
+        problem, solution = self.problem, self.solution
+        actuation = problem.actuation
+        efforts = np.concatenate(
+            [solution.efforts[..., None], solution.efforts_per_torque], axis=2
+        )
+        cone = np.einsum("pq,nkqb->nkpb", problem.cone()[0], self.wrenches())  # (N, n, 3, 5)
+        batch, n = cone.shape[:2]
+        coefficients = np.concatenate(
+            [
+                efforts[:, actuation.pull_only],
+                efforts * actuation.first_reduction[None, :, None],
+                cone[:, :, 0],
+                cone[:, :, 1:].reshape(batch, 2 * n, len(BASIS)),
+            ],
+            axis=1,
+        )
+        return AffineStatics(
+            np.ascontiguousarray(coefficients),
+            ~solution.singular,
+            int(actuation.pull_only.sum()),
+            actuation.count,
+            n,
+            self.ratio,
+            float(problem.friction),
+        )
+
+
+def affine_solution(
+    hand: HandModel,
+    joint_angles: np.ndarray,
+    screws: np.ndarray,
+    positions: np.ndarray,
+    contact_points: np.ndarray,
+    ratio: float,
+    load: Load,
+    fixed: Design,
+    spring_joints: tuple[int, ...] | None = None,
+    jacobians: np.ndarray | None = None,
+) -> AffineSolution:
+    """The grasp problem of N grasps at ratio r, solved square with the spring columns.
+
+    Args: as :func:`affine_statics`.
+    """
+    if spring_joints is None:
+        spring_joints = design_space(hand).spring_joints
+    check_fast_path(hand, spring_joints)
+    columns, searched = _spring_columns(hand, np.asarray(joint_angles, float), spring_joints)
+    base = dataclasses.replace(  # the searched springs live in the columns, not the constant
+        fixed,
+        stiffness=np.where(searched, 0.0, fixed.stiffness),
+        rest_angles=np.where(searched, 0.0, fixed.rest_angles),
+        ratio=float(ratio),
+    )
+    if jacobians is None:
+        jacobians = screw_jacobians(np.asarray(screws, dtype=float), hand.finger_count)
+    actuation = hand_actuation(hand, "cable", ratio)
+    problem = build_problem(
+        hand, joint_angles, jacobians, positions, contact_points, base, load, actuation,
+        PointContact(), None, screws,
+    )  # fmt: skip
+    solution = square_solution(problem, torque_columns=columns)
+    return AffineSolution(problem, solution, searched, tuple(spring_joints), float(ratio))
+
+
 def affine_statics(
     hand: HandModel,
     joint_angles: np.ndarray,
@@ -153,46 +244,10 @@ def affine_statics(
         jacobians: ``(N, n, 6, s)`` fingertip Jacobians, as the maps have them (derived from
             the screws when omitted).
     """
-    if spring_joints is None:
-        spring_joints = design_space(hand).spring_joints
-    check_fast_path(hand, spring_joints)
-    columns, searched = _spring_columns(hand, np.asarray(joint_angles, float), spring_joints)
-    base = dataclasses.replace(  # the searched springs live in the columns, not the constant
-        fixed,
-        stiffness=np.where(searched, 0.0, fixed.stiffness),
-        rest_angles=np.where(searched, 0.0, fixed.rest_angles),
-        ratio=float(ratio),
-    )
-    if jacobians is None:
-        jacobians = screw_jacobians(np.asarray(screws, dtype=float), hand.finger_count)
-    actuation = hand_actuation(hand, "cable", ratio)
-    problem = build_problem(
-        hand, joint_angles, jacobians, positions, contact_points, base, load, actuation,
-        PointContact(), None, screws,
-    )  # fmt: skip
-    solution = square_solution(problem, torque_columns=columns)
-    efforts = np.concatenate([solution.efforts[..., None], solution.efforts_per_torque], axis=2)
-    wrenches = np.concatenate([solution.wrenches[..., None], solution.wrenches_per_torque], 3)
-    cone = np.einsum("pq,nkqb->nkpb", problem.cone()[0], wrenches)  # (N, n, 3, 5)
-    batch, n = cone.shape[:2]
-    coefficients = np.concatenate(
-        [
-            efforts[:, actuation.pull_only],
-            efforts * actuation.first_reduction[None, :, None],
-            cone[:, :, 0],
-            cone[:, :, 1:].reshape(batch, 2 * n, len(BASIS)),
-        ],
-        axis=1,
-    )
-    return AffineStatics(
-        np.ascontiguousarray(coefficients),
-        ~solution.singular,
-        int(actuation.pull_only.sum()),
-        actuation.count,
-        n,
-        float(ratio),
-        float(fixed.friction),
-    )
+    return affine_solution(
+        hand, joint_angles, screws, positions, contact_points, ratio, load, fixed,
+        spring_joints, jacobians,
+    ).statics()  # fmt: skip
 
 
 def _spring_columns(
