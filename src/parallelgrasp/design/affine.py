@@ -32,8 +32,8 @@ from ..statics import (
     finger_joint_positions,
     hand_actuation,
 )
-from ..statics.solve import screw_jacobians
 from ..statics.problem import GraspProblem
+from ..statics.solve import screw_jacobians
 from ..statics.square import SquareSolution, square_solution
 from .space import design_space
 
@@ -134,15 +134,13 @@ class AffineSolution:
         problem: the grasp problem (the searched springs zeroed in its constant column).
         solution: its square solve, ``efforts_per_torque`` and ``wrenches_per_torque`` one
             column per :data:`BASIS` entry past the constant.
-        searched: ``(m,)`` the joints whose springs are searched.
-        spring_joints: the two joints (positions within a finger, 0-based) each cable drives.
+        spring_masks: ``(2, m)`` the joints whose stiffness is ``K_a`` and ``K_b``.
         ratio: the cable ratio r.
     """
 
     problem: GraspProblem
     solution: SquareSolution
-    searched: np.ndarray
-    spring_joints: tuple[int, ...]
+    spring_masks: np.ndarray
     ratio: float
 
     def wrenches(self) -> np.ndarray:
@@ -154,9 +152,7 @@ class AffineSolution:
         """The feasibility rows of :class:`AffineStatics`."""
         problem, solution = self.problem, self.solution
         actuation = problem.actuation
-        efforts = np.concatenate(
-            [solution.efforts[..., None], solution.efforts_per_torque], axis=2
-        )
+        efforts = np.concatenate([solution.efforts[..., None], solution.efforts_per_torque], axis=2)
         cone = np.einsum("pq,nkqb->nkpb", problem.cone()[0], self.wrenches())  # (N, n, 3, 5)
         batch, n = cone.shape[:2]
         coefficients = np.concatenate(
@@ -198,7 +194,8 @@ def affine_solution(
     if spring_joints is None:
         spring_joints = design_space(hand).spring_joints
     check_fast_path(hand, spring_joints)
-    columns, searched = _spring_columns(hand, np.asarray(joint_angles, float), spring_joints)
+    columns, masks = _spring_columns(hand, np.asarray(joint_angles, float), spring_joints)
+    searched = masks.any(axis=0)
     base = dataclasses.replace(  # the searched springs live in the columns, not the constant
         fixed,
         stiffness=np.where(searched, 0.0, fixed.stiffness),
@@ -213,7 +210,7 @@ def affine_solution(
         PointContact(), None, screws,
     )  # fmt: skip
     solution = square_solution(problem, torque_columns=columns)
-    return AffineSolution(problem, solution, searched, tuple(spring_joints), float(ratio))
+    return AffineSolution(problem, solution, masks, float(ratio))
 
 
 def affine_statics(
@@ -253,7 +250,7 @@ def affine_statics(
 def _spring_columns(
     hand: HandModel, joint_angles: np.ndarray, spring_joints: tuple[int, ...]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The searched springs' torques ``(N, m, 4)`` and ``(m,)`` which joints are searched.
+    """The searched springs' torques ``(N, m, 4)`` and ``(2, m)`` the joints of K_a and K_b.
 
     A column per :data:`BASIS` entry past the constant.
     The cable's joints a and b of every finger take ``-K theta + K delta``: columns
@@ -261,13 +258,13 @@ def _spring_columns(
     """
     position = finger_joint_positions(hand)
     columns = np.zeros((*joint_angles.shape, len(BASIS) - 1))
-    searched = np.zeros(hand.joint_count, dtype=bool)
-    for joint, first in zip(spring_joints, (0, 2), strict=True):
+    masks = np.zeros((2, hand.joint_count), dtype=bool)
+    for index, (joint, first) in enumerate(zip(spring_joints, (0, 2), strict=True)):
         at = position == joint
-        searched |= at
+        masks[index] = at
         columns[:, at, first] = -joint_angles[:, at]
         columns[:, at, first + 1] = 1.0
-    return columns, searched
+    return columns, masks
 
 
 def box_affine_statics(

@@ -88,13 +88,29 @@ def free_motions(
         held: ``(a,)`` the actuators that hold their coordinate.
         scale: ``(6,)`` D's diagonal.
     """
-    batch = statics.problem.batch
-    basis = np.full((batch, 6, 6), np.nan)
     if not held.any():
-        basis[:] = np.eye(6)
-        return basis, np.full(batch, 6)
+        return free_basis(None, np.zeros((0, 0)), scale, statics.problem.batch)
     screws, _ = screws_about_centre(LoopState.of(statics))
-    rows = statics.problem.transmission[:, held].T @ screws.transpose(0, 2, 1) * scale
+    return free_basis(screws, statics.problem.transmission[:, held], scale)
+
+
+def free_basis(
+    screws: np.ndarray | None, held_transmission: np.ndarray, scale: np.ndarray, batch: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(N, 6, 6)`` the null space of ``T_held^T P^T D`` (first columns, rest NaN) and counts.
+
+    Args:
+        screws: ``(N, 6, m)`` P, moments about the object centre (None with nothing held).
+        held_transmission: ``(m, h)`` T's columns of the held actuators.
+        scale: ``(6,)`` D's diagonal.
+        batch: N where ``screws`` is None.
+    """
+    if screws is None or not held_transmission.shape[1]:
+        batch = batch if screws is None else len(screws)
+        return np.broadcast_to(np.eye(6), (batch, 6, 6)).copy(), np.full(batch, 6)
+    batch = len(screws)
+    basis = np.full((batch, 6, 6), np.nan)
+    rows = held_transmission.T @ screws.transpose(0, 2, 1) * scale
     finite = np.isfinite(rows).all(axis=(1, 2))
     safe = np.where(finite[:, None, None], rows, 0.0)
     _, values, vh = np.linalg.svd(safe, full_matrices=True)
