@@ -290,9 +290,7 @@ def count_feasible(
         ``torques`` of the same shape, the sum over the feasible grasps of sum |actuation|.
     """
     coefficients = np.ascontiguousarray(affine.coefficients, dtype=float)
-    k2g, d2g = (a.reshape(-1).astype(float) for a in np.meshgrid(k2, delta2, indexing="ij"))
-    k3g, d3g = (a.reshape(-1).astype(float) for a in np.meshgrid(k3, delta3, indexing="ij"))
-    kd2, kd3 = k2g * d2g, k3g * d3g
+    k2g, kd2, k3g, kd3 = spring_pairs(k2, delta2, k3, delta3)
     valid = np.ascontiguousarray(affine.valid)
     grasps = len(coefficients)
     chunks = min(CHUNKS, max(1, grasps))
@@ -322,6 +320,21 @@ def count_feasible(
         else:
             _chunk_generic(*common, *layout, limit, counts[chunk], torques[chunk])
 
+    run_chunks(run, chunks, workers)
+    return summed(counts, torques, (len(k2), len(delta2), len(k3), len(delta3)))
+
+
+def spring_pairs(
+    k2: np.ndarray, delta2: np.ndarray, k3: np.ndarray, delta3: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The grid's pairs: ``K_a``, ``K_a delta_a`` (i, K_a outer) and ``K_b``, ``K_b delta_b``."""
+    k2g, d2g = (a.reshape(-1).astype(float) for a in np.meshgrid(k2, delta2, indexing="ij"))
+    k3g, d3g = (a.reshape(-1).astype(float) for a in np.meshgrid(k3, delta3, indexing="ij"))
+    return k2g, k2g * d2g, k3g, k3g * d3g
+
+
+def run_chunks(run, chunks: int, workers: int | None) -> None:
+    """``run(chunk)`` for every chunk, on threads (default: one per usable CPU)."""
     workers = worker_count() if workers is None else max(1, int(workers))
     if workers == 1 or chunks == 1:
         for chunk in range(chunks):
@@ -329,8 +342,13 @@ def count_feasible(
     else:
         with ThreadPoolExecutor(min(workers, chunks)) as pool:
             list(pool.map(run, range(chunks)))
-    shape = (len(k2), len(delta2), len(k3), len(delta3))
+
+
+def summed(
+    counts: np.ndarray, torques: np.ndarray, shape: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The chunks' counts and torques summed in a fixed order, reshaped to the grid."""
     total_torque = torques[0].copy()
-    for chunk in range(1, chunks):  # a fixed order of summation
+    for chunk in range(1, len(torques)):  # a fixed order of summation
         total_torque += torques[chunk]
     return counts.sum(axis=0).reshape(shape), total_torque.reshape(shape)
