@@ -16,6 +16,7 @@ from ..design import (
     parse_steps,
 )
 from ..design.sample import DEFAULT_STRIDE, SAMPLES
+from ..design.stable import REQUIREMENTS
 from ..errors import InvalidInput
 from ..model import HandModel
 from ..statics import Load
@@ -23,6 +24,7 @@ from ..workspace import WorkspaceSlice
 from .budget import BYTES_PER_DESIGN, check_memory
 from .options import (
     MAX_MAGNITUDE,
+    add_actuator_model_arguments,
     add_load_arguments,
     add_model_arguments,
     add_slice_arguments,
@@ -80,6 +82,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_load_arguments(parser)
     add_solver_arguments(parser)
+    parser.add_argument(
+        "--require",
+        choices=REQUIREMENTS,
+        default="feasible",
+        help="stable: count only the feasible grasps that are also stable under "
+        "--actuator-model (docs/explore.md)",
+    )
+    add_actuator_model_arguments(parser, scale=False)
     parser.add_argument(
         "--refine", action="store_true", help="refine the grid winner (bounded Nelder-Mead)"
     )
@@ -146,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.json and sys.stderr.isatty(),
         torque_limit=None if args.torque_limit == "none" else args.torque_limit,
         load_box=load_box_from_args(args),
+        require=args.require,
+        actuator_model=args.actuator_model,
     )
     summary = {**result.summary(), **shared_keys(result.describe())}
     if args.json:
@@ -197,5 +209,8 @@ def _print_text(result: ExplorationResult, summary: dict[str, object], load: Loa
         f"{load.describe()}; mu {summary['mu']:g}; {summary['joint_limits']} joint limits; "
         + ("no torque limit" if limit is None else f"torque limit {limit:g} per actuator")
     )
+    if result.actuator_model is not None:
+        print(f"stable search: counted grasps are feasible and stable under actuator model "
+              f"{','.join(result.actuator_model)}")  # fmt: skip
     if result.load_box is not None:
         print(f"robust search: every counted grasp holds the {result.load_box.describe()}")

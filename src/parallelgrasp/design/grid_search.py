@@ -17,13 +17,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import HandModel
-from ..statics import Load, LoadBox, hand_design
+from ..statics import Design, Load, LoadBox, hand_design
 from ..workspace import Grasps
-from .affine import box_affine_statics
+from .affine import affine_solution, box_affine_statics
 from .checkpoint import Checkpoint, write_checkpoint
 from .grid import DesignGrid
 from .kernel import count_feasible
 from .space import RATIO
+from .stable import StabilityRequirement, affine_stiffness
+from .stable_kernel import count_stable
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,7 @@ def search_grid(
     torque_limit: float | None = None,
     on_ratio: Callable[[], object] | None = None,
     load_box: LoadBox | None = None,
+    stability: StabilityRequirement | None = None,
 ) -> Checkpoint:
     """Count every parameter set on the sample, ratio by ratio, checkpointing after each.
 
@@ -75,41 +78,23 @@ def search_grid(
         torque_limit: per-actuator limit on |actuation torque|; None for none.
         on_ratio: called after every ratio counted (a progress bar's ``update``).
         load_box: count a grasp only if it holds every load of this box around ``load``.
+        stability: count a grasp only if it is also stable under these actuator models.
 
     Returns:
         The completed state.
     """
     fixed = hand_design(hand, {"mu": friction})
-    values, space = grid.values, grid.space
-    (first_k, second_k), (first_rest, second_rest) = space.stiffness_names, space.rest_names
+    values = grid.values
     done, counts, torques = state.done.copy(), state.counts.copy(), state.torques.copy()
     seconds = state.seconds
     for index, ratio in enumerate(values[RATIO]):
         if done[index]:
             continue
         started = time.perf_counter()
-        affine, *vertices = box_affine_statics(
-            hand,
-            sample.joint_angles,
-            sample.screws,
-            sample.positions,
-            sample.contact_points,
-            float(ratio),
-            load,
-            fixed,
-            load_box,
-            space.spring_joints,
-        )
-        ratio_counts, ratio_torques = count_feasible(
-            affine,
-            values[first_k],
-            values[first_rest],
-            values[second_k],
-            values[second_rest],
-            workers,
-            torque_limit,
-            vertices,
-        )  # axes (K_a, delta_a, K_b, delta_b) -> the grid's (K_a, K_b, delta_a, delta_b)
+        ratio_counts, ratio_torques = _count_ratio(
+            hand, sample, grid, float(ratio), fixed, load, load_box, workers, torque_limit,
+            stability,
+        )  # fmt: skip
         counts[..., index] = ratio_counts.transpose(0, 2, 1, 3)
         torques[..., index] = ratio_torques.transpose(0, 2, 1, 3)
         done[index] = True
@@ -119,6 +104,35 @@ def search_grid(
         if on_ratio is not None:
             on_ratio()
     return Checkpoint(state.identity, done, counts, torques, seconds)
+
+
+def _count_ratio(
+    hand: HandModel,
+    sample: Grasps,
+    grid: DesignGrid,
+    ratio: float,
+    fixed: Design,
+    load: Load,
+    load_box: LoadBox | None,
+    workers: int | None,
+    torque_limit: float | None,
+    stability: StabilityRequirement | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Counts and torques ``(K_a, delta_a, K_b, delta_b)`` of every spring set at one ratio."""
+    values, space = grid.values, grid.space
+    (first_k, second_k), (first_rest, second_rest) = space.stiffness_names, space.rest_names
+    springs = (values[first_k], values[first_rest], values[second_k], values[second_rest])
+    args = (hand, sample.joint_angles, sample.screws, sample.positions, sample.contact_points)
+    if stability is not None:
+        affine = affine_solution(
+            *args, ratio, load, fixed, space.spring_joints, jacobians=sample.jacobians
+        )
+        arms = sample.contact_points[:1] - sample.positions[:1, None, :]
+        scale = float(np.linalg.norm(arms, axis=2).max(initial=1.0))
+        stiffness = affine_stiffness(affine, stability.models, scale)
+        return count_stable(affine.statics(), stiffness, *springs, workers, torque_limit)
+    affine, *vertices = box_affine_statics(*args, ratio, load, fixed, load_box, space.spring_joints)
+    return count_feasible(affine, *springs, workers, torque_limit, vertices)
 
 
 def search_designs(
@@ -134,6 +148,7 @@ def search_designs(
     workers: int | None = None,
     on_ratio: Callable[[], object] | None = None,
     load_box: LoadBox | None = None,
+    stability: StabilityRequirement | None = None,
 ) -> SearchOutcome:
     """Count every parameter set of ``grid`` on the sampled grasps and pick the winner.
 
@@ -150,10 +165,12 @@ def search_designs(
             on it.
         on_ratio: called after every ratio counted.
         load_box: count a grasp only if it holds every load of this box around ``load``.
+        stability: count a grasp only if it is also stable under these actuator models.
     """
     state = search_grid(
-        hand, sample, grid, friction, load, state, save, workers, torque_limit, on_ratio, load_box
-    )
+        hand, sample, grid, friction, load, state, save, workers, torque_limit, on_ratio,
+        load_box, stability,
+    )  # fmt: skip
     index = pick_best(state.counts, state.torques)
     best = grid.point(index)
     best.update(feasible_count=int(state.counts[index]), total_torque=float(state.torques[index]))

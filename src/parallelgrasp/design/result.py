@@ -16,6 +16,7 @@ from ..workspace import Grasps, WorkspaceSlice, map_workspace
 from .checkpoint import digest
 from .grid import DesignGrid
 from .grid_search import SearchOutcome
+from .stable import StabilityRequirement
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,8 @@ class ExplorationResult:
         torque_limit: the per-actuator limit on |actuation torque|, ``None`` for none.
         refined: the continuous refinement's outcome (``--refine``), else ``None``.
         load_box: the box of loads every counted grasp holds, None for the nominal load.
+        actuator_model: with ``explore --require stable``, one word an actuator: the counts,
+            the winner and the percentages are then of the feasible and stable grasps.
     """
 
     slice_name: str
@@ -65,6 +68,12 @@ class ExplorationResult:
     refined: dict[str, object] | None = field(default=None)
     torque_limit: float | None = None
     load_box: LoadBox | None = None
+    actuator_model: tuple[str, ...] | None = None
+
+    @property
+    def require(self) -> str:
+        """``"feasible"`` or ``"stable"`` (feasible and stable): what a counted grasp is."""
+        return "feasible" if self.actuator_model is None else "stable"
 
     @property
     def evaluations(self) -> int:
@@ -130,7 +139,10 @@ class ExplorationResult:
             "method": self.method,
             "joint_limits": "model" if self.joint_limits else "ignored (paper: real IK only)",
             "torque_limit": self.torque_limit,
+            "require": self.require,
         }
+        if self.actuator_model is not None:
+            out["actuator_model"] = list(self.actuator_model)
         if self.load_box is not None:
             out["load_box"] = {
                 "half_widths": self.load_box.half_widths,
@@ -157,6 +169,7 @@ class Exploration:
     joint_limits: bool
     torque_limit: float | None
     load_box: LoadBox | None = None
+    stability: StabilityRequirement | None = None
 
     def identity(self) -> dict[str, object]:
         """What a checkpoint of this run must match to be resumed."""
@@ -177,12 +190,17 @@ class Exploration:
         } | self._box_identity()
 
     def _box_identity(self) -> dict[str, object]:
-        if self.load_box is None:  # a run without a box keeps the identity it always had
-            return {}
-        return {"load box": [float(v) for v in self.load_box.half_widths]}
+        # a run without a box or a stability requirement keeps the identity it always had
+        out: dict[str, object] = {}
+        if self.load_box is not None:
+            out["load box"] = [float(v) for v in self.load_box.half_widths]
+        if self.stability is not None:
+            out["require"] = "stable"
+            out["actuator model"] = self.stability.describe()
+        return out
 
     def whole_slice_percent(self, whole: Grasps, parameters: dict[str, float]) -> float:
-        """The feasible percentage of the whole slice under one parameter set."""
+        """The feasible (with stability required: feasible and stable) percentage of the slice."""
         design = hand_design(self.hand, {**parameters, "mu": self.friction})
         mapped = map_workspace(
             self.hand,
@@ -194,8 +212,9 @@ class Exploration:
             joint_limits=self.joint_limits,
             torque_limit=self.torque_limit,
             load_box=self.load_box,
+            actuator_model=None if self.stability is None else self.stability.models,
         )
-        return mapped.feasible_percent
+        return mapped.feasible_percent if self.stability is None else mapped.stable_percent
 
     def result(
         self,
@@ -230,4 +249,5 @@ class Exploration:
             refined,
             self.torque_limit,
             self.load_box,
+            None if self.stability is None else tuple(self.stability.describe()),
         )

@@ -21,7 +21,8 @@ from ..errors import InvalidInput
 from ..jsonio import jsonable
 from ..kinematics import resolve_method
 from ..model import HandModel
-from ..statics import PAPER_LOAD, Load, LoadBox, check_torque_limit, hand_design
+from ..statics import PAPER_LOAD, Load, LoadBox, check_torque_limit, hand_actuation, hand_design
+from ..stiffness import actuator_models
 from ..workspace import Grasps, WorkspaceSlice, make_slice, reachable_grasps
 from .affine import check_fast_path
 from .checkpoint import (
@@ -35,6 +36,7 @@ from .grid_search import SearchOutcome, search_designs
 from .result import Exploration, ExplorationResult
 from .sample import DEFAULT_STRIDE, sample_grasps
 from .space import design_space
+from .stable import REQUIREMENTS, StabilityRequirement, check_stable_search
 
 
 def _checked_settings(
@@ -50,6 +52,7 @@ def _checked_settings(
     joint_limits: bool,
     torque_limit: float | None,
     load_box: LoadBox | None = None,
+    stability: StabilityRequirement | None = None,
 ) -> Exploration:
     """Defaults filled in and every value checked before any work."""
     space = design_space(hand)
@@ -78,7 +81,39 @@ def _checked_settings(
         joint_limits,
         torque_limit,
         None if load_box is None or load_box.is_zero else load_box,
+        stability,
     )
+
+
+def _stability_requirement(
+    hand: HandModel,
+    require: str,
+    actuator_model: object,
+    load: Load,
+    load_box: LoadBox | None,
+    refine: bool,
+) -> StabilityRequirement | None:
+    """``require="stable"``'s actuator models, checked; None for the plain search.
+
+    Raises:
+        InvalidInput: another word, actuator models without ``"stable"``, or what the stable
+            search does not cover (:func:`.stable.check_stable_search`, a load box, refine).
+    """
+    if require not in REQUIREMENTS:
+        raise InvalidInput("--require", f"expected feasible or stable, got {require!r}")
+    if require == "feasible":
+        if actuator_model is not None:
+            raise InvalidInput(
+                "--actuator-model", "changes nothing without --require stable; give both"
+            )
+        return None
+    check_stable_search(hand, load)
+    for given, option in ((load_box is not None and not load_box.is_zero, "--load-box"),
+                          (refine, "--refine")):  # fmt: skip
+        if given:
+            raise InvalidInput("--require", f"stable is not searched with {option}")
+    models = actuator_models(actuator_model, hand_actuation(hand, "cable", 1.0))
+    return StabilityRequirement(models)
 
 
 def _starting_state(
@@ -199,6 +234,8 @@ def explore(
     workers: int | None = None,
     torque_limit: float | None = None,
     load_box: LoadBox | None = None,
+    require: str = "feasible",
+    actuator_model: object = None,
 ) -> ExplorationResult:
     """Search the design grid on a sample of a slice and map the winner on the whole slice.
 
@@ -227,6 +264,12 @@ def explore(
             that needs more is not feasible. None (default) for no limit.
         load_box: half-widths around ``load`` (in its reading); a grasp counts only if it holds
             every load of the box (the robust design search). None for the nominal load.
+        require: ``"feasible"`` (default) or ``"stable"``: count a grasp only if it is also
+            stable (:mod:`.stable`; point contacts, three joints a finger, a force at the
+            object centre; not with ``load_box`` or ``refine``).
+        actuator_model: with ``"stable"``, what the actuators do when the object moves (a
+            word, a comma list or models, :func:`parallelgrasp.stiffness.actuator_models`;
+            default every actuator a force source).
 
     Raises:
         ParallelGraspError subclasses: bad parameters, grid values outside the model's limits,
@@ -245,6 +288,7 @@ def explore(
         joint_limits,
         torque_limit,
         load_box,
+        _stability_requirement(hand, require, actuator_model, load, load_box, refine),
     )
     whole, chosen = _grasps_to_search(settings)
     identity = settings.identity()
@@ -262,6 +306,7 @@ def explore(
             workers=workers,
             on_ratio=bar.update,
             load_box=settings.load_box,
+            stability=settings.stability,
         )
     result = _whole_slice_result(settings, whole, chosen, outcome, refine)
     if save is not None:

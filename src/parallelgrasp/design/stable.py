@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInput
+from ..model import HandModel
 from ..statics import Load, PointContact
 from ..statics.problem import contact_directions
 from ..stiffness import ActuatorModel, LoopState, joint_stiffness, stiffness_matrix
@@ -32,6 +33,45 @@ from ..stiffness.stability import free_basis
 from .affine import BASIS, AffineSolution
 
 NO_LOAD = Load(np.zeros(6), "object")
+REQUIREMENTS = ("feasible", "stable")
+
+
+@dataclass(frozen=True)
+class StabilityRequirement:
+    """``explore --require stable``: count a grasp only if it is also stable.
+
+    Attributes:
+        models: one actuator model an actuator, in the model's actuator order.
+    """
+
+    models: tuple[ActuatorModel, ...]
+
+    def describe(self) -> list[str]:
+        """One word an actuator (the JSON's ``actuator_model``)."""
+        return [m.describe() for m in self.models]
+
+
+def check_stable_search(hand: HandModel, load: Load) -> None:
+    """Refuse, in one line, a search whose stability this module does not model.
+
+    Raises:
+        InvalidInput: a soft contact, a finger of other than three joints, position
+            couplings, or a load under which K is not symmetric.
+    """
+    if hand.contact_model != "point":
+        raise InvalidInput(
+            "--require",
+            f"stable holds each contact as a point; {hand.name!r} has {hand.contact_model} "
+            "contacts (a transmitted moment): not modelled",
+        )
+    joints = list(hand.finger_joint_counts)
+    if any(count != 3 for count in joints):
+        raise InvalidInput(
+            "--require",
+            f"stable needs three joints a finger (a square fingertip Jacobian); {hand.name!r} "
+            f"has {joints}",
+        )
+    check_stable_load(load)
 
 
 @dataclass(frozen=True)
