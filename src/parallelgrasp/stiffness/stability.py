@@ -147,7 +147,9 @@ def grasp_stability(
         length_scale: L (default :func:`default_length_scale`).
     """
     force = grasp_stiffness(statics)
-    with_springs = grasp_stiffness(statics, models)
+    # the series-elastic springs change K; force sources and held actuators do not
+    elastic = any(m.stiffness > 0 for m in models)
+    with_springs = grasp_stiffness(statics, models) if elastic else force
     scale_length = default_length_scale(statics) if length_scale is None else float(length_scale)
     scale = np.r_[np.full(3, scale_length), np.ones(3)]
     scaled = with_springs * scale[:, None] * scale[None, :]
