@@ -33,6 +33,11 @@
   <xacro:arg name="joint3_rest_angle" default="0"/>
   <!-- Cable coupling of joints 2 and 3: tau_3 = r tau_2 (r = r_3 / r_2, pulley radii) -->
   <xacro:arg name="transmission_ratio" default="1"/>
+  <!-- A linkage coupling each finger's distal joint to its proximal one, as a URDF <mimic>:
+       theta_k3 = joint3_mimic * theta_k2 + joint3_mimic_offset (0: no coupling, the paper's
+       hand). Each finger then has two coordinates and the grasp three DoF. -->
+  <xacro:arg name="joint3_mimic" default="0"/>
+  <xacro:arg name="joint3_mimic_offset" default="0"/>
   <!-- Cable motors: 3 (one a finger's cable; any finger count) or 1 (the cables joined by a
        differential into one motor, cable_motor: equal tensions) -->
   <xacro:arg name="cable_motors" default="3"/>

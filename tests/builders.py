@@ -24,6 +24,23 @@ def variant_hand(**params):
     return load_hand(params=params)
 
 
+LINKAGE_MULTIPLIER = 0.8  # theta_k3 = 0.8 theta_k2 + c: a linkage between the two joints
+
+
+@functools.cache
+def linkage_hand(multiplier=LINKAGE_MULTIPLIER):
+    """The paper's hand with each distal joint coupled to its proximal one by a URDF <mimic>.
+
+    The offset is read from the uncoupled hand's grasp of the home pose, so the coupled
+    fingers reach the home grasp exactly; the grasp then has three DoF (two coordinates a
+    finger).
+    """
+    home = rotation_matrices(np.zeros(1), np.zeros(1), np.zeros(1))
+    angles = inverse_kinematics(paper_hand(), np.array([[0.0, 0.0, 1.15]]), home).joint_angles[0]
+    offset = float(angles[2] - multiplier * angles[1])
+    return load_hand(params={"joint3_mimic": multiplier, "joint3_mimic_offset": offset})
+
+
 def paper_sidecar(**changes):
     """The paper's hand described by a sidecar over its own xacro (which the sidecar ignores
     beyond its kinematics and <transmission> elements)."""

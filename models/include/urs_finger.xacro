@@ -67,6 +67,10 @@
       <origin xyz="${l_k} 0 0" rpy="0 0 0"/>
       <axis xyz="0 -1 0"/>
       <limit lower="$(arg joint3_lower)" upper="$(arg joint3_upper)" effort="100" velocity="10"/>
+      <xacro:if value="${$(arg joint3_mimic) != 0}">
+        <mimic joint="finger${k}_joint2" multiplier="$(arg joint3_mimic)"
+               offset="$(arg joint3_mimic_offset)"/>
+      </xacro:if>
     </joint>
     <xacro:finger_link name="finger${k}_distal" length="${d_k}"/>
 

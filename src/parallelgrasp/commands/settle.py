@@ -10,7 +10,7 @@ from ..errors import InvalidInput
 from ..kinematics import fingertip_positions, poses_to_transforms
 from ..manipulation.settle import NoEquilibrium, Settled, settle
 from ..statics import hand_actuation
-from ..stiffness import ForceSource, PositionHeld, actuator_models, grasp_stability
+from ..stiffness import ForceSource, PositionHeld, actuator_models
 from ..workspace import home_pose
 from .options import (
     add_actuator_model_arguments,
@@ -89,7 +89,7 @@ def settle_from_args(args: argparse.Namespace, hand):
     except NoEquilibrium as e:
         raise InvalidInput("settle", str(e).removeprefix("settle: ")) from e
     statics = settled.statics()
-    stability = grasp_stability(statics, models)
+    stability = settled.stability()
     return settled, models, statics, stability
 
 
@@ -116,8 +116,8 @@ def settle_json(hand, settled: Settled, models, statics, stability) -> dict[str,
         },
         "actuator_model": [m.describe() for m in models],
         "actuator_efforts": settled.efforts,
-        "stable": bool(stability.stable[0]),
-        "eigenvalues": stability.eigenvalues[0, : int(stability.free_dof[0])],
+        "stable": stability.stable,
+        "eigenvalues": stability.eigenvalues,
         "gradient_norm": settled.gradient_norm,
         "input_residual": settled.input_residual,
         "iterations": settled.iterations,

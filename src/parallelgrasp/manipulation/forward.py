@@ -130,17 +130,15 @@ def _consistent(loop: ClosedLoop, candidates, targets: np.ndarray, rounding: flo
     ``|s* - s|_2 <= sqrt(a) rounding``; the loop closed nearest the targets (least squares on
     the actuator rows, the loop rows held by a weight of :data:`LOOP_WEIGHT`) is no farther.
     """
-    if rounding <= 0 or loop.equation_count <= loop.model.nv:
+    if rounding <= 0 or loop.equation_count <= loop.unknown_count:
         return None
-    import pinocchio as pin
-
     q = min(candidates, key=lambda r: float(np.linalg.norm(r.residual))).q
     weights = np.ones(loop.equation_count)
     weights[: loop.loop_rows] = LOOP_WEIGHT
     for _ in range(CONSISTENT_ITERATIONS):
         residual, jacobian = loop.evaluate(q, targets)
         step = -np.linalg.lstsq(weights[:, None] * jacobian, weights * residual, rcond=None)[0]
-        q = pin.integrate(loop.model, q, step)
+        q = loop.advance(q, step)
         if np.sqrt(step @ step) < STATIONARY_STEP:
             break
     residual, _ = loop.evaluate(q, targets)
@@ -216,7 +214,7 @@ def _raise_failure(loop: ClosedLoop, last: NewtonResult) -> None:
             f"{size:.2e}): the actuator coordinates lie past a direct-kinematic singularity "
             "seen from the start",
         )
-    overdetermined = loop.equation_count > loop.model.nv
+    overdetermined = loop.equation_count > loop.unknown_count
     raise ForwardFailure(
         "no solution",
         "no closed-loop configuration on the start's branch has these actuator coordinates "

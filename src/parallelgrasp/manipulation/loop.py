@@ -10,8 +10,12 @@ free joint. Equations, ``F(q) = 0``:
 The loop equations are Pinocchio's rigid contact constraints (``RigidConstraintModel``,
 CONTACT_3D, one a finger, in the fingertip frame) with their Jacobian
 (``getConstraintJacobian``) over the whole velocity vector; the actuator rows are ``T^T`` on
-the finger joints. Steps
-are integrated on the configuration manifold (``pinocchio.integrate``: SE(3) for the object).
+the finger joints. The unknowns are the hand's independent coordinates and the object's six
+velocity coordinates: the Jacobian is taken through the velocity map ``V`` (``dq = V dr``:
+``E`` of the position couplings on the finger joints, the identity on the object's free joint,
+nothing on joints outside the fingers, which stay at rest). Steps are integrated on the
+configuration manifold (``pinocchio.integrate``: SE(3) for the object) and each coupled joint
+is then set from its leader, ``theta = E u + c``, so it follows to round-off.
 """
 
 from __future__ import annotations
@@ -92,16 +96,38 @@ class ClosedLoop:
         joint = model.getJointId(hand.object_joint)
         self.object_q = slice(model.idx_qs[joint], model.idx_qs[joint] + 7)
         finger_v = [model.idx_vs[model.getJointId(name)] for name in hand.joint_names]
-        self.actuator_rows = np.zeros((actuation.count, model.nv))
-        self.actuator_rows[:, finger_v] = actuation.coupling.T
+        coordinates = hand.coordinates
+        self._coordinates = coordinates if hand.couplings else None
+        count = coordinates.count
+        self.velocity_map = np.zeros((model.nv, count + 6))
+        self.velocity_map[np.ix_(finger_v, np.arange(count))] = coordinates.matrix
+        object_v = model.idx_vs[joint]
+        self.velocity_map[object_v : object_v + 6, count:] = np.eye(6)
+        self.actuator_rows = np.zeros((actuation.count, count + 6))
+        self.actuator_rows[:, :count] = actuation.coupling.T @ coordinates.matrix
         self.loop_rows = 3 * hand.finger_count
-        self._jacobian = np.empty((self.loop_rows + actuation.count, model.nv))
+        self._jacobian = np.empty((self.loop_rows + actuation.count, count + 6))
         self._jacobian[self.loop_rows :] = self.actuator_rows
 
     @property
     def equation_count(self) -> int:
         """Rows of F: 3 a finger and one an actuator."""
         return len(self._jacobian)
+
+    @property
+    def unknown_count(self) -> int:
+        """Columns of F's Jacobian: the hand's independent coordinates and the object's 6."""
+        return self._jacobian.shape[1]
+
+    def advance(self, q: np.ndarray, step: np.ndarray) -> np.ndarray:
+        """The configuration q moved by ``step`` ``(unknown_count,)``, coupled joints on leaders."""
+        import pinocchio as pin
+
+        moved = pin.integrate(self.model, q, self.velocity_map @ step)
+        if self._coordinates is not None:
+            indices = self.hand.q_indices
+            moved[indices] = self._coordinates.joint_angles(self._coordinates.of(moved[indices]))
+        return moved
 
     def configuration(
         self, joint_angles: np.ndarray, position: np.ndarray, rotation: np.ndarray
@@ -120,7 +146,9 @@ class ClosedLoop:
         return q[self.hand.q_indices].copy(), placement.translation.copy(), placement.rotation
 
     def evaluate(self, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """F(q) ``(3 n + a,)`` and its Jacobian ``(3 n + a, nv)`` for actuator coordinates.
+        """F(q) ``(3 n + a,)`` and its Jacobian ``(3 n + a, u + 6)`` for actuator coordinates.
+
+        The Jacobian's columns are the unknowns of :meth:`advance`.
 
         Loop rows of finger k are in its fingertip frame: ``R_tip^T (tip_k - contact_k)``.
         """
@@ -134,7 +162,10 @@ class ClosedLoop:
             constraint.calc(model, data, constraint_data)
             rows = slice(3 * k, 3 * k + 3)
             residual[rows] = constraint_data.c1Mc2.translation
-            jacobian[rows] = pin.getConstraintJacobian(model, data, constraint, constraint_data)
+            jacobian[rows] = (
+                pin.getConstraintJacobian(model, data, constraint, constraint_data)
+                @ self.velocity_map
+            )
         residual[: self.loop_rows] *= -1.0  # c1Mc2 places the contact in the tip's frame
         residual[self.loop_rows :] = self._coupling_t @ q[self.hand.q_indices] - targets
         return residual, jacobian
@@ -157,8 +188,6 @@ class ClosedLoop:
         overdetermined but consistent system: several fingers' cables for six DoF). After
         reaching the tolerance it polishes while the residual still halves.
         """
-        import pinocchio as pin
-
         previous, length = np.inf, np.inf
         kept, factor = None, None
         for iteration in range(max_iterations + 1):
@@ -177,7 +206,7 @@ class ClosedLoop:
                 break
             if length > trust_radius:
                 step *= trust_radius / length
-            q = pin.integrate(self.model, q, step)
+            q = self.advance(q, step)
         q, size, residual, jacobian, _ = kept
         return NewtonResult(
             q, size <= tolerance, residual, iteration, _singular_ratio(jacobian, factor),

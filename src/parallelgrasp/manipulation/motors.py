@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..model import HandModel
 from ..statics import Actuation, Design, Load
-from ..stiffness import ActuatorModel, grasp_stability
+from ..stiffness import ActuatorModel
 from .settle import NEIGHBOUR_ITERATIONS, NoEquilibrium, Settled, settle, settle_once
 
 MAX_POINTS = 100_000  # a sweep of more settles is a typo in N (each is a few ms)
@@ -127,7 +127,7 @@ def sweep_motors(
         statics = answer.statics()
         poses[k], efforts[k], settled[k] = answer.pose, answer.efforts, True
         feasible[k] = statics.feasible[0]
-        stable[k] = grasp_stability(statics, models).stable[0]
+        stable[k] = answer.stability().stable
         previous = answer
     described = tuple(m.describe() for m in models)
     return MotorSweep(

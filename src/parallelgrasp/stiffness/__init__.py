@@ -16,7 +16,13 @@ from .matrix import (
     skew,
     stiffness_matrix,
 )
-from .stability import GraspStability, default_length_scale, grasp_stability
+from .stability import (
+    GraspStability,
+    default_length_scale,
+    grasp_stability,
+    is_stable,
+    restricted_eigen,
+)
 
 __all__ = [
     "ActuatorModel",
@@ -30,7 +36,9 @@ __all__ = [
     "default_length_scale",
     "grasp_stability",
     "grasp_stiffness",
+    "is_stable",
     "joint_stiffness",
+    "restricted_eigen",
     "screws_about_centre",
     "skew",
     "stiffness_matrix",

@@ -123,8 +123,23 @@ def free_basis(
     return basis, np.where(finite, counts, 0)
 
 
-def _eigen(restricted: np.ndarray, symmetric: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Ascending eigenvalues (real parts) and eigenvectors of one stack of equal size."""
+def is_stable(eigenvalues: np.ndarray) -> np.ndarray:
+    """``(N,)`` the one stability rule: every eigenvalue ``(N, f)`` (real part) positive.
+
+    NaN entries (past a grasp's free motions) are not eigenvalues; a grasp with none (every
+    motion held: rigid) is stable.
+    """
+    return (np.nan_to_num(np.asarray(eigenvalues, dtype=float), nan=np.inf) > 0).all(axis=1)
+
+
+def restricted_eigen(restricted: np.ndarray, symmetric: bool) -> tuple[np.ndarray, np.ndarray]:
+    """``(N, f)`` ascending eigenvalues (real parts) and ``(N, f, f)`` eigenvectors.
+
+    Args:
+        restricted: ``(N, f, f)`` restricted stiffnesses of one size.
+        symmetric: every force derives from a potential: the symmetric part is taken (its
+            antisymmetric part is rounding) and the eigenvalues are real.
+    """
     if symmetric:
         return np.linalg.eigh(0.5 * (restricted + np.swapaxes(restricted, 1, 2)))
     values, vectors = np.linalg.eig(restricted)
@@ -171,10 +186,10 @@ def grasp_stability(
             v = basis[rows, :, :count]
             block = np.swapaxes(v, 1, 2) @ scaled[rows] @ v
             restricted[rows, :count, :count] = block
-            w, u = _eigen(block, sym)
+            w, u = restricted_eigen(block, sym)
             values[rows, :count] = w
             vectors[rows, :, :count] = v @ u
-    stable = solved & ((free == 0) | (np.nan_to_num(values, nan=np.inf) > 0).all(axis=1))
+    stable = solved & ((free == 0) | is_stable(values))
     return GraspStability(
         force,
         tuple(describe_models(models)),

@@ -1,4 +1,4 @@
-"""Where the object settles for given motor inputs: the quasi-static equilibrium of the loop.
+"""The settle's fast path: the loop parameterised by the object pose.
 
 The closed chain (object, fingers, contacts held as the framework's spherical joints) is
 parameterised by the object pose: with three joints a finger and point contacts the fingers
@@ -14,6 +14,10 @@ and ``ds_held/dx = T_held^T P^T``: one closed loop serves the stiffness and the 
 Where every force derives from a potential this is the stationary point of the potential on
 the loop's constraint manifold; its stability is the restricted stiffness's there. A couple or
 the palm-moment reading has no potential: the same equations are then the KKT system.
+
+This path serves hands whose fingers follow the contacts uniquely (three joints a finger, no
+position couplings); :mod:`.general` solves the same equilibrium on the closed loop's own
+coordinates for every hand, and the tests hold this path to it.
 """
 
 from __future__ import annotations
@@ -24,62 +28,23 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..errors import InvalidInput, ParallelGraspError
-from ..kinematics import cross, inverse_kinematics, resolve_method, transforms_to_poses
-from ..model import HandModel
-from ..screws import finger_jacobians
-from ..statics import Actuation, Design, Load, PointContact, build_problem, contact_frames
-from ..statics.result import StaticsResult, assemble
-from ..stiffness import (
+from ...kinematics import cross, inverse_kinematics, transforms_to_poses
+from ...model import HandModel
+from ...screws import finger_jacobians
+from ...statics import Actuation, Design, Load
+from ...stiffness import (
     ActuatorModel,
-    ForceSource,
     LoopState,
+    grasp_stability,
     joint_stiffness,
     screws_about_centre,
     stiffness_matrix,
 )
+from .general import HALVINGS, TOLERANCE, LoopStability, NoEquilibrium
+from .result import Settled
 
-TOLERANCE = 1e-11  # |W| [model force] and |s - u| [rad] of a converged settle
-MAX_ITERATIONS = 40
 NEIGHBOUR_ITERATIONS = 12  # from a neighbour's answer Newton converges in 2-4 steps
-HALVINGS = 16  # line-search halvings of a step (to 1.5e-5 of it)
-MAX_STAGES = 32  # continuation stages at most before "no equilibrium"
 STEP_LIMIT = (0.05, 0.1)  # a Newton step's largest |dp| / L and |dphi| [rad]
-
-
-class NoEquilibrium(ParallelGraspError):
-    """No equilibrium was found from the start (the loop left its workspace, or Newton stalled)."""
-
-
-@dataclass(frozen=True)
-class Settled:
-    """The equilibrium the object settles at.
-
-    Attributes:
-        position: ``(3,)``; rotation ``(3, 3)``; pose ``(6,)`` PX PY PZ YAW PITCH ROLL.
-        joint_angles: ``(m,)`` [rad].
-        efforts: ``(a,)`` every actuator's effort there (the held ones' reactions).
-        coordinates: ``(a,)`` every actuator's coordinate ``s = T^T theta``.
-        gradient_norm: max |W| there (the net wrench on the object, force and moment).
-        input_residual: max |s_held - u_held|.
-        iterations: Newton steps.
-    """
-
-    position: np.ndarray
-    rotation: np.ndarray
-    pose: np.ndarray
-    joint_angles: np.ndarray
-    efforts: np.ndarray
-    coordinates: np.ndarray
-    gradient_norm: float
-    input_residual: float
-    iterations: int
-    _equations: _Equations
-    _loop: _Loop
-
-    def statics(self) -> StaticsResult:
-        """The grasp there with these efforts: its contact forces, cones and cables."""
-        return settled_statics(self._equations, self._loop, self.position, self.efforts)
 
 
 @dataclass(frozen=True)
@@ -117,6 +82,15 @@ class _Equations:
         self.models = tuple(models)
         self.inputs = inputs
         self.joints = joint_stiffness(design.stiffness, actuation.coupling, models)
+
+    def stability(self, settled: Settled) -> LoopStability:
+        """The grasp's stability there (:func:`parallelgrasp.stiffness.grasp_stability`)."""
+        found = grasp_stability(settled.statics(), self.models)
+        free = int(found.free_dof[0])
+        return LoopStability(
+            free, found.free_basis[0, :, :free], found.restricted[0, :free, :free],
+            found.eigenvalues[0, :free], bool(found.symmetric[0]), bool(found.stable[0]),
+        )  # fmt: skip
 
     def efforts(self, loop: _Loop, held_efforts: np.ndarray) -> np.ndarray:
         """Every actuator's effort: inputs, springs about their inputs, the held unknowns."""
@@ -160,128 +134,33 @@ class _Equations:
         return out
 
 
-def check_settle_hand(hand: HandModel, count: int, inputs: np.ndarray) -> None:
-    """Refuse, in one line, a hand or inputs the settling here does not handle.
-
-    Raises:
-        InvalidInput: fingers of other than three joints, position couplings (a structure),
-            or inputs of the wrong count or not finite.
-    """
-    if any(len(f.joint_names) != 3 for f in hand.fingers):
-        raise InvalidInput(
-            "model",
-            "settle needs three joints a finger (the fingers follow the contacts uniquely); "
-            f"this hand has {[len(f.joint_names) for f in hand.fingers]}",
-        )
-    if hand.couplings:
-        raise InvalidInput(
-            "model",
-            f"{hand.name} couples its joints' positions: with the contacts held it is a "
-            "structure (see info); settle moves hands whose joints are their own coordinates",
-        )
-    if inputs.shape != (count,):
-        raise InvalidInput("--inputs", f"expected {count} numbers (one an actuator), got "
-                           f"{inputs.size}")  # fmt: skip
-    if not np.isfinite(inputs).all():
-        raise InvalidInput("--inputs", "contains NaN or infinite values")
-
-
-def settle(
+def settle_fast(
     hand: HandModel,
-    inputs: object,
+    inputs: np.ndarray,
     models: Sequence[ActuatorModel],
     start: tuple[np.ndarray, np.ndarray] | Settled,
     design: Design,
     load: Load,
     actuation: Actuation,
-    method: str = "auto",
-    joint_limits: bool = True,
+    method: str,
+    joint_limits: bool,
+    max_iterations: int,
 ) -> Settled:
-    """The equilibrium of the loop for the actuators' inputs, continued from the start.
+    """Newton on ``W(x, e_held) = 0`` and the held coordinates from a start pose or neighbour.
 
-    Newton from the start (:func:`settle_once`); where it finds no equilibrium, the held and
-    series-elastic inputs are moved from the start's own coordinates to the targets in 2, 4,
-    ..., :data:`MAX_STAGES` stages, each settled from the last.
-
-    Args: as :func:`settle_once`.
+    Args: as :func:`.solve.settle_once` (inputs checked, the method resolved).
 
     Raises:
-        InvalidInput: see :func:`check_settle_hand`.
-        NoEquilibrium: none found, in any number of stages.
-    """
-    args = (models, design, load, actuation, method, joint_limits)
-    try:
-        return settle_once(hand, inputs, models, start, *args[1:])
-    except NoEquilibrium as first:
-        failure = first
-    inputs = np.asarray(inputs, dtype=float)
-    origin = _start_inputs(hand, inputs, models, start, actuation, method, joint_limits)
-    stages = 2
-    while stages <= MAX_STAGES:
-        current = start
-        try:
-            for k in range(1, stages + 1):
-                current = settle_once(hand, origin + k / stages * (inputs - origin), models,
-                                      current, *args[1:])  # fmt: skip
-            return current
-        except NoEquilibrium as e:
-            failure = e
-        stages *= 2
-    raise NoEquilibrium(f"{failure} (also continued in up to {MAX_STAGES} stages)")
-
-
-def _start_inputs(hand, inputs, models, start, actuation, method, joint_limits):
-    """The inputs the start holds: its coordinates for held and elastic actuators."""
-    if isinstance(start, Settled):
-        coordinates = start.coordinates
-    else:
-        loop = _close(hand, resolve_method(hand, method), joint_limits, *start)
-        if loop is None:
-            raise NoEquilibrium("settle: the start pose is outside the kinematic workspace")
-        coordinates = actuation.coupling.T @ loop.angles
-    moved = np.array([not isinstance(m, ForceSource) for m in models])
-    return np.where(moved, coordinates, inputs)
-
-
-def settle_once(
-    hand: HandModel,
-    inputs: object,
-    models: Sequence[ActuatorModel],
-    start: tuple[np.ndarray, np.ndarray] | Settled,
-    design: Design,
-    load: Load,
-    actuation: Actuation,
-    method: str = "auto",
-    joint_limits: bool = True,
-    max_iterations: int = MAX_ITERATIONS,
-) -> Settled:
-    """The equilibrium of the loop for the actuators' inputs, from a start pose.
-
-    Args:
-        hand: the hand (three joints a finger, no position couplings).
-        inputs: ``(a,)`` each actuator's input as its model says (an effort, a spring's rest
-            coordinate, a held coordinate [rad]).
-        models: one actuator model an actuator.
-        start: ``(position (3,), rotation (3, 3))`` where Newton starts, or a neighbour's
-            answer (its loop and held efforts continue a sweep).
-        design: springs and ratio (``actuation`` built with it).
-        load: the external load.
-        actuation: the actuators (T).
-        method: ``"auto"``, ``"closed_form"`` or ``"pinocchio"`` (the IK closing the loop).
-        joint_limits: the loop must stay within the joint limits.
-        max_iterations: Newton steps at most.
-
-    Raises:
-        InvalidInput: see :func:`check_settle_hand`.
         NoEquilibrium: Newton found none from the start.
     """
-    inputs = np.asarray(inputs, dtype=float)
-    check_settle_hand(hand, actuation.count, inputs)
-    method = resolve_method(hand, method)
     equations = _Equations(hand, actuation, design, load, models, inputs)
     held = np.zeros(int(equations.held.sum()))
-    if isinstance(start, Settled) and np.array_equal(start._equations.held, equations.held):
-        position, rotation, loop = start.position, start.rotation, start._loop
+    if (
+        isinstance(start, Settled)
+        and start.path == "fast"
+        and np.array_equal(start._equations.held, equations.held)
+    ):
+        position, rotation, loop = start.position, start.rotation, start._point
         held = start.efforts[equations.held]
     else:
         position, rotation = (np.array(v, dtype=float) for v in (
@@ -348,20 +227,7 @@ def _settled(hand, equations, loop, position, rotation, held, residual, iteratio
         float(np.abs(residual[:6]).max()),
         float(np.abs(residual[6:]).max(initial=0.0)),
         iterations,
+        "fast",
         equations,
         loop,
     )
-
-
-def settled_statics(equations, loop, position, efforts) -> StaticsResult:
-    """The grasp problem at the settled pose with these efforts: its cones and cables."""
-    forces = equations.forces(loop, efforts)
-    problem = build_problem(
-        equations.hand, loop.angles[None], loop.jacobians[None], position[None],
-        loop.contacts[None], equations.design, equations.load, equations.actuation,
-        PointContact(),
-    )  # fmt: skip
-    frames = contact_frames(position[None], loop.contacts[None])
-    wrenches = np.einsum("nkij,nkj->nki", frames, forces[None])  # contact-frame components
-    solved = np.ones(1, dtype=bool)
-    return assemble(problem, efforts[None], wrenches, ~solved, solved, "settle")
