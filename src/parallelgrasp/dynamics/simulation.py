@@ -1,28 +1,29 @@
 """Motion of the closed hand-object chain by Pinocchio's constrained dynamics.
 
 Each fingertip frame is held on the object's contact frame by a bilateral point constraint
-(``RigidConstraintModel`` CONTACT_3D, :func:`parallelgrasp.kinematics.ik.contact_constraints`)
-and ``pinocchio.constraintDynamics`` gives the accelerations under the joint torques
+(``RigidConstraintModel`` CONTACT_3D, :meth:`.chain.SimulatedChain.constraints`) and
+``pinocchio.constraintDynamics`` gives the accelerations under the joint torques
 ``tau = T e + c_tau(theta)`` (the actuators as force sources hold their efforts e, or follow a
 given law; the springs ``c_tau = -K (theta - delta)`` are recomputed at every step) and the
 external load on the object. Gravity is off: the load is the statics' load. Steps are
 semi-implicit (symplectic) Euler on the configuration manifold (``pinocchio.integrate``):
 it keeps the energy of an oscillation bounded and shifts a frequency omega by about
-``(omega dt)^2 / 24`` only.
+``(omega dt)^2 / 24`` only. Locked joints (position-held base motors) are fixed joints of a
+reduced model (:mod:`.chain`): they keep their equilibrium angles whatever lands on them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InvalidInput
-from ..kinematics.ik import contact_constraints
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Actuation, Design, Load, hand_actuation, hand_design
-from .inertia import ChainIndices, chain_indices, grasp_configuration
+from .chain import SimulatedChain, simulated_chain
+from .inertia import chain_indices, grasp_configuration
 
 # The Baumgarte corrector drives a loop gap e as e'' + Kd e' + Kp e = 0, critically damped with
 # a time constant of this many steps: slow enough for the explicit step (Kd dt = 0.2), fast
@@ -66,21 +67,21 @@ def displaced_pose(
     return position + displacement[:3], pin.exp3(displacement[3:]) @ rotation
 
 
-def close_loop(hand: HandModel, q: np.ndarray, constraints: list | None = None) -> np.ndarray:
+def close_loop(chain: SimulatedChain, q: np.ndarray) -> np.ndarray:
     """The configuration q with the fingers moved (object held) onto their contacts.
 
-    Newton on the loop equations ``-c1Mc2.translation = 0`` of the contact constraints over
-    the finger columns of their Jacobian, from the fingers of q (stays on their branch).
-    ``constraints``: the hand's contact constraints, when already built.
+    Newton on the loop equations ``-c1Mc2.translation = 0`` of the chain's contact constraints
+    over its :attr:`~.SimulatedChain.loop_columns` (the free fingers; the object too where a
+    joint is locked), from the fingers of q (stays on their branch).
 
     Raises:
         InvalidInput: the fingers do not reach the contacts from there.
     """
     import pinocchio as pin
 
-    model, data = hand.model, hand.model.createData()
-    finger_v = chain_indices(hand).finger_v
-    constraints = constraints or contact_constraints(hand)
+    model, data = chain.model, chain.model.createData()
+    columns = chain.loop_columns
+    constraints = chain.constraints()
     q = q.copy()
     for _ in range(MAX_PLACEMENT_ITERATIONS):
         pin.computeJointJacobians(model, data, q)
@@ -93,7 +94,7 @@ def close_loop(hand: HandModel, q: np.ndarray, constraints: list | None = None) 
         if np.abs(gap).max() <= LOOP_TOLERANCE:
             return q
         step = np.zeros(model.nv)
-        step[finger_v] = -np.linalg.lstsq(np.vstack(rows)[:, finger_v], gap, rcond=None)[0]
+        step[columns] = -np.linalg.lstsq(np.vstack(rows)[:, columns], gap, rcond=None)[0]
         q = pin.integrate(model, q, step)
     raise InvalidInput("displacement", "the fingers cannot follow the displaced object there")
 
@@ -106,7 +107,7 @@ class _LoopDynamics:
 
     def __init__(
         self,
-        hand: HandModel,
+        chain: SimulatedChain,
         efforts: np.ndarray | EffortLaw,
         design: Design,
         actuation: Actuation,
@@ -115,15 +116,13 @@ class _LoopDynamics:
     ) -> None:
         import pinocchio as pin
 
-        self.model = pin.Model(hand.model)  # a copy: the hand's own model keeps its gravity
-        self.model.gravity = pin.Motion.Zero()
+        self.chain = chain
+        self.model = chain.model
         self.data = self.model.createData()
-        self.indices: ChainIndices = chain_indices(hand)
-        self.q_indices = hand.q_indices
         self.models = pin.StdVec_RigidConstraintModel()
         self.datas = pin.StdVec_RigidConstraintData()
         rate = 1.0 / (BAUMGARTE_STEPS * dt)
-        for constraint, _ in contact_constraints(hand):
+        for constraint, _ in chain.constraints():
             constraint.setBaumgarteCorrectorParameters(
                 pin.BaumgarteCorrectorParameters(rate**2, 2.0 * rate)
             )
@@ -136,24 +135,26 @@ class _LoopDynamics:
         self.load = load
 
     def joint_torques(self, time: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """``(nv,)`` generalized forces: ``T e + c_tau`` on the fingers, the load on the object."""
+        """``(nv,)`` generalized forces: ``T e + c_tau`` on the fingers, the load on the object.
+
+        A locked joint takes whatever torque lands on it: only the free joints' are applied.
+        """
         import pinocchio as pin
 
-        indices = self.indices
-        angles, rates = q[self.q_indices], v[indices.finger_v]
+        chain = self.chain
+        angles, rates = chain.joint_angles(q), chain.joint_rates(v)
         efforts = self.efforts
         if callable(efforts):
             efforts = np.asarray(efforts(time, angles, rates), dtype=float)
             if efforts.shape != (self.coupling.shape[1],) or not np.all(np.isfinite(efforts)):
                 raise InvalidInput("efforts", f"the law gave {efforts!r} at t = {time:g}")
         tau = np.zeros(self.model.nv)
-        tau[indices.finger_v] = self.coupling @ efforts - self.stiffness * (
-            angles - self.rest_angles
-        )
-        placement = pin.XYZQUATToSE3(q[indices.object_q])  # palm from object
+        finger_torques = self.coupling @ efforts - self.stiffness * (angles - self.rest_angles)
+        tau[chain.finger_v] = finger_torques[chain.free]
+        placement = pin.XYZQUATToSE3(q[chain.object_q])  # palm from object
         about_palm = self.load.about_palm(placement.translation[None])[0]
         # the free joint's generalized force is the spatial force in the object's own frame
-        tau[indices.object_v] = placement.actInv(pin.Force(about_palm)).vector
+        tau[chain.object_v] = placement.actInv(pin.Force(about_palm)).vector
         return tau
 
     def acceleration(self, time: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
@@ -181,6 +182,7 @@ def simulate(
     design: Design | None = None,
     actuation: Actuation | None = None,
     load: Load = PAPER_LOAD,
+    locked: Sequence[int] = (),
 ) -> Trajectory:
     """The grasp released at rest from a displaced pose, by Pinocchio's constrained dynamics.
 
@@ -199,6 +201,9 @@ def simulate(
         actuation: the transmission T; the model's cables at ``design.ratio`` when omitted.
         load: the external load on the object, constant (a force at the object centre and a
             couple, or with ``point="palm"`` a wrench fixed in the palm frame).
+        locked: indices (in the hand's joint order) of joints locked at their ``joint_angles``
+            (position-held base motors): fixed joints of a reduced model. The displacement
+            should then be a motion they leave free (the loop is closed moving the object too).
 
     Returns:
         The trajectory, ``round(duration / dt) + 1`` samples.
@@ -220,8 +225,10 @@ def simulate(
     grasp_configuration(hand, joint_angles, position, rotation)  # validates the grasp
     reference = (np.asarray(position, dtype=float), np.asarray(rotation, dtype=float))
     start = grasp_configuration(hand, joint_angles, *displaced_pose(*reference, displacement))
-    dynamics = _LoopDynamics(hand, efforts, design, actuation, load, dt)
-    return _integrate(dynamics, close_loop(hand, start), steps, dt, reference)
+    chain = simulated_chain(hand, locked, joint_angles)
+    start = chain.configuration(start[hand.q_indices], start[chain_indices(hand).object_q])
+    dynamics = _LoopDynamics(chain, efforts, design, actuation, load, dt)
+    return _integrate(dynamics, close_loop(chain, start), steps, dt, reference)
 
 
 def _step_count(duration: float, dt: float) -> int:
@@ -249,18 +256,18 @@ def _integrate(
     import pinocchio as pin
 
     position0, rotation0 = reference
-    indices = dynamics.indices
+    chain = dynamics.chain
     times = dt * np.arange(steps + 1)
     displacements = np.empty((steps + 1, 6))
-    angles = np.empty((steps + 1, len(dynamics.q_indices)))
+    angles = np.empty((steps + 1, len(chain.locked)))
     gaps = np.empty(steps + 1)
     v = np.zeros(dynamics.model.nv)
     for i, time in enumerate(times):
         acceleration, gaps[i] = dynamics.acceleration(time, q, v)
-        placement = pin.XYZQUATToSE3(q[indices.object_q])
+        placement = pin.XYZQUATToSE3(q[chain.object_q])
         displacements[i, :3] = placement.translation - position0
         displacements[i, 3:] = pin.log3(placement.rotation @ rotation0.T)
-        angles[i] = q[dynamics.q_indices]
+        angles[i] = chain.joint_angles(q)
         v = v + dt * acceleration
         q = pin.integrate(dynamics.model, q, dt * v)
     return Trajectory(times, displacements, angles, gaps)
