@@ -48,7 +48,7 @@ def test_an_unstable_grasp_departs_at_its_predicted_rate(capsys):
         (["--simulate", "0"], "need a time in (0, 1000]"),
         (["--simulate", "1e9"], "need a time in (0, 1000]"),
         (["--simulate", "nan"], "--simulate"),
-        (["--simulate", "1", "--actuator-model", "position"], "position-held actuators"),
+        (["--simulate", "1", "--actuator-model", "position"], "drives 2 joints (a cable)"),
     ],
 )
 def test_bad_simulations_are_refused_in_one_line(capsys, argv, message):

@@ -1,6 +1,7 @@
 """Dynamics of a grasp: its inertia through the closed loop, and simulations of the loop."""
 
-from .check import ModeCheck, check_modes
+from .chain import SimulatedChain, simulated_chain
+from .check import ModeCheck, check_modes, locked_joints
 from .inertia import (
     ChainIndices,
     chain_indices,
@@ -17,6 +18,7 @@ __all__ = [
     "ChainIndices",
     "GraspModes",
     "ModeCheck",
+    "SimulatedChain",
     "Trajectory",
     "chain_indices",
     "check_modes",
@@ -25,9 +27,11 @@ __all__ = [
     "grasp_configuration",
     "grasp_modes",
     "growth_rate",
+    "locked_joints",
     "loop_map",
     "measured_frequency",
     "object_inertia",
     "reflected_inertia",
     "simulate",
+    "simulated_chain",
 ]

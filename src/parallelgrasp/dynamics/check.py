@@ -5,6 +5,12 @@ the lowest predicted frequency; an unstable one departs at the predicted rate. T
 Pinocchio's constrained dynamics (:func:`.simulation.simulate`: bilateral point contacts,
 gravity off, the efforts as joint torques) and measures the mode's coordinate
 ``c(t) = v^T M x(t)`` (``v`` of unit M-norm).
+
+A position-held actuator that drives one joint (a base motor: its column of T has one nonzero)
+is a locked joint of a reduced model, kept at its equilibrium angle; the prediction is then
+the restricted problem on the free motions (:func:`.modes.grasp_modes`), which is what the
+reduced model moves along. A position-held actuator that drives several joints (a locked
+cable) would need a constraint between joints: it is refused.
 """
 
 from __future__ import annotations
@@ -70,17 +76,15 @@ def check_modes(
         rotation: ``(3, 3)`` its object orientation, palm from object.
         modes: its modes (:func:`.modes.grasp_modes`).
         inertia: ``(6, 6)`` the M the modes were computed with.
-        models: one actuator model an actuator (force or series elastic).
+        models: one actuator model an actuator (force, series elastic, or position-held
+            when it drives one joint).
         duration: simulated time [model time].
 
     Raises:
-        InvalidInput: position-held actuators (not simulated here), no free motion, or a run
-            of too many steps.
+        InvalidInput: a position-held actuator driving several joints (:func:`locked_joints`),
+            no free motion, or a run of too many steps.
     """
-    if any(m.holds_position for m in models):
-        raise InvalidInput(
-            "--simulate", "position-held actuators are not simulated (use force or elastic:K)"
-        )
+    locked = locked_joints(statics, models)
     if not len(modes.squared):
         raise InvalidInput("--simulate", "the grasp has no free motion to simulate")
     fastest = float(np.sqrt(np.abs(modes.squared).max()))
@@ -92,7 +96,7 @@ def check_modes(
     trajectory = simulate(
         hand, joint_angles, problem.positions[0], rotation,
         _efforts(statics, models, joint_angles),
-        start, duration, dt, actuation=problem.actuation, load=problem.load,
+        start, duration, dt, actuation=problem.actuation, load=problem.load, locked=locked,
     )  # fmt: skip
     stable = modes.squared[0] > 0
     signal = trajectory.displacements @ (inertia @ lowest)  # c(t) = v^T M x(t), modes M-orthogonal
@@ -109,6 +113,29 @@ def check_modes(
         "frequency" if stable else "growth rate",
         float(trajectory.loop_residuals.max()),
     )
+
+
+def locked_joints(statics: StaticsResult, models: Sequence[ActuatorModel]) -> list[int]:
+    """The joints (indices in the hand's order) the position-held actuators lock.
+
+    Raises:
+        InvalidInput: a position-held actuator whose column of T drives other than one joint
+            (a cable): locking it would tie joints together, which is not simulated.
+    """
+    coupling = statics.problem.transmission
+    locked = []
+    for column, (model, name) in enumerate(zip(models, statics.actuation.names, strict=True)):
+        if not model.holds_position:
+            continue
+        joints = np.flatnonzero(coupling[:, column])
+        if len(joints) != 1:
+            raise InvalidInput(
+                "--simulate",
+                f"position-held {name} drives {len(joints)} joints (a cable): only a held motor "
+                "of one joint is simulated, as a locked joint; give it force or elastic:K",
+            )
+        locked.append(int(joints[0]))
+    return locked
 
 
 def _measure(times: np.ndarray, signal: np.ndarray, stable: bool, predicted: float):
