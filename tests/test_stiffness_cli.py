@@ -89,3 +89,18 @@ def test_workspace_stable_count_is_the_per_grasp_answer(capsys):
             pose = [str(v) for v in result.slice.poses[index]]
             one = run_json(capsys, "stiffness", "--pose", *pose, "--actuator-model", BASES_HELD)
             assert one["stable"] == bool(result.stable[index]) and one["statics_feasible"]
+
+
+@pytest.mark.parametrize("command", ["workspace", "indices", "view"])
+def test_the_stable_count_and_share_are_in_the_text_too(capsys, tmp_path, command):
+    argv = [command, "position", "--resolution", "15"]
+    if command == "view":
+        argv += ["--export", str(tmp_path / "page.html")]
+    out = run_json(capsys, *argv, "--actuator-model", BASES_HELD)
+    assert out["stable_count"] > 0
+    assert main([*argv, "--actuator-model", BASES_HELD]) == 0
+    text = capsys.readouterr().out
+    line = f"{out['stable_count']} = {out['stable_percent']:.2f} % of the reachable"
+    assert f"stable and feasible (actuators {BASES_HELD.replace(',', ', ')}): {line}" in text
+    assert main(argv) == 0  # no actuator model, no stability question: nothing said of it
+    assert "stable and feasible" not in capsys.readouterr().out

@@ -211,6 +211,16 @@ def _stability_json(result) -> dict[str, object]:
     }
 
 
+def _print_stability(result) -> None:
+    """With ``--actuator-model``: the stable count and share in words (as ``workspace``)."""
+    if result.stability is None:
+        return
+    print(
+        f"stable and feasible (actuators {', '.join(result.stability.actuator_model)}): "
+        f"{result.stable_count} = {result.stable_percent:.2f} % of the reachable"
+    )
+
+
 def _view_json(result, frames, **more) -> dict[str, object]:
     """The JSON of ``view``: the slice mapped, what the page browses, the shared keys."""
     return {
@@ -256,6 +266,8 @@ def run(args: argparse.Namespace) -> int:
             written = _write(viewer, args)
             if args.json:
                 print_json(_view_json(result, frames, written=written))
+            if not args.json:
+                _print_stability(result)
             for path in [] if args.json else written:
                 print(f"wrote {path}")
             return 0
@@ -270,6 +282,7 @@ def run(args: argparse.Namespace) -> int:
             f"{result.slice.name} slice ({result.feasible_percent:.2f} % of the reachable poses "
             f"feasible): {what}"
         )
+        _print_stability(result)
         print(f"open {viewer.url}{busy}")
         print("serving on 127.0.0.1 only; Ctrl-C stops", flush=True)
         wait_for_stop()
