@@ -19,6 +19,7 @@ from parallelgrasp.dynamics import (
     reflected_inertia,
     simulated_chain,
 )
+from parallelgrasp.errors import InvalidInput
 from parallelgrasp.kinematics import inverse_kinematics, rotation_matrices
 from parallelgrasp.kinematics.ik import contact_constraints
 from parallelgrasp.statics import PAPER_LOAD, solve_statics
@@ -197,3 +198,16 @@ def test_a_held_cable_is_refused_in_one_line(capsys, models):
     err = capsys.readouterr().err
     assert "position-held finger1_cable_motor drives 2 joints (a cable)" in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_bad_locks_are_refused():
+    hand = paper_hand()
+    with pytest.raises(InvalidInput, match="joint index 9 outside 0..8"):
+        simulated_chain(hand, [9], np.zeros(hand.joint_count))
+    with pytest.raises(InvalidInput, match="needs the angles they keep"):
+        simulated_chain(hand, [0])
+    unlocked = simulated_chain(hand)  # nothing locked: the hand's own model, gravity off
+    assert unlocked.model.nv == hand.model.nv and not unlocked.locked.any()
+    assert np.allclose(unlocked.model.gravity.vector, 0) and not np.allclose(
+        hand.model.gravity.vector, 0
+    )

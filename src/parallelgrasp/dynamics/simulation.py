@@ -43,7 +43,7 @@ class Trajectory:
         times: ``(T,)`` [model time unit].
         displacements: ``(T, 6)`` the object's x = (dp, dphi) from the equilibrium pose
             (p0, R0): ``dp = p - p0``, ``dphi = log(R R0^T)``, palm frame.
-        joint_angles: ``(T, m)`` finger joint angles [rad].
+        joint_angles: ``(T, m)`` finger joint angles [rad], the locked ones at their angles.
         loop_residuals: ``(T,)`` the largest fingertip-to-contact gap [model length].
     """
 
