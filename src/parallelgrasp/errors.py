@@ -62,3 +62,16 @@ class UnreadableFile(ParallelGraspError):
         self.path = path
         self.detail = detail
         super().__init__(f"{path}: {detail}")
+
+
+class SolverFailure(ParallelGraspError):
+    """A numerical solver that did not reach its tolerance, with where and what to change."""
+
+    def __init__(self, solver: str, time: float, iterations: int, detail: str) -> None:
+        self.solver = solver
+        self.time = time
+        self.iterations = iterations
+        self.detail = detail
+        super().__init__(
+            f"{solver} did not converge at t = {time:.6g} after {iterations} iterations: {detail}"
+        )
