@@ -1,0 +1,195 @@
+"""``parallelgrasp simulate``: does the object stay? The statics held in frictional contact."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..physics import CONTACT_AXES, HoldRun, LoadStep, simulate_hold, step_count
+from ..physics.hold import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
+from ..statics import PointContact
+from ..stiffness import actuator_models, grasp_stability
+from .options import (
+    add_model_arguments,
+    add_pose_arguments,
+    add_statics_arguments,
+    design_from_args,
+    finite_float,
+    hand_from_args,
+    load_from_args,
+    method_from_args,
+    pose_from_args,
+    print_json,
+    shared_keys,
+)
+from .statics import solve_grasp
+
+DEFAULT_DURATION = 0.1
+DEFAULT_DT = 1e-3
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the sub-parser."""
+    parser = sub.add_parser(
+        "simulate",
+        help="hold the grasp in unilateral frictional contact (Pinocchio's NCP): does it stay?",
+        epilog="example: parallelgrasp simulate --pose 0 0 1.15 0 0 0 --duration 0.1 "
+        "--load-step 0 0 -0.5 0 0 0 0.05",
+    )
+    add_model_arguments(parser)
+    add_pose_arguments(parser)
+    add_statics_arguments(parser)
+    parser.add_argument(
+        "--duration",
+        type=finite_float,
+        default=DEFAULT_DURATION,
+        metavar="T",
+        help=f"simulated time (default {DEFAULT_DURATION:g})",
+    )
+    parser.add_argument(
+        "--dt", type=finite_float, default=DEFAULT_DT, help=f"time step (default {DEFAULT_DT:g})"
+    )
+    parser.add_argument(
+        "--load-step",
+        nargs=7,
+        type=finite_float,
+        metavar=("FX", "FY", "FZ", "MX", "MY", "MZ", "AT"),
+        help="from time AT on, add this wrench to the load (in the --load-point reading): the "
+        "disturbance a held grasp must survive",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def load_step_from_args(args: argparse.Namespace) -> LoadStep | None:
+    """``--load-step``, refused when it would come after the run's end."""
+    if args.load_step is None:
+        return None
+    step = LoadStep(np.array(args.load_step[:6]), float(args.load_step[6]))
+    if step.time >= args.duration:
+        raise InvalidInput(
+            "--load-step",
+            f"AT = {step.time:g} is not before the end of the run ({args.duration:g}): "
+            "the change would never act",
+        )
+    return step
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve the grasp's statics, hold it in frictional contact, print."""
+    step_count(args.duration, args.dt)  # refuse a bad dt or duration before any work
+    load_step = load_step_from_args(args)
+    if args.load_box is not None:
+        raise InvalidInput("--load-box", "simulate holds one load; give a change as --load-step")
+    if args.contact == "soft":
+        raise InvalidInput("--contact", "simulate has point contacts only")
+    hand = hand_from_args(args)
+    design = design_from_args(hand, args)
+    load = load_from_args(args, hand)
+    ik, statics = solve_grasp(hand, design, load, method_from_args(hand, args), args)
+    if not isinstance(statics.contact_model, PointContact):
+        model = statics.contact_model.describe()
+        raise InvalidInput(
+            "--contact", f"simulate has point contacts only ({hand.name}'s: {model})"
+        )
+    rotation = pose_from_args(args)[1][0]
+    hold = simulate_hold(
+        hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
+        load_step=load_step,
+    )  # fmt: skip
+    stability = grasp_stability(statics, actuator_models(None, statics.actuation))
+    stable = stability.stable[0] if np.isfinite(stability.stiffness_matrix[0]).all() else None
+    out = hold_json(hold, None if stable is None else bool(stable))
+    out["statics_feasible"] = bool(statics.feasible[0])
+    out["load_step"] = None if load_step is None else {
+        "wrench": load_step.wrench, "time": load_step.time}  # fmt: skip
+    out.update(shared_keys(statics.describe()))
+    if args.json:
+        print_json(out)
+    else:
+        _print_text(out)
+    return 0
+
+
+def verdict(hold: HoldRun, stable: bool | None) -> str:
+    """One sentence: sticks and holds, sticks but drifts (and why), held on an edge, slides."""
+    slip = hold.first_slip
+    if slip is not None:
+        verb = "slides" if slip.kind == "slip" else "separates"
+        return f"{slip.finger} {verb} at t = {slip.time:.6g}: the object does not stay"
+    edge = [name for name, e in zip(hold.finger_names, hold.on_edge, strict=True) if e]
+    if edge:
+        return (
+            "no contact slides, but the force of " + ", ".join(edge) + " sits on its cone's "
+            "edge: held, not strictly inside"
+        )
+    if not hold.drifts:
+        return "every contact sticks and the object stays"
+    why = {
+        True: "the stiffness says stable: a motion to a nearby equilibrium or an oscillation",
+        False: "the stiffness says unstable: the grasp drifts away although it sticks",
+        None: "no stiffness here (singular)",
+    }[stable]
+    return f"every contact sticks, but the object drifts ({why})"
+
+
+def hold_json(hold: HoldRun, stable: bool | None) -> dict[str, object]:
+    """The JSON keys of a hold (``simulate --json``)."""
+    position, angle = hold.drift()
+    slip = hold.first_slip
+    return {
+        "sticks": hold.sticks,
+        "first_slip": None if slip is None else {
+            "time": slip.time, "contact": slip.contact, "finger": slip.finger,
+            "kind": slip.kind, "speed": slip.speed},  # fmt: skip
+        "max_slip_speed": hold.max_slip_speed,
+        "separated": hold.separated,
+        "on_cone_edge": hold.on_edge,
+        "finger_names": list(hold.finger_names),
+        "contact_axes": list(CONTACT_AXES),
+        "first_step_contact_forces": hold.contact_forces[0],
+        "statics_contact_forces": hold.statics_forces,
+        "first_step_relative_difference": hold.first_step_difference(),
+        "first_step_friction_margins": hold.margins[0],
+        "object_drift": {"position": position, "angle": angle},
+        "drifts": hold.drifts,
+        "stable": stable,
+        "verdict": verdict(hold, stable),
+        "steps": hold.steps,
+        "dt": hold.dt,
+        "duration": hold.duration,
+        "friction": hold.friction,
+        "friction_set": hold.frictions,
+        "max_loop_gap": float(hold.loop_gaps.max()),
+        "max_solver_iterations": int(hold.iterations.max()),
+        "tolerances": {
+            "friction_margin": MARGIN_TOLERANCE,
+            "relative_speed": SPEED_TOLERANCE,
+            "drift": DRIFT_TOLERANCE,
+        },
+        "engine": "Pinocchio point contacts (Coulomb cones), ADMM NCP solver, gravity off",
+    }
+
+
+def _print_text(out: dict) -> None:
+    forces = np.asarray(out["first_step_contact_forces"])
+    statics = np.asarray(out["statics_contact_forces"])
+    print(
+        f"{out['steps']} steps of dt = {out['dt']:g} (duration {out['duration']:g}), mu = "
+        f"{out['friction']:g} on every contact; statics feasible: {out['statics_feasible']}"
+    )
+    print("first step's contact forces on the object (t1, t2, n) beside the statics':")
+    for name, simulated, solved in zip(out["finger_names"], forces, statics, strict=True):
+        print(
+            f"  {name}: {np.array2string(simulated, precision=6)}  statics "
+            f"{np.array2string(solved, precision=6)}"
+        )
+    print(f"  relative difference {out['first_step_relative_difference']:.2e}")
+    drift = out["object_drift"]
+    print(
+        f"max slip speed {out['max_slip_speed']:.3g}; object drift {drift['position']:.3g} "
+        f"(position), {drift['angle']:.3g} rad; sticks: {out['sticks']}"
+    )
+    print(out["verdict"])
