@@ -1,5 +1,12 @@
 """Physics of a grasp: the hand and object in unilateral frictional contact (Pinocchio's NCP)."""
 
+from .confirm import (
+    AGREEMENT_THRESHOLD,
+    FirstStepCheck,
+    confirm_first_steps,
+    friction_only_infeasible,
+    sample_rows,
+)
 from .contacts import CONTACT_AXES, FrictionalContacts, contact_rotations, frictional_contacts
 from .engine import ContactStepper, Step
 from .hold import (
@@ -13,17 +20,22 @@ from .hold import (
 )
 
 __all__ = [
+    "AGREEMENT_THRESHOLD",
     "CONTACT_AXES",
     "MAX_STEPS",
     "STATES",
     "ContactStepper",
     "FirstSlip",
+    "FirstStepCheck",
     "FrictionalContacts",
     "HoldRun",
     "LoadStep",
     "Step",
+    "confirm_first_steps",
     "contact_rotations",
+    "friction_only_infeasible",
     "frictional_contacts",
+    "sample_rows",
     "simulate_hold",
     "step_count",
 ]
