@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from ..errors import InvalidInput
+from ..errors import InvalidInput, ParallelGraspError
 from ..physics import CONTACT_AXES, HoldRun, LoadStep, simulate_hold, step_count
 from ..physics.hold import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
 from ..statics import PointContact
@@ -99,8 +99,7 @@ def run(args: argparse.Namespace) -> int:
         hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
         load_step=load_step,
     )  # fmt: skip
-    stability = grasp_stability(statics, actuator_models(None, statics.actuation))
-    stable = stability.stable[0] if np.isfinite(stability.stiffness_matrix[0]).all() else None
+    stable = _stable(statics)
     out = hold_json(hold, None if stable is None else bool(stable))
     out["statics_feasible"] = bool(statics.feasible[0])
     out["load_step"] = None if load_step is None else {
@@ -111,6 +110,17 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_text(out)
     return 0
+
+
+def _stable(statics) -> bool | None:
+    """The stiffness's stability with the actuators as force sources; None where it has none."""
+    try:
+        stability = grasp_stability(statics, actuator_models(None, statics.actuation))
+    except ParallelGraspError:  # a hand the stiffness does not treat (not three joints a finger)
+        return None
+    if not np.isfinite(stability.stiffness_matrix[0]).all():
+        return None
+    return bool(stability.stable[0])
 
 
 def verdict(hold: HoldRun, stable: bool | None) -> str:
@@ -130,7 +140,7 @@ def verdict(hold: HoldRun, stable: bool | None) -> str:
     why = {
         True: "the stiffness says stable: a motion to a nearby equilibrium or an oscillation",
         False: "the stiffness says unstable: the grasp drifts away although it sticks",
-        None: "no stiffness here (singular)",
+        None: "no stiffness for this grasp or hand to say whether it is stable",
     }[stable]
     return f"every contact sticks, but the object drifts ({why})"
 
@@ -152,6 +162,8 @@ def hold_json(hold: HoldRun, stable: bool | None) -> dict[str, object]:
         "first_step_contact_forces": hold.contact_forces[0],
         "statics_contact_forces": hold.statics_forces,
         "first_step_relative_difference": hold.first_step_difference(),
+        "determinate": hold.undetermined == 0,
+        "undetermined_forces": hold.undetermined,
         "first_step_friction_margins": hold.margins[0],
         "object_drift": {"position": position, "angle": angle},
         "drifts": hold.drifts,
@@ -186,7 +198,13 @@ def _print_text(out: dict) -> None:
             f"  {name}: {np.array2string(simulated, precision=6)}  statics "
             f"{np.array2string(solved, precision=6)}"
         )
-    print(f"  relative difference {out['first_step_relative_difference']:.2e}")
+    line = f"  relative difference {out['first_step_relative_difference']:.2e}"
+    if not out["determinate"]:
+        line += (
+            f" (a {out['undetermined_forces']}-dimensional family of contact forces no joint and "
+            "not the object feels: rigid contacts do not determine it, the statics chose one)"
+        )
+    print(line)
     drift = out["object_drift"]
     print(
         f"max slip speed {out['max_slip_speed']:.3g}; object drift {drift['position']:.3g} "

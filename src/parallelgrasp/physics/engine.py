@@ -31,6 +31,9 @@ GAP_STEPS = 10.0
 SOLVER_TOLERANCE = 1e-12
 MAX_ITERATIONS = 5000
 DELASSUS_DAMPING = 1e-12  # the Cholesky's regularisation: far below the forces' tolerance
+# a contact force no joint and not the object feels (J^T f = 0) is left undetermined by rigid
+# contacts: the constraint Jacobian's singular values below this fraction of its largest
+RANK_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -47,6 +50,8 @@ class Step:
             reach without contact forces (the scale of the velocity tolerance).
         iterations: the solver's iterations.
         loop_gap: the largest distance between joined points at the step's start.
+        undetermined: the dimension of the contact forces that neither the joints nor the
+            object feel (``J^T f = 0``): 0 where the forces are determinate.
     """
 
     velocity: np.ndarray
@@ -55,6 +60,7 @@ class Step:
     free_speed: float
     iterations: int
     loop_gap: float
+    undetermined: int
 
 
 class ContactStepper:
@@ -130,4 +136,11 @@ class ContactStepper:
             free_speed=float(np.linalg.norm(dt * drift.reshape(-1, 3), axis=1).max()),
             iterations=iterations,
             loop_gap=float(np.linalg.norm(gaps, axis=1).max()),
+            undetermined=_null_dimension(jacobian),
         )
+
+
+def _null_dimension(jacobian: np.ndarray) -> int:
+    """Rows of the constraint Jacobian ``(3n, nv)`` beyond its numerical rank."""
+    values = np.linalg.svd(jacobian, compute_uv=False)
+    return int(len(jacobian) - np.sum(values > RANK_TOLERANCE * values.max()))

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import chain_indices, grasp_configuration
-from ..errors import InvalidInput
+from ..dynamics import grasp_configuration
+from ..errors import InvalidInput, ModelError
 from ..model import HandModel
 from ..statics import Design, Load, PointContact, StaticsResult, friction_margin
 from .contacts import frictional_contacts
@@ -100,6 +100,9 @@ class HoldRun:
         iterations: ``(T,)`` the NCP solver's iterations.
         loop_gaps: ``(T,)`` the largest gap between joined points [model length].
         statics_forces: ``(n, 3)`` the statics' contact forces in the start's contact frames.
+        undetermined: at the first step, the dimension of contact forces no joint and not the
+            object feels (rigid contacts leave them to the solver: the first step's forces may
+            then differ from the statics' by such a force, both in equilibrium); 0: determinate.
         friction: mu set on the contacts; ``frictions`` ``(n,)`` as Pinocchio holds them.
         dt: step; ``duration`` asked; ``finger_names`` ``(n,)``.
         first_slip: the first slip or separation, None when the run saw none.
@@ -115,6 +118,7 @@ class HoldRun:
     iterations: np.ndarray
     loop_gaps: np.ndarray
     statics_forces: np.ndarray
+    undetermined: int
     friction: float
     frictions: np.ndarray
     dt: float
@@ -197,6 +201,38 @@ def step_count(duration: float, dt: float) -> int:
     return steps
 
 
+@dataclass(frozen=True)
+class _Indices:
+    """Where the finger joints and the object's free joint sit in Pinocchio's q and v."""
+
+    finger_v: np.ndarray
+    object_q: slice
+    object_v: slice
+
+
+def _indices(hand: HandModel) -> _Indices:
+    """The fingers' and the object's places, any number of one-DoF joints a finger.
+
+    Raises:
+        ModelError: position couplings (gears, mimic joints: the simulation would need them
+            as constraints), a finger joint of other than one DoF, or an object joint that is
+            not a free joint at the palm origin.
+    """
+    model = hand.model
+    if hand.couplings:
+        raise ModelError(hand.source, "position couplings (mimic joints): not simulated here")
+    ids = [model.getJointId(name) for name in hand.joint_names]
+    if any(model.nvs[i] != 1 for i in ids):
+        raise ModelError(hand.source, "a finger joint with other than one velocity")
+    joint = model.getJointId(hand.object_joint)
+    if model.nvs[joint] != 6 or not model.jointPlacements[joint].isIdentity():
+        raise ModelError(hand.source, f"object joint {hand.object_joint!r} is not a free joint")
+    q0, v0 = model.idx_qs[joint], model.idx_vs[joint]
+    return _Indices(
+        np.array([model.idx_vs[i] for i in ids]), slice(q0, q0 + 7), slice(v0, v0 + 6)
+    )
+
+
 class _GraspForces:
     """The generalized forces of the grasp: efforts, springs and the load on the object."""
 
@@ -206,7 +242,7 @@ class _GraspForces:
         if not np.all(np.isfinite(efforts)):
             raise InvalidInput("grasp", "the statics have no solution here: no efforts to apply")
         efforts = np.where(actuation.pull_only, np.maximum(efforts, 0.0), efforts)
-        self.indices = chain_indices(hand)
+        self.indices = _indices(hand)
         self.q_indices = hand.q_indices
         self.actuated = actuation.coupling @ efforts
         self.stiffness = np.asarray(design.stiffness, dtype=float)
@@ -260,7 +296,8 @@ def simulate_hold(
     """The grasp of a statics row held by its efforts, in frictional contact, for a duration.
 
     Args:
-        hand: the hand (three joints a finger, the object on a free joint at the origin).
+        hand: the hand (one-DoF finger joints, no position couplings, the object on a free
+            joint at the palm origin).
         statics: the statics of the grasp (point contacts); ``row`` its row.
         design: the springs K, delta the statics were solved with.
         joint_angles: ``(m,)`` the grasp's finger joint angles [rad].
@@ -303,7 +340,8 @@ def simulate_hold(
     stepper = ContactStepper(model, contacts, dt)
     names = tuple(finger.name for finger in hand.fingers)
     v = np.zeros(model.nv)
-    records, poses, angles = [], [q[chain_indices(hand).object_q].copy()], [q[hand.q_indices]]
+    object_q = forces_of.indices.object_q
+    records, poses, angles = [], [q[object_q].copy()], [q[hand.q_indices]]
     first_slip = None
     for i in range(steps):
         time = i * dt
@@ -313,7 +351,7 @@ def simulate_hold(
         v = step.velocity
         q = pin.integrate(model, q, dt * v)
         records.append((time + dt, step, per_contact, states))
-        poses.append(q[chain_indices(hand).object_q].copy())
+        poses.append(q[object_q].copy())
         angles.append(q[hand.q_indices])
         moving = np.flatnonzero(states >= 2)
         if moving.size and first_slip is None:
@@ -337,6 +375,7 @@ def simulate_hold(
         iterations=np.array([r[1].iterations for r in records]),
         loop_gaps=np.array([r[1].loop_gap for r in records]),
         statics_forces=statics_forces,
+        undetermined=records[0][1].undetermined,
         friction=contacts.friction,
         frictions=contacts.frictions(),
         dt=float(dt),
