@@ -99,6 +99,7 @@ STATICS_COMMANDS = [
     ["view", "--resolution", "5", "--export", "{tmp}/page.html"],
     ["synthesize", "--vary", "palm_diameter=1.8:2.4:2", "--resolution", "5", "--out", "{tmp}/s",
      "--workers", "0"],
+    ["simulate", *HOME, "--duration", "0.01"],
 ]  # fmt: skip
 
 
@@ -146,6 +147,8 @@ def test_shared_keys_follow_the_options(capfd):
         STATICS_COMMANDS[6],
         ["screws", *HOME],
         ["quality", *HOME],
+        ["simulate", *HOME, "--duration", "0.01"],
+        ["simulate", "--pose", "0", "0", "1.15", "0", "1.0", "0", "--load-point", "object"],
     ],
     ids=lambda a: " ".join(a[:1] + [o for o in a if o.startswith("--") and o != "--pose"]),
 )

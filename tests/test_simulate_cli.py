@@ -1,0 +1,101 @@
+"""``parallelgrasp simulate``: its JSON, its refusals, and the bundled hands' home grasps."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from parallelgrasp.cli import main
+from parallelgrasp.model import load_hand
+from parallelgrasp.physics import engine as physics_engine
+
+HOME = ["--pose", "0", "0", "1.15", "0", "0", "0"]
+KEYS = {
+    "sticks", "first_slip", "max_slip_speed", "separated", "first_step_contact_forces",
+    "statics_contact_forces", "object_drift", "statics_feasible", "steps", "dt",
+}  # fmt: skip
+
+
+def run(capfd, *argv):
+    status = main(list(argv))
+    out, err = capfd.readouterr()
+    return status, out, err
+
+
+def test_the_json_of_a_held_grasp(capfd):
+    status, out, err = run(capfd, "simulate", *HOME, "--duration", "0.02", "--json")
+    assert status == 0, err
+    data = json.loads(out)
+    assert KEYS <= set(data)
+    assert data["contact_axes"] == ["t1", "t2", "n"]
+    assert data["steps"] == 20 and data["dt"] == 1e-3
+    forces = np.array(data["first_step_contact_forces"])
+    statics = np.array(data["statics_contact_forces"])
+    assert forces.shape == statics.shape == (3, 3)
+    assert np.all(statics[:, 2] > 0)  # pushing: the normal is the inward one
+    np.testing.assert_allclose(forces, statics, rtol=0, atol=1e-6 * np.abs(statics).max())
+    assert data["sticks"] is True and data["first_slip"] is None
+    assert data["statics_feasible"] is True
+    assert data["friction_set"] == [0.7, 0.7, 0.7]
+    assert set(data["object_drift"]) == {"position", "angle"}
+
+
+def test_a_grasp_that_needs_more_friction_slides(capfd):
+    status, out, err = run(capfd, "simulate", *HOME, "--mu", "0.1", "--json")
+    assert status == 0, err
+    data = json.loads(out)
+    assert data["statics_feasible"] is False and data["sticks"] is False
+    slip = data["first_slip"]
+    assert slip is not None and slip["kind"] == "slip" and slip["time"] == pytest.approx(1e-3)
+    assert data["steps"] == 1  # the run stops at the first slip
+    assert slip["finger"] in ("finger1", "finger2", "finger3")
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--dt", "0"], "--dt: expected a positive finite step"),
+        (["--dt", "-0.001"], "--dt: expected a positive finite step"),
+        (["--duration", "0.01", "--dt", "0.1"], "longer than the duration"),
+        (["--duration", "1000"], r"1000000 steps, more than the 100000 allowed; it would take"),
+        (["--load-step", "0", "0", "-1", "0", "0", "0", "0.5"], "never act"),
+        (["--contact", "soft", "--torsional-friction", "0.01"], "point contacts only"),
+        (["--load-box", "1", "1", "1", "0", "0", "0"], "holds one load"),
+    ],
+)
+def test_bad_input_is_one_line_and_status_2(capfd, argv, message):
+    status, out, err = run(capfd, "simulate", *HOME, *argv)
+    assert status == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1
+    assert re.search(message, err), err
+
+
+def test_a_solver_that_does_not_converge_is_refused(capfd, monkeypatch):
+    monkeypatch.setattr(physics_engine, "MAX_ITERATIONS", 1)
+    status, out, err = run(capfd, "simulate", *HOME)
+    assert status == 2 and len(err.strip().splitlines()) == 1
+    assert "did not converge" in err and "smaller --dt" in err
+
+
+BUNDLED = ["trifinger", "allegro", "g1"]
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_bundled_hands_home_grasps(capfd, name):
+    """Each bundled hand's home grasp, held: no contact moves; forces equal where determinate.
+
+    Forces on a cone's edge (``on_cone_edge``) are reported, not hidden: the home grasps are
+    not chosen away from their cones' edges.
+    """
+    hand = load_hand(name)
+    pose = [str(v) for v in hand.home_pose]
+    status, out, err = run(capfd, "simulate", "--model", name, "--pose", *pose,
+                           "--duration", "0.01", "--json")  # fmt: skip
+    assert status == 0, err
+    data = json.loads(out)
+    assert data["statics_feasible"] is True
+    assert data["first_slip"] is None and not any(data["separated"])
+    if data["determinate"]:
+        assert data["first_step_relative_difference"] < 1e-6
+    assert data["sticks"] == (not any(data["on_cone_edge"]))
