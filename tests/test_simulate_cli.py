@@ -99,3 +99,24 @@ def test_bundled_hands_home_grasps(capfd, name):
     if data["determinate"]:
         assert data["first_step_relative_difference"] < 1e-6
     assert data["sticks"] == (not any(data["on_cone_edge"]))
+
+
+def test_workspace_confirm_agrees_away_from_the_cone_edges(capfd):
+    status, out, err = run(capfd, "workspace", "orientation", "--resolution", "15",
+                           "--confirm", "25", "--json")  # fmt: skip
+    assert status == 0, err
+    check = json.loads(out)["confirm"]
+    for key in ("feasible", "friction_infeasible"):
+        counts = check[key]
+        assert counts["sampled"] >= 10, key  # both classes are present on this slice
+        assert counts["far_from_edge"] >= 10
+        assert counts["far_agree"] >= 0.99 * counts["far_from_edge"], key
+    assert check["max_force_difference"] < 1e-6
+    for disagreement in check["disagreements"]:
+        assert abs(disagreement["friction_margin"]) <= check["threshold"]
+
+
+def test_workspace_confirm_refuses_a_load_box(capfd):
+    status, out, err = run(capfd, "workspace", "orientation", "--resolution", "5", "--confirm",
+                           "3", "--load-box", "1", "0", "0", "0", "0", "0")  # fmt: skip
+    assert status == 2 and "--confirm: simulates one load" in err

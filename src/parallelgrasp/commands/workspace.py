@@ -14,6 +14,13 @@ from ..jsonio import jsonable
 from ..statics import PointContact, hand_actuation, limit_text
 from ..statics.wording import actuation_text
 from ..workspace import WorkspaceResult, deficient_mobility, map_workspace
+from .confirm import (
+    add_confirm_argument,
+    check_confirm_options,
+    check_json,
+    check_text,
+    confirm_result,
+)
 from .motors import add_motor_arguments, check_motor_options, run_motors
 from .options import (
     actuator_models_from_args,
@@ -41,6 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_statics_arguments(parser)
     add_actuator_model_arguments(parser, scale=False)
     add_motor_arguments(parser)
+    add_confirm_argument(parser)
     parser.add_argument("--plot", metavar="FILE.png", help="draw the slice (Figs. 5 and 6)")
     parser.add_argument("--save", metavar="FILE.npz", help="save the per-pose arrays")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -145,6 +153,7 @@ def run(args: argparse.Namespace) -> int:
     if args.save and Path(args.save).suffix != ".npz":
         raise InvalidInput("--save", f"expected a .npz file name, got {args.save!r}")
     check_motor_options(args)
+    check_confirm_options(args)
     hand = hand_from_args(args)
     if args.slice == "motors":
         return run_motors(args, hand)
@@ -165,6 +174,9 @@ def run(args: argparse.Namespace) -> int:
         **statics_options(args, hand),
     )
     summary = {**result.summary(), **shared_keys(result.statics.describe())}
+    if args.confirm:
+        check = confirm_result(hand, result, args.confirm)
+        summary["confirm"] = check_json(check, result.grasps.indices, result.slice.poses)
     if args.save:
         save_result(result, args.save)
     if args.plot:
@@ -175,6 +187,8 @@ def run(args: argparse.Namespace) -> int:
         print_json(summary)
         return 0
     _print_text(result, summary, load)
+    if "confirm" in summary:
+        print(check_text(summary["confirm"]))
     for name in ("plot", "save"):
         if getattr(args, name):
             print(f"wrote {getattr(args, name)}")

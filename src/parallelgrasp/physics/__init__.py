@@ -4,6 +4,7 @@ from .confirm import (
     AGREEMENT_THRESHOLD,
     FirstStepCheck,
     confirm_first_steps,
+    confirm_sampled,
     friction_only_infeasible,
     sample_rows,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "LoadStep",
     "Step",
     "confirm_first_steps",
+    "confirm_sampled",
     "contact_rotations",
     "friction_only_infeasible",
     "frictional_contacts",

@@ -130,3 +130,33 @@ def confirm_first_steps(
                               statics.friction)  # fmt: skip
     return FirstStepCheck(rows, np.asarray(expected_stick, dtype=bool), sticks, margins,
                           differences, seconds, float(dt))  # fmt: skip
+
+
+def confirm_sampled(
+    hand: HandModel,
+    statics: StaticsResult,
+    design: Design,
+    joint_angles: np.ndarray,
+    rotations: np.ndarray,
+    count: int,
+    seed: int = 0,
+    dt: float = 1e-3,
+) -> FirstStepCheck:
+    """The first step of ``count`` feasible grasps and ``count`` infeasible by friction alone.
+
+    Args:
+        hand: the hand.
+        statics: the statics of N grasps (point contacts).
+        design: the springs the statics were solved with.
+        joint_angles: ``(N, m)`` [rad]; ``rotations`` ``(N, 3, 3)``, palm from object.
+        rotations: ``(N, 3, 3)`` object orientations, palm from object.
+        count: grasps drawn from each class (fewer where a class has fewer).
+        seed: of the draw (``numpy.random.default_rng``).
+        dt: the step.
+    """
+    rng = np.random.default_rng(seed)
+    feasible = sample_rows(statics.feasible, count, rng)
+    infeasible = sample_rows(friction_only_infeasible(statics), count, rng)
+    rows = np.r_[feasible, infeasible].astype(int)
+    expected = np.r_[np.ones(len(feasible), bool), np.zeros(len(infeasible), bool)]
+    return confirm_first_steps(hand, statics, design, joint_angles, rotations, rows, expected, dt)
