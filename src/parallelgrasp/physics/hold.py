@@ -37,7 +37,7 @@ MARGIN_TOLERANCE = 1e-8  # scale-free friction margin in [-1 - mu, mu]
 SPEED_TOLERANCE = 1e-7  # of the step's free contact speed
 DRIFT_TOLERANCE = 1e-6  # [model length] or [rad]: a motion of the object, not rounding
 MAX_STEPS = 100_000
-SECONDS_PER_STEP = 1.2e-3  # measured on the paper's hand (benchmarks/physics_speed.py)
+SECONDS_PER_STEP = 2.4e-3  # wall, paper's hand, shared 2 cores (benchmarks/physics_speed.py)
 STATES = ("stick", "edge", "slip", "separate")
 
 
