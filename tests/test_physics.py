@@ -185,3 +185,22 @@ def test_a_solver_that_does_not_converge_is_said(monkeypatch):
     monkeypatch.setattr(physics_engine, "MAX_ITERATIONS", 1)
     with pytest.raises(SolverFailure, match="did not converge at t = 0 .* try a smaller --dt"):
         hold(hand, ik, statics, design, HOME[1])
+
+
+def test_the_report_section_tables_both_slices_and_the_paper_designs(tmp_path):
+    import io
+
+    from parallelgrasp.report.common import Progress
+    from parallelgrasp.report.physics import FIGURE, physics_section
+
+    section = physics_section(paper_hand(), {"orientation": 11, "position": 7},
+                              Progress(3, io.StringIO()), tmp_path)  # fmt: skip
+    assert [(r["slice"], r["design"]) for r in section["rows"]] == [
+        (s, d) for s in ("orientation", "position") for d in ("eq14", "eq15", "eq16")
+    ]
+    assert (tmp_path / FIGURE).stat().st_size > 0
+    for row in section["rows"]:
+        for key in ("feasible", "friction_infeasible"):
+            counts = row[key]
+            assert counts["far_agree"] >= 0.99 * counts["far_from_edge"], (row["slice"], key)
+    assert "| orientation | eq14 |" in section["markdown"]

@@ -61,6 +61,7 @@ class FirstStepCheck:
         force_differences: ``(S,)`` ``max |f_sim - f_statics| / max |f_statics|``.
         seconds: ``(S,)`` wall time of each first step (the model's contacts built included).
         dt: the step.
+        slip_speeds: ``(S,)`` the largest tangential contact speed after the first step.
     """
 
     rows: np.ndarray
@@ -70,6 +71,7 @@ class FirstStepCheck:
     force_differences: np.ndarray
     seconds: np.ndarray
     dt: float
+    slip_speeds: np.ndarray
 
     @property
     def agrees(self) -> np.ndarray:
@@ -119,6 +121,7 @@ def confirm_first_steps(
     sticks = np.zeros(len(rows), dtype=bool)
     differences = np.full(len(rows), np.nan)
     seconds = np.zeros(len(rows))
+    speeds = np.zeros(len(rows))
     for i, row in enumerate(rows):
         start = time.perf_counter()
         hold = simulate_hold(hand, statics, design, joint_angles[row], rotations[row], dt, dt,
@@ -126,10 +129,11 @@ def confirm_first_steps(
         seconds[i] = time.perf_counter() - start
         sticks[i] = hold.sticks
         differences[i] = hold.first_step_difference()
+        speeds[i] = hold.max_slip_speed
     margins = friction_margin(statics.contact_wrenches[rows], statics.contact_model,
                               statics.friction)  # fmt: skip
     return FirstStepCheck(rows, np.asarray(expected_stick, dtype=bool), sticks, margins,
-                          differences, seconds, float(dt))  # fmt: skip
+                          differences, seconds, float(dt), speeds)  # fmt: skip
 
 
 def confirm_sampled(

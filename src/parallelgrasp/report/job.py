@@ -33,6 +33,7 @@ from .common import (
     _markdown_table,
     collapse_rows,
 )
+from .physics import physics_section
 from .robust import robust_section
 from .sections import (
     EXPLORATION_RUNS,
@@ -183,7 +184,7 @@ def reproduce(
 
 # grasps 4, exploration runs, actuation 4, stability 2 + figure, soft contact 2 + figure,
 # Figs. 5-8, the synthesis sweeps and their heat map (the robustness section adds its own)
-STEPS = 15 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
+STEPS = 18 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
 SYNTHESIS_DATA = ".synthesis"  # the sweeps' stores, in the staging folder: not published
 
 
@@ -198,6 +199,7 @@ def _compute(
     stability = stability_section(hand, actuation_grid, exploration["rows"], progress, staging)
     soft = soft_contact_section(hand, actuation_grid, progress, staging)
     robust = robust_section(hand, quick, progress, staging)
+    physics = physics_section(hand, actuation_grid, progress, staging)
     literature = literature_section(
         staging / SYNTHESIS_DATA,
         staging,
@@ -219,13 +221,16 @@ def _compute(
         "soft_contact": soft["rows"],
         "stability": stability["rows"],
         "robustness": robust["rows"],
+        "physics": physics["rows"],
         "synthesis_literature": {
             "rows": literature["rows"],
             "plan": literature["plan"],
             "finger_length": literature["finger_length"],
             "figure": literature["figure"],
         },
-        "sections": [exploration, comparison, stability, soft, robust, _section(literature)],
+        "sections": [
+            exploration, comparison, stability, soft, robust, physics, _section(literature)
+        ],
     }
 
 
