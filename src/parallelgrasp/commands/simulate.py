@@ -41,6 +41,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_arguments(parser)
     add_pose_arguments(parser)
     add_statics_arguments(parser)
+    add_run_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--duration``, ``--dt`` and ``--load-step`` (``simulate``, ``view --simulate``)."""
     parser.add_argument(
         "--duration",
         type=finite_float,
@@ -59,8 +66,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="from time AT on, add this wrench to the load (in the --load-point reading): the "
         "disturbance a held grasp must survive",
     )
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.set_defaults(run=run)
 
 
 def load_step_from_args(args: argparse.Namespace) -> LoadStep | None:
@@ -77,17 +82,19 @@ def load_step_from_args(args: argparse.Namespace) -> LoadStep | None:
     return step
 
 
-def run(args: argparse.Namespace) -> int:
-    """Solve the grasp's statics, hold it in frictional contact, print."""
+def check_run_options(args: argparse.Namespace) -> LoadStep | None:
+    """Refuse a bad dt, duration, load step, load box or contact model; the load step."""
     step_count(args.duration, args.dt)  # refuse a bad dt or duration before any work
     load_step = load_step_from_args(args)
     if args.load_box is not None:
         raise InvalidInput("--load-box", "simulate holds one load; give a change as --load-step")
     if args.contact == "soft":
         raise InvalidInput("--contact", "simulate has point contacts only")
-    hand = hand_from_args(args)
-    design = design_from_args(hand, args)
-    load = load_from_args(args, hand)
+    return load_step
+
+
+def hold_grasp(args: argparse.Namespace, hand, design, load, load_step: LoadStep | None):
+    """The statics of the pose of ``args`` and its simulated hold: ``(statics, hold)``."""
     ik, statics = solve_grasp(hand, design, load, method_from_args(hand, args), args)
     if not isinstance(statics.contact_model, PointContact):
         model = statics.contact_model.describe()
@@ -99,7 +106,17 @@ def run(args: argparse.Namespace) -> int:
         hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
         load_step=load_step,
     )  # fmt: skip
-    stable = _stable(statics)
+    return statics, hold
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve the grasp's statics, hold it in frictional contact, print."""
+    load_step = check_run_options(args)
+    hand = hand_from_args(args)
+    design = design_from_args(hand, args)
+    load = load_from_args(args, hand)
+    statics, hold = hold_grasp(args, hand, design, load, load_step)
+    stable = stable_of(statics)
     out = hold_json(hold, None if stable is None else bool(stable))
     out["statics_feasible"] = bool(statics.feasible[0])
     out["load_step"] = None if load_step is None else {
@@ -112,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _stable(statics) -> bool | None:
+def stable_of(statics) -> bool | None:
     """The stiffness's stability with the actuators as force sources; None where it has none."""
     try:
         stability = grasp_stability(statics, actuator_models(None, statics.actuation))

@@ -30,6 +30,7 @@ from .options import (
     statics_options,
 )
 from .screws import solve_pose
+from .simulate import add_run_arguments, check_run_options, hold_grasp, hold_json, stable_of
 from .workspace import stability_models
 
 # Samples per swept axis when --resolution is not given: the orientation slice at the
@@ -59,6 +60,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_statics_arguments(parser)
     add_actuator_model_arguments(parser, scale=False)
     _add_page_arguments(parser)
+    parser.add_argument(
+        "--simulate",
+        action="store_true",
+        help="with --pose: hold that grasp in frictional contact (as the simulate command) and "
+        "play the run in the page, its contact forces over time in the panel",
+    )
+    add_run_arguments(parser)
     parser.add_argument(
         "--json",
         action="store_true",
@@ -157,6 +165,15 @@ def _check_outputs(args: argparse.Namespace) -> bool:
     return serve
 
 
+def _check_simulate(args: argparse.Namespace):
+    """``--simulate`` needs ``--pose``; its run options checked (the load step returned)."""
+    if not args.simulate:
+        return None
+    if args.pose is None:
+        raise InvalidInput("--simulate", "needs --pose PX PY PZ YAW PITCH ROLL: the grasp to hold")
+    return check_run_options(args)
+
+
 def _map(args: argparse.Namespace, hand, design, load, method: str):
     """Check ``--pose`` (an unreachable one is refused, as by screws and statics), map.
 
@@ -228,11 +245,16 @@ def run(args: argparse.Namespace) -> int:
     from ..viewer import GraspViewer
 
     serve = _check_outputs(args)
+    load_step = _check_simulate(args)
     hand = hand_from_args(args)
     design = design_from_args(hand, args)
     load = load_from_args(args, hand)
     method = method_from_args(hand, args)
     result = _map(args, hand, design, load, method)
+    simulation = None
+    if args.simulate:
+        grasp_args = argparse.Namespace(**{**vars(args), "position": None, "rotation": None})
+        simulation = hold_grasp(grasp_args, hand, design, load, load_step)
     with GraspViewer(
         hand,
         design,
@@ -252,20 +274,27 @@ def run(args: argparse.Namespace) -> int:
                 raise InvalidInput("--start", e.detail) from e
             raise
         shown = viewer.show(args.pose) if args.pose is not None else None
+        more = {}
+        if simulation is not None:
+            statics, hold = simulation
+            frames = viewer.show_simulation(hold, statics)
+            more["simulation"] = hold_json(hold, stable_of(statics))
         if not serve:
             written = _write(viewer, args)
             if args.json:
-                print_json(_view_json(result, frames, written=written))
+                print_json(_view_json(result, frames, written=written, **more))
             for path in [] if args.json else written:
                 print(f"wrote {path}")
             return 0
         if args.json:
-            print_json(_view_json(result, frames, url=viewer.url, serving=True))
+            print_json(_view_json(result, frames, url=viewer.url, serving=True, **more))
             sys.stdout.flush()
             wait_for_stop()
             return 0
         busy = f" (port {args.port} was busy)" if viewer.server.port != args.port else ""
         what = "the grasp at --pose" if shown else f"{frames.count} configurations to browse"
+        if simulation is not None:
+            what = f"the simulated hold of the grasp at --pose ({frames.count} configurations)"
         print(
             f"{result.slice.name} slice ({result.feasible_percent:.2f} % of the reachable poses "
             f"feasible): {what}"

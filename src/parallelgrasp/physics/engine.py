@@ -52,6 +52,8 @@ class Step:
         loop_gap: the largest distance between joined points at the step's start.
         undetermined: the dimension of the contact forces that neither the joints nor the
             object feel (``J^T f = 0``): 0 where the forces are determinate.
+        contact_frames: ``(n, 4, 4)`` palm from each contact frame (on the fingertip) at the
+            step's start: rotation columns ``(t1, t2, n)``, translation the contact point.
     """
 
     velocity: np.ndarray
@@ -61,6 +63,7 @@ class Step:
     iterations: int
     loop_gap: float
     undetermined: int
+    contact_frames: np.ndarray
 
 
 class ContactStepper:
@@ -98,11 +101,14 @@ class ContactStepper:
         pin.crba(model, data, q)
         pin.computeJointJacobians(model, data, q)
         gaps = np.empty((contacts.count, 3))
+        frames = np.empty((contacts.count, 4, 4))
         for k, (constraint, constraint_data) in enumerate(
             zip(contacts.models, contacts.datas, strict=True)
         ):
             constraint.calc(model, data, constraint_data)
-            gaps[k] = constraint_data.extract().c1Mc2.translation  # object point, frame 1
+            inner = constraint_data.extract()
+            gaps[k] = inner.c1Mc2.translation  # the object's point, in the fingertip's frame
+            frames[k] = inner.oMc1.homogeneous
         self.cholesky.compute(model, data, contacts.models, contacts.datas, DELASSUS_DAMPING)
         delassus = self.cholesky.getDelassusOperatorCholeskyExpression().matrix()
         jacobian = pin.getConstraintsJacobian(model, data, contacts.models, contacts.datas)
@@ -137,6 +143,7 @@ class ContactStepper:
             iterations=iterations,
             loop_gap=float(np.linalg.norm(gaps, axis=1).max()),
             undetermined=_null_dimension(jacobian),
+            contact_frames=frames,
         )
 
 

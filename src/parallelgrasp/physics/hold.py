@@ -91,6 +91,8 @@ class HoldRun:
             contact frame (attached to the fingertip).
         contact_velocities: ``(T, n, 3)`` the object's contact point relative to the
             fingertip's, same axes.
+        contact_frames: ``(T, n, 4, 4)`` palm from each contact frame at the step's start
+            (rotation columns ``(t1, t2, n)``, translation the fingertip's contact point).
         margins: ``(T, n)`` friction margin of each force (:func:`~parallelgrasp.statics.
             friction_margin`, scale-free, positive inside the cone).
         states: ``(T, n)`` indices into :data:`STATES`.
@@ -111,6 +113,7 @@ class HoldRun:
     times: np.ndarray
     contact_forces: np.ndarray
     contact_velocities: np.ndarray
+    contact_frames: np.ndarray
     margins: np.ndarray
     states: np.ndarray
     object_poses: np.ndarray
@@ -130,6 +133,11 @@ class HoldRun:
     def steps(self) -> int:
         """Steps taken (fewer than asked when the run stopped at a slip)."""
         return len(self.times)
+
+    @property
+    def palm_forces(self) -> np.ndarray:
+        """``(T, n, 3)`` each contact's force on the object in palm axes."""
+        return np.einsum("tkij,tkj->tki", self.contact_frames[..., :3, :3], self.contact_forces)
 
     @property
     def sticks(self) -> bool:
@@ -368,6 +376,7 @@ def simulate_hold(
         times=np.array([r[0] for r in records]),
         contact_forces=np.array([r[1].contact_forces for r in records]),
         contact_velocities=np.array([r[1].contact_velocities for r in records]),
+        contact_frames=np.array([r[1].contact_frames for r in records]),
         margins=np.array([r[2] for r in records]),
         states=np.array([r[3] for r in records]),
         object_poses=np.array(poses),

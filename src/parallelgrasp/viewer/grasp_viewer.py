@@ -279,6 +279,29 @@ class GraspViewer:
         self._display(frames, first, title, labels)
         return frames
 
+    def show_simulation(self, hold, statics, row: int = 0) -> GraspSequence:
+        """Play a simulated hold (:func:`parallelgrasp.physics.simulate_hold`) of a grasp.
+
+        The animation steps through the run (at most ``max_frames`` configurations); the
+        panel shows each step's contact forces and each contact's state.
+
+        Args:
+            hold: the run, of this hand.
+            statics: the statics of the grasp simulated; ``row`` its row.
+            row: the statics row.
+
+        Returns:
+            The configurations played.
+        """
+        from .simulation import simulation_frames, simulation_title
+
+        if hold.joint_angles.shape[1] != self.hand.joint_count:
+            raise InvalidInput("hold", "the run is of another hand")
+        frames, labels = simulation_frames(self.hand, hold, statics, row, self.max_frames)
+        self._force_scale = tracks.force_scale(frames, self.layout.force_length)
+        self._display(frames, 0, simulation_title(hold), labels)
+        return frames
+
     def static_html(self) -> str:
         """The page as one self-contained HTML document (it needs no server, no network)."""
         return self.window.get_scene()
