@@ -82,6 +82,7 @@ def test_every_method_option_offers_the_kinematics_vocabulary():
     assert offering == {
         "statics",
         "stiffness",
+        "simulate",
         "workspace",
         "explore",
         "indices",
