@@ -62,6 +62,7 @@ def test_a_grasp_that_needs_more_friction_slides(capfd):
         (["--load-step", "0", "0", "-1", "0", "0", "0", "0.5"], "never act"),
         (["--contact", "soft", "--torsional-friction", "0.01"], "point contacts only"),
         (["--load-box", "1", "1", "1", "0", "0", "0"], "holds one load"),
+        (["--dt", "0.05", "--duration", "1"], r"0\.05 does not resolve the grasp's fastest motion"),
     ],
 )
 def test_bad_input_is_one_line_and_status_2(capfd, argv, message):
@@ -76,6 +77,15 @@ def test_a_solver_that_does_not_converge_is_refused(capfd, monkeypatch):
     status, out, err = run(capfd, "simulate", *HOME)
     assert status == 2 and len(err.strip().splitlines()) == 1
     assert "did not converge" in err and "smaller --dt" in err
+
+
+def test_a_very_short_step_still_sticks(capfd):
+    # the gap left by rounding (1e-16) must not set the velocity scale of a 1e-9 step
+    status, out, err = run(capfd, "simulate", *HOME, "--dt", "1e-9", "--duration", "1e-8",
+                           "--json")  # fmt: skip
+    assert status == 0, err
+    data = json.loads(out)
+    assert data["sticks"] is True and data["first_step_relative_difference"] < 1e-6
 
 
 BUNDLED = ["trifinger", "allegro", "g1"]

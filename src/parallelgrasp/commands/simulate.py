@@ -7,7 +7,15 @@ import argparse
 import numpy as np
 
 from ..errors import InvalidInput, ParallelGraspError
-from ..physics import CONTACT_AXES, HoldRun, LoadStep, simulate_hold, step_count
+from ..physics import (
+    CONTACT_AXES,
+    HoldRun,
+    LoadStep,
+    check_time_step,
+    fastest_rate,
+    simulate_hold,
+    step_count,
+)
 from ..physics.hold import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
 from ..statics import PointContact
 from ..stiffness import actuator_models, grasp_stability
@@ -102,6 +110,7 @@ def hold_grasp(args: argparse.Namespace, hand, design, load, load_step: LoadStep
             "--contact", f"simulate has point contacts only ({hand.name}'s: {model})"
         )
     rotation = pose_from_args(args)[1][0]
+    check_time_step(args.dt, fastest_rate(hand, statics, ik.joint_angles[0], rotation))
     hold = simulate_hold(
         hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
         load_step=load_step,
@@ -153,6 +162,11 @@ def verdict(hold: HoldRun, stable: bool | None) -> str:
             "edge: held, not strictly inside"
         )
     if not hold.drifts:
+        if stable is False:
+            return (
+                "every contact sticks and the object stays, at rest; the stiffness says unstable: "
+                "a disturbance (--load-step) would grow"
+            )
         return "every contact sticks and the object stays"
     why = {
         True: "the stiffness says stable: a motion to a nearby equilibrium or an oscillation",

@@ -19,11 +19,13 @@ from .hold import (
     simulate_hold,
     step_count,
 )
+from .timescale import MAX_STEP_FRACTION, check_time_step, fastest_rate
 
 __all__ = [
     "AGREEMENT_THRESHOLD",
     "CONTACT_AXES",
     "MAX_STEPS",
+    "MAX_STEP_FRACTION",
     "STATES",
     "ContactStepper",
     "FirstSlip",
@@ -32,9 +34,11 @@ __all__ = [
     "HoldRun",
     "LoadStep",
     "Step",
+    "check_time_step",
     "confirm_first_steps",
     "confirm_sampled",
     "contact_rotations",
+    "fastest_rate",
     "friction_only_infeasible",
     "frictional_contacts",
     "sample_rows",

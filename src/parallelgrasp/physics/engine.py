@@ -12,7 +12,8 @@ The problem is solved with the drift divided by dt, so its unknowns are contact 
 ``f = p / dt`` and the solver's tolerances are in force units whatever the step (the NCP is
 positively homogeneous: scaling g scales p and sigma alike). A gap between the joined points
 (left by the time integration, second order in dt) is taken back over :data:`GAP_STEPS`
-steps by adding ``gap / (GAP_STEPS dt)`` to the drift.
+steps by adding ``gap / (GAP_STEPS dt)`` to the drift (a gap below :data:`GAP_FLOOR` is
+rounding: left alone, it would set the velocity scale of a very short step).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from ..errors import SolverFailure
 from .contacts import FrictionalContacts
 
 GAP_STEPS = 10.0
+GAP_FLOOR = 1e-12  # [model length]: a smaller gap is rounding, not a drift to take back
 # the ADMM's tolerances, relative and absolute in force units: tight enough that a first
 # step reproduces an exact static solution to about 1e-9 (the tolerance of the comparison
 # asked is 1e-6); a few hundred iterations at most were seen on the paper's hand
@@ -112,6 +114,8 @@ class ContactStepper:
         self.cholesky.compute(model, data, contacts.models, contacts.datas, DELASSUS_DAMPING)
         delassus = self.cholesky.getDelassusOperatorCholeskyExpression().matrix()
         jacobian = pin.getConstraintsJacobian(model, data, contacts.models, contacts.datas)
+        loop_gap = float(np.linalg.norm(gaps, axis=1).max())
+        gaps = np.where(np.linalg.norm(gaps, axis=1, keepdims=True) > GAP_FLOOR, gaps, 0.0)
         drift = (jacobian @ v_free + gaps.ravel() / (GAP_STEPS * dt)) / dt
         self.result.clearConstraintImpulseGuess()
         converged = self.solver.solve(
@@ -141,7 +145,7 @@ class ContactStepper:
             contact_velocities=(dt * sigma).reshape(-1, 3),
             free_speed=float(np.linalg.norm(dt * drift.reshape(-1, 3), axis=1).max()),
             iterations=iterations,
-            loop_gap=float(np.linalg.norm(gaps, axis=1).max()),
+            loop_gap=loop_gap,
             undetermined=_null_dimension(jacobian),
             contact_frames=frames,
         )
