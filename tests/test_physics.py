@@ -124,12 +124,15 @@ def test_a_grasp_infeasible_by_friction_alone_slides():
         ), outside
 
 
-def test_less_friction_than_the_grasp_needs_makes_the_home_grasp_slide():
+@pytest.mark.parametrize("factor", [0.8, 1.25, 1 - 1e-4, 1 + 1e-4])
+def test_less_friction_than_the_grasp_needs_makes_the_home_grasp_slide(factor):
+    # 1 +- 1e-4 puts the forces 1e-5 from the cone's edge (friction margin): still beyond the
+    # stated agreement threshold (1e-6), so engine and statics must agree there too
     hand = paper_hand()
     ik, statics, design = statics_of(hand, *HOME)
     forces = statics.contact_wrenches[0]
     needed = float(np.max(np.hypot(forces[:, 1], forces[:, 2]) / forces[:, 0]))
-    for mu, slides in ((0.8 * needed, True), (1.25 * needed, False)):
+    for mu, slides in ((factor * needed, factor < 1),):
         design_mu = Design(**{**design.__dict__, "friction": mu})
         ik, statics, _ = statics_of(hand, *HOME, design_mu)
         run = hold(hand, ik, statics, design_mu, HOME[1], duration=0.01)
