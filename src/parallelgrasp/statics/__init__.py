@@ -17,6 +17,15 @@ from .contact import (
 )
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
 from .margin import DisturbanceMargin, disturbance_margin
+from .objective import (
+    OBJECTIVES,
+    MaxMargin,
+    MinForce,
+    MinTorque,
+    Objective,
+    check_objective,
+    objective,
+)
 from .problem import GraspProblem, build_problem
 from .result import StaticsResult
 from .robust import RobustFeasibility, robust_feasibility
@@ -40,6 +49,7 @@ __all__ = [
     "ACTUATIONS",
     "CONTACT_MODELS",
     "LOAD_POINTS",
+    "OBJECTIVES",
     "PAPER_LOAD",
     "SINGULAR_CONDITION",
     "SOLVERS",
@@ -52,12 +62,17 @@ __all__ = [
     "GraspProblem",
     "Load",
     "LoadBox",
+    "MaxMargin",
+    "MinForce",
+    "MinTorque",
+    "Objective",
     "RobustFeasibility",
     "StaticsResult",
     "TorqueLimit",
     "actuator_limits",
     "build_problem",
     "check_contact",
+    "check_objective",
     "check_torque_limit",
     "cone_holds",
     "cone_holds_compiled",
@@ -72,6 +87,7 @@ __all__ = [
     "in_cone",
     "joint_fingers",
     "limit_text",
+    "objective",
     "robust_feasibility",
     "solve_problem",
     "solve_statics",

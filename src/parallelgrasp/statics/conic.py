@@ -5,10 +5,11 @@ leave a family ``x = x0 + N y`` (:mod:`.reduction`). With no freedom (``N`` empt
 case) the solution is unique and is tested as it is. Otherwise the hand is statically
 indeterminate (a soft finger's moments, a fully actuated hand's internal forces) and a grasp
 is feasible when some member has every contact wrench inside its cone, every cable pulling
-and every torque within the limit. Among those we report the one that minimises the largest
-|actuation torque|. Both questions are small second-order cone programs in y, solved for all
-grasps at once (:mod:`.barrier`): a phase I looks for a strictly feasible y (or proves there
-is none), a phase II minimises the largest torque from there.
+and every torque within the limit. Among those we report the one the problem's objective
+picks (:mod:`.objective`: by default the one that minimises the largest |actuation torque|).
+Both questions are small second-order cone programs in y, solved for all grasps at once
+(:mod:`.barrier`): a phase I looks for a strictly feasible y (or proves there is none), a
+phase II optimises the objective from there.
 """
 
 from __future__ import annotations
@@ -18,13 +19,7 @@ import dataclasses
 import numpy as np
 
 from . import barrier
-from .constraints import (
-    Constraints,
-    cone_block,
-    family_constraints,
-    strictly_feasible,
-    torque_rows,
-)
+from .constraints import family_constraints, strictly_feasible
 from .problem import GraspProblem
 from .reduction import reduce_equalities
 from .result import StaticsResult, assemble
@@ -34,12 +29,6 @@ from .result import StaticsResult, assemble
 # orientation slice (at GROWTH 16) with 1.5, 2 or 3: 51, 51, 51 without the first-weight
 # rule, 45, 47, 50 with it; from the point itself, 67.
 PULL_BACK = 1.5
-# Phase II's bound t on the torques starts this share above the largest torque at phase I's
-# point. Phase II Newton steps per grasp of the orientation slice (full actuation; soft
-# fingers, gamma 0.05) with 0.001: 35, 36; 0.01: 32, 32; 0.03: 30, 30; 0.05: 30, 30. Nearer
-# the largest torque, those torques' constraints are nearly active and the start is far from
-# the central path.
-START_SLACK = 0.03
 
 
 def solve_conic(problem: GraspProblem) -> StaticsResult:
@@ -61,6 +50,8 @@ def solve_conic(problem: GraspProblem) -> StaticsResult:
     solved = regular.copy()
     blocked = None
     rows = np.flatnonzero(regular)
+    if null.shape[2]:
+        problem.objective.check(problem)
     if null.shape[2] and rows.size:
         found, y = _feasible_points(problem, x0[rows], null[rows], scale[rows])
         solved[:] = False
@@ -93,7 +84,7 @@ def _feasible_points(
         if rows.size == batch:  # every grasp (full actuation, mostly): views, not copies
             rows = slice(None)
         start = _pulled_back(program.take(rows), z[rows, :d])
-        y[rows] = _phase_two(start, constraints.take(rows))
+        y[rows] = problem.objective.optimise(start, constraints.take(rows))
     return found, y
 
 
@@ -112,22 +103,3 @@ def _pulled_back(program: barrier.ConeProgram, y: np.ndarray) -> np.ndarray:
 def _strictly_feasible(problem, x0, null, scale) -> np.ndarray:
     """``(N,)`` phase I only: some member of the family meets every constraint."""
     return strictly_feasible(family_constraints(problem, x0, null, scale))[0]
-
-
-def _phase_two(y, constraints: Constraints):
-    """Min t with |actuation torque i| <= t, from the strictly feasible y of phase I."""
-    torque_offset, torque_matrix = constraints.torques
-    limit = constraints.limit
-    d = torque_matrix.shape[2]
-    # rows: the linear rows, t - torque >= 0, t + torque >= 0 and, with a limit, limit - t >= 0
-    linear, offset, _ = torque_rows(constraints, 0.0, int(limit is not None), last=True)
-    if limit is not None:
-        linear[:, -1, d], offset[:, -1] = -1.0, limit
-    cones, heads = cone_block(constraints, d + 1)
-    program = barrier.ConeProgram(linear, offset, cones, heads)
-    largest = np.abs(torque_offset + np.einsum("nad,nd->na", torque_matrix, y)).max(axis=1)
-    start_t = largest + START_SLACK * np.maximum(largest, 1e-3)
-    if limit is not None:
-        start_t = np.minimum(start_t, 0.5 * (largest + limit))
-    z, _ = barrier.minimise(program, np.c_[y, start_t], centred_start=True)
-    return z[:, :d]

@@ -14,11 +14,14 @@ with every constraint relaxed by s, inside search bounds on the torques and norm
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import barrier
-from .problem import GraspProblem
+
+if TYPE_CHECKING:  # the problem carries an objective, which reads these constraints
+    from .problem import GraspProblem
 
 # Phase I stops once every constraint holds with this slack (in units of the largest load or
 # spring torque); a grasp that is feasible only more tightly still ends feasible when phase I

@@ -32,6 +32,7 @@ from ..kinematics import as_batch, cross
 from ..model import HandModel
 from .contact import ContactModel, contact_frames
 from .load import Load
+from .objective import DEFAULT_OBJECTIVE, Objective, check_objective
 from .springs import Design, spring_torques
 from .transmission import Actuation, TorqueLimit, actuator_limits, collapsed_limit, joint_fingers
 
@@ -65,6 +66,8 @@ class GraspProblem:
             the joints split evenly.
         coordinates: ``(m, u)`` E of a hand with position couplings (the joint rows are
             projected on it), None for a hand whose every joint is a coordinate.
+        objective: which member of the family the conic solver reports where the equations
+            leave freedom (:mod:`.objective`); no effect where the problem is square.
     """
 
     grasp_matrix: np.ndarray
@@ -85,6 +88,7 @@ class GraspProblem:
     jacobians: np.ndarray | None = None
     spring_stiffness: np.ndarray | None = None
     coordinates: np.ndarray | None = None
+    objective: Objective = DEFAULT_OBJECTIVE
 
     @property
     def limits(self) -> np.ndarray | None:
@@ -245,6 +249,7 @@ def build_problem(
     contact: ContactModel,
     torque_limit: TorqueLimit | object = None,
     screws: np.ndarray | None = None,
+    objective: Objective = DEFAULT_OBJECTIVE,
 ) -> GraspProblem:
     """The grasp problem of N grasps.
 
@@ -262,9 +267,12 @@ def build_problem(
         torque_limit: limit on |actuation torque|: a number for every actuator or a
             sequence, one an actuator; None for none.
         screws: ``(N, 6, m)`` J^T for the square fast path, when known.
+        objective: the member of an indeterminate grasp's family to report
+            (:mod:`.objective`); the smallest largest torque by default.
 
     Raises:
-        InvalidInput: arrays of the wrong shape, a bad limit or one of the wrong length.
+        InvalidInput: arrays of the wrong shape, a bad limit or one of the wrong length, an
+            objective that is not an :class:`~.objective.Objective`.
     """
     joint_angles = as_batch(joint_angles, "joint_angles", (hand.joint_count,))
     positions = as_batch(positions, "position", (3,))
@@ -280,6 +288,7 @@ def build_problem(
             f"{jacobians.shape}",
         )
     check_screws(hand, batch, screws)
+    check_objective(objective)
     frames = contact_frames(positions, contacts)
     return GraspProblem(
         grasp_matrix=grasp_matrix(frames, contacts, contact),
@@ -300,4 +309,5 @@ def build_problem(
         jacobians=jacobians,
         spring_stiffness=np.asarray(design.stiffness, dtype=float),
         coordinates=hand.coordinates.matrix if hand.couplings else None,
+        objective=objective,
     )

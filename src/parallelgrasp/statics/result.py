@@ -199,6 +199,7 @@ class StaticsResult:
             "load_point": self.load_point,
             "torque_limit": self.torque_limit,
             "solver": self.solver,
+            "objective": self.problem.objective.describe(),
         }
 
 

@@ -9,6 +9,7 @@ from ..model import HandModel
 from .conic import solve_conic
 from .contact import ContactModel, check_contact, hand_contact
 from .load import PAPER_LOAD, Load
+from .objective import DEFAULT_OBJECTIVE, Objective
 from .problem import GraspProblem, build_problem, check_screws
 from .result import StaticsResult
 from .springs import Design, hand_design
@@ -68,6 +69,7 @@ def solve_statics(
     torque_limit: object = None,
     jacobians: np.ndarray | None = None,
     solver: str = "auto",
+    objective: Objective = DEFAULT_OBJECTIVE,
 ) -> StaticsResult:
     """Statics of N grasps: efforts, joint torques, contact wrenches, cones.
 
@@ -90,6 +92,9 @@ def solve_statics(
             (:func:`parallelgrasp.screws.finger_jacobians`); derived from the screws for
             point contacts when omitted.
         solver: ``"auto"``, ``"square"`` or ``"conic"`` (:func:`solve_problem`).
+        objective: the member of an indeterminate grasp's family to report
+            (:mod:`.objective`: ``MinTorque()``, ``MaxMargin()``, ``MinForce()``); the three
+            coincide where the problem is square.
     """
     design = design or hand_design(hand)
     model = hand_contact(hand) if contact is None else check_contact(contact)
@@ -115,5 +120,6 @@ def solve_statics(
         model,
         torque_limit,
         screws,
+        objective,
     )
     return solve_problem(problem, solver)
