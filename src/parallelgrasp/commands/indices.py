@@ -10,6 +10,7 @@ from ..workspace import map_workspace
 from .options import (
     add_actuator_model_arguments,
     add_model_arguments,
+    add_objective_argument,
     add_slice_arguments,
     add_statics_arguments,
     design_from_args,
@@ -39,6 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_slice_arguments(parser)
     add_model_arguments(parser)
     add_statics_arguments(parser)
+    add_objective_argument(parser)
     add_actuator_model_arguments(parser, scale=False)
     parser.add_argument(
         "--plot", metavar="FILE.png", help="draw Fig. 8: mean |actuation torque| vs det(J_a^T)"

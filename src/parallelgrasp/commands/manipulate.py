@@ -34,6 +34,7 @@ from .budget import check_memory, map_bytes
 from .forward import conditions_from_args
 from .options import (
     add_model_arguments,
+    add_objective_argument,
     add_statics_arguments,
     finite_float,
     hand_from_args,
@@ -98,6 +99,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--screenshot", metavar="FILE.png",
                         help="render that page in headless Chromium")  # fmt: skip
     add_statics_arguments(parser)
+    add_objective_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -285,6 +287,7 @@ def _description(path: ManipulationPath) -> dict[str, object]:
         "load_point": conditions.load.point,
         "torque_limit": conditions.torque_limit,
         "solver": None,
+        "objective": conditions.objective.describe(),
     }
 
 

@@ -16,6 +16,7 @@ from ..statics.wording import actuation_text, shown_design
 from ..workspace import grasp_jacobians
 from .options import (
     add_model_arguments,
+    add_objective_argument,
     add_pose_arguments,
     add_statics_arguments,
     design_from_args,
@@ -37,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_arguments(parser)
     add_pose_arguments(parser)
     add_statics_arguments(parser)
+    add_objective_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 

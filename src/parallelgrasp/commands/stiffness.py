@@ -13,6 +13,7 @@ from .options import (
     actuator_models_from_args,
     add_actuator_model_arguments,
     add_model_arguments,
+    add_objective_argument,
     add_pose_arguments,
     add_statics_arguments,
     design_from_args,
@@ -45,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_arguments(parser)
     add_pose_arguments(parser)
     add_statics_arguments(parser)
+    add_objective_argument(parser)
     add_actuator_model_arguments(parser)
     parser.add_argument(
         "--simulate",

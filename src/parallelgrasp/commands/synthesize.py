@@ -187,7 +187,11 @@ def _description(settings: Settings) -> dict[str, object]:
     The solver is picked per geometry (square where eq. 6 applies, else conic): ``"auto"``.
     """
     described = settings.describe()
-    return {**described, "contact_model": described["contact"], "solver": "auto"}
+    # a sweep solves with the default objective (the only one where a problem is square)
+    return {
+        **described, "contact_model": described["contact"], "solver": "auto",
+        "objective": "min-torque",
+    }  # fmt: skip
 
 
 def _write_summary(summary: dict, folder: Path) -> Path:

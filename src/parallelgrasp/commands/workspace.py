@@ -26,6 +26,7 @@ from .options import (
     actuator_models_from_args,
     add_actuator_model_arguments,
     add_model_arguments,
+    add_objective_argument,
     add_slice_arguments,
     add_statics_arguments,
     design_from_args,
@@ -46,6 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_slice_arguments(parser, extra=("motors",))
     add_model_arguments(parser)
     add_statics_arguments(parser)
+    add_objective_argument(parser)
     add_actuator_model_arguments(parser, scale=False)
     add_motor_arguments(parser)
     add_confirm_argument(parser)

@@ -111,6 +111,7 @@ class ExplorationResult:
             "load_point": self.load.point,
             "torque_limit": self.torque_limit,
             "solver": "square",
+            "objective": "min-torque",  # square: one solution, every objective's
         }
 
     def summary(self) -> dict[str, object]:

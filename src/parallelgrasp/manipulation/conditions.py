@@ -19,11 +19,13 @@ from ..errors import InvalidInput
 from ..kinematics import as_batch, resolve_method, rotation_matrices
 from ..model import HandModel
 from ..statics import (
+    DEFAULT_OBJECTIVE,
     PAPER_LOAD,
     Actuation,
     ContactModel,
     Design,
     Load,
+    Objective,
     hand_actuation,
     hand_contact,
     hand_design,
@@ -45,6 +47,8 @@ class Conditions:
         torque_limit: per-actuator limit on |actuation torque|; None for none.
         method: ``"auto"``, ``"closed_form"`` or ``"pinocchio"`` (IK, Jacobians, screws).
         joint_limits: grasps must respect the model's joint limits.
+        objective: which member of an indeterminate grasp's family the statics report
+            (:mod:`parallelgrasp.statics.objective`).
     """
 
     design: Design | None = None
@@ -53,6 +57,7 @@ class Conditions:
     contact: ContactModel | None = None
     torque_limit: float | None = None
     method: str = "auto"
+    objective: Objective = DEFAULT_OBJECTIVE
     joint_limits: bool = True
 
     def for_hand(self, hand: HandModel) -> Conditions:
@@ -75,6 +80,7 @@ class Conditions:
             "actuation": self.actuation,
             "contact": self.contact,
             "torque_limit": self.torque_limit,
+            "objective": self.objective,
         }
 
 

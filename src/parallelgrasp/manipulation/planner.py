@@ -303,6 +303,7 @@ def map_conditions(result: WorkspaceResult) -> Conditions:
         actuation=statics.actuation.name,
         contact=statics.contact_model,
         torque_limit=statics.torque_limit,
+        objective=statics.problem.objective,
         method=result.method,
         joint_limits=result.joint_limits,
     )

@@ -18,6 +18,7 @@ from .contact import (
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
 from .margin import DisturbanceMargin, disturbance_margin
 from .objective import (
+    DEFAULT_OBJECTIVE,
     OBJECTIVES,
     MaxMargin,
     MinForce,
@@ -48,6 +49,7 @@ from .transmission import (
 __all__ = [
     "ACTUATIONS",
     "CONTACT_MODELS",
+    "DEFAULT_OBJECTIVE",
     "LOAD_POINTS",
     "OBJECTIVES",
     "PAPER_LOAD",

@@ -11,11 +11,13 @@ from ..kinematics import (
 )
 from ..model import HandModel
 from ..statics import (
+    DEFAULT_OBJECTIVE,
     PAPER_LOAD,
     ContactModel,
     Design,
     Load,
     LoadBox,
+    Objective,
     RobustFeasibility,
     StaticsResult,
     hand_design,
@@ -40,6 +42,7 @@ def map_workspace(
     contact: ContactModel | None = None,
     load_box: LoadBox | None = None,
     actuator_model: object = None,
+    objective: Objective = DEFAULT_OBJECTIVE,
 ) -> WorkspaceResult:
     """Kinematic and feasible workspace of a slice.
 
@@ -62,6 +65,8 @@ def map_workspace(
         actuator_model: what the actuators do when the object moves
             (:func:`parallelgrasp.stiffness.actuator_models`: a word, a comma list, models);
             given, the feasible grasps' stability is computed (``stable``, ``stability``).
+        objective: which member of an indeterminate grasp's family the statics report
+            (:mod:`parallelgrasp.statics.objective`).
     """
     started = time.perf_counter()
     method = resolve_method(hand, method)
@@ -75,6 +80,7 @@ def map_workspace(
         actuation=actuation,
         contact=contact,
         torque_limit=torque_limit,
+        objective=objective,
     )
     robust = None if load_box is None else robust_feasibility(statics, load_box)
     kinematic, nominal, feasible, singular, torque = _on_slice(

@@ -2,8 +2,10 @@
 
 One schema: a command that solves statics puts, at the top level of its JSON object,
 ``actuation``, ``contact_model``, ``torsional_friction``, ``load`` (the six numbers FX FY FZ
-MX MY MZ), ``load_point``, ``torque_limit`` and ``solver``, always read from a result's own
-description (:meth:`parallelgrasp.statics.StaticsResult.describe`), never re-derived.
+MX MY MZ), ``load_point``, ``torque_limit``, ``solver`` and ``objective`` (which member of an
+indeterminate grasp's family was reported: ``min-torque``, ``max-margin`` or ``min-force``),
+always read from a result's own description
+(:meth:`parallelgrasp.statics.StaticsResult.describe`), never re-derived.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ SHARED_KEYS = (
     "load_point",
     "torque_limit",
     "solver",
+    "objective",
 )
 
 

@@ -13,11 +13,13 @@ from ...model import HandModel
 from ...statics import (
     CONTACT_MODELS,
     LOAD_POINTS,
+    OBJECTIVES,
     Design,
     Load,
     LoadBox,
     contact_model,
     hand_design,
+    objective,
 )
 from .common import finite_float, friction_coefficient
 
@@ -76,6 +78,20 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_objective_argument(parser: argparse.ArgumentParser) -> None:
+    """``--objective``: which member of an indeterminate grasp's family the statics report."""
+    parser.add_argument(
+        "--objective",
+        choices=OBJECTIVES,
+        default="min-torque",
+        help="where the equations leave freedom (full actuation, soft fingers, 4+ fingers): "
+        "min-torque, the smallest largest |actuation torque| (default); max-margin, the "
+        "largest smallest friction margin within the torque limits (needs one); min-force, "
+        "the smallest sum of squared normal forces. The same answer where the problem is "
+        "square (docs/statics.md)",
+    )
+
+
 def _torque_limit(text: str) -> float | tuple[float, ...] | str:
     """``--torque-limit``: a number, numbers separated by commas, or ``none`` for no limit."""
     if text.strip().lower() == "none":
@@ -92,9 +108,10 @@ def _torque_limit(text: str) -> float | tuple[float, ...] | str:
 
 
 def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> dict[str, object]:
-    """``actuation``, ``contact`` (a contact model) and ``torque_limit`` of the flags.
+    """``actuation``, ``contact`` (a contact model), ``torque_limit`` and ``objective``.
 
-    Where the flags give none: the hand's contact model and torque limit.
+    Where the flags give none: the hand's contact model and torque limit. ``objective`` (an
+    :class:`~parallelgrasp.statics.Objective`) only for a command that offers ``--objective``.
     """
     contact = args.contact
     gamma = args.torsional_friction
@@ -106,11 +123,14 @@ def statics_options(args: argparse.Namespace, hand: HandModel | None = None) -> 
         raise InvalidInput("--torsional-friction", "applies to --contact soft only")
     if contact == "soft" and gamma is None:
         raise InvalidInput("--contact soft", "needs --torsional-friction GAMMA (a length)")
-    return {
+    options = {
         "actuation": args.actuation,
         "contact": contact_model(contact, gamma),
         "torque_limit": torque_limit_from_args(args, hand),
     }
+    if getattr(args, "objective", None) is not None:
+        options["objective"] = objective(args.objective)
+    return options
 
 
 def torque_limit_from_args(
