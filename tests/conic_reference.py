@@ -202,3 +202,94 @@ def ray_length(problem, i: int, axes, direction, cap: float, system=None) -> flo
     solution = _solve(prog, {"equality": column, "rows": (top, np.array([cap]))}, -1.0)
     assert _status(solution, f"grasp {i}'s ray")  # t = 0 is held when the grasp is
     return -solution.obj_val
+
+
+def min_force(problem, i: int, system=None) -> tuple[bool, float, np.ndarray]:
+    """Clarabel's smallest sum of squared normal forces of grasp ``i`` (a quadratic program).
+
+    Returns whether it is feasible, the optimum [force^2] and the normal forces ``(n,)``.
+    """
+    prog = program(problem, i, system)
+    size = prog.equality.shape[1]
+    normals = np.arange(prog.contacts) * prog.components  # lambda's first component a contact
+    weights = np.zeros(size)
+    weights[normals] = 2.0  # 1/2 x^T P x = sum f_n^2
+    cones = [clarabel.ZeroConeT(len(prog.rhs)), clarabel.NonnegativeConeT(len(prog.bound))]
+    cones += [clarabel.SecondOrderConeT(prog.components)] * prog.contacts
+    solver = clarabel.DefaultSolver(
+        sparse.diags(weights).tocsc(), np.zeros(size),
+        sparse.csc_matrix(np.vstack([prog.equality, prog.inequality, -prog.cone])),
+        np.concatenate([prog.rhs, prog.bound, np.zeros(len(prog.cone))]), cones, _settings(),
+    )  # fmt: skip
+    solution = solver.solve()
+    if not _status(solution, f"grasp {i}'s smallest forces"):
+        return False, float("nan"), np.full(prog.contacts, np.nan)
+    x = np.array(solution.x)
+    return True, solution.obj_val * prog.scale**2, x[normals] * prog.scale
+
+
+def _margin_slack(prog: Program, friction: float, margin: float) -> float:
+    """The largest s (<= 1) with every contact's ``w_0 - |w_1:| - m |(w_0 / mu, w_1:)| >= s``.
+
+    The friction margin of :func:`parallelgrasp.statics.friction_margin` written as it is
+    defined, with two more variables a contact: ``a_k >= |w_1:|``, ``b_k >= |(w_0/mu, w_1:)|``
+    and ``w_0 - a_k - m b_k >= s``. Positive: some member has every contact's margin above m;
+    negative: none has. Always feasible (s can be as negative as needed), so clarabel always
+    answers; scaled units.
+    """
+    n, q = prog.contacts, prog.components
+    base = prog.equality.shape[1]
+    size = base + 2 * n + 1
+    blocks = prog.cone.reshape(n, q, base)  # rows of w = S lambda_k
+    pad = lambda rows: np.c_[rows, np.zeros((len(rows), 2 * n + 1))]  # noqa: E731
+    top = np.zeros((1, size))
+    top[0, -1] = 1.0  # s <= 1
+    rows, cone_rows = [pad(prog.inequality), top], []
+    for k in range(n):
+        a, b = base + k, base + n + k
+        row = np.zeros(size)  # -w_0 + a + m b + s <= 0
+        row[:base], row[a], row[b], row[-1] = -blocks[k, 0], 1.0, margin, 1.0
+        rows.append(row[None])
+        tail = np.zeros((q, size))  # (a, w_1:)
+        tail[0, a], tail[1:, :base] = 1.0, blocks[k, 1:]
+        size_rows = np.zeros((q + 1, size))  # (b, w_0 / mu, w_1:)
+        size_rows[0, b] = 1.0
+        size_rows[1, :base] = blocks[k, 0] / friction
+        size_rows[2:, :base] = blocks[k, 1:]
+        cone_rows += [tail, size_rows]
+    inequality = np.vstack(rows)
+    cones = [clarabel.ZeroConeT(len(prog.rhs)), clarabel.NonnegativeConeT(len(inequality))]
+    cones += [clarabel.SecondOrderConeT(q), clarabel.SecondOrderConeT(q + 1)] * n
+    bound = np.concatenate([prog.bound, [1.0], np.zeros(n)])
+    objective = np.zeros(size)
+    objective[-1] = -1.0
+    solver = clarabel.DefaultSolver(
+        sparse.csc_matrix((size, size)), objective,
+        sparse.csc_matrix(np.vstack([pad(prog.equality), inequality, -np.vstack(cone_rows)])),
+        np.concatenate([prog.rhs, bound, np.zeros(sum(len(c) for c in cone_rows))]), cones,
+        _settings(),
+    )  # fmt: skip
+    solution = solver.solve()
+    solved = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
+    assert solution.status in solved, f"margin {margin}: clarabel ended with {solution.status}"
+    return -solution.obj_val
+
+
+def max_margin(problem, i: int, width: float = 1e-8) -> tuple[float, float]:
+    """Bounds ``(held, lost)`` on the largest smallest friction margin of grasp ``i``.
+
+    A bisection on the margin, each step one clarabel program (:func:`_margin_slack`: the
+    sign of its optimum says whether the margin is held), until the bounds are ``width`` apart.
+    """
+    prog = program(problem, i)
+    mu = problem.friction
+    held, lost = 0.0, mu  # a held grasp has margin >= 0; no contact's exceeds mu
+    if _margin_slack(prog, mu, held) < 0:
+        return float("nan"), float("nan")
+    while lost - held > width:
+        middle = 0.5 * (held + lost)
+        if _margin_slack(prog, mu, middle) >= 0:
+            held = middle
+        else:
+            lost = middle
+    return held, lost

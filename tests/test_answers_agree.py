@@ -113,6 +113,7 @@ def test_shared_keys_on_every_command_that_solves_statics(capfd, tmp_path, argv)
     assert data["actuation"] == "cable" and data["contact_model"] == "point"
     assert data["torsional_friction"] == 0.0 and data["torque_limit"] is None
     assert data["load_point"] == "object" and data["load"] == [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]
+    assert data["objective"] == "min-torque"
     # a sweep picks the solver per geometry
     assert data["solver"] in ({"auto"} if argv[0] == "synthesize" else {"square", "conic"})
     parameters = data.get("parameters", {})
@@ -123,14 +124,14 @@ def test_shared_keys_on_every_command_that_solves_statics(capfd, tmp_path, argv)
 def test_shared_keys_follow_the_options(capfd):
     argv = [*HOME, "--load", "0", "0", "-2", "0", "0", "0", "--load-point", "palm"]
     argv += ["--actuation", "full", "--torque-limit", "5", "--contact", "soft"]
-    argv += ["--torsional-friction", "0.1"]
+    argv += ["--torsional-friction", "0.1", "--objective", "max-margin"]
     status, out, err = run(capfd, "statics", *argv, "--json")
     assert status == 0, err
     data = json.loads(out)
     assert data["actuation"] == "full" and data["contact_model"] == "soft"
     assert data["torsional_friction"] == 0.1 and data["torque_limit"] == 5.0
     assert data["load"] == [0.0, 0.0, -2.0, 0.0, 0.0, 0.0] and data["load_point"] == "palm"
-    assert data["solver"] == "conic"
+    assert data["solver"] == "conic" and data["objective"] == "max-margin"
 
 
 @pytest.mark.parametrize(

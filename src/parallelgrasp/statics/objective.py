@@ -209,9 +209,7 @@ def _dinkelbach_step(constraints: Constraints, y: np.ndarray, ratio: np.ndarray)
 
 
 DEFAULT_OBJECTIVE = MinTorque()  # what the solver reported before objectives were a choice
-OBJECTIVES: dict[str, type[Objective]] = {
-    cls.name: cls for cls in (MinTorque, MaxMargin, MinForce)
-}
+OBJECTIVES: dict[str, type[Objective]] = {cls.name: cls for cls in (MinTorque, MaxMargin, MinForce)}
 
 
 def objective(name: str) -> Objective:
