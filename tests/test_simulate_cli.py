@@ -130,3 +130,45 @@ def test_workspace_confirm_refuses_a_load_box(capfd):
     status, out, err = run(capfd, "workspace", "orientation", "--resolution", "5", "--confirm",
                            "3", "--load-box", "1", "0", "0", "0", "0", "0")  # fmt: skip
     assert status == 2 and "--confirm: simulates one load" in err
+
+
+# Every bundled hand's home grasp is indeterminate (more unknowns than equations: the allegro's
+# four fingers, the trifinger's and the g1's direct drives), so max-margin has room to move
+# the forces off the cones' edges. The allegro's squeezed grasp (forces about 100 times its
+# object's weight, at its torque limit) needs a finer step for the contact solver to converge.
+AWAY_FROM_EDGES = {"trifinger": [], "allegro": ["--dt", "1e-4"]}
+
+
+@pytest.mark.parametrize("name", AWAY_FROM_EDGES)
+def test_bundled_home_grasps_stick_strictly_inside_their_cones_with_max_margin(capfd, name):
+    hand = load_hand(name)
+    pose = [str(v) for v in hand.home_pose]
+    argv = ["simulate", "--model", name, "--pose", *pose, "--duration", "0.01", "--json"]
+    status, out, err = run(capfd, *argv, *AWAY_FROM_EDGES[name])
+    assert status == 0, err
+    edge = json.loads(out)
+    assert any(edge["on_cone_edge"])  # the default objective presses some onto an edge
+    status, out, err = run(capfd, *argv, *AWAY_FROM_EDGES[name], "--objective", "max-margin")
+    assert status == 0, err
+    data = json.loads(out)
+    assert data["objective"] == "max-margin" and data["statics_feasible"] is True
+    assert data["sticks"] is True and not any(data["on_cone_edge"])
+    assert data["first_slip"] is None and not any(data["separated"])
+    tolerance = data["tolerances"]["friction_margin"]
+    assert min(data["first_step_friction_margins"]) > tolerance
+    assert data["first_step_relative_difference"] < 1e-6  # determinate: the engine's = ours
+
+
+def test_g1_home_grasp_leaves_its_cone_edges_with_max_margin(capfd):
+    """The g1's statics with max-margin: strictly inside every cone (the engine: docs)."""
+    hand = load_hand("g1")
+    pose = [str(v) for v in hand.home_pose]
+    margins = {}
+    for chosen in ("min-torque", "max-margin"):
+        status, out, err = run(capfd, "statics", "--model", "g1", "--pose", *pose,
+                               "--objective", chosen, "--json")  # fmt: skip
+        assert status == 0, err
+        data = json.loads(out)
+        assert data["feasible"] is True
+        margins[chosen] = data["friction_margin"]  # the smallest over its contacts
+    assert margins["min-torque"] < 1e-9 < margins["max-margin"]

@@ -21,6 +21,7 @@ from ..statics import PointContact
 from ..stiffness import actuator_models, grasp_stability
 from .options import (
     add_model_arguments,
+    add_objective_argument,
     add_pose_arguments,
     add_statics_arguments,
     design_from_args,
@@ -49,6 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_arguments(parser)
     add_pose_arguments(parser)
     add_statics_arguments(parser)
+    add_objective_argument(parser)
     add_run_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)

@@ -144,6 +144,8 @@ def _json_entry(hand, design, load, method: str, ik, result) -> dict:
         "tangential_forces": result.tangential_forces[0],
         "cable_tension_positive": result.cable_positive[0],
         "in_friction_cone": result.in_friction_cone[0],
+        # the smallest over contacts, as the indices define it: what --objective max-margin raises
+        "friction_margin": result.friction_margin[0],
         "within_torque_limit": bool(result.within_limit[0]),
         "feasible": bool(result.feasible[0]),
         "singular": bool(result.singular[0]),
@@ -206,7 +208,7 @@ def _print_text(hand, design, load, result, box_feasible: bool | None = None) ->
     print(
         f"{actuation_text(result)}, {result.contact_model.describe()}, "
         + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
-        + f"; {how['solver']} solver"
+        + f"; {how['solver']} solver, objective {how['objective']}"
     )
     if result.singular[0]:
         print(
