@@ -31,7 +31,7 @@ WORKSPACE_KEYS = {
     "slice", "grid_shape", "sample_count", "kinematic_count", "feasible_count",
     "feasible_percent", "singular_count", "max_actuation_torque", "parameters", "seconds",
     "limit_blocked_count", "contact_model", "actuation", "torsional_friction", "load",
-    "load_point", "torque_limit", "solver",
+    "load_point", "torque_limit", "solver", "objective",
 }  # fmt: skip
 
 

@@ -156,3 +156,39 @@ def test_the_objective_travels_with_the_problem(paper):
     assert again.problem.objective == MinForce()
     replaced = dataclasses.replace(result.problem, objective=MinTorque())
     assert solve_problem(replaced).describe()["objective"] == "min-torque"
+
+
+OBJECTIVE_COMMANDS = {
+    "statics": ["--pose", "0", "0", "1.15", "0", "0", "0"],
+    "stiffness": ["--pose", "0", "0", "1.15", "0", "0", "0"],
+    "simulate": ["--pose", "0", "0", "1.15", "0", "0", "0", "--duration", "0.005"],
+    "workspace": ["orientation", "--resolution", "5"],
+    "indices": ["orientation", "--resolution", "5"],
+    "manipulate": ["--from", "0", "0", "1.15", "0", "0", "0", "--to", "0.05", "0.02", "1.1",
+                   "0.1", "0.2", "-0.1", "--steps", "3"],
+}  # fmt: skip
+
+
+def test_the_commands_that_solve_statics_offer_the_objectives():
+    from parallelgrasp.cli import build_parser
+
+    commands = next(a for a in build_parser()._actions if a.dest == "command").choices
+    offering = {
+        name
+        for name, command in commands.items()
+        for action in command._actions
+        if action.dest == "objective" and tuple(action.choices) == tuple(OBJECTIVES)
+    }
+    assert offering == set(OBJECTIVE_COMMANDS)
+
+
+@pytest.mark.parametrize("command", OBJECTIVE_COMMANDS)
+def test_every_command_records_the_objective_it_was_given(capfd, command):
+    import json
+
+    from parallelgrasp.cli import main
+
+    argv = [command, *OBJECTIVE_COMMANDS[command], "--actuation", "full", "--torque-limit", "5"]
+    assert main([*argv, "--objective", "min-force", "--json"]) == 0
+    out, err = capfd.readouterr()
+    assert json.loads(out)["objective"] == "min-force", err
