@@ -102,27 +102,32 @@ class MinForce(Objective):
     name: ClassVar[str] = "min-force"
 
     def optimise(self, y: np.ndarray, constraints: Constraints) -> np.ndarray:  # noqa: D102
-        base = bounded_program(constraints)[0]
-        batch, d = y.shape
-        mu_normal_offset, mu_normal_matrix = constraints.normals
-        n = mu_normal_offset.shape[1]
-        linear = np.concatenate([base.linear, np.zeros((batch, base.linear.shape[1], 1))], 2)
-        contacts, p = base.cones.shape[1], base.cones.shape[2]
-        rows = max(p, n + 2)
-        cones = np.zeros((batch, contacts + 1, rows, d + 1))
-        heads = np.zeros((batch, contacts + 1, rows))
-        cones[:, :contacts, :p, :d], heads[:, :contacts, :p] = base.cones, base.cone_offset
-        # on mu f_n: the same minimiser as f_n's (mu is one number for every contact)
-        cones[:, contacts, 0, d], heads[:, contacts, 0] = 1.0, 1.0  # t + 1
-        cones[:, contacts, 1, d], heads[:, contacts, 1] = 1.0, -1.0  # t - 1
-        cones[:, contacts, 2 : n + 2, :d] = 2.0 * mu_normal_matrix
-        heads[:, contacts, 2 : n + 2] = 2.0 * mu_normal_offset
-        program = barrier.ConeProgram(linear, base.linear_offset, cones, heads)
-        normal = mu_normal_offset + np.einsum("nkd,nd->nk", mu_normal_matrix, y)
-        squares = (normal**2).sum(axis=1)
-        start_t = squares + START_SLACK * np.maximum(squares, 1e-3)
-        z, _ = barrier.minimise(program, np.c_[y, start_t], centred_start=True)
-        return z[:, :d]
+        return least_force(y, constraints)
+
+
+def least_force(y: np.ndarray, constraints: Constraints) -> np.ndarray:
+    """``(B, d)`` min ``sum (mu f_n)^2`` from the strictly feasible ``y (B, d)``."""
+    base = bounded_program(constraints)[0]
+    batch, d = y.shape
+    mu_normal_offset, mu_normal_matrix = constraints.normals
+    n = mu_normal_offset.shape[1]
+    linear = np.concatenate([base.linear, np.zeros((batch, base.linear.shape[1], 1))], 2)
+    contacts, p = base.cones.shape[1], base.cones.shape[2]
+    rows = max(p, n + 2)
+    cones = np.zeros((batch, contacts + 1, rows, d + 1))
+    heads = np.zeros((batch, contacts + 1, rows))
+    cones[:, :contacts, :p, :d], heads[:, :contacts, :p] = base.cones, base.cone_offset
+    # on mu f_n: the same minimiser as f_n's (mu is one number for every contact)
+    cones[:, contacts, 0, d], heads[:, contacts, 0] = 1.0, 1.0  # t + 1
+    cones[:, contacts, 1, d], heads[:, contacts, 1] = 1.0, -1.0  # t - 1
+    cones[:, contacts, 2 : n + 2, :d] = 2.0 * mu_normal_matrix
+    heads[:, contacts, 2 : n + 2] = 2.0 * mu_normal_offset
+    program = barrier.ConeProgram(linear, base.linear_offset, cones, heads)
+    normal = mu_normal_offset + np.einsum("nkd,nd->nk", mu_normal_matrix, y)
+    squares = (normal**2).sum(axis=1)
+    start_t = squares + START_SLACK * np.maximum(squares, 1e-3)
+    z, _ = barrier.minimise(program, np.c_[y, start_t], centred_start=True)
+    return z[:, :d]
 
 
 @dataclass(frozen=True)
@@ -176,6 +181,11 @@ class MaxMargin(Objective):
             settled = ~improved | (ratio[moving] - new_ratio <= RATIO_TOLERANCE)
             ratio[moving[improved]] = new_ratio[improved]
             moving = moving[~settled]
+        # The largest margin is often held by a set of members (every force along its normal
+        # under any squeeze; a contact that is not the bottleneck, anywhere in its narrowed
+        # cone): the barrier's last point is inside that set, away from its boundaries. A
+        # tie-break by least normal force was tried and dropped: it leaves such a contact with
+        # almost no force (1e-8 on the trifinger's home grasp), in its cone only nominally.
         return y
 
 
