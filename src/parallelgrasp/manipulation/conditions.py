@@ -48,7 +48,7 @@ class Conditions:
         method: ``"auto"``, ``"closed_form"`` or ``"pinocchio"`` (IK, Jacobians, screws).
         joint_limits: grasps must respect the model's joint limits.
         objective: which member of an indeterminate grasp's family the statics report
-            (:mod:`parallelgrasp.statics.objective`).
+            (:mod:`parallelgrasp.statics.objectives`).
     """
 
     design: Design | None = None

@@ -17,7 +17,7 @@ from .contact import (
 )
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
 from .margin import DisturbanceMargin, disturbance_margin
-from .objective import (
+from .objectives import (
     DEFAULT_OBJECTIVE,
     OBJECTIVES,
     MaxMargin,

@@ -28,7 +28,7 @@ CENTERED = 1e-7  # Newton decrement^2 / 2 at which a point counts as centred
 # 181^2 orientation slice with the other choices here (full actuation; soft fingers, gamma 0.05):
 # 16: 45, 46; 32: 40, 42; 64: 37, 39; 128: 37, 38; 256: 35, 36 (benchmarks/statics_speed.py
 # prints the times), with phase II's t started 0.1 % above the largest torque (30, 30 from
-# 3 %: objective.START_SLACK).
+# 3 %: objectives.START_SLACK).
 GROWTH = 256.0
 # Away from the centre a Newton step is the longest of 1, 1/2, 1/4, ... that lowers the barrier
 # by ARMIJO x step x lambda^2 (a backtracking line search), but never shorter than the

@@ -6,7 +6,7 @@ case) the solution is unique and is tested as it is. Otherwise the hand is stati
 indeterminate (a soft finger's moments, a fully actuated hand's internal forces) and a grasp
 is feasible when some member has every contact wrench inside its cone, every cable pulling
 and every torque within the limit. Among those we report the one the problem's objective
-picks (:mod:`.objective`: by default the one that minimises the largest |actuation torque|).
+picks (:mod:`.objectives`: by default the one that minimises the largest |actuation torque|).
 Both questions are small second-order cone programs in y, solved for all grasps at once
 (:mod:`.barrier`): a phase I looks for a strictly feasible y (or proves there is none), a
 phase II optimises the objective from there.

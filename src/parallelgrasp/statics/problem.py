@@ -32,7 +32,7 @@ from ..kinematics import as_batch, cross
 from ..model import HandModel
 from .contact import ContactModel, contact_frames
 from .load import Load
-from .objective import DEFAULT_OBJECTIVE, Objective, check_objective
+from .objectives import DEFAULT_OBJECTIVE, Objective, check_objective
 from .springs import Design, spring_torques
 from .transmission import Actuation, TorqueLimit, actuator_limits, collapsed_limit, joint_fingers
 
@@ -67,7 +67,7 @@ class GraspProblem:
         coordinates: ``(m, u)`` E of a hand with position couplings (the joint rows are
             projected on it), None for a hand whose every joint is a coordinate.
         objective: which member of the family the conic solver reports where the equations
-            leave freedom (:mod:`.objective`); no effect where the problem is square.
+            leave freedom (:mod:`.objectives`); no effect where the problem is square.
     """
 
     grasp_matrix: np.ndarray
@@ -268,7 +268,7 @@ def build_problem(
             sequence, one an actuator; None for none.
         screws: ``(N, 6, m)`` J^T for the square fast path, when known.
         objective: the member of an indeterminate grasp's family to report
-            (:mod:`.objective`); the smallest largest torque by default.
+            (:mod:`.objectives`); the smallest largest torque by default.
 
     Raises:
         InvalidInput: arrays of the wrong shape, a bad limit or one of the wrong length, an

@@ -9,7 +9,7 @@ from ..model import HandModel
 from .conic import solve_conic
 from .contact import ContactModel, check_contact, hand_contact
 from .load import PAPER_LOAD, Load
-from .objective import DEFAULT_OBJECTIVE, Objective
+from .objectives import DEFAULT_OBJECTIVE, Objective
 from .problem import GraspProblem, build_problem, check_screws
 from .result import StaticsResult
 from .springs import Design, hand_design
@@ -93,7 +93,7 @@ def solve_statics(
             point contacts when omitted.
         solver: ``"auto"``, ``"square"`` or ``"conic"`` (:func:`solve_problem`).
         objective: the member of an indeterminate grasp's family to report
-            (:mod:`.objective`: ``MinTorque()``, ``MaxMargin()``, ``MinForce()``); the three
+            (:mod:`.objectives`: ``MinTorque()``, ``MaxMargin()``, ``MinForce()``); the three
             coincide where the problem is square.
     """
     design = design or hand_design(hand)

@@ -66,7 +66,7 @@ def map_workspace(
             (:func:`parallelgrasp.stiffness.actuator_models`: a word, a comma list, models);
             given, the feasible grasps' stability is computed (``stable``, ``stability``).
         objective: which member of an indeterminate grasp's family the statics report
-            (:mod:`parallelgrasp.statics.objective`).
+            (:mod:`parallelgrasp.statics.objectives`).
     """
     started = time.perf_counter()
     method = resolve_method(hand, method)

@@ -39,9 +39,9 @@ if TYPE_CHECKING:  # the problem carries an objective: no import of it at run ti
 START_SLACK = 0.03
 # max-margin stops once an iteration lowers the largest tangential-to-normal ratio of the cone
 # (|w_1:| / w_0, in [0, 1] inside it) by less than this; the margin is a smooth function of
-# that ratio with a slope of at most 1 + mu in magnitude, so it is then settled to ~1e-9.
+# that ratio with a slope of at most mu (1 + mu^2) in magnitude, so it is then settled to ~1e-9.
 RATIO_TOLERANCE = 1e-10
-MAX_ITERATIONS = 40  # max-margin's iterations at most (they are typically 4 to 8)
+MAX_ITERATIONS = 40  # at most; on the 31 x 31 orientation slice 7 (full actuation), 5 (soft)
 
 
 @dataclass(frozen=True)
