@@ -94,12 +94,12 @@ def save_result(result: WorkspaceResult, path: str) -> None:
 
 
 def how_made(result: WorkspaceResult) -> str:
-    """One line: actuation, contact model, torque limit, solver, and what the limit removed."""
+    """One line: actuation, contact model, torque limit, solver (objective), limit's toll."""
     limit = result.torque_limit
     text = (
         f"{actuation_text(result.statics)}, {result.statics.contact_model.describe()}, "
         + ("no torque limit" if limit is None else f"torque limit {limit_text(limit)}")
-        + f"; {result.statics.solver} solver"
+        + f"; {result.statics.solver} solver, objective {result.statics.describe()['objective']}"
     )
     blocked = int(result.statics.limit_blocks.sum())
     if blocked:
