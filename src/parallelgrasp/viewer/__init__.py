@@ -2,6 +2,7 @@
 
 from .chromium import BrowserError, find_chromium, screenshot
 from .grasp_viewer import GraspViewer
+from .notebook import NotebookCell
 from .sequence import GraspSequence, browse_indices
 from .server import ViewerServer, ViewerServerError
 from .window import ViewerConnectionError
@@ -10,6 +11,7 @@ __all__ = [
     "BrowserError",
     "GraspSequence",
     "GraspViewer",
+    "NotebookCell",
     "ViewerConnectionError",
     "ViewerServer",
     "ViewerServerError",

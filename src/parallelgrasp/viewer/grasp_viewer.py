@@ -38,6 +38,7 @@ from .sequence import (
     pose_frames,
     workspace_frames,
 )
+from .notebook import DEFAULT_HEIGHT, NotebookCell, frame_html
 from .server import DEFAULT_PORT, ViewerServer
 from .window import SceneWindow, import_meshcat
 
@@ -283,6 +284,19 @@ class GraspViewer:
         """The page as one self-contained HTML document (it needs no server, no network)."""
         return self.window.get_scene()
 
+    def notebook_cell(self, height: int = DEFAULT_HEIGHT) -> NotebookCell:
+        """The page as it is now, to show in a Jupyter notebook cell.
+
+        Make it the cell's last expression (or pass it to ``IPython.display.display``): the
+        cell shows the whole page (hand, cones, forces, point cloud, slider, panel) in an
+        inline frame that holds the page itself, so the saved notebook shows it with no
+        server. Later changes to the viewer need a new cell.
+
+        Args:
+            height: the frame's height [px].
+        """
+        return NotebookCell(self.static_html(), height)
+
     def export(self, path: str | Path) -> Path:
         """Write :meth:`static_html` to ``path`` (a ``.html`` file) and return the path."""
         target = Path(path)
@@ -309,12 +323,10 @@ class GraspViewer:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _repr_html_(self) -> str:  # a notebook shows the page inline
+    def _repr_html_(self) -> str:  # a notebook shows the live page, or the recorded one
         if self.url is not None:
-            source = f'src="{self.url}"'
-        else:
-            source = f'srcdoc="{html.escape(self.static_html(), quote=True)}"'
-        return f'<iframe {source} style="width: 100%; height: 600px; border: none"></iframe>'
+            return frame_html(f'src="{html.escape(self.url, quote=True)}"')
+        return self.notebook_cell().html()
 
     # -----------------------------------------------------------------------------------------
 
