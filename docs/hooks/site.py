@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import html
 import importlib
+import importlib.util
 import json
 import pkgutil
 import re
@@ -78,15 +79,25 @@ def _api_page(face: str) -> str:
             home = _defining_face(getattr(module, name), name)
             lines.append(f"| [`{name}`][{home}.{name}] | [`{home}`]({home}.md) |")
         return "\n".join(lines) + "\n"
+    shadowing = [n for n in names if _shadows_submodule(face, n)]
     lines += [
         f"::: {face}",
         "    options:",
         "      show_root_heading: false",
         "      show_submodules: false",
-        f"      members: {json.dumps(names)}",
+        f"      members: {json.dumps([n for n in names if n not in shadowing])}",
         "",
     ]
+    for name in shadowing:  # e.g. the function forward of the module forward: its own path
+        obj = getattr(module, name)
+        lines += [f"[](){{#{face}.{name}}}", "", f"::: {obj.__module__}.{obj.__qualname__}", ""]
     return "\n".join(lines)
+
+
+def _shadows_submodule(face: str, name: str) -> bool:
+    """A name of the face that is also the name of one of its submodules."""
+    module = importlib.import_module(face)
+    return hasattr(module, "__path__") and importlib.util.find_spec(f"{face}.{name}") is not None
 
 
 def _defining_face(obj: object, name: str) -> str:

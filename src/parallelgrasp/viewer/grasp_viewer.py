@@ -31,6 +31,7 @@ from ..stiffness import actuator_models, grasp_stability
 from ..workspace import WorkspaceResult, home_pose
 from . import panel, scene, tracks
 from .colouring import COLOURS, CloudColours, cloud_colours
+from .notebook import DEFAULT_HEIGHT, NotebookCell, frame_html
 from .sequence import (
     GraspSequence,
     browse_indices,
@@ -38,7 +39,6 @@ from .sequence import (
     pose_frames,
     workspace_frames,
 )
-from .notebook import DEFAULT_HEIGHT, NotebookCell, frame_html
 from .server import DEFAULT_PORT, ViewerServer
 from .window import SceneWindow, import_meshcat
 
