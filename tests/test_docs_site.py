@@ -1,8 +1,6 @@
 """The documentation site builds (warnings are errors), offline, with every public name in it."""
 
-import importlib
 import os
-import pkgutil
 import re
 import subprocess
 import sys
@@ -12,31 +10,12 @@ import pytest
 
 import parallelgrasp
 
+from .public_api import public_faces
+
 pytest.importorskip("mkdocs", reason="the site needs the test extra's mkdocs")
 
 ROOT = Path(__file__).resolve().parents[1]
-# top-level modules that are plumbing, not part of the public face
-PRIVATE_MODULES = {"cli", "files", "jsonio", "lifeline"}
 REMOTE = re.compile(r'<(?:script|link|img|iframe)\b[^>]*\b(?:src|href)="(?:https?:)?//', re.I)
-
-
-def public_faces():
-    """Every face a script imports from: subpackages with ``__all__`` and public modules."""
-    faces = {}
-    for info in pkgutil.walk_packages(parallelgrasp.__path__, prefix="parallelgrasp."):
-        short = info.name.split(".")
-        if short[1] == "commands" or any(part.startswith("_") for part in short):
-            continue
-        module = importlib.import_module(info.name)
-        if hasattr(module, "__all__"):
-            faces[info.name] = sorted(module.__all__)
-        elif not info.ispkg and len(short) == 2 and short[1] not in PRIVATE_MODULES:
-            faces[info.name] = sorted(
-                name
-                for name, value in vars(module).items()
-                if not name.startswith("_") and getattr(value, "__module__", None) == info.name
-            )
-    return faces
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +34,7 @@ def site(tmp_path_factory):
 
 
 def test_every_public_name_has_an_entry_in_the_api_reference(site):
-    faces = public_faces()
+    faces = {face: names for face, names in public_faces().items() if face != "parallelgrasp"}
     assert {"parallelgrasp.statics", "parallelgrasp.viewer", "parallelgrasp.screws"} <= set(faces)
     missing = []
     for face, names in faces.items():

@@ -49,7 +49,12 @@ def check_cone_edges(edges: int) -> int:
 
 
 def default_torque_scale(contact_points: np.ndarray, centres: np.ndarray) -> np.ndarray:
-    """``(N,)`` the largest distance from each object's centre to one of its contacts."""
+    """``(N,)`` the largest distance from each object's centre to one of its contacts.
+
+    Args:
+        contact_points: ``(N, n, 3)`` contact points, palm frame.
+        centres: ``(N, 3)`` object centres, palm frame.
+    """
     return np.linalg.norm(contact_points - centres[:, None, :], axis=2).max(axis=1)
 
 
@@ -83,7 +88,7 @@ def edge_wrenches(
 
 
 def positively_spans(wrenches: np.ndarray) -> bool:
-    """True when nonnegative combinations of the rows ``(P, 6)`` reach every wrench.
+    """True when nonnegative combinations of the rows of ``wrenches (P, 6)`` reach every wrench.
 
     Equivalently the origin is strictly inside their hull: rank 6 and a combination with
     every weight positive sums to zero (a linear program maximising the smallest weight).
@@ -109,7 +114,7 @@ def positively_spans(wrenches: np.ndarray) -> bool:
 
 
 def hull_epsilon(points: np.ndarray) -> tuple[float, float]:
-    """Epsilon and volume of the hull of ``points (P, 6)`` from its facets (qhull).
+    """Epsilon and volume of the hull of ``points (P, 6)`` (wrench space) from its facets.
 
     Epsilon is the distance from the origin to the nearest facet; ``(0, 0)`` for a flat hull,
     epsilon 0 when the origin is not strictly inside.
@@ -128,7 +133,7 @@ def hull_epsilon(points: np.ndarray) -> tuple[float, float]:
 
 
 def enumerated_epsilon(points: np.ndarray) -> float:
-    """Epsilon L1 of ``points (P, 6)`` without a hull, from the polar polytope's bases.
+    """Epsilon L1 of ``points (P, 6)`` (wrench space) without a hull, from the polar polytope.
 
     ``1 / max |y|`` over the vertices y of ``{y : points y <= 1}``, each the solution of 6 of
     its constraints taken as equalities that satisfies the others (C(P, 6) small systems),
@@ -149,8 +154,10 @@ def enumerated_epsilon(points: np.ndarray) -> float:
 def minkowski_points(per_contact: np.ndarray) -> np.ndarray:
     """``(P, 6)`` points whose hull is the L-infinity grasp wrench space.
 
-    The Minkowski sum over contacts of ``conv({0} and the contact's edge wrenches)``, from
-    ``(n, m, 6)`` edge wrenches.
+    The Minkowski sum over contacts of ``conv({0} and the contact's edge wrenches)``.
+
+    Args:
+        per_contact: ``(n, m, 6)`` each contact's edge wrenches (wrench space).
     """
     from scipy.spatial import ConvexHull, QhullError
 
@@ -215,7 +222,14 @@ class GraspQuality:
 def grasp_matrix_singular_values(
     contact_points: np.ndarray, frames: np.ndarray, centres: np.ndarray, torque_scale: np.ndarray
 ) -> np.ndarray:
-    """``(N, 6)`` singular values (descending) of G, moments about the centre over L."""
+    """``(N, 6)`` singular values (descending) of G, moments about the centre over L.
+
+    Args:
+        contact_points: ``(N, n, 3)`` contact points, palm frame.
+        frames: ``(N, n, 3, 3)`` contact frames (normal, two tangents), palm axes.
+        centres: ``(N, 3)`` object centres, palm frame.
+        torque_scale: ``(N,)`` L [length].
+    """
     arms = contact_points - centres[:, None, :]
     moments = np.cross(arms[:, :, None, :], frames) / torque_scale[:, None, None, None]
     columns = np.concatenate([frames, moments], axis=3).reshape(len(frames), -1, 6)

@@ -60,7 +60,7 @@ def _adjugate_inverses(jacobians, residual, limit, inverses, settled):  # noqa: 
 
 
 def finger_forces(jacobians: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``J_k^-1`` of square fingertip Jacobians ``(N, n, 3, 3)``, NaN for a singular finger.
+    """``J_k^-1`` of square fingertip ``jacobians (N, n, 3, 3)`` (palm axes), NaN if singular.
 
     Row j of ``J_k^-1`` is column j of ``J_k^-T``: the force ``f_kj`` of a unit torque at
     joint j. A finger is singular where cond_2(J_k) > :data:`SINGULAR_CONDITION`. Compiled:
@@ -99,7 +99,11 @@ def _assemble(forces: np.ndarray, points: np.ndarray) -> np.ndarray:
 def screws_from_jacobians(
     jacobians: np.ndarray, points: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """J^T from fingertip Jacobians ``(N, n, 3, 3)`` and contact points ``(N, n, 3)``.
+    """J^T from fingertip Jacobians and contact points.
+
+    Args:
+        jacobians: ``(N, n, 3, 3)`` fingertip linear Jacobians, palm axes.
+        points: ``(N, n, 3)`` contact points, palm frame.
 
     Returns:
         J^T ``(N, 6, m)`` (NaN columns for a singular finger) and a singular mask ``(N,)``.
@@ -210,6 +214,13 @@ def closed_form_screws(hand: HandModel, joint_angles: np.ndarray) -> tuple[np.nd
     ``$_k2 = 1/(l d sin theta_3) (c_k - b_k, c_k x (c_k - b_k))``,
     ``$_k3 = -1/(l d sin theta_3) (c_k - a_k, c_k x (c_k - a_k))``,
     ``z_k = (sin theta_1, -cos theta_1, 0)``.
+
+    Args:
+        hand: a hand with the U-R-S closed form.
+        joint_angles: ``(N, m)`` finger-major joint angles [rad].
+
+    Returns:
+        J^T ``(N, 6, m)``, palm frame, moments about the palm origin, and singular ``(N,)``.
     """
     geometry = urs_geometry(hand)
     theta = joint_angles.reshape(len(joint_angles), -1, 3)

@@ -120,6 +120,10 @@ def loop_map(hand: HandModel, q: np.ndarray) -> np.ndarray:
 def object_inertia(hand: HandModel, rotation: np.ndarray) -> np.ndarray:
     """``(6, 6)`` the object's inertia in ``x = (dp, dphi)``, palm axes, about its centre.
 
+    Args:
+        hand: the hand (the object body's inertia).
+        rotation: ``(3, 3)`` the object's orientation, palm from object.
+
     Pinocchio's spatial inertia of the object body is in its own frame, linear rows first;
     its free-joint velocity is ``(R^T dp_dot, R^T dphi_dot)``, hence ``X I X^T``,
     ``X = diag(R, R)``.

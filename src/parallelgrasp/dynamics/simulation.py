@@ -60,7 +60,13 @@ class Trajectory:
 def displaced_pose(
     position: np.ndarray, rotation: np.ndarray, displacement: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``p0 + dp`` ``(3,)`` and ``exp([dphi]) R0`` ``(3, 3)`` for ``x = (dp, dphi)``, palm frame."""
+    """``p0 + dp`` ``(3,)`` and ``exp([dphi]) R0`` ``(3, 3)`` for ``x = (dp, dphi)``, palm frame.
+
+    Args:
+        position: ``(3,)`` the object's position p0, palm frame.
+        rotation: ``(3, 3)`` its orientation R0, palm from object.
+        displacement: ``(6,)`` x = (dp, dphi), palm frame.
+    """
     import pinocchio as pin
 
     return position + displacement[:3], pin.exp3(displacement[3:]) @ rotation
@@ -71,7 +77,15 @@ def close_loop(hand: HandModel, q: np.ndarray, constraints: list | None = None) 
 
     Newton on the loop equations ``-c1Mc2.translation = 0`` of the contact constraints over
     the finger columns of their Jacobian, from the fingers of q (stays on their branch).
-    ``constraints``: the hand's contact constraints, when already built.
+
+    Args:
+        hand: the hand.
+        q: ``(nq,)`` Pinocchio's configuration: the joint angles, then the object's free
+            joint (palm frame).
+        constraints: the hand's contact constraints, when already built.
+
+    Returns:
+        ``(nq,)`` the configuration with the loop closed, the object where it was.
 
     Raises:
         InvalidInput: the fingers do not reach the contacts from there.

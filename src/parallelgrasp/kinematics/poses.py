@@ -12,7 +12,16 @@ from ..model import HandModel
 
 
 def as_batch(array: object, name: str, tail: tuple[int, ...]) -> np.ndarray:
-    """Convert to a finite float array of shape ``(N, *tail)`` (a single item gets N = 1)."""
+    """Convert to a finite float array of shape ``(N, *tail)`` (a single item gets N = 1).
+
+    Args:
+        array: ``(N, *tail)`` or ``tail``, in whatever frame the caller's argument is.
+        name: the argument's name, for the error message.
+        tail: the shape of one item, e.g. ``(6,)`` for a pose.
+
+    Raises:
+        InvalidInput: another shape, or a value that is not finite.
+    """
     values = np.asarray(array, dtype=float)
     if values.shape == tail:
         values = values[None]
@@ -53,13 +62,21 @@ def rotation_matrices(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> n
 
 
 def poses_to_transforms(poses: object) -> tuple[np.ndarray, np.ndarray]:
-    """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` to p ``(N, 3)`` and R ``(N, 3, 3)``."""
+    """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` to p ``(N, 3)`` and R ``(N, 3, 3)``.
+
+    p in the palm frame, R palm from object, angles [rad].
+    """
     poses = as_batch(poses, "pose", (6,))
     return poses[:, :3].copy(), rotation_matrices(poses[:, 3], poses[:, 4], poses[:, 5])
 
 
 def check_rotations(rotations: object, tolerance: float = 1e-9) -> np.ndarray:
-    """Validate rotation matrices ``(N, 3, 3)``: orthonormal with determinant +1."""
+    """Validate rotation matrices ``(N, 3, 3)``: orthonormal with determinant +1.
+
+    Args:
+        rotations: ``(N, 3, 3)`` or ``(3, 3)``, object orientations (palm from object).
+        tolerance: largest ``|R^T R - I|`` accepted.
+    """
     rotations = as_batch(rotations, "rotation", (3, 3))
     error = np.abs(np.einsum("nji,njk->nik", rotations, rotations) - np.eye(3)).max(axis=(1, 2))
     bad = np.flatnonzero((error > tolerance) | (np.linalg.det(rotations) < 0))
@@ -72,12 +89,20 @@ def check_rotations(rotations: object, tolerance: float = 1e-9) -> np.ndarray:
 
 
 def contact_points(hand: HandModel, positions: np.ndarray, rotations: np.ndarray) -> np.ndarray:
-    """Eq. (9): ``c_k = p + R c~_k``, ``(N, n, 3)`` in the palm frame."""
+    """Eq. (9): ``c_k = p + R c~_k``, ``(N, n, 3)`` in the palm frame.
+
+    Args:
+        hand: the hand (``c~_k``: its contact points in the object frame).
+        positions: ``(N, 3)`` object positions p, palm frame.
+        rotations: ``(N, 3, 3)`` object orientations R, palm from object.
+    """
     return positions[:, None, :] + np.einsum("nij,kj->nki", rotations, hand.contact_points)
 
 
 def euler_angles(rotations: object) -> np.ndarray:
-    """``(N, 3)`` yaw, pitch, roll of ``(N, 3, 3)`` rotations, ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+    """``(N, 3)`` yaw, pitch, roll of ``(N, 3, 3)`` rotations (palm from object) [rad].
+
+    ``R = Rz(yaw) Ry(pitch) Rx(roll)``, the axes of the palm frame.
 
     The inverse of :func:`rotation_matrices` for pitch in [-pi/2, pi/2] (at pitch = +-pi/2
     only yaw - roll, or yaw + roll, is defined; roll is then 0).
@@ -95,7 +120,12 @@ def euler_angles(rotations: object) -> np.ndarray:
 
 
 def transforms_to_poses(positions: object, rotations: object) -> np.ndarray:
-    """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` from p ``(N, 3)`` and R ``(N, 3, 3)``."""
+    """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` from p ``(N, 3)`` and R ``(N, 3, 3)``.
+
+    Args:
+        positions: ``(N, 3)`` object positions p, palm frame.
+        rotations: ``(N, 3, 3)`` object orientations R, palm from object.
+    """
     positions = as_batch(positions, "position", (3,))
     return np.concatenate([positions, euler_angles(rotations)], axis=1)
 

@@ -29,7 +29,15 @@ class URSGeometry:
 
 
 def urs_fingertips(geometry: URSGeometry, joint_angles: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Eqs. (10)-(11): fingertips c_k and distal joint centres b_k, each ``(N, n, 3)``."""
+    """Eqs. (10)-(11): fingertips c_k and distal joint centres b_k, each ``(N, n, 3)``.
+
+    Args:
+        geometry: the hand's U-R-S dimensions.
+        joint_angles: ``(N, m)`` finger-major joint angles [rad].
+
+    Returns:
+        c_k and b_k, ``(N, n, 3)`` each, palm frame.
+    """
     theta = joint_angles.reshape(len(joint_angles), -1, 3)
     t1, t2, t3 = theta[..., 0], theta[..., 1], theta[..., 2]
     radial = np.stack([np.cos(t1), np.sin(t1), np.zeros_like(t1)], axis=-1)

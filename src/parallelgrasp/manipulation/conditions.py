@@ -116,7 +116,7 @@ def interpolate_poses(start: object, goal: object, fractions: object) -> np.ndar
     """Poses ``(K, 6)`` on the straight path: p linear, R along the geodesic (slerp).
 
     Args:
-        start: ``(6,)`` ``[px, py, pz, yaw, pitch, roll]``.
+        start: ``(6,)`` ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
         goal: ``(6,)``, likewise.
         fractions: ``(K,)`` in [0, 1]; 0 gives ``start``, 1 ``goal`` (exactly).
     """

@@ -41,9 +41,14 @@ def grasp_statics(
     contact_points: np.ndarray,
     conditions: Conditions,
 ) -> StaticsResult:
-    """Statics of N grasps ``(N, m)`` at object positions ``(N, 3)``, contacts ``(N, n, 3)``.
+    """Statics of N grasps, under the conditions of a manipulation.
 
-    ``conditions`` must be resolved (:meth:`Conditions.for_hand`).
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` grasp joint angles [rad].
+        positions: ``(N, 3)`` object positions, palm frame.
+        contact_points: ``(N, n, 3)`` contact points, palm frame.
+        conditions: resolved (:meth:`Conditions.for_hand`).
     """
     jacobians, screws = grasp_jacobians(hand, joint_angles, conditions.method)
     return solve_statics(

@@ -47,7 +47,7 @@ class LoopSolution:
     """A closed-loop configuration with the given actuator coordinates.
 
     Attributes:
-        q: Pinocchio's configuration (fingers and the object's free joint).
+        q: ``(nq,)`` Pinocchio's configuration (fingers and the object's free joint).
         joint_angles: ``(m,)`` [rad].
         position: ``(3,)``; rotation ``(3, 3)``: the object pose, palm frame.
         actuator_positions: ``(a,)`` the actuator coordinates solved for.
@@ -160,7 +160,8 @@ def solve_loop(
     Args:
         loop: the closed chain and its actuation.
         actuator_positions: ``(a,)`` the coordinates ``s`` [rad].
-        start: Pinocchio's configuration to start from (a grasp, ideally a neighbouring one).
+        start: ``(nq,)`` Pinocchio's configuration to start from (a grasp, ideally a
+            neighbouring one): the joint angles, then the object's free joint (palm frame).
         rounding: each coordinate is known only to within this [rad] (coordinates printed
             to some digits): where more actuators than the object's DoF make rounded
             coordinates inconsistent, a loop closed within it of them is the solution.

@@ -18,9 +18,16 @@ def margin_figure(
 ):
     """The force margin map beside the indices' prediction scores.
 
-    Left: the margin ``(len(pitch), len(roll))`` (NaN outside the kinematic workspace, 0 where
-    infeasible); right: per index the ROC AUC for nominal feasibility and for robust
-    feasibility, and |Spearman rho| with the force margin.
+    Left: the margin map (NaN outside the kinematic workspace, 0 where infeasible); right: per
+    index the ROC AUC for nominal feasibility and for robust feasibility, and |Spearman rho|
+    with the force margin.
+
+    Args:
+        pitch: ``(P,)`` the orientation slice's pitch values [rad].
+        roll: ``(R,)`` its roll values [rad].
+        margin: ``(P, R)`` the force disturbance margin over the slice's grid.
+        predictions: per index, its name and scores.
+        title: the figure's title.
     """
     figure = new_figure(2)
     ax = figure.add_subplot(1, 2, 1)

@@ -199,7 +199,11 @@ def hand_contact(hand: HandModel) -> ContactModel:
 
 
 def tangent_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit tangents ``(..., 3)`` completing each unit normal to an orthonormal frame."""
+    """Two unit tangents ``(..., 3)`` completing each unit normal to an orthonormal frame.
+
+    Args:
+        normals: ``(..., 3)`` unit normals, in any frame (the tangents are in the same).
+    """
     helper = np.where(np.abs(normals[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     first = cross(normals, helper)
     first /= np.linalg.norm(first, axis=-1, keepdims=True)

@@ -81,8 +81,8 @@ class StaticsResult:
         contact_normals: ``(N, n, 3)`` unit inward normals n_k = (p - c_k)/|p - c_k|.
         normal_forces: ``(N, n)`` n_k . F_k.
         tangential_forces: ``(N, n)`` |F_k - (n_k . F_k) n_k|.
-        cable_positive, in_friction_cone, within_limit, feasible, limit_blocks: see
-            :class:`Feasibility`.
+        cable_positive, in_friction_cone, within_limit: ``(N, n)``, ``(N, n)``, ``(N, a)``;
+            feasible, limit_blocks: ``(N,)``; see :class:`Feasibility`.
         singular: ``(N,)`` the grasp is singular (:mod:`.singular`: cond_2 of the
             equilibrium equations above ``SINGULAR_CONDITION``), the same for every solver.
         det_ja: ``(N,)`` det(J_a^T) where J_a^T is square (the paper's hand), else NaN.

@@ -114,5 +114,10 @@ def hand_design(hand: HandModel, overrides: Mapping[str, float | None] | None = 
 
 
 def spring_torques(design: Design, joint_angles: np.ndarray) -> np.ndarray:
-    """``(N, m)`` c_tau = -K (theta - delta)."""
+    """``(N, m)`` c_tau = -K (theta - delta), the springs' joint torques.
+
+    Args:
+        design: the springs.
+        joint_angles: ``(N, m)`` finger-major joint angles theta [rad].
+    """
     return -design.stiffness * (joint_angles - design.rest_angles)

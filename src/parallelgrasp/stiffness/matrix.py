@@ -45,7 +45,7 @@ from .actuators import ActuatorModel, actuator_springs
 
 
 def skew(vectors: np.ndarray) -> np.ndarray:
-    """``(..., 3, 3)`` the cross-product matrices ``[v]x`` of vectors ``(..., 3)``."""
+    """``(..., 3, 3)`` the cross-product matrices ``[v]x`` of ``vectors (..., 3)``, any frame."""
     out = np.zeros((*vectors.shape[:-1], 3, 3))
     x, y, z = vectors[..., 0], vectors[..., 1], vectors[..., 2]
     out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -z, y, -x
@@ -152,7 +152,13 @@ def screw_change(state: LoopState) -> np.ndarray:
 def joint_stiffness(
     spring_stiffness: np.ndarray, coupling: np.ndarray, models: Sequence[ActuatorModel]
 ) -> np.ndarray:
-    """``(m, m)`` K_theta: the springs' ``diag(K_j)`` and the series-elastic ``T k T^T``."""
+    """``(m, m)`` K_theta: the springs' ``diag(K_j)`` and the series-elastic ``T k T^T``.
+
+    Args:
+        spring_stiffness: ``(m,)`` K_j of each joint [torque / rad].
+        coupling: ``(m, a)`` T, joint torques from actuator efforts (joint space).
+        models: one actuator model an actuator.
+    """
     springs = actuator_springs(models) if len(models) else np.zeros(coupling.shape[1])
     return np.diag(spring_stiffness) + (coupling * springs) @ coupling.T
 
@@ -207,7 +213,8 @@ def grasp_stiffness(
         InvalidInput: what :func:`check_stiffness_problem` refuses.
 
     Returns:
-        NaN rows where the grasp is singular or unsolved.
+        ``(N, 6, 6)`` K, palm frame, x = (dp, dphi); NaN rows where the grasp is singular or
+        unsolved.
     """
     check_stiffness_problem(statics)
     problem = statics.problem

@@ -99,6 +99,9 @@ def browse_indices(
         grid_shape: samples per swept axis of the slice.
         kinematic: ``(N,)`` reachable poses.
         max_frames: the budget.
+
+    Returns:
+        ``(F,)`` slice indices, ``F <= max_frames``.
     """
     shape = np.array(grid_shape)
     coords = np.stack(np.unravel_index(np.arange(int(shape.prod())), grid_shape), axis=1)

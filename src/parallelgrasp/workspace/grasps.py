@@ -96,6 +96,13 @@ def grasp_jacobians(
     tolerance); ``"closed_form"`` uses the U-R-S Jacobians and eq. (12). The screws are None
     unless every finger has three joints (a joint a screw). ``s`` is the most joints of a
     finger; a shorter finger fills the first columns of its Jacobian.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` grasp joint angles [rad].
+        method: ``"pinocchio"`` or ``"closed_form"``.
+        jacobians: ``(N, n, 6, s)`` the IK's fingertip Jacobians, palm axes, when it has them.
+        tips: ``(N, n, 3)`` the fingertips, palm frame, with ``jacobians``.
     """
     square = hand.uniform_joints == 3
     if not len(joint_angles):

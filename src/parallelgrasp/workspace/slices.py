@@ -30,7 +30,8 @@ class WorkspaceSlice:
         name: ``"orientation"`` or ``"position"``.
         poses: ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
         grid_shape: samples per swept axis; ``N = prod(grid_shape)``.
-        axes: the swept values per axis name, in ``grid_shape`` order.
+        axes: per axis name the swept values ``(k,)``, palm frame [rad or model length], in
+            ``grid_shape`` order.
     """
 
     name: str
