@@ -24,6 +24,7 @@ DESCRIPTION = (
     "A hand holding an object in a fingertip grasp, studied as a parallel robot (Borras & "
     "Dollar 2013): screws, statics, workspaces and the design of underactuated hands."
 )
+EPILOG = "example: parallelgrasp workspace orientation (docs/commands.md; parallelgrasp COMMAND -h)"
 # argparse takes only plain decimals (-1, -0.5) for negative numbers: a value such as -1e-3
 # or -inf would be read as an unknown option. Every number float() reads is a value here.
 NEGATIVE_NUMBER = re.compile(
@@ -63,7 +64,7 @@ def _non_empty(text: str) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every command."""
-    parser = _Parser(prog="parallelgrasp", description=DESCRIPTION)
+    parser = _Parser(prog="parallelgrasp", description=DESCRIPTION, epilog=EPILOG)
     parser.add_argument("--version", action="version", version=f"parallelgrasp {_version()}")
     sub = parser.add_subparsers(
         dest="command", metavar="COMMAND", required=True, parser_class=_Parser

@@ -44,7 +44,9 @@ from .options import (
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
     parser = sub.add_parser(
-        "explore", help="search springs and transmission ratio for the largest feasible workspace"
+        "explore", help="search springs and transmission ratio for the largest feasible workspace",
+        epilog="example: parallelgrasp explore orientation --steps "
+        "K2=7,K3=7,delta2=4,delta3=4,r=15 (docs/explore.md)",
     )
     add_slice_arguments(parser)
     add_model_arguments(parser)

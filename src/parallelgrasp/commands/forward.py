@@ -30,6 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "Pinocchio for the object pose, on the branch of the --near grasp, and the statics "
         "there. Paper's hand: per finger theta_k1 and the cable coordinate "
         "theta_k2 + r theta_k3; --actuation full: the joint angles.",
+        epilog="example: parallelgrasp forward --actuators 0 2.95 2.0944 2.95 -2.0944 2.95 "
+        "(docs/manipulation.md)",
     )
     add_model_arguments(parser)
     parser.add_argument(

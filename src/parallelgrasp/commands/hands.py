@@ -16,6 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="list the bundled real hands (use a name with --model)",
         description="The real hands bundled by name: sidecars over the URDF and meshes of the "
         "installed example-robot-data package.",
+        epilog="example: parallelgrasp hands (docs/hands.md)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON list")
     parser.set_defaults(run=run)

@@ -35,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Per-grasp indices over the feasible workspace of a slice, their summaries "
         "and their Spearman correlation with the mean |actuation torque| (Sec. III.C); with "
         "--actuator-model also the stability margin and the stable count.",
+        epilog="example: parallelgrasp indices position --plot fig8.png (docs/figures.md)",
     )
     add_slice_arguments(parser)
     add_model_arguments(parser)

@@ -26,7 +26,10 @@ from .screws import ROWS, singular_fingers, solve_pose
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
-    parser = sub.add_parser("info", help="summary of a hand model and its home grasp")
+    parser = sub.add_parser(
+        "info", help="summary of a hand model and its home grasp",
+        epilog="example: parallelgrasp info --model trifinger (docs/commands.md)",
+    )
     add_model_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)

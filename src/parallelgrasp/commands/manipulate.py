@@ -58,6 +58,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "manipulate",
         help="a path of feasible grasps between two poses, or play an actuator trajectory",
         description=__doc__.split("\n\n")[1].replace("\n", " "),
+        epilog="example: parallelgrasp manipulate --from 0 0 1.15 0 0 0 --to 0.1 0 1.0 0 0.2 0 "
+        "--steps 20 (docs/manipulation.md)",
     )
     add_model_arguments(parser)
     parser.add_argument("--from", dest="from_pose", nargs=6, type=finite_float, metavar=POSE,

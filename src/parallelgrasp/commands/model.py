@@ -18,6 +18,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="write the URDF of a hand variant",
         description="Expand a xacro model with parameters into URDF; the "
         "result is checked by loading it in Pinocchio and yourdfpy.",
+        epilog="example: parallelgrasp model --set palm_diameter=2.4 --set distal_length=0.8 -o "
+        "hand.urdf (docs/model.md)",
     )
     add_model_arguments(parser)
     parser.add_argument("-o", "--output", metavar="FILE", help="write here instead of stdout")

@@ -59,6 +59,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="Ferrari-Canny epsilon (L1, L-infinity), wrench-space volume, sigma_min(G) of a grasp",
         description="Grasp quality indices of the literature from the grasp's contacts: unit "
         "normal force, cones linearised by M edges, moments about the object centre over L.",
+        epilog="example: parallelgrasp quality --pose 0 0 1.15 0 0.2 0.1 (docs/robust.md)",
     )
     add_model_arguments(parser)
     add_pose_arguments(parser)

@@ -11,7 +11,10 @@ from .options import add_model_arguments, hand_from_args, print_json
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
-    parser = sub.add_parser("reproduce", help="regenerate Section III: report, results, figures")
+    parser = sub.add_parser(
+        "reproduce", help="regenerate Section III: report, results, figures",
+        epilog="example: parallelgrasp reproduce --out out (docs/reproduction.md)",
+    )
     add_model_arguments(parser)
     parser.add_argument("--out", default="out", metavar="DIR", help="output folder (default: out)")
     parser.add_argument("--quick", action="store_true", help="coarse grids, for tests")

@@ -24,7 +24,10 @@ ROWS = ("fx", "fy", "fz", "mx", "my", "mz")
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
-    parser = sub.add_parser("screws", help="screw Jacobian J^T of a grasp (eq. 3, 12)")
+    parser = sub.add_parser(
+        "screws", help="screw Jacobian J^T of a grasp (eq. 3, 12)",
+        epilog="example: parallelgrasp screws --pose 0 0 1.15 0 0.2 -0.1 (docs/commands.md)",
+    )
     add_model_arguments(parser)
     add_pose_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")

@@ -33,7 +33,11 @@ from .screws import solve_pose
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
-    parser = sub.add_parser("statics", help="statics of one grasp (eqs. 6-8)")
+    parser = sub.add_parser(
+        "statics", help="statics of one grasp (eqs. 6-8)",
+        epilog="example: parallelgrasp statics --pose 0.1 0 1.0 0 0.2 0 --contact soft "
+        "--torsional-friction 0.05 (docs/statics.md)",
+    )
     add_model_arguments(parser)
     add_pose_arguments(parser)
     add_statics_arguments(parser)

@@ -56,6 +56,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Every combination of the varied xacro parameters: its kinematic workspace, "
         "its feasible share with the model's springs and, with --search springs, the best "
         "springs and ratio. Results go to DIR/synthesis.zarr as geometries finish.",
+        epilog="example: parallelgrasp synthesize --vary palm_diameter=1.6:3.2:5 --out out/sweep "
+        "(docs/synthesize.md)",
     )
     parser.add_argument(
         "--vary",

@@ -46,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Map a workspace slice and browse its grasps in a meshcat page: the hand, "
         "the object, friction cones, fingertip forces and the slice as a point cloud. "
         "Serves http://127.0.0.1:PORT/static/ until Ctrl-C, or writes a page / screenshot.",
+        epilog="example: parallelgrasp view orientation --export page.html (docs/viewer.md)",
     )
     add_slice_arguments(parser, optional=True)
     for action in parser._actions:  # the shared help names the workspace command's default

@@ -35,7 +35,11 @@ from .options import (
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the sub-parser."""
-    parser = sub.add_parser("workspace", help="kinematic and feasible workspace of a slice")
+    parser = sub.add_parser(
+        "workspace", help="kinematic and feasible workspace of a slice",
+        epilog="example: parallelgrasp workspace position --load-point palm --joint-limits ignore "
+        "(docs/commands.md)",
+    )
     add_slice_arguments(parser, extra=("motors",))
     add_model_arguments(parser)
     add_statics_arguments(parser)
