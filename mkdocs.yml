@@ -54,7 +54,7 @@ plugins:
             docstring_style: google
             docstring_options:
               warn_missing_types: false  # numba kernels and duck-typed streams stay unannotated
-            show_source: false
+            show_source: true
             show_root_heading: true
             show_root_full_path: true
             show_symbol_type_heading: true

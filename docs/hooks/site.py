@@ -18,11 +18,13 @@ import importlib.util
 import json
 import pkgutil
 import re
+import sys
 from pathlib import Path
 
 from mkdocs.structure.files import File
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "src"))  # document this tree's package, installed or not
 NOTEBOOK = ROOT / "examples" / "tutorial.ipynb"
 README = ROOT / "README.md"
 PACKAGE = "parallelgrasp"
@@ -120,7 +122,12 @@ def _tutorial_page() -> str:
             parts.append(source)
         elif cell["cell_type"] == "code":
             parts.append(f"```python\n{source}\n```")
-    return "\n\n".join(parts) + "\n"
+    note = (
+        "!!! note\n    This page is the text and code of `examples/tutorial.ipynb`. Run the"
+        " notebook (`jupyter lab examples/tutorial.ipynb`) for its outputs: the printed screws"
+        " and statics, the workspace figure and the grasp viewer in the page."
+    )
+    return "\n\n".join(parts[:1] + [note] + parts[1:]) + "\n"
 
 
 def _home_page() -> str:
