@@ -54,6 +54,7 @@ plugins:
             docstring_style: google
             docstring_options:
               warn_missing_types: false  # numba kernels and duck-typed streams stay unannotated
+              warn_unknown_params: false  # the house style documents 'a, b: ...' together
             show_source: true
             show_root_heading: true
             show_root_full_path: true
@@ -78,6 +79,7 @@ nav:
       - Stiffness and stability: stiffness.md
       - Robust grasps: robust.md
       - Moving the object: manipulation.md
+      - Simulating the grasp: simulate.md
       - Real hands: hands.md
       - Sidecar files: sidecar.md
       - Geometry synthesis: synthesize.md

@@ -6,6 +6,8 @@ gives its shape, ``(N, 6, m)``; the docstring says in which frame (or space) the
 """
 
 import dataclasses
+import functools
+import importlib
 import inspect
 import re
 
@@ -58,10 +60,26 @@ def array_items(obj):
     return items
 
 
+REFERRAL = re.compile(r"Args: as :func:`\.?([\w.]+)`")
+
+
 def docstring(obj):
+    """The docstring, with ``__init__``'s and that of an ``Args: as :func:`other``` referral."""
     text = inspect.getdoc(obj) or ""
     if inspect.isclass(obj) and "__init__" in vars(obj):
         text += "\n\n" + (inspect.getdoc(obj.__init__) or "")
+    referral = REFERRAL.search(text)
+    if referral is not None:
+        module = importlib.import_module(obj.__module__)
+        package = importlib.import_module(obj.__module__.rpartition(".")[0])
+        *modules, name = referral[1].split(".")
+        for base in (module, package):
+            try:
+                target = functools.reduce(getattr, [*modules, name], base)
+            except AttributeError:
+                continue
+            text += "\n\n" + (inspect.getdoc(target) or "")
+            break
     return text
 
 

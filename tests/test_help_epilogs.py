@@ -20,8 +20,9 @@ def subparsers():
 
 
 @pytest.mark.parametrize("name, parser", subparsers(), ids=[n for n, _ in subparsers()])
-def test_the_help_ends_with_an_example_and_its_page(name, parser):
-    text = " ".join(parser.format_help().split())  # argparse wraps the epilog
+def test_the_help_ends_with_an_example_and_its_page(name, parser, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "1000")  # argparse wraps the epilog, at hyphens too
+    text = " ".join(parser.format_help().split())
     found = EPILOG.search(text)
     assert found is not None, f"{name} --help does not end with 'example: ... (docs/PAGE.md)'"
     example, page = found.groups()

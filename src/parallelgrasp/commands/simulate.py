@@ -44,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "simulate",
         help="hold the grasp in unilateral frictional contact (Pinocchio's NCP): does it stay?",
         epilog="example: parallelgrasp simulate --pose 0 0 1.15 0 0 0 --duration 0.1 "
-        "--load-step 0 0 -0.5 0 0 0 0.05",
+        "--load-step 0 0 -0.5 0 0 0 0.05 (docs/simulate.md)",
     )
     add_model_arguments(parser)
     add_pose_arguments(parser)

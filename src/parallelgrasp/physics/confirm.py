@@ -41,7 +41,13 @@ def friction_only_infeasible(statics: StaticsResult) -> np.ndarray:
 
 
 def sample_rows(mask: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
-    """``(min(count, mask.sum()),)`` rows where ``mask`` holds, drawn without replacement."""
+    """``(min(count, mask.sum()),)`` rows where ``mask`` holds, drawn without replacement.
+
+    Args:
+        mask: ``(N,)`` the grasps (e.g. of a slice) to draw from.
+        count: the most rows drawn.
+        rng: the random generator.
+    """
     rows = np.flatnonzero(mask)
     if len(rows) <= count:
         return rows

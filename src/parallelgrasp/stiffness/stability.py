@@ -124,7 +124,7 @@ def free_basis(
 
 
 def is_stable(eigenvalues: np.ndarray) -> np.ndarray:
-    """``(N,)`` the one stability rule: every eigenvalue ``(N, f)`` (real part) positive.
+    """``(N,)`` the one stability rule: every one of ``eigenvalues (N, f)`` positive (real part).
 
     NaN entries (past a grasp's free motions) are not eigenvalues; a grasp with none (every
     motion held: rigid) is stable.
@@ -136,7 +136,8 @@ def restricted_eigen(restricted: np.ndarray, symmetric: bool) -> tuple[np.ndarra
     """``(N, f)`` ascending eigenvalues (real parts) and ``(N, f, f)`` eigenvectors.
 
     Args:
-        restricted: ``(N, f, f)`` restricted stiffnesses of one size.
+        restricted: ``(N, f, f)`` restricted stiffnesses of one size (in the coordinates of
+            each grasp's free motions).
         symmetric: every force derives from a potential: the symmetric part is taken (its
             antisymmetric part is rounding) and the eigenvalues are real.
     """

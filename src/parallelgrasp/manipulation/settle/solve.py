@@ -37,6 +37,11 @@ def uses_fast_path(hand: HandModel) -> bool:
 def check_settle_hand(hand: HandModel, count: int, inputs: np.ndarray) -> None:
     """Refuse, in one line, a hand or inputs the settling does not handle.
 
+    Args:
+        hand: the hand.
+        count: its actuators.
+        inputs: ``(a,)`` each actuator's input (effort, rest or held coordinate).
+
     Raises:
         InvalidInput: a structure (couplings that leave the grasp no mobility), or inputs of
             the wrong count or not finite.
@@ -174,6 +179,8 @@ def settle_loop(
     max_iterations: int = MAX_ITERATIONS,
 ) -> Settled:
     """The general path of :func:`settle_once`: the KKT system on the loop's coordinates.
+
+    Args: as :func:`settle_once` (inputs checked).
 
     Every hand takes it (the tests hold the fast path to it); a start pose is closed by the
     IK (a coupled hand's own), a neighbour's answer on this path continues with its
