@@ -17,7 +17,7 @@ run: $(STAMP)
 
 # pytest builds the site too (tests/test_docs_site.py), so a broken page or reference fails it
 test: $(STAMP)
-	$(BIN)/ruff check src tests scripts benchmarks
+	$(BIN)/ruff check src tests scripts benchmarks docs/hooks
 	$(BIN)/lint-imports --no-logo
 	$(BIN)/python -m pytest -q
 
