@@ -1,6 +1,7 @@
 """Every public function and class that takes or returns arrays gives their shapes and frames.
 
-"Takes or returns arrays": a parameter, return value or field annotated with ``np.ndarray``.
+"Takes or returns arrays": a parameter, return value or field annotated with ``np.ndarray``,
+or an array-like parameter (annotated ``object``) of a name the toolkit gives arrays.
 Each such item's own entry in the Google docstring (``Args``, ``Returns``, ``Attributes``)
 gives its shape, ``(N, 6, m)``; the docstring says in which frame (or space) they are.
 """
@@ -21,6 +22,12 @@ SHAPE = re.compile(
     r"\(\s*(?:\.\.\.|\w+(?:\s*[-+*/]\s*\w+)*)\s*,[^()]*(?:\([^()]*\)[^()]*)*\)"
     r"|\(\s*(?:\.\.\.|[A-Za-z]|\d+)\s*\)|\bshape\b|\bscalar\b"
 )
+# parameters that take array-likes (``object``) under these names take arrays
+ARRAY_NAMES = {
+    "joint_angles", "positions", "position", "rotations", "rotation", "poses", "pose",
+    "contact_points", "actuator_positions", "displacement", "efforts", "times", "signal",
+    "fractions", "centres", "inputs", "neighbours", "start", "goal", "first", "second",
+}  # fmt: skip
 FRAME = re.compile(
     r"frame|palm|object|contact|joint|actuator|finger|grid|slice|wrench|axes|space|grasp", re.I
 )
@@ -54,6 +61,7 @@ def array_items(obj):
             ("parameter", p.name)
             for p in signature.parameters.values()
             if ARRAY.search(str(p.annotation))
+            or (str(p.annotation) in ("object", "'object'") and p.name in ARRAY_NAMES)
         ]
         if ARRAY.search(str(signature.return_annotation)):
             items.append(("return", "return"))

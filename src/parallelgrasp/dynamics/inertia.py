@@ -70,6 +70,12 @@ def grasp_configuration(
 ) -> np.ndarray:
     """Pinocchio's ``q`` ``(nq,)`` of finger angles ``(m,)`` and object p ``(3,)``, R ``(3, 3)``.
 
+    Args:
+        hand: the hand.
+        joint_angles: ``(m,)`` finger joint angles [rad].
+        position: ``(3,)`` the object's position p, palm frame.
+        rotation: ``(3, 3)`` its orientation R, palm from object.
+
     Raises:
         InvalidInput: a value of the wrong shape, or not finite, or R not a rotation.
     """

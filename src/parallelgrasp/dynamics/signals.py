@@ -28,7 +28,7 @@ def measured_frequency(times: object, signal: object) -> float:
 
     Args:
         times: ``(T,)`` increasing sample times.
-        signal: ``(T,)`` the samples.
+        signal: ``(T,)`` the samples (one coordinate, in the frame it was taken).
 
     Raises:
         InvalidInput: bad samples, or fewer than three zero crossings (no full period).
@@ -51,7 +51,7 @@ def growth_rate(times: object, signal: object) -> float:
 
     Args:
         times: ``(T,)`` increasing sample times.
-        signal: ``(T,)`` the samples, none zero.
+        signal: ``(T,)`` the samples, none zero (one coordinate, in the frame it was taken).
 
     Raises:
         InvalidInput: bad samples, or a zero sample.

@@ -207,7 +207,7 @@ def _numeric_ik(hand, contacts, tolerance, max_iterations, joint_limits, neighbo
 def fingertip_positions(
     hand: HandModel, joint_angles: object, method: str = "pinocchio"
 ) -> np.ndarray:
-    """Fingertip positions ``(N, n, 3)``, palm frame, from joint angles ``(N, m)``.
+    """Fingertip positions ``(N, n, 3)``, palm frame, from ``joint_angles (N, m)`` [rad].
 
     ``method``: ``"pinocchio"`` (frame placements), ``"closed_form"`` (eqs. 10-11) or ``"auto"``.
     """
@@ -225,6 +225,11 @@ def forward_kinematics(
 
     The pose is the least-squares rigid fit (Kabsch) of the object's contact points onto the
     fingertips; it is exact wherever the loop constraints H(theta) = 0 hold.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` joint angles [rad].
+        method: ``"pinocchio"``, ``"closed_form"`` or ``"auto"``, for the fingertips.
 
     Returns:
         p ``(N, 3)`` and R ``(N, 3, 3)``, palm frame.
@@ -247,6 +252,12 @@ def loop_residual(hand: HandModel, joint_angles: object, method: str = "pinocchi
     """H(theta): ``|c_i - c_j|^2 - |c~_i - c~_j|^2`` for every finger pair, ``(N, n(n-1)/2)``.
 
     For the paper's hand the constraint reads ``|c_i - c_j|^2 = 3 R_o^2``.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` joint angles [rad].
+        method: ``"pinocchio"``, ``"closed_form"`` or ``"auto"``, for the fingertips (palm
+            frame).
     """
     tips = fingertip_positions(hand, joint_angles, method)
     i, j = np.triu_indices(hand.finger_count, k=1)
@@ -291,6 +302,12 @@ def contact_constraint_residual(
     object's contact frame, the object being the model's free body at pose (p, R). The frames
     are each finger's ``tip_frame`` and ``contact_frame``; the ``<loop>`` elements of the
     bundled models are not read.
+
+    Args:
+        hand: the hand.
+        joint_angles: ``(N, m)`` joint angles [rad].
+        positions: ``(N, 3)`` object positions p, palm frame.
+        rotations: ``(N, 3, 3)`` object orientations R, palm from object.
 
     Returns:
         ``(N, n, 3)`` contact-point gap, expressed in the fingertip frame.

@@ -62,9 +62,10 @@ def rotation_matrices(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> n
 
 
 def poses_to_transforms(poses: object) -> tuple[np.ndarray, np.ndarray]:
-    """Poses ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]`` to p ``(N, 3)`` and R ``(N, 3, 3)``.
+    """Poses to p ``(N, 3)`` and R ``(N, 3, 3)``: p in the palm frame, R palm from object.
 
-    p in the palm frame, R palm from object, angles [rad].
+    Args:
+        poses: ``(N, 6)`` ``[px, py, pz, yaw, pitch, roll]``, angles [rad].
     """
     poses = as_batch(poses, "pose", (6,))
     return poses[:, :3].copy(), rotation_matrices(poses[:, 3], poses[:, 4], poses[:, 5])

@@ -79,7 +79,7 @@ class Conditions:
 
 
 def actuator_coordinates(actuation: Actuation, joint_angles: object) -> np.ndarray:
-    """``(N, a)`` actuator coordinates ``s = T^T theta`` of joint angles ``(N, m)`` [rad]."""
+    """``(N, a)`` actuator coordinates ``s = T^T theta`` of ``joint_angles (N, m)`` [rad]."""
     joint_angles = np.asarray(joint_angles, dtype=float)
     return joint_angles @ actuation.coupling
 
@@ -100,7 +100,12 @@ def rotation_angles(first: np.ndarray, second: np.ndarray) -> np.ndarray:
 
 
 def pose_distance(hand: HandModel, first: object, second: object) -> np.ndarray:
-    """``(N,)`` ``|dp| + rho theta`` between poses ``(N, 6)``, rho = :func:`contact_radius`.
+    """``(N,)`` ``|dp| + rho theta`` between poses, rho = :func:`contact_radius`.
+
+    Args:
+        hand: the hand (its contact radius).
+        first: ``(N, 6)`` poses ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
+        second: ``(N, 6)`` poses, likewise.
 
     It bounds how far any contact point moves: ``|dc_k| = |dp + dR c~_k| <= |dp| + theta
     |c~_k|``. The path's step bound is stated in this metric [model length].

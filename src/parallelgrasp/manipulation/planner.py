@@ -65,7 +65,15 @@ def straight_path(
     conditions: Conditions | None = None,
     steps: int = DEFAULT_STEPS,
 ) -> ManipulationPath:
-    """The straight path in ``steps`` equal steps, evaluated (reached when every step holds)."""
+    """The straight path in ``steps`` equal steps, evaluated (reached when every step holds).
+
+    Args:
+        hand: the hand.
+        start: ``(6,)`` ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
+        goal: ``(6,)``, likewise.
+        conditions: what the grasps are solved under (the defaults when omitted).
+        steps: equal steps of the path.
+    """
     start, goal = _ends(start, goal)
     bound = _bound(hand, start, goal, steps, None)
     poses = interpolate_poses(start, goal, np.linspace(0.0, 1.0, int(steps) + 1))
@@ -172,8 +180,8 @@ def plan_path(
 
     Args:
         hand: the hand.
-        start: ``[px, py, pz, yaw, pitch, roll]``.
-        goal: likewise.
+        start: ``(6,)`` ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
+        goal: ``(6,)``, likewise.
         conditions: what the grasps are solved under.
         steps: steps of the straight path.
         max_step: the step bound in :func:`.conditions.pose_distance` [model length]; the
@@ -352,6 +360,14 @@ def plan_on_map(
     The path found is then shortcut (:func:`searched_path`; its steps stay within the bound
     but are no longer all map poses); with ``shortcut_path=False`` and no ``max_step``
     every step is a map pose.
+
+    Args:
+        hand: the hand.
+        result: the workspace map (its feasible poses and grid).
+        start: ``(6,)`` ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
+        goal: ``(6,)``, likewise.
+        max_step: the step bound in :func:`.conditions.pose_distance` [model length].
+        shortcut_path: shortcut the path found.
     """
     refuse_structure(hand, "manipulate")
     start, goal = _ends(start, goal)

@@ -28,6 +28,13 @@ def fastest_rate(
     """The largest natural frequency or departure rate [1 / time], None where unknown.
 
     The actuators are force sources (the efforts held), as in the simulation.
+
+    Args:
+        hand: the hand.
+        statics: the solved grasps.
+        joint_angles: ``(m,)`` the grasp's joint angles [rad].
+        rotation: ``(3, 3)`` the object's orientation, palm from object.
+        row: the grasp's row of ``statics``.
     """
     try:
         stability = grasp_stability(statics.rows(np.array([row])),
