@@ -192,7 +192,7 @@ def at_limit(result, rows, factor, solver):
 
 
 def test_a_grasp_whose_min_max_torque_is_the_limit_is_infeasible_for_the_barrier():
-    # README, "Feasible at a torque limit": the barrier decides strict feasibility. Its own
+    # docs/statics.md, "Feasible at a torque limit": the barrier decides strict feasibility. Its own
     # min-max torque as the limit, or within 1e-15 relative, is infeasible; 1e-9 above it
     # (beyond its phase I gap, 1e-9 in the load's units), feasible. Measured on these 20
     # grasps: infeasible up to 1e-12 above, feasible from 1e-10 above.
