@@ -1,6 +1,6 @@
 # The documentation site: `make docs` builds it into site/ (warnings are errors).
 # Nothing is fetched at build or view time: the theme's fonts are off, formulas are turned
-# into MathML at build time (docs/hooks/site.py), the search index is local.
+# into MathML at build time (docs/hooks/pages.py), the search index is local.
 site_name: parallelgrasp
 site_description: A hand holding an object in a fingertip grasp, studied as a parallel robot.
 docs_dir: docs
@@ -20,7 +20,7 @@ theme:
     - search.highlight
 
 hooks:
-  - docs/hooks/site.py
+  - docs/hooks/pages.py
 
 validation:
   nav:
@@ -87,4 +87,4 @@ nav:
       - Figures: figures.md
       - What input is refused: input.md
       - Development and speed: development.md
-  # the API reference's pages are added by docs/hooks/site.py, one per public package
+  # the API reference's pages are added by docs/hooks/pages.py, one per public package
