@@ -70,6 +70,12 @@ def grasp_configuration(
 ) -> np.ndarray:
     """Pinocchio's ``q`` ``(nq,)`` of finger angles ``(m,)`` and object p ``(3,)``, R ``(3, 3)``.
 
+    Args:
+        hand: the hand.
+        joint_angles: ``(m,)`` finger joint angles [rad].
+        position: ``(3,)`` the object's position p, palm frame.
+        rotation: ``(3, 3)`` its orientation R, palm from object.
+
     Raises:
         InvalidInput: a value of the wrong shape, or not finite, or R not a rotation.
     """
@@ -119,6 +125,10 @@ def loop_map(hand: HandModel, q: np.ndarray) -> np.ndarray:
 
 def object_inertia(hand: HandModel, rotation: np.ndarray) -> np.ndarray:
     """``(6, 6)`` the object's inertia in ``x = (dp, dphi)``, palm axes, about its centre.
+
+    Args:
+        hand: the hand (the object body's inertia).
+        rotation: ``(3, 3)`` the object's orientation, palm from object.
 
     Pinocchio's spatial inertia of the object body is in its own frame, linear rows first;
     its free-joint velocity is ``(R^T dp_dot, R^T dphi_dot)``, hence ``X I X^T``,
