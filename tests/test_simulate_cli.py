@@ -134,9 +134,9 @@ def test_workspace_confirm_refuses_a_load_box(capfd):
 
 # Every bundled hand's home grasp is indeterminate (more unknowns than equations: the allegro's
 # four fingers, the trifinger's and the g1's direct drives), so max-margin has room to move
-# the forces off the cones' edges. The allegro's squeezed grasp (forces about 100 times its
-# object's weight, at its torque limit) needs a finer step for the contact solver to converge.
-AWAY_FROM_EDGES = {"trifinger": [], "allegro": ["--dt", "1e-4"]}
+# the forces off the cones' edges. The g1's grasp also has a contact force no joint and not
+# the object feels: the engine picks its own member of that family (``determinate`` false).
+AWAY_FROM_EDGES = ["trifinger", "allegro", "g1"]
 
 
 @pytest.mark.parametrize("name", AWAY_FROM_EDGES)
@@ -144,11 +144,11 @@ def test_bundled_home_grasps_stick_strictly_inside_their_cones_with_max_margin(c
     hand = load_hand(name)
     pose = [str(v) for v in hand.home_pose]
     argv = ["simulate", "--model", name, "--pose", *pose, "--duration", "0.01", "--json"]
-    status, out, err = run(capfd, *argv, *AWAY_FROM_EDGES[name])
+    status, out, err = run(capfd, *argv)
     assert status == 0, err
     edge = json.loads(out)
     assert any(edge["on_cone_edge"])  # the default objective presses some onto an edge
-    status, out, err = run(capfd, *argv, *AWAY_FROM_EDGES[name], "--objective", "max-margin")
+    status, out, err = run(capfd, *argv, "--objective", "max-margin")
     assert status == 0, err
     data = json.loads(out)
     assert data["objective"] == "max-margin" and data["statics_feasible"] is True
@@ -156,7 +156,10 @@ def test_bundled_home_grasps_stick_strictly_inside_their_cones_with_max_margin(c
     assert data["first_slip"] is None and not any(data["separated"])
     tolerance = data["tolerances"]["friction_margin"]
     assert min(data["first_step_friction_margins"]) > tolerance
-    assert data["first_step_relative_difference"] < 1e-6  # determinate: the engine's = ours
+    if data["determinate"]:
+        assert data["first_step_relative_difference"] < 1e-6  # the engine's forces = ours
+    else:
+        assert name == "g1"
 
 
 def test_g1_home_grasp_leaves_its_cone_edges_with_max_margin(capfd):

@@ -27,9 +27,11 @@ from .contacts import FrictionalContacts
 
 GAP_STEPS = 10.0
 GAP_FLOOR = 1e-12  # [model length]: a smaller gap is rounding, not a drift to take back
-# the ADMM's tolerances, relative and absolute in force units: tight enough that a first
-# step reproduces an exact static solution to about 1e-9 (the tolerance of the comparison
-# asked is 1e-6); a few hundred iterations at most were seen on the paper's hand
+# the ADMM's tolerances, relative and absolute in force units: a first step reproduces an exact
+# static solution to about 1e-12 (the tolerance of the comparison asked is 1e-6). The absolute
+# ones are this times the step's force scale (the bilateral solution's largest component, at
+# least 1): grasps squeezed to their torque limits (forces 100 times the load) do not reach
+# 1e-12 absolute in 5000 iterations, and reach 1e-12 of their own size in a few hundred
 SOLVER_TOLERANCE = 1e-12
 MAX_ITERATIONS = 5000
 DELASSUS_DAMPING = 1e-12  # the Cholesky's regularisation: far below the forces' tolerance
@@ -117,6 +119,10 @@ class ContactStepper:
         loop_gap = float(np.linalg.norm(gaps, axis=1).max())
         gaps = np.where(np.linalg.norm(gaps, axis=1, keepdims=True) > GAP_FLOOR, gaps, 0.0)
         drift = (jacobian @ v_free + gaps.ravel() / (GAP_STEPS * dt)) / dt
+        # the bilateral solution sets the forces' scale, and with it the absolute tolerances
+        scale = max(1.0, float(np.abs(np.linalg.solve(delassus, drift)).max()))
+        for name in ("absolute_feasibility_tol", "absolute_complementarity_tol"):
+            setattr(self.settings, name, SOLVER_TOLERANCE * scale)
         self.result.clearConstraintImpulseGuess()
         converged = self.solver.solve(
             pin.DelassusOperatorDense(delassus),
