@@ -125,10 +125,34 @@ def _fingers_with(**change):
                 "object": {
                     "shape": "box",
                     "size": [1, 1, 1],
-                    "contacts": [[0.5, 0.2, 0], [-0.5, 0, 0], [0, 0.5, 0]],
+                    "contacts": [[0.5, 0.5, 0], [-0.5, 0, 0], [0, 0.5, 0]],
                 }
             },
-            r"object.contacts\[0\]: expected the centre of a face",
+            r"object.contacts\[0\]: expected a point inside one face of the box \(this one is "
+            r"on an edge",
+        ),
+        (
+            {
+                "object": {
+                    "shape": "box",
+                    "size": [1, 1, 1],
+                    "contacts": [[0.5, 0.2, 0], [-0.2, 0, 0], [0, 0.5, 0]],
+                }
+            },
+            r"object.contacts\[1\]: expected a point on the surface of the box \(this one is "
+            r"inside",
+        ),
+        (
+            {
+                "object": {
+                    "shape": "box",
+                    "size": [1, 1, 1],
+                    "contacts": [[0.5, 0.5, 0], [-0.5, 0, 0], [0, 0.5, 0]],
+                    "normals": [[1, 1, 0], None, None],
+                }
+            },
+            r"object.normals\[0\]: .*|object.contacts\[0\]: expected a stated normal pointing "
+            r"into the object",
         ),
         ({"contact": {"friction": -1}}, r"key contact.friction: expected a positive number"),
         ({"contact": {"model": "soft"}}, r"contact.torsional_friction: expected a positive length"),

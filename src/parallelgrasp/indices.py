@@ -259,7 +259,7 @@ def grasp_indices(
     if quality:
         measured = grasp_quality(
             statics.contact_points, positions, statics.friction, cone_edges, torque_scale,
-            linf=False,
+            linf=False, normals=statics.contact_normals,
         )  # fmt: skip
     return GraspIndices(
         det_ja=determinant,

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InvalidInput
-from .statics import contact_frames
+from .statics import contact_frames, normal_frames
 
 DEFAULT_CONE_EDGES = 8
 # The origin counts as strictly inside the hull when every facet is this far (relative to the
@@ -229,6 +229,7 @@ def grasp_quality(
     cone_edges: int = DEFAULT_CONE_EDGES,
     torque_scale: float | None = None,
     linf: bool = True,
+    normals: object | None = None,
 ) -> GraspQuality:
     """Quality indices of N grasps.
 
@@ -240,6 +241,9 @@ def grasp_quality(
         torque_scale: L [length]; default :func:`default_torque_scale` per grasp.
         linf: also compute epsilon L-infinity (a hull of up to ``(m + 1)^n`` points per
             grasp, the slow part); NaN otherwise.
+        normals: ``(N, n, 3)`` unit inward surface normals, palm frame
+            (:func:`parallelgrasp.kinematics.surface_contacts`); None: toward the centre,
+            ``(p - c_k) / |p - c_k|`` (a sphere).
     """
     points = np.asarray(contact_points, dtype=float)
     centres = np.asarray(centres, dtype=float)
@@ -256,7 +260,15 @@ def grasp_quality(
         if not (np.isfinite(torque_scale) and torque_scale > 0):
             raise InvalidInput("torque scale", f"need a positive length, got {torque_scale}")
         scale = np.full(len(points), float(torque_scale))
-    frames = contact_frames(centres, points)
+    if normals is None:
+        frames = contact_frames(centres, points)
+    else:
+        normals = np.asarray(normals, dtype=float)
+        if normals.shape != points.shape:
+            raise InvalidInput(
+                "normals", f"expected shape {points.shape} (one a contact), got {normals.shape}"
+            )
+        frames = normal_frames(normals)
     wrenches = edge_wrenches(points, frames, centres, friction, edges, scale)
     batch = len(points)
     epsilon, volume, epsilon_inf = np.zeros(batch), np.zeros(batch), np.full(batch, np.nan)

@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from ..errors import InvalidInput
+from ..kinematics import surface_contacts
 from ..quality import DEFAULT_CONE_EDGES, grasp_quality
 from .options import (
     add_model_arguments,
@@ -141,7 +142,10 @@ def run(args: argparse.Namespace) -> int:
     ik = solve_pose(hand, position, rotation, joint_limits=args.joint_limits == "model")
     friction = hand.friction if args.mu is None else args.mu
     try:
-        quality = grasp_quality(ik.contact_points, position, friction, edges, args.torque_scale)
+        points, normals = surface_contacts(hand, position, ik.contact_points)
+        quality = grasp_quality(
+            points, position, friction, edges, args.torque_scale, normals=normals
+        )
     except InvalidInput as e:
         flag = {"cone edges": "--cone-edges", "torque scale": "--torque-scale", "friction": "--mu"}
         raise InvalidInput(flag.get(e.name, e.name), e.detail) from e

@@ -76,6 +76,84 @@ def contact_points(hand: HandModel, positions: np.ndarray, rotations: np.ndarray
     return positions[:, None, :] + np.einsum("nij,kj->nki", rotations, hand.contact_points)
 
 
+def object_rotations(hand: HandModel, positions: object, contacts: object) -> np.ndarray:
+    """``(N, 3, 3)`` the rotations R that put the hand's contacts where they are, palm frame.
+
+    ``c_k - p = R c~_k`` (eq. 9) for every contact: R maps the object-frame basis
+    ``(c~_i, c~_j, c~_i x c~_j)`` of the two contacts spanning the largest area with the centre
+    onto the same vectors at the pose, so it is exact for contacts that moved with the object
+    (the IK's contact points, :func:`contact_points`).
+
+    Args:
+        hand: the hand (its ``contact_points``, object frame).
+        positions: ``(N, 3)`` object centres p, palm frame.
+        contacts: ``(N, n, 3)`` contact points c_k, palm frame.
+
+    Raises:
+        InvalidInput: every contact on one line through the centre (no rotation is fixed).
+    """
+    local = hand.contact_points
+    i, j = _spanning_pair(local)
+    if i < 0:
+        raise InvalidInput(
+            "contact_points", "every contact lies on one line through the object's centre"
+        )
+    arms = np.asarray(contacts, dtype=float) - np.asarray(positions, dtype=float)[:, None, :]
+    at_pose = np.stack([arms[:, i], arms[:, j], cross(arms[:, i], arms[:, j])], axis=2)
+    basis = np.stack([local[i], local[j], cross(local[i], local[j])], axis=1)
+    return at_pose @ np.linalg.inv(basis)
+
+
+def _spanning_pair(points: np.ndarray) -> tuple[int, int]:
+    """The two rows of ``(n, 3)`` whose cross product is longest; ``(-1, -1)`` when all ~0."""
+    areas = np.linalg.norm(cross(points[:, None, :], points[None, :, :]), axis=2)
+    i, j = np.unravel_index(np.argmax(areas), areas.shape)
+    scale = np.linalg.norm(points, axis=1).max() ** 2
+    return (int(i), int(j)) if areas[i, j] > 1e-9 * scale else (-1, -1)
+
+
+def surface_normals(hand: HandModel, positions: object, contacts: object) -> np.ndarray:
+    """``(N, n, 3)`` unit inward surface normal at each contact, palm frame: ``R n~_k``.
+
+    ``n~_k`` the hand's normals in the object frame (:attr:`HandModel.surface_normals`), R
+    from the contacts (:func:`object_rotations`). A hand whose normals all point to the centre
+    and that has no pads (:attr:`HandModel.radial_normals`) gets the centre's formula,
+    ``(p - c_k) / |p - c_k|``: the same normals, to the last bit of the paper's.
+
+    Args:
+        hand: the hand.
+        positions: ``(N, 3)`` object centres p, palm frame.
+        contacts: ``(N, n, 3)`` contact points c_k (the hand's ``contact_points`` at the
+            pose: the pad centres where the fingers have pads), palm frame.
+    """
+    positions = np.asarray(positions, dtype=float)
+    contacts = np.asarray(contacts, dtype=float)
+    if hand.radial_normals:
+        inward = positions[:, None, :] - contacts
+        return inward / np.linalg.norm(inward, axis=2, keepdims=True)
+    return rotated_normals(hand, positions, contacts)
+
+
+def surface_contacts(
+    hand: HandModel, positions: object, contacts: object
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(N, n, 3)`` contact points on the surface and ``(N, n, 3)`` inward normals, palm frame.
+
+    The points are the hand's contact points less each pad radius along the normal
+    (``c_k = o_k - r_k n_k``; the contact points themselves without pads).
+    """
+    normals = surface_normals(hand, positions, contacts)
+    points = np.asarray(contacts, dtype=float) - hand.pads[:, None] * normals
+    return points, normals
+
+
+def rotated_normals(hand: HandModel, positions: object, contacts: object) -> np.ndarray:
+    """``(N, n, 3)`` ``R n~_k`` at every pose, whatever the normals (the general formula)."""
+    rotations = object_rotations(hand, positions, contacts)
+    normals = np.einsum("nij,kj->nki", rotations, hand.surface_normals)
+    return normals / np.linalg.norm(normals, axis=2, keepdims=True)
+
+
 def euler_angles(rotations: object) -> np.ndarray:
     """``(N, 3)`` yaw, pitch, roll of ``(N, 3, 3)`` rotations, ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
 

@@ -195,12 +195,17 @@ def _inertia(obj: ObjectSpec) -> tuple[float, float, float]:
 def contact_targets(sidecar: Sidecar) -> np.ndarray:
     """``(n, 3)`` where each fingertip point sits, object frame.
 
-    That is the surface contact moved out along the normal by the finger's pad radius.
+    That is the surface contact moved out of the object along the surface's normal by the
+    finger's pad radius: the pad's centre (the fingertip point) when the pad touches there.
     """
     points = np.array(sidecar.object.contacts, dtype=float)
     radii = np.array([f.radius for f in sidecar.fingers])
-    normals = points / np.linalg.norm(points, axis=1, keepdims=True)
-    return points + radii[:, None] * normals
+    return points - radii[:, None] * _normals(sidecar)
+
+
+def _normals(sidecar: Sidecar) -> np.ndarray:
+    """``(n, 3)`` unit inward normals at the contacts, object frame."""
+    return np.array(sidecar.object.normals, dtype=float).reshape(-1, 3)
 
 
 def _add_object(robot: ET.Element, sidecar: Sidecar) -> None:
@@ -405,4 +410,6 @@ def load_sidecar(path) -> HandModel:
         torsional_friction=sidecar.torsional_friction,
         package_dirs=mesh_package_dirs(sidecar.package_dirs),
         description=sidecar.description,
+        contact_normals=_normals(sidecar),
+        pad_radii=np.array([f.radius for f in sidecar.fingers], dtype=float),
     )

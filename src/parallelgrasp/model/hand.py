@@ -118,6 +118,11 @@ class HandModel:
         description: where the hand comes from (one line; empty for the project's models).
         couplings: the position couplings of finger joints, each follower to its independent
             leader (:mod:`.couplings`); empty: every joint is a coordinate.
+        contact_normals: ``(n, 3)`` unit inward surface normal at each contact, object frame
+            (from the object's geometry, computed once at load); None: radial, ``-c~_k /
+            |c~_k|`` (a sphere about the object's centre, the paper's hand).
+        pad_radii: ``(n,)`` fingertip pad radii r_k [length]: ``contact_points`` are then the
+            pad centres, ``r_k`` out of the surface along the normal; None: no pads.
     """
 
     name: str
@@ -146,6 +151,36 @@ class HandModel:
     package_dirs: tuple[str, ...] = ()
     description: str = ""
     couplings: tuple[Coupling, ...] = ()
+    contact_normals: np.ndarray | None = None
+    pad_radii: np.ndarray | None = None
+
+    @property
+    def surface_normals(self) -> np.ndarray:
+        """``(n, 3)`` unit inward normal at each contact, object frame."""
+        if self.contact_normals is not None:
+            return self.contact_normals
+        return -self.contact_points / np.linalg.norm(self.contact_points, axis=1, keepdims=True)
+
+    @property
+    def pads(self) -> np.ndarray:
+        """``(n,)`` fingertip pad radii r_k [length] (zeros without pads)."""
+        if self.pad_radii is None:
+            return np.zeros(self.finger_count)
+        return self.pad_radii
+
+    @property
+    def surface_points(self) -> np.ndarray:
+        """``(n, 3)`` the contacts on the object's surface, object frame: ``c~_k - r_k n~_k``."""
+        return self.contact_points - self.pads[:, None] * self.surface_normals
+
+    @property
+    def radial_normals(self) -> bool:
+        """True when every normal points to the centre and there are no pads.
+
+        Then the contact frame at a pose is the one the centre gives, ``(p - c_k) / |p - c_k|``
+        (the paper's formula, used for these hands to the last bit).
+        """
+        return _radial_normals(self)
 
     @property
     def coordinates(self) -> Coordinates:
@@ -264,6 +299,16 @@ def _coordinates(hand: HandModel) -> Coordinates:
 
 
 @functools.lru_cache(maxsize=32)
+def _radial_normals(hand: HandModel) -> bool:
+    if np.any(hand.pads != 0):
+        return False
+    if hand.contact_normals is None:
+        return True
+    radial = -hand.contact_points / np.linalg.norm(hand.contact_points, axis=1, keepdims=True)
+    return bool(np.abs(hand.contact_normals - radial).max() <= 1e-12)
+
+
+@functools.lru_cache(maxsize=32)
 def _finger_groups(hand: HandModel) -> tuple[tuple[tuple[int, ...], HandModel], ...]:
     counts = hand.finger_joint_counts
     if len(set(counts)) == 1:
@@ -285,6 +330,8 @@ def _finger_groups(hand: HandModel) -> tuple[tuple[tuple[int, ...], HandModel], 
                 actuators=(),
                 couplings=(),
                 contact_points=hand.contact_points[list(fingers)],
+                contact_normals=hand.surface_normals[list(fingers)],
+                pad_radii=hand.pads[list(fingers)],
                 base_points=hand.base_points[list(fingers)],
                 tip_frame_ids=hand.tip_frame_ids[list(fingers)],
                 torque_limit=None,

@@ -74,7 +74,9 @@ def frictional_contacts(
             ``forwardKinematics`` and ``updateFramePlacements`` at the grasp).
         data: its data.
         frames: ``(n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame, palm axes.
-        contact_points: ``(n, 3)`` contact points c_k, palm frame.
+        contact_points: ``(n, 3)`` contact points c_k on the surface, palm frame (the
+            problem's: a pad's centre is ``r_k n_k`` beyond, at the fingertip frame; the
+            contact is the fingertip body's point at c_k, which does not roll).
         friction: Coulomb's mu, set on every contact.
 
     Raises:
@@ -85,9 +87,12 @@ def frictional_contacts(
     rotations = contact_rotations(np.asarray(frames, dtype=float))
     object_joint = model.getJointId(hand.object_joint)
     models, datas = pin.StdVec_ConstraintModel(), pin.StdVec_ConstraintData()
-    for finger, rotation, point in zip(hand.fingers, rotations, contact_points, strict=True):
+    pads = hand.pads[:, None] * np.asarray(frames, dtype=float)[:, 0]
+    for finger, rotation, point, pad in zip(
+        hand.fingers, rotations, contact_points, pads, strict=True
+    ):
         tip = model.getFrameId(finger.tip_frame)
-        gap = float(np.linalg.norm(data.oMf[tip].translation - point))
+        gap = float(np.linalg.norm(data.oMf[tip].translation - (point + pad)))
         if gap > CLOSURE_TOLERANCE:
             raise InvalidInput(
                 "grasp", f"{finger.name}'s fingertip is {gap:.3g} from its contact point"

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..design import PAPER_DESIGNS, design_grid, design_space, explore
 from ..indices import grasp_indices, roc_auc
+from ..kinematics import surface_contacts
 from ..model import HandModel
 from ..quality import grasp_quality
 from ..statics import PAPER_LOAD, LoadBox, hand_design
@@ -51,6 +52,12 @@ def _spearman(values: np.ndarray, reference: np.ndarray) -> float | None:
     return float(spearmanr(values[finite], reference[finite]).statistic)
 
 
+def _surface_quality(hand: HandModel, grasps):
+    """Epsilon and volume of grasps, at their contacts on the surface, with its normals."""
+    points, normals = surface_contacts(hand, grasps.positions, grasps.contact_points)
+    return grasp_quality(points, grasps.positions, hand.friction, linf=False, normals=normals)
+
+
 def _slice_study(hand: HandModel, name: str, resolution: int, step: Callable) -> dict:
     """Maps, margins and indices of one slice under every paper design."""
     workspace_slice = make_slice(hand, name, resolution)
@@ -59,7 +66,7 @@ def _slice_study(hand: HandModel, name: str, resolution: int, step: Callable) ->
                      lambda: reachable_grasps(hand, workspace_slice.poses))  # fmt: skip
     quality = step(
         f"robustness, {name} slice {grid}: epsilon of {len(grasps.indices)} grasps",
-        lambda: grasp_quality(grasps.contact_points, grasps.positions, hand.friction, linf=False),
+        lambda: _surface_quality(hand, grasps),
     )
     out = {"slice": workspace_slice, "designs": {}}
     for key, values in PAPER_DESIGNS.items():

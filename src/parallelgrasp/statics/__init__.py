@@ -13,6 +13,8 @@ from .contact import (
     friction_margin,
     hand_contact,
     in_cone,
+    normal_frames,
+    surface_frames,
     tangent_frames,
 )
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
@@ -68,6 +70,8 @@ __all__ = [
     "friction_margin",
     "hand_actuation",
     "hand_contact",
+    "normal_frames",
+    "surface_frames",
     "hand_design",
     "in_cone",
     "joint_fingers",

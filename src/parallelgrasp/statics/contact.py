@@ -32,7 +32,7 @@ import numba
 import numpy as np
 
 from ..errors import InvalidInput
-from ..kinematics import cross
+from ..kinematics import cross, surface_normals
 from ..model import HandModel
 
 
@@ -199,7 +199,11 @@ def hand_contact(hand: HandModel) -> ContactModel:
 
 
 def tangent_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit tangents ``(..., 3)`` completing each unit normal to an orthonormal frame."""
+    """Two unit tangents ``(..., 3)`` completing each unit normal to a right-handed frame.
+
+    ``t1 = n x h / |n x h|`` with the helper ``h = x`` (``y`` where ``|n_x| >= 0.9``), and
+    ``t2 = n x t1``: rows ``(n, t1, t2)`` with ``n x t1 = t2``.
+    """
     helper = np.where(np.abs(normals[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     first = cross(normals, helper)
     first /= np.linalg.norm(first, axis=-1, keepdims=True)
@@ -214,9 +218,29 @@ def contact_frames(positions: np.ndarray, contact_points: np.ndarray) -> np.ndar
         contact_points: ``(N, n, 3)`` contact points c_k, palm frame.
     """
     inward = positions[:, None, :] - contact_points
-    normals = inward / np.linalg.norm(inward, axis=2, keepdims=True)
+    return normal_frames(inward / np.linalg.norm(inward, axis=2, keepdims=True))
+
+
+def normal_frames(normals: np.ndarray) -> np.ndarray:
+    """``(..., 3, 3)`` rows ``(n, t1, t2)`` from unit normals ``(..., 3)`` (see tangent_frames)."""
     first, second = tangent_frames(normals)
-    return np.stack([normals, first, second], axis=2)
+    return np.stack([normals, first, second], axis=-2)
+
+
+def surface_frames(hand: HandModel, positions: object, contact_points: object) -> np.ndarray:
+    """``(N, n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame, palm axes.
+
+    The normal is the object surface's at the contact, ``R n~_k``
+    (:func:`parallelgrasp.kinematics.surface_normals`): the one source of contact frames for
+    every solver, index, margin and view.
+
+    Args:
+        hand: the hand (its normals in the object frame).
+        positions: ``(N, 3)`` object centres p, palm frame.
+        contact_points: ``(N, n, 3)`` the hand's contact points at the pose (the pad centres
+            where there are pads), palm frame.
+    """
+    return normal_frames(surface_normals(hand, positions, contact_points))
 
 
 def cone_values(

@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..kinematics import as_batch, cross
 from ..model import HandModel
-from .contact import ContactModel, contact_frames
+from .contact import ContactModel, surface_frames
 from .load import Load
 from .springs import Design, spring_torques
 from .transmission import Actuation, TorqueLimit, actuator_limits, collapsed_limit, joint_fingers
@@ -225,6 +225,43 @@ def hand_jacobian(
     return rows.reshape(batch, n * q, hand.joint_count)
 
 
+def pad_contacts(
+    hand: HandModel, frames: np.ndarray, centres: np.ndarray, jacobians: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The real contact points of fingertip pads and the Jacobians of those points.
+
+    A pad of radius r centred at ``o_k`` touches the surface at ``c_k = o_k - r n_k``; the
+    contact is the point of the fingertip body there (a spherical pair at ``c_k``: the pad
+    does not roll), whose velocity is ``v_o + omega x (c_k - o_k) = v_o + r n_k x omega``. Its
+    force then acts at ``c_k`` in ``G`` (``c_k x f``) and its moment about the pad centre,
+    ``-r n_k x f``, reaches the joints through the shifted rows.
+
+    Args:
+        hand: the hand (its pad radii).
+        frames: ``(N, n, 3, 3)`` contact frames (row 0 the inward normal), palm axes.
+        centres: ``(N, n, 3)`` pad centres, palm frame.
+        jacobians: ``(N, n, 6, s)`` the pad centres' Jacobians, linear then angular rows.
+
+    Returns:
+        ``(N, n, 3)`` contact points and ``(N, n, 6, s)`` their Jacobians.
+
+    Raises:
+        InvalidInput: Jacobians without angular rows (a pad needs the fingertip's rotation).
+    """
+    radii = hand.pads
+    if not np.any(jacobians[:, radii != 0, 3:]) and len(jacobians):
+        raise InvalidInput(
+            "jacobians",
+            "fingertip pads need the fingertip Jacobians' angular rows "
+            "(parallelgrasp.screws.finger_jacobians), not Jacobians made from screws",
+        )
+    offsets = radii[None, :, None] * frames[:, :, 0]  # r n_k: from the contact to the centre
+    shifted = jacobians.copy()
+    shifted[:, :, :3] += np.moveaxis(cross(offsets[..., None, :], np.moveaxis(
+        jacobians[:, :, 3:], 2, 3)), 3, 2)  # fmt: skip
+    return centres - offsets, shifted
+
+
 def check_screws(hand: HandModel, batch: int, screws: object) -> None:
     """Refuse screws that are not ``(batch, 6, m)`` (``None`` passes: there are none)."""
     if screws is not None and np.shape(screws) != (batch, 6, hand.joint_count):
@@ -254,7 +291,8 @@ def build_problem(
         jacobians: ``(N, n, 6, s)`` fingertip Jacobians, linear then angular rows, palm axes
             (:func:`parallelgrasp.screws.finger_jacobians`).
         positions: ``(N, 3)`` object centres, palm frame.
-        contact_points: ``(N, n, 3)`` contact points, palm frame.
+        contact_points: ``(N, n, 3)`` the hand's contact points at the pose, palm frame (the
+            pad centres where the fingers have pads: :func:`pad_contacts` moves them).
         design: springs (and the ratio ``actuation`` was built with).
         load: the external wrench.
         actuation: the actuators (:func:`.transmission.hand_actuation`).
@@ -280,7 +318,10 @@ def build_problem(
             f"{jacobians.shape}",
         )
     check_screws(hand, batch, screws)
-    frames = contact_frames(positions, contacts)
+    frames = surface_frames(hand, positions, contacts)
+    if np.any(hand.pads):
+        contacts, jacobians = pad_contacts(hand, frames, contacts, jacobians)
+        screws = None  # made at the pad centres: the square path would apply them there
     return GraspProblem(
         grasp_matrix=grasp_matrix(frames, contacts, contact),
         hand_jacobian=hand_jacobian(hand, jacobians, frames, contact),

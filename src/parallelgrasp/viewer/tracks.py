@@ -69,7 +69,7 @@ def contact_tracks(
     tracks = []
     for k, finger in enumerate(hand.fingers):
         cone, arrow = CONE_NODE.format(finger=finger.name), FORCE_NODE.format(finger=finger.name)
-        contact = frames.contact_points[:, k]
+        contact = statics.contact_points[:, k]  # on the surface (a pad's centre is beyond)
         outward = -statics.contact_normals[:, k]
         pulls = statics.cable_positive[:, k] | statics.singular
         tracks += [

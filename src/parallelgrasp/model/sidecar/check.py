@@ -7,7 +7,6 @@ Every error names the file, the key and what was expected.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -26,6 +25,7 @@ from .spec import (
     Sidecar,
     Vector,
 )
+from .surface import OffSurface, primitive_normal
 
 TOP_KEYS = (
     "name", "description", "urdf", "package_dirs", "palm", "fingers", "object", "springs",
@@ -169,7 +169,7 @@ def _read_limit(reader: Reader, value: object) -> float | tuple[float, ...] | No
 
 
 def _read_object(reader: Reader, value: object, finger_count: int) -> ObjectSpec:
-    obj = reader.table(value, "object", ("shape", "size", "mass", "contacts"))
+    obj = reader.table(value, "object", ("shape", "size", "mass", "contacts", "normals"))
     shape = reader.text(reader.required(obj, "shape", "object."), "object.shape")
     if shape not in SHAPES:
         raise reader.fail("object.shape", "one of " + ", ".join(SHAPES), shape)
@@ -181,39 +181,42 @@ def _read_object(reader: Reader, value: object, finger_count: int) -> ObjectSpec
     if len(contacts) != finger_count:
         raise reader.fail("object.contacts", f"{finger_count} points, one a finger", len(contacts))
     points = tuple(reader.numbers(c, f"object.contacts[{k}]", 3) for k, c in enumerate(contacts))
-    for k, point in enumerate(points):
-        check_contact(reader, shape, size, point, f"object.contacts[{k}]")
+    stated = _read_normals(reader, obj.get("normals"), finger_count)
+    normals = tuple(
+        check_contact(reader, shape, size, point, f"object.contacts[{k}]", stated[k])
+        for k, point in enumerate(points)
+    )
     return ObjectSpec(
-        shape, size, reader.number(obj.get("mass", 0.0), "object.mass", minimum=0.0), points
+        shape, size, reader.number(obj.get("mass", 0.0), "object.mass", minimum=0.0), points,
+        normals,
+    )  # fmt: skip
+
+
+def _read_normals(reader: Reader, value: object, count: int) -> tuple[Vector | None, ...]:
+    """``object.normals``: one entry a contact, a vector or null (the surface's normal)."""
+    if value is None:
+        return (None,) * count
+    entries = reader.items(value, "object.normals")
+    if len(entries) != count:
+        raise reader.fail("object.normals", f"{count} entries, one a contact", len(entries))
+    return tuple(
+        None if e is None else reader.numbers(e, f"object.normals[{k}]", 3)
+        for k, e in enumerate(entries)
     )
 
 
-def check_contact(reader: Reader, shape: str, size, point: Vector, key: str) -> None:
-    """A contact on the surface where the inward normal passes through the centre.
+def check_contact(
+    reader: Reader, shape: str, size, point: Vector, key: str, stated: Vector | None = None
+) -> Vector:
+    """The unit inward surface normal at a contact (:func:`.surface.primitive_normal`).
 
-    The statics take the normal at a contact as pointing from it to the object's centre, so
-    a box is touched at face centres and a cylinder at mid-height or at a cap's centre.
+    Raises:
+        ModelError: the point is off the surface, or on an edge with no stated normal.
     """
-    scale = max(size)
-    tolerance = 1e-3 * scale
-    x, y, z = point
-    if shape == "sphere":
-        ok = abs(math.sqrt(x * x + y * y + z * z) - 0.5 * size[0]) <= tolerance
-        expected = f"a point on the sphere (distance {0.5 * size[0]:g} from the centre)"
-    elif shape == "box":
-        half = [0.5 * s for s in size]
-        off = [abs(abs(c) - h) <= tolerance for c, h in zip(point, half, strict=True)]
-        centred = [abs(c) <= tolerance for c in point]
-        ok = any(off[i] and all(centred[j] for j in range(3) if j != i) for i in range(3))
-        expected = "the centre of a face of the box"
-    else:
-        radius, half = 0.5 * size[0], 0.5 * size[1]
-        side = abs(math.hypot(x, y) - radius) <= tolerance and abs(z) <= tolerance
-        cap = math.hypot(x, y) <= tolerance and abs(abs(z) - half) <= tolerance
-        ok = side or cap
-        expected = "a point of the cylinder's side at mid-height, or a cap's centre"
-    if not ok:
-        raise reader.fail(key, expected, list(point))
+    try:
+        return primitive_normal(shape, size, point, stated)
+    except OffSurface as e:
+        raise reader.fail(key, e.args[0], list(point)) from e
 
 
 def _read_springs(reader: Reader, value: object) -> tuple[Spring, ...]:

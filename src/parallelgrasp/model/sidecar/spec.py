@@ -75,14 +75,16 @@ class ObjectSpec:
         shape: ``"box"``, ``"sphere"`` or ``"cylinder"`` (axis along the object's z).
         size: box edge lengths (3); sphere diameter (1); cylinder diameter and length (2) [m].
         mass: [kg].
-        contacts: one point a finger on the surface, object frame [m], where the inward
-            normal passes through the centre (any point of a sphere, face centres of a box).
+        contacts: one point a finger on the surface, object frame [m].
+        normals: the unit inward surface normal at each contact, object frame (the
+            surface's, or the one the sidecar states).
     """
 
     shape: str
     size: tuple[float, ...]
     mass: float
     contacts: tuple[Vector, ...]
+    normals: tuple[Vector, ...] = ()
 
 
 @dataclass(frozen=True)
