@@ -13,6 +13,7 @@ ARGUMENTS = {
     "generate_variants.py": lambda tmp: [str(tmp / "variants")],
     "validate_screws.py": lambda tmp: ["200"],
     "browse_grasps.py": lambda tmp: [str(tmp / "grasps.html")],
+    "make_example_meshes.py": lambda tmp: ["--out", str(tmp / "meshes")],
     "synthesis_literature.py": lambda tmp: [
         "--quick",
         "--workers",

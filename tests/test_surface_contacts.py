@@ -244,6 +244,11 @@ def test_off_centre_statics_hold_by_equilibrium_and_virtual_work(tmp_path, radiu
     assert result.equilibrium_residual()[0] < 1e-9 * weight
     assert result.fingertip_wrench_residual()[0] < 1e-9 * weight
     points, normals = surface_contacts(hand, positions, ik.contact_points)
+    # on the cube's faces (the object frame's x = -a, y = -a, y = +a), whatever the pads
+    local = (points[0] - positions[0]) @ rotations[0]
+    np.testing.assert_allclose(
+        [local[0, 0], local[1, 1], local[2, 1]], [-0.0325, -0.0325, 0.0325], atol=1e-12
+    )
     np.testing.assert_allclose(result.contact_points, points, atol=1e-15)
     np.testing.assert_allclose(result.contact_normals, normals, atol=1e-15)
     # R n~: the box's face normals at the pose
@@ -274,7 +279,9 @@ def test_allegro_pads_hold_by_virtual_work():
     positions, rotations, ik, result = _grasp(hand)
     assert result.equilibrium_residual()[0] < 1e-9 * np.abs(hand.weight).max()
     points = surface_contacts(hand, positions, ik.contact_points)[0][0]
-    # each real contact is one pad radius inside its pad centre, along the normal
+    # each real contact is on the 70 mm ball (the sidecar's points are written to 0.1 um: they
+    # are that far from it), one pad radius from its pad centre (2r off were the sign wrong)
+    np.testing.assert_allclose(np.linalg.norm(points - positions[0], axis=1), 0.035, atol=1e-6)
     np.testing.assert_allclose(
         np.linalg.norm(ik.contact_points[0] - points, axis=1), hand.pads, atol=1e-15
     )

@@ -8,10 +8,8 @@ every pose taken as reachable) rounded up about twofold.
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 from ..errors import InvalidInput
+from ..machine import available_memory, format_bytes
 
 # Peak bytes a pose of a workspace map: IK, screws, Jacobians and statics of a reachable grasp
 # (measured 2.6 kB a pose with 57 % reachable for point contacts and cables, 6 kB soft,
@@ -28,54 +26,6 @@ def map_bytes(actuation: str = "cable", contact: str = "point") -> int:
     if actuation == "full":
         return FULL_ACTUATION_BYTES_PER_POSE
     return MAP_BYTES_PER_POSE.get(contact, MAP_BYTES_PER_POSE["soft"])
-
-
-def _meminfo_available() -> int | None:
-    try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        return None
-    return None
-
-
-def _cgroup_available() -> int | None:
-    """What the process's cgroup (v2) still allows, when it sets a limit."""
-    try:
-        limit = Path("/sys/fs/cgroup/memory.max").read_text().strip()
-        if limit == "max":
-            return None
-        return int(limit) - int(Path("/sys/fs/cgroup/memory.current").read_text())
-    except (OSError, ValueError):
-        return None
-
-
-def available_memory() -> tuple[int, str]:
-    """Bytes the work may use, and where that figure comes from."""
-    figures = []
-    meminfo = _meminfo_available()
-    if meminfo is not None:
-        figures.append((meminfo, "available memory"))
-    cgroup = _cgroup_available()
-    if cgroup is not None:
-        figures.append((max(cgroup, 0), "the cgroup's memory limit"))
-    if not figures:
-        try:
-            pages = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-            figures.append((int(pages), "free memory"))
-        except (ValueError, OSError, AttributeError):
-            figures.append((4 * 1024**3, "an assumed 4 GB (the machine does not say)"))
-    return min(figures)
-
-
-def format_bytes(size: float) -> str:
-    """``1.5 GB``: decimal units, three significant digits."""
-    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
-        if abs(size) < 1000 or unit == "PB":
-            return f"{size:.3g} {unit}"
-        size /= 1000
-    return f"{size:.3g} PB"
 
 
 def check_memory(option: str, what: str, estimate: float, advice: str) -> None:

@@ -48,11 +48,17 @@ def _describe_hand(hand) -> None:
         f"{hand.contact_model} contact; torque limit {limit}; "
         f"closed form: {'yes' if has_closed_form(hand) else 'no'}"
     )
-    for finger, contact in zip(hand.fingers, hand.contact_points, strict=True):
+    if hand.object_summary:
+        print(f"  {hand.object_summary}")
+    for finger, contact, normal, pad in zip(
+        hand.fingers, hand.surface_points, hand.surface_normals, hand.pads, strict=True
+    ):
         print(
             f"  {finger.name}: joints {', '.join(finger.joint_names)}; "
             f"tip frame {finger.tip_frame}; "
-            f"contact {np.array2string(contact, precision=4)} (object frame)"
+            f"contact {np.array2string(contact, precision=4)}, inward normal "
+            f"{np.array2string(normal, precision=4)} (object frame)"
+            + (f"; pad radius {pad:g}" if pad else "")
         )
     for i, name in enumerate(hand.joint_names):
         print(
@@ -145,6 +151,10 @@ def info_json(hand) -> dict[str, object]:
         "model_torque_limit": hand.torque_limit,
         "closed_form": has_closed_form(hand),
         "contact_points": hand.contact_points,
+        "surface_points": hand.surface_points,
+        "contact_normals": hand.surface_normals,
+        "pad_radii": hand.pads,
+        "object": hand.object_summary,
         "actuators": [
             {"name": a.name, "joints": [hand.joint_names[j] for j in a.joint_indices],
              "reductions": list(a.reductions)}

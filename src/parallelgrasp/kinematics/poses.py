@@ -139,11 +139,12 @@ def surface_contacts(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(N, n, 3)`` contact points on the surface and ``(N, n, 3)`` inward normals, palm frame.
 
-    The points are the hand's contact points less each pad radius along the normal
-    (``c_k = o_k - r_k n_k``; the contact points themselves without pads).
+    The points are the hand's contact points (the pad centres ``o_k``) moved one pad radius
+    along the inward normal, ``c_k = o_k + r_k n_k``: where the pad touches (the contact points
+    themselves without pads).
     """
     normals = surface_normals(hand, positions, contacts)
-    points = np.asarray(contacts, dtype=float) - hand.pads[:, None] * normals
+    points = np.asarray(contacts, dtype=float) + hand.pads[:, None] * normals
     return points, normals
 
 

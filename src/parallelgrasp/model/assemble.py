@@ -178,18 +178,21 @@ def _frame_kind(model, name: str) -> str:
     return ""
 
 
-def _inertia(obj: ObjectSpec) -> tuple[float, float, float]:
-    """Principal moments of inertia of the uniform solid [kg m^2]."""
+def _inertia(obj: ObjectSpec) -> np.ndarray:
+    """``(3, 3)`` inertia of the uniform solid about its centre, object axes [kg m^2]."""
     m = obj.mass
+    if obj.mesh is not None:
+        return m / obj.mesh.volume * obj.mesh.unit_inertia
     if obj.shape == "sphere":
         value = 0.1 * m * obj.size[0] ** 2
-        return value, value, value
+        return np.diag([value, value, value])
     if obj.shape == "box":
         a, b, c = obj.size
-        return m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
+        x, y, z = m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
+        return np.diag([x, y, z])
     radius, length = 0.5 * obj.size[0], obj.size[1]
     side = m * (3 * radius * radius + length * length) / 12
-    return side, side, 0.5 * m * radius * radius
+    return np.diag([side, side, 0.5 * m * radius * radius])
 
 
 def contact_targets(sidecar: Sidecar) -> np.ndarray:
@@ -216,15 +219,22 @@ def _add_object(robot: ET.Element, sidecar: Sidecar) -> None:
     link = ET.SubElement(robot, "link", name=OBJECT_LINK)
     inertial = ET.SubElement(link, "inertial")
     ET.SubElement(inertial, "mass", value=repr(obj.mass))
-    ixx, iyy, izz = _inertia(obj)
+    tensor = _inertia(obj)
     ET.SubElement(
-        inertial, "inertia", ixx=repr(ixx), iyy=repr(iyy), izz=repr(izz), ixy="0", ixz="0",
-        iyz="0",
+        inertial, "inertia", ixx=repr(float(tensor[0, 0])), iyy=repr(float(tensor[1, 1])),
+        izz=repr(float(tensor[2, 2])), ixy=repr(float(tensor[0, 1])),
+        ixz=repr(float(tensor[0, 2])), iyz=repr(float(tensor[1, 2])),
     )  # fmt: skip
     visual = ET.SubElement(link, "visual")
-    _origin(visual, (0, 0, 0), (0, 0, 0))
+    # a mesh is drawn from its file, scaled, then moved so that its mass centre is the origin
+    shift = (0, 0, 0) if obj.mesh is None else tuple(-c for c in obj.mesh.centre)
+    _origin(visual, shift, (0, 0, 0))
     geometry = ET.SubElement(visual, "geometry")
-    if obj.shape == "box":
+    if obj.mesh is not None:
+        ET.SubElement(
+            geometry, "mesh", filename=str(obj.mesh.path.resolve()), scale=_fmt(obj.mesh.scale)
+        )
+    elif obj.shape == "box":
         ET.SubElement(geometry, "box", size=_fmt(obj.size))
     elif obj.shape == "sphere":
         ET.SubElement(geometry, "sphere", radius=repr(0.5 * obj.size[0]))
@@ -412,4 +422,22 @@ def load_sidecar(path) -> HandModel:
         description=sidecar.description,
         contact_normals=_normals(sidecar),
         pad_radii=np.array([f.radius for f in sidecar.fingers], dtype=float),
+        object_summary=_object_summary(sidecar.object),
+    )
+
+
+def _object_summary(obj: ObjectSpec) -> str:
+    """One line on the object, for ``info``."""
+    if obj.mesh is None:
+        size = ", ".join(f"{s:g}" for s in obj.size)
+        return f"object: {obj.shape} ({size}) m, mass {obj.mass:g} kg"
+    mesh = obj.mesh
+    scale = ", ".join(f"{s:g}" for s in mesh.scale)
+    centre = ", ".join(f"{c:.6g}" for c in mesh.centre)
+    moved = ", ".join(f"{1e3 * d:.3g}" for d in obj.projections)
+    return (
+        f"object: mesh {mesh.path.name} (scale {scale}), {len(mesh.faces)} faces, volume "
+        f"{mesh.volume:.4g} m^3, mass {obj.mass:.4g} kg; the object frame's origin is its mass "
+        f"centre, at ({centre}) m in the file's scaled coordinates; contacts moved onto the "
+        f"surface by {moved} mm"
     )

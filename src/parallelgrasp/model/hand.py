@@ -123,6 +123,8 @@ class HandModel:
             |c~_k|`` (a sphere about the object's centre, the paper's hand).
         pad_radii: ``(n,)`` fingertip pad radii r_k [length]: ``contact_points`` are then the
             pad centres, ``r_k`` out of the surface along the normal; None: no pads.
+        object_summary: one line on the object (its shape or mesh, mass, and how far each
+            contact was moved onto a mesh's surface); empty for the project's models.
     """
 
     name: str
@@ -153,6 +155,7 @@ class HandModel:
     couplings: tuple[Coupling, ...] = ()
     contact_normals: np.ndarray | None = None
     pad_radii: np.ndarray | None = None
+    object_summary: str = ""
 
     @property
     def surface_normals(self) -> np.ndarray:
@@ -170,8 +173,12 @@ class HandModel:
 
     @property
     def surface_points(self) -> np.ndarray:
-        """``(n, 3)`` the contacts on the object's surface, object frame: ``c~_k - r_k n~_k``."""
-        return self.contact_points - self.pads[:, None] * self.surface_normals
+        """``(n, 3)`` the contacts on the object's surface, object frame: ``c~_k + r_k n~_k``.
+
+        ``c~_k`` the pad centre, ``n~_k`` the inward normal: the pad touches one radius from its
+        centre toward the object.
+        """
+        return self.contact_points + self.pads[:, None] * self.surface_normals
 
     @property
     def radial_normals(self) -> bool:

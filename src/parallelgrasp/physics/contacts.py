@@ -75,8 +75,8 @@ def frictional_contacts(
         data: its data.
         frames: ``(n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame, palm axes.
         contact_points: ``(n, 3)`` contact points c_k on the surface, palm frame (the
-            problem's: a pad's centre is ``r_k n_k`` beyond, at the fingertip frame; the
-            contact is the fingertip body's point at c_k, which does not roll).
+            problem's: a pad's centre, at the fingertip frame, is ``c_k - r_k n_k``, n_k the
+            inward normal; the contact is the fingertip body's point at c_k: no rolling).
         friction: Coulomb's mu, set on every contact.
 
     Raises:
@@ -92,7 +92,7 @@ def frictional_contacts(
         hand.fingers, rotations, contact_points, pads, strict=True
     ):
         tip = model.getFrameId(finger.tip_frame)
-        gap = float(np.linalg.norm(data.oMf[tip].translation - (point + pad)))
+        gap = float(np.linalg.norm(data.oMf[tip].translation - (point - pad)))
         if gap > CLOSURE_TOLERANCE:
             raise InvalidInput(
                 "grasp", f"{finger.name}'s fingertip is {gap:.3g} from its contact point"

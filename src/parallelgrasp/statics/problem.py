@@ -230,11 +230,13 @@ def pad_contacts(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The real contact points of fingertip pads and the Jacobians of those points.
 
-    A pad of radius r centred at ``o_k`` touches the surface at ``c_k = o_k - r n_k``; the
-    contact is the point of the fingertip body there (a spherical pair at ``c_k``: the pad
-    does not roll), whose velocity is ``v_o + omega x (c_k - o_k) = v_o + r n_k x omega``. Its
-    force then acts at ``c_k`` in ``G`` (``c_k x f``) and its moment about the pad centre,
-    ``-r n_k x f``, reaches the joints through the shifted rows.
+    A pad of radius r centred at ``o_k`` touches the surface at ``c_k = o_k + r n_k`` (n_k the
+    inward normal: from the pad's centre toward the object); the contact is the point of the
+    fingertip body there (a spherical pair at ``c_k``: the pad does not roll), whose velocity
+    is ``v_o + omega x (c_k - o_k) = v_o + omega x r n_k``. The contact force f then acts at
+    ``c_k`` in ``G`` (moment ``c_k x f``), and the joints feel its moment about the pad
+    centre, ``r n_k x f`` (that of the tangential force: the normal part is parallel), through
+    the shifted rows.
 
     Args:
         hand: the hand (its pad radii).
@@ -255,11 +257,11 @@ def pad_contacts(
             "fingertip pads need the fingertip Jacobians' angular rows "
             "(parallelgrasp.screws.finger_jacobians), not Jacobians made from screws",
         )
-    offsets = radii[None, :, None] * frames[:, :, 0]  # r n_k: from the contact to the centre
+    offsets = radii[None, :, None] * frames[:, :, 0]  # r n_k: from the pad centre to the contact
     shifted = jacobians.copy()
-    shifted[:, :, :3] += np.moveaxis(cross(offsets[..., None, :], np.moveaxis(
-        jacobians[:, :, 3:], 2, 3)), 3, 2)  # fmt: skip
-    return centres - offsets, shifted
+    angular = np.moveaxis(jacobians[:, :, 3:], 2, 3)  # (N, n, s, 3) each joint's omega
+    shifted[:, :, :3] += np.moveaxis(cross(angular, offsets[..., None, :]), 3, 2)
+    return centres + offsets, shifted
 
 
 def check_screws(hand: HandModel, batch: int, screws: object) -> None:

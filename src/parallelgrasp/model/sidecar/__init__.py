@@ -6,13 +6,16 @@ torque limit, friction, contact model and a home grasp (``docs/sidecar.md``). No
 knows Pinocchio: :mod:`parallelgrasp.model.assemble` checks the names against the kinematic
 model.
 
-``spec`` (the data types) and ``reader`` (the parsed document, typed access) <- ``read``
-(:func:`read_sidecar`, every key checked); ``document`` parses the file
-(:func:`parse_document`, bounded).
+``spec`` (the data types) and ``reader`` (the parsed document, typed access) <- ``surface``
+(a primitive's normal at a contact) and ``mesh`` (a mesh object, read with trimesh) <-
+``objects`` (the ``object`` key) <- ``check`` (:func:`read_sidecar`, every key checked);
+``document`` parses the file (:func:`parse_document`, bounded).
 """
 
-from .check import FINGER_KEYS, TOP_KEYS, check_contact, read_sidecar
+from .check import FINGER_KEYS, TOP_KEYS, read_sidecar
 from .document import parse_document
+from .mesh import MeshObject
+from .objects import check_contact
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,
@@ -33,6 +36,7 @@ __all__ = [
     "SUFFIXES",
     "TOP_KEYS",
     "FingerSpec",
+    "MeshObject",
     "ObjectSpec",
     "Part",
     "Sidecar",

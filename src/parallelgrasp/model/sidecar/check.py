@@ -14,18 +14,15 @@ from ..couplings import Coupling
 from ..extension import MAX_FRICTION, Spring, Transmission
 from ..packages import resolve_uri
 from .document import parse_document
+from .objects import read_object
 from .reader import Reader
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,
-    SHAPES,
     FingerSpec,
-    ObjectSpec,
     Part,
     Sidecar,
-    Vector,
 )
-from .surface import OffSurface, primitive_normal
 
 TOP_KEYS = (
     "name", "description", "urdf", "package_dirs", "palm", "fingers", "object", "springs",
@@ -53,7 +50,9 @@ def read_sidecar(path: str | Path) -> Sidecar:
     parts = _read_parts(reader, reader.required(doc, "urdf", ""), base, package_dirs)
     palm = reader.table(reader.required(doc, "palm", ""), "palm", ("link", "xyz", "rpy"))
     fingers = _read_fingers(reader, reader.required(doc, "fingers", ""))
-    obj = _read_object(reader, reader.required(doc, "object", ""), len(fingers))
+    obj = read_object(
+        reader, reader.required(doc, "object", ""), len(fingers), base, package_dirs
+    )
     contact = reader.table(
         doc.get("contact", {}), "contact", ("model", "friction", "torsional_friction")
     )
@@ -166,57 +165,6 @@ def _read_limit(reader: Reader, value: object) -> float | tuple[float, ...] | No
                 raise reader.fail(f"torque_limit[{i}]", "a positive number", v)
         return limits
     return reader.number(value, "torque_limit", positive=True)
-
-
-def _read_object(reader: Reader, value: object, finger_count: int) -> ObjectSpec:
-    obj = reader.table(value, "object", ("shape", "size", "mass", "contacts", "normals"))
-    shape = reader.text(reader.required(obj, "shape", "object."), "object.shape")
-    if shape not in SHAPES:
-        raise reader.fail("object.shape", "one of " + ", ".join(SHAPES), shape)
-    size = reader.numbers(reader.required(obj, "size", "object."), "object.size", SHAPES[shape])
-    for i, v in enumerate(size):
-        if v <= 0:
-            raise reader.fail(f"object.size[{i}]", "a positive length", v)
-    contacts = reader.items(reader.required(obj, "contacts", "object."), "object.contacts")
-    if len(contacts) != finger_count:
-        raise reader.fail("object.contacts", f"{finger_count} points, one a finger", len(contacts))
-    points = tuple(reader.numbers(c, f"object.contacts[{k}]", 3) for k, c in enumerate(contacts))
-    stated = _read_normals(reader, obj.get("normals"), finger_count)
-    normals = tuple(
-        check_contact(reader, shape, size, point, f"object.contacts[{k}]", stated[k])
-        for k, point in enumerate(points)
-    )
-    return ObjectSpec(
-        shape, size, reader.number(obj.get("mass", 0.0), "object.mass", minimum=0.0), points,
-        normals,
-    )  # fmt: skip
-
-
-def _read_normals(reader: Reader, value: object, count: int) -> tuple[Vector | None, ...]:
-    """``object.normals``: one entry a contact, a vector or null (the surface's normal)."""
-    if value is None:
-        return (None,) * count
-    entries = reader.items(value, "object.normals")
-    if len(entries) != count:
-        raise reader.fail("object.normals", f"{count} entries, one a contact", len(entries))
-    return tuple(
-        None if e is None else reader.numbers(e, f"object.normals[{k}]", 3)
-        for k, e in enumerate(entries)
-    )
-
-
-def check_contact(
-    reader: Reader, shape: str, size, point: Vector, key: str, stated: Vector | None = None
-) -> Vector:
-    """The unit inward surface normal at a contact (:func:`.surface.primitive_normal`).
-
-    Raises:
-        ModelError: the point is off the surface, or on an edge with no stated normal.
-    """
-    try:
-        return primitive_normal(shape, size, point, stated)
-    except OffSurface as e:
-        raise reader.fail(key, e.args[0], list(point)) from e
 
 
 def _read_springs(reader: Reader, value: object) -> tuple[Spring, ...]:

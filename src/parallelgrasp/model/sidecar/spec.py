@@ -78,6 +78,10 @@ class ObjectSpec:
         contacts: one point a finger on the surface, object frame [m].
         normals: the unit inward surface normal at each contact, object frame (the
             surface's, or the one the sidecar states).
+        mesh: a mesh object's mesh (:class:`.mesh.MeshObject`), None for a primitive; its
+            ``shape`` is then ``"mesh"`` and ``size`` its bounding box's extents.
+        projections: a mesh object's distance of each contact as given from the surface
+            point that replaced it [m].
     """
 
     shape: str
@@ -85,6 +89,8 @@ class ObjectSpec:
     mass: float
     contacts: tuple[Vector, ...]
     normals: tuple[Vector, ...] = ()
+    mesh: object = None
+    projections: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
