@@ -296,3 +296,61 @@ def test_a_box_contact_on_an_edge_is_refused_in_one_line(tmp_path):
     path.write_text(text)
     with pytest.raises(ModelError, match=r"object.contacts\[0\]: expected a point inside one face"):
         load_hand(path)
+
+
+# --- the compiled design search reads the model's normals -----------------------------------
+
+
+def _tilted(hand, degrees=12.0):
+    """The hand with every normal turned by ``degrees`` about the contact's tangent ``z x n``."""
+    radial = hand.surface_normals
+    axes = np.cross([0.0, 0.0, 1.0], radial)
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angle = np.radians(degrees)
+    turned = radial * np.cos(angle) + np.cross(axes, radial) * np.sin(angle)
+    return dataclasses.replace(hand, contact_normals=turned)
+
+
+def test_the_design_kernel_follows_the_model_s_normals():
+    from parallelgrasp.design.affine import affine_statics
+    from parallelgrasp.design.kernel import count_feasible
+    from parallelgrasp.statics import PAPER_LOAD, hand_design
+    from parallelgrasp.workspace import reachable_grasps
+
+    radial = paper_hand()
+    hand = _tilted(radial)
+    assert not hand.radial_normals
+    workspace_slice = make_slice(hand, "orientation", 21)
+    _, grasps = reachable_grasps(hand, workspace_slice.poses)
+    rows = np.random.default_rng(5).choice(len(grasps.indices), 30, replace=False)
+    fixed = hand_design(hand)
+    k2, d2, k3, d3 = (np.array([0.0, 1.5]), np.array([0.0, 0.8]), np.array([0.2, 2.0]),
+                      np.array([0.1, 1.2]))  # fmt: skip
+    seen = set()
+    for row in rows:
+        args = (grasps.joint_angles[[row]], grasps.screws[[row]], grasps.positions[[row]],
+                grasps.contact_points[[row]], 1.0, PAPER_LOAD, fixed)  # fmt: skip
+        counts, _ = count_feasible(affine_statics(hand, *args), k2, d2, k3, d3)
+        counts_radial, _ = count_feasible(affine_statics(radial, *args), k2, d2, k3, d3)
+        for index in np.ndindex(2, 2, 2, 2):
+            values = {"K2": k2[index[0]], "delta2": d2[index[1]], "K3": k3[index[2]],
+                      "delta3": d3[index[3]], "r": 1.0}  # fmt: skip
+            design = hand_design(hand, values)
+            reference = solve_statics(
+                hand, grasps.joint_angles[[row]], grasps.screws[[row]], grasps.positions[[row]],
+                grasps.contact_points[[row]], design, PAPER_LOAD,
+            )  # fmt: skip
+            assert bool(counts[index]) == bool(reference.feasible[0])
+            seen.add((bool(counts[index]), bool(counts_radial[index])))
+    # the sample holds grasps the tilt makes feasible or infeasible: the normals matter
+    assert {(True, False), (False, True)} & seen and (True, True) in seen
+
+
+def test_the_design_search_refuses_pads():
+    from parallelgrasp.design import design_space
+    from parallelgrasp.design.affine import check_fast_path
+    from parallelgrasp.errors import InvalidInput
+
+    hand = dataclasses.replace(paper_hand(), pad_radii=np.full(3, 0.05))
+    with pytest.raises(InvalidInput, match="has fingertip pads: the compiled design search"):
+        check_fast_path(hand, design_space(hand).spring_joints)

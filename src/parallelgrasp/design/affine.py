@@ -117,6 +117,12 @@ def check_fast_path(hand: HandModel, spring_joints: tuple[int, ...]) -> None:
             f"the compiled design search covers a cable over two joints; the cables of "
             f"{hand.name!r} drive joints {joints}",
         )
+    if np.any(hand.pads):
+        raise InvalidInput(
+            "model",
+            f"{hand.name!r} has fingertip pads: the compiled design search solves eq. (6) with "
+            "the screws of the fingertip points, which a pad moves off the contact",
+        )
     a, dof = len(hand.actuators), 6
     if a != dof:
         raise InvalidInput(
