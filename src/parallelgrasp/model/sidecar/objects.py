@@ -122,7 +122,7 @@ def _read_mesh_object(
             raise reader.fail(
                 f"object.contacts[{k}]", f"a point within {tolerance:.3g} m of the mesh's "
                 f"surface (object.contact_tolerance), this one is {distance:.3g} m from it",
-                list(given[k]),
+                [float(c) for c in given[k]],
             )  # fmt: skip
     stated = _read_normals(reader, obj.get("normals"), finger_count)
     for k, normal in enumerate(stated):
