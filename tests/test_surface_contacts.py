@@ -127,6 +127,22 @@ def test_the_trifinger_s_map_does_not_change(monkeypatch):
     )  # fmt: skip
 
 
+@pytest.mark.parametrize("name", ["g1", "romeo_left"])
+def test_home_statics_of_radial_hands_do_not_change(monkeypatch, name):
+    """The G1 (five DoF: no map, refused) and Romeo (a structure): their home statics."""
+    hand = load_hand(name)
+    _with_normals(monkeypatch, True)
+    *_, before = _grasp(hand)
+    _with_normals(monkeypatch, False)
+    *_, after = _grasp(hand)
+    np.testing.assert_array_equal(before.feasible, after.feasible)
+    scale = np.abs(hand.weight).max()
+    np.testing.assert_allclose(after.fingertip_forces, before.fingertip_forces, atol=1e-9 * scale)
+    np.testing.assert_allclose(
+        after.actuation_torques, before.actuation_torques, atol=1e-9 * scale * 0.1
+    )  # torques ~ forces x 0.1 m lever arms
+
+
 # --- off the face centres and with pads: equilibrium and virtual work ----------------------
 
 
