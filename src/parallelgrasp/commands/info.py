@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import InvalidInput, UnreachablePose
 from ..kinematics import finger_ranks, grasp_mobility, has_closed_form, rotation_matrices
 from ..screws import coordinate_screws
-from ..statics import limit_text, solve_statics
+from ..statics import contact_jacobians, limit_text, solve_statics
 from ..workspace import grasp_jacobians, home_pose
 from .options import (
     add_model_arguments,
@@ -101,8 +101,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _mobility(hand, jacobians, contacts, position):
-    """The grasp's mobility in the hand's independent coordinates."""
+    """The grasp's mobility in the hand's independent coordinates (pads: the real contacts)."""
     coordinates = hand.coordinates.matrix if hand.couplings else None
+    points, moved = contact_jacobians(hand, position[None], contacts[None], jacobians[None])
+    contacts, jacobians = points[0], moved[0]
     return grasp_mobility(jacobians, hand.finger_joint_counts, contacts, position, coordinates)
 
 

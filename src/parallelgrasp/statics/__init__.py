@@ -19,7 +19,7 @@ from .contact import (
 )
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
 from .margin import DisturbanceMargin, disturbance_margin
-from .problem import GraspProblem, build_problem
+from .problem import GraspProblem, build_problem, contact_jacobians
 from .result import StaticsResult
 from .robust import RobustFeasibility, robust_feasibility
 from .singular import SINGULAR_CONDITION
@@ -59,6 +59,7 @@ __all__ = [
     "TorqueLimit",
     "actuator_limits",
     "build_problem",
+    "contact_jacobians",
     "check_contact",
     "check_torque_limit",
     "cone_holds",

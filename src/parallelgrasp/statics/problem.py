@@ -264,6 +264,28 @@ def pad_contacts(
     return centres + offsets, shifted
 
 
+def contact_jacobians(
+    hand: HandModel, positions: object, contacts: object, jacobians: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The contact points on the surface and their fingertip Jacobians, as the problem has them.
+
+    Args:
+        hand: the hand.
+        positions: ``(N, 3)`` object centres, palm frame.
+        contacts: ``(N, n, 3)`` the hand's contact points at the poses (pad centres where the
+            fingers have pads), palm frame.
+        jacobians: ``(N, n, 6, s)`` their fingertip Jacobians.
+
+    Returns:
+        ``(N, n, 3)`` and ``(N, n, 6, s)``: unchanged without pads (:func:`pad_contacts`).
+    """
+    contacts = np.asarray(contacts, dtype=float)
+    jacobians = np.asarray(jacobians, dtype=float)
+    if not np.any(hand.pads):
+        return contacts, jacobians
+    return pad_contacts(hand, surface_frames(hand, positions, contacts), contacts, jacobians)
+
+
 def check_screws(hand: HandModel, batch: int, screws: object) -> None:
     """Refuse screws that are not ``(batch, 6, m)`` (``None`` passes: there are none)."""
     if screws is not None and np.shape(screws) != (batch, 6, hand.joint_count):
