@@ -47,8 +47,10 @@ class GraspProblem:
         transmission: ``(m, a)`` T.
         spring_torques: ``(N, m)`` c_tau.
         external_wrench: ``(N, 6)`` F_ext, moments about the palm origin.
-        frames: ``(N, n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame.
-        contact_points: ``(N, n, 3)``; positions ``(N, 3)`` object centres; palm frame.
+        frames: ``(N, n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame, n_k the
+            surface's inward normal (:func:`.contact.surface_frames`).
+        contact_points: ``(N, n, 3)`` on the surface (a pad's centre is ``r n_k`` away);
+            positions ``(N, 3)`` object centres; palm frame.
         actuation: the actuators (names, pull-only cables, reductions, fingers).
         contact: the contact model (``q = contact.solved_components``).
         friction: Coulomb coefficient mu of every contact (the design's).
@@ -59,7 +61,8 @@ class GraspProblem:
         screws: ``(N, 6, m)`` the paper's J^T where the caller has it (the square fast
             path), else None.
         jacobians: ``(N, n, 6, s)`` the fingertip Jacobians J_h was made from (linear then
-            angular rows, palm axes; angular rows zero where only screws were known).
+            angular rows, palm axes; angular rows zero where only screws were known), those of
+            the contact points (:func:`pad_contacts`).
         spring_stiffness: ``(m,)`` K of ``c_tau = -K (theta - delta)``: ``dc_tau / dtheta``.
         finger_joints: ``(n,)`` joints of each finger (for the square test); empty: unknown,
             the joints split evenly.
