@@ -13,6 +13,8 @@ from .contact import (
     friction_margin,
     hand_contact,
     in_cone,
+    normal_frames,
+    surface_frames,
     tangent_frames,
 )
 from .load import LOAD_POINTS, PAPER_LOAD, Load, LoadBox
@@ -27,7 +29,7 @@ from .objectives import (
     check_objective,
     objective,
 )
-from .problem import GraspProblem, build_problem
+from .problem import GraspProblem, build_problem, contact_jacobians
 from .result import StaticsResult
 from .robust import RobustFeasibility, robust_feasibility
 from .singular import SINGULAR_CONDITION
@@ -73,6 +75,7 @@ __all__ = [
     "TorqueLimit",
     "actuator_limits",
     "build_problem",
+    "contact_jacobians",
     "check_contact",
     "check_objective",
     "check_torque_limit",
@@ -85,6 +88,8 @@ __all__ = [
     "friction_margin",
     "hand_actuation",
     "hand_contact",
+    "normal_frames",
+    "surface_frames",
     "hand_design",
     "in_cone",
     "joint_fingers",

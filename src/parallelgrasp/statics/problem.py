@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..kinematics import as_batch, cross
 from ..model import HandModel
-from .contact import ContactModel, contact_frames
+from .contact import ContactModel, surface_frames
 from .load import Load
 from .objectives import DEFAULT_OBJECTIVE, Objective, check_objective
 from .springs import Design, spring_torques
@@ -48,8 +48,10 @@ class GraspProblem:
         transmission: ``(m, a)`` T.
         spring_torques: ``(N, m)`` c_tau.
         external_wrench: ``(N, 6)`` F_ext, moments about the palm origin.
-        frames: ``(N, n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame.
-        contact_points: ``(N, n, 3)``; positions ``(N, 3)`` object centres; palm frame.
+        frames: ``(N, n, 3, 3)`` rows ``(n_k, t1_k, t2_k)`` of each contact frame, n_k the
+            surface's inward normal (:func:`.contact.surface_frames`).
+        contact_points: ``(N, n, 3)`` on the surface (a pad's centre is ``r n_k`` away);
+            positions ``(N, 3)`` object centres; palm frame.
         actuation: the actuators (names, pull-only cables, reductions, fingers).
         contact: the contact model (``q = contact.solved_components``).
         friction: Coulomb coefficient mu of every contact (the design's).
@@ -60,7 +62,8 @@ class GraspProblem:
         screws: ``(N, 6, m)`` the paper's J^T where the caller has it (the square fast
             path), else None.
         jacobians: ``(N, n, 6, s)`` the fingertip Jacobians J_h was made from (linear then
-            angular rows, palm axes; angular rows zero where only screws were known).
+            angular rows, palm axes; angular rows zero where only screws were known), those of
+            the contact points (:func:`pad_contacts`).
         spring_stiffness: ``(m,)`` K of ``c_tau = -K (theta - delta)``: ``dc_tau / dtheta``.
         finger_joints: ``(n,)`` joints of each finger (for the square test); empty: unknown,
             the joints split evenly.
@@ -229,6 +232,67 @@ def hand_jacobian(
     return rows.reshape(batch, n * q, hand.joint_count)
 
 
+def pad_contacts(
+    hand: HandModel, frames: np.ndarray, centres: np.ndarray, jacobians: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The real contact points of fingertip pads and the Jacobians of those points.
+
+    A pad of radius r centred at ``o_k`` touches the surface at ``c_k = o_k + r n_k`` (n_k the
+    inward normal: from the pad's centre toward the object); the contact is the point of the
+    fingertip body there (a spherical pair at ``c_k``: the pad does not roll), whose velocity
+    is ``v_o + omega x (c_k - o_k) = v_o + omega x r n_k``. The contact force f then acts at
+    ``c_k`` in ``G`` (moment ``c_k x f``), and the joints feel its moment about the pad
+    centre, ``r n_k x f`` (that of the tangential force: the normal part is parallel), through
+    the shifted rows.
+
+    Args:
+        hand: the hand (its pad radii).
+        frames: ``(N, n, 3, 3)`` contact frames (row 0 the inward normal), palm axes.
+        centres: ``(N, n, 3)`` pad centres, palm frame.
+        jacobians: ``(N, n, 6, s)`` the pad centres' Jacobians, linear then angular rows.
+
+    Returns:
+        ``(N, n, 3)`` contact points and ``(N, n, 6, s)`` their Jacobians.
+
+    Raises:
+        InvalidInput: Jacobians without angular rows (a pad needs the fingertip's rotation).
+    """
+    radii = hand.pads
+    if not np.any(jacobians[:, radii != 0, 3:]) and len(jacobians):
+        raise InvalidInput(
+            "jacobians",
+            "fingertip pads need the fingertip Jacobians' angular rows "
+            "(parallelgrasp.screws.finger_jacobians), not Jacobians made from screws",
+        )
+    offsets = radii[None, :, None] * frames[:, :, 0]  # r n_k: from the pad centre to the contact
+    shifted = jacobians.copy()
+    angular = np.moveaxis(jacobians[:, :, 3:], 2, 3)  # (N, n, s, 3) each joint's omega
+    shifted[:, :, :3] += np.moveaxis(cross(angular, offsets[..., None, :]), 3, 2)
+    return centres + offsets, shifted
+
+
+def contact_jacobians(
+    hand: HandModel, positions: object, contacts: object, jacobians: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The contact points on the surface and their fingertip Jacobians, as the problem has them.
+
+    Args:
+        hand: the hand.
+        positions: ``(N, 3)`` object centres, palm frame.
+        contacts: ``(N, n, 3)`` the hand's contact points at the poses (pad centres where the
+            fingers have pads), palm frame.
+        jacobians: ``(N, n, 6, s)`` their fingertip Jacobians.
+
+    Returns:
+        ``(N, n, 3)`` and ``(N, n, 6, s)``: unchanged without pads (:func:`pad_contacts`).
+    """
+    contacts = np.asarray(contacts, dtype=float)
+    jacobians = np.asarray(jacobians, dtype=float)
+    if not np.any(hand.pads):
+        return contacts, jacobians
+    return pad_contacts(hand, surface_frames(hand, positions, contacts), contacts, jacobians)
+
+
 def check_screws(hand: HandModel, batch: int, screws: object) -> None:
     """Refuse screws that are not ``(batch, 6, m)`` (``None`` passes: there are none)."""
     if screws is not None and np.shape(screws) != (batch, 6, hand.joint_count):
@@ -259,7 +323,8 @@ def build_problem(
         jacobians: ``(N, n, 6, s)`` fingertip Jacobians, linear then angular rows, palm axes
             (:func:`parallelgrasp.screws.finger_jacobians`).
         positions: ``(N, 3)`` object centres, palm frame.
-        contact_points: ``(N, n, 3)`` contact points, palm frame.
+        contact_points: ``(N, n, 3)`` the hand's contact points at the pose, palm frame (the
+            pad centres where the fingers have pads: :func:`pad_contacts` moves them).
         design: springs (and the ratio ``actuation`` was built with).
         load: the external wrench.
         actuation: the actuators (:func:`.transmission.hand_actuation`).
@@ -289,7 +354,10 @@ def build_problem(
         )
     check_screws(hand, batch, screws)
     check_objective(objective)
-    frames = contact_frames(positions, contacts)
+    frames = surface_frames(hand, positions, contacts)
+    if np.any(hand.pads):
+        contacts, jacobians = pad_contacts(hand, frames, contacts, jacobians)
+        screws = None  # made at the pad centres: the square path would apply them there
     return GraspProblem(
         grasp_matrix=grasp_matrix(frames, contacts, contact),
         hand_jacobian=hand_jacobian(hand, jacobians, frames, contact),

@@ -7,7 +7,6 @@ Every error names the file, the key and what was expected.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -15,16 +14,14 @@ from ..couplings import Coupling
 from ..extension import MAX_FRICTION, Spring, Transmission
 from ..packages import resolve_uri
 from .document import parse_document
+from .objects import read_object
 from .reader import Reader
 from .spec import (
     CONTACT_MODELS,
     GRAVITY,
-    SHAPES,
     FingerSpec,
-    ObjectSpec,
     Part,
     Sidecar,
-    Vector,
 )
 
 TOP_KEYS = (
@@ -53,7 +50,9 @@ def read_sidecar(path: str | Path) -> Sidecar:
     parts = _read_parts(reader, reader.required(doc, "urdf", ""), base, package_dirs)
     palm = reader.table(reader.required(doc, "palm", ""), "palm", ("link", "xyz", "rpy"))
     fingers = _read_fingers(reader, reader.required(doc, "fingers", ""))
-    obj = _read_object(reader, reader.required(doc, "object", ""), len(fingers))
+    obj = read_object(
+        reader, reader.required(doc, "object", ""), len(fingers), base, package_dirs
+    )
     contact = reader.table(
         doc.get("contact", {}), "contact", ("model", "friction", "torsional_friction")
     )
@@ -166,54 +165,6 @@ def _read_limit(reader: Reader, value: object) -> float | tuple[float, ...] | No
                 raise reader.fail(f"torque_limit[{i}]", "a positive number", v)
         return limits
     return reader.number(value, "torque_limit", positive=True)
-
-
-def _read_object(reader: Reader, value: object, finger_count: int) -> ObjectSpec:
-    obj = reader.table(value, "object", ("shape", "size", "mass", "contacts"))
-    shape = reader.text(reader.required(obj, "shape", "object."), "object.shape")
-    if shape not in SHAPES:
-        raise reader.fail("object.shape", "one of " + ", ".join(SHAPES), shape)
-    size = reader.numbers(reader.required(obj, "size", "object."), "object.size", SHAPES[shape])
-    for i, v in enumerate(size):
-        if v <= 0:
-            raise reader.fail(f"object.size[{i}]", "a positive length", v)
-    contacts = reader.items(reader.required(obj, "contacts", "object."), "object.contacts")
-    if len(contacts) != finger_count:
-        raise reader.fail("object.contacts", f"{finger_count} points, one a finger", len(contacts))
-    points = tuple(reader.numbers(c, f"object.contacts[{k}]", 3) for k, c in enumerate(contacts))
-    for k, point in enumerate(points):
-        check_contact(reader, shape, size, point, f"object.contacts[{k}]")
-    return ObjectSpec(
-        shape, size, reader.number(obj.get("mass", 0.0), "object.mass", minimum=0.0), points
-    )
-
-
-def check_contact(reader: Reader, shape: str, size, point: Vector, key: str) -> None:
-    """A contact on the surface where the inward normal passes through the centre.
-
-    The statics take the normal at a contact as pointing from it to the object's centre, so
-    a box is touched at face centres and a cylinder at mid-height or at a cap's centre.
-    """
-    scale = max(size)
-    tolerance = 1e-3 * scale
-    x, y, z = point
-    if shape == "sphere":
-        ok = abs(math.sqrt(x * x + y * y + z * z) - 0.5 * size[0]) <= tolerance
-        expected = f"a point on the sphere (distance {0.5 * size[0]:g} from the centre)"
-    elif shape == "box":
-        half = [0.5 * s for s in size]
-        off = [abs(abs(c) - h) <= tolerance for c, h in zip(point, half, strict=True)]
-        centred = [abs(c) <= tolerance for c in point]
-        ok = any(off[i] and all(centred[j] for j in range(3) if j != i) for i in range(3))
-        expected = "the centre of a face of the box"
-    else:
-        radius, half = 0.5 * size[0], 0.5 * size[1]
-        side = abs(math.hypot(x, y) - radius) <= tolerance and abs(z) <= tolerance
-        cap = math.hypot(x, y) <= tolerance and abs(abs(z) - half) <= tolerance
-        ok = side or cap
-        expected = "a point of the cylinder's side at mid-height, or a cap's centre"
-    if not ok:
-        raise reader.fail(key, expected, list(point))
 
 
 def _read_springs(reader: Reader, value: object) -> tuple[Spring, ...]:
