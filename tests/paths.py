@@ -20,7 +20,7 @@ def check_path(hand, path, tolerance=1e-12):
     np.testing.assert_allclose(lengths, path.step_lengths, atol=1e-12)
     played = play_actuators(hand, path.actuator_positions, near=path.poses[0],
                             conditions=path.conditions)  # fmt: skip
-    # 1e-8: the bound for poses replayed from the path's actuator coordinates
+    # 1e-8: the required bound for poses replayed from the path's actuator coordinates
     assert np.abs(played.positions - path.positions).max() < 1e-8
     assert np.abs(played.rotations - path.rotations).max() < 1e-8
     assert played.reached and played.first_failure is None

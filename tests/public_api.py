@@ -6,7 +6,7 @@ import pkgutil
 import parallelgrasp
 
 # top-level modules that are plumbing, not part of the public face
-PRIVATE_MODULES = {"cli", "files", "jsonio", "lifeline"}
+PRIVATE_MODULES = {"cli", "files", "jsonio", "lifeline", "machine"}
 
 
 def public_faces():

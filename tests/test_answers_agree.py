@@ -1,6 +1,6 @@
 """Every command answers in JSON with one schema for shared concepts, and its text agrees.
 
-Issue 22, "Answers that agree": every command has ``--json``; the statics settings sit under
+Answers that agree: every command has ``--json``; the statics settings sit under
 the same top-level keys everywhere; every number printed as text is a value of the JSON (to
 the digits printed); no text prints nan or inf.
 """
@@ -234,7 +234,7 @@ def test_a_margin_whose_bounds_did_not_meet_prints_its_bracket():
     from parallelgrasp.commands.statics import margin_json, margin_text
     from parallelgrasp.statics import PAPER_LOAD, DisturbanceMargin
 
-    # the issue's case: a lower bound of 6.07e-12 against an upper one of 490.5
+    # the case that showed it: a lower bound of 6.07e-12 against an upper one of 490.5
     margin = DisturbanceMargin(
         np.array([6.07e-12]), np.array([0.5]), np.array([np.nan]), "conic rays", 1e-3,
         np.array([490.5]), np.array([0.5]),

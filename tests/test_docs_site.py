@@ -6,13 +6,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import mkdocs  # noqa: F401  (the test extra's: without it this file fails, never skips)
 import pytest
 
 import parallelgrasp
 
 from .public_api import public_faces
-
-pytest.importorskip("mkdocs", reason="the site needs the test extra's mkdocs")
 
 ROOT = Path(__file__).resolve().parents[1]
 REMOTE = re.compile(r'<(?:script|link|img|iframe)\b[^>]*\b(?:src|href)="(?:https?:)?//', re.I)

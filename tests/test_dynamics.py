@@ -40,7 +40,7 @@ from .builders import paper_hand
 # Central differences of the wrench: the IK solves to 1e-13, so the round-off of a difference
 # quotient is about 1e-13 / h = 1e-8 and its truncation about h^2 = 1e-10 (relative).
 STEP = 1e-5
-# The agreement between the simulated and the predicted frequency. The simulation's own
+# The required agreement between the simulated and the predicted frequency. The simulation's own
 # error is far smaller: symplectic Euler shifts omega by (omega dt)^2 / 24 (4e-5 at 200 steps a
 # period), the 1e-3 amplitude by O(1e-6), the differenced stiffness by O(1e-8).
 FREQUENCY_TOLERANCE = 0.02

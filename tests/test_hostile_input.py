@@ -1,6 +1,6 @@
 """Hostile input: every class of bad, huge or broken input gives one clear line and exit 2.
 
-Each class of the hardening issue is a list of cases below. Every case runs in process
+Each class of hostile input is a list of cases below. Every case runs in process
 (``main``, output captured at the file-descriptor level, so C-level messages count too) and
 the first case of every class also through the entry point (``python -m parallelgrasp`` in a
 subprocess). A refusal must: exit with status 2, print nothing on stdout, exactly one line on

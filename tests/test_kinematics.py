@@ -33,7 +33,7 @@ HANDS = {
 }
 POSE_COUNT = 1000
 # The closed form is a handful of trigonometric operations on values of order 1, so its
-# round-off is a few 1e-16; 1e-9 is the requirement of the issue, met with a wide margin.
+# round-off is a few 1e-16; 1e-9 is the requirement, met with a wide margin.
 EXACT = 1e-9
 
 

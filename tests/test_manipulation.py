@@ -147,7 +147,7 @@ def test_forward_inverts_the_ik_on_a_thousand_random_reachable_poses(name):
                           np.abs(solution.rotation - r[k]).max()))  # fmt: skip
         residuals.append(solution.loop_residual)
         angles.append(solution.joint_angles)
-    # 1e-10: the bound; Newton ends at |F| <= 1e-12 and cond(J) is below 1e2 here
+    # 1e-10: the required bound; Newton ends at |F| <= 1e-12 and cond(J) is below 1e2 here
     assert max(errors) < 1e-10
     assert max(residuals) < 1e-10
     # the loop residual checked another way: the contact-pair distances of eq. (2)

@@ -136,7 +136,9 @@ def test_settle_json_has_forward_s_keys_and_its_own(capsys):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--inputs", "1", "2"], "expected 6 numbers"),
+        (["--inputs", "1", "2"], "--inputs: expected 6 numbers"),
+        (["--efforts", "1", "1", "1"], "--efforts: expected 6 numbers"),
+        (["--actuators", "1", "inf", "1", "1", "1", "1"], "--actuators: contains NaN"),
         (["--inputs", "nan", "0", "0", "0", "0", "0"], "NaN"),
         (["--efforts", "0", "0", "0", "0", "0", "1e6"], "no equilibrium"),
         (["--actuators", "0", "0", "0", "0", "0", "0", "--actuator-model", "force"], "goes with"),

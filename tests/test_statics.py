@@ -251,7 +251,7 @@ def matrix_residual(result):
 
 
 def test_square_and_conic_agree_on_singular_toward_a_straightened_finger():
-    """A sweep of theta_3 from 2e-6 to 2.5e-5 (the issue's), then across 0 to 1e-2."""
+    """A sweep of theta_3 from 2e-6 to 2.5e-5 (where it was seen), then across 0 to 1e-2."""
     hand = paper_hand()
     thetas = np.r_[np.geomspace(2e-6, 2.5e-5, 200), np.geomspace(1e-9, 1e-2, 200)]
     positions = np.array([reach_pose(theta) for theta in thetas])

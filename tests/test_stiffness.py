@@ -23,7 +23,7 @@ from parallelgrasp.workspace import grasp_jacobians, home_pose
 from .builders import paper_hand
 
 # Central differences of W: truncation ~h^2 |W'''| ~ 1e-12, rounding ~1e-16 |W| / h ~ 1e-10,
-# both far below the 1e-6 relative the issue asks for.
+# both far below the 1e-6 relative required.
 STEP = 1e-6
 # Second differences of the potential: truncation ~h^2 |U''''| ~ 1e-8, rounding
 # ~1e-16 |U| / h^2 ~ 1e-8; 1e-5 relative of the largest eigenvalue leaves room.

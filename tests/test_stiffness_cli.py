@@ -21,7 +21,7 @@ def run_json(capsys, *argv):
     return json.loads(capsys.readouterr().out)
 
 
-def test_stiffness_json_has_the_issue_s_keys_and_the_statics_own(capsys):
+def test_stiffness_json_has_its_documented_keys_and_the_statics_own(capsys):
     out = run_json(capsys, "stiffness", *POSE, "--actuator-model", BASES_HELD)
     for key in ("stiffness_matrix", "actuator_model", "length_scale", "symmetric", "free_dof",
                 "free_basis", "eigenvalues", "eigenvectors", "stable", "actuation",

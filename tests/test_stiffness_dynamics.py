@@ -24,7 +24,7 @@ def test_a_stable_grasp_oscillates_at_its_lowest_predicted_frequency(capsys, pos
     assert out["stable"] and out["eigenvalues"][0] > 0
     sim = out["simulation"]
     assert sim["kind"] == "frequency" and sim["predicted"] == pytest.approx(out["frequencies"][0])
-    assert abs(sim["relative_difference"]) < 0.02  # the 2 %
+    assert abs(sim["relative_difference"]) < 0.02  # the required 2 %
     assert sim["max_loop_residual"] < 1e-8  # the loop held (Baumgarte-corrected)
     assert sim["steps"] >= 5 / sim["dt"] - 1
 

@@ -32,9 +32,9 @@ HELD_BASES = "position,force,position,force,position,force"  # base motors held,
 # Stable with the bases held (lowest restricted frequency about 1.8 rad/s) and unstable with
 # every actuator a force source: the lock is what holds it.
 STABLE = (0.0, 0.0, 1.3, 0.0, 0.0, -0.15)
-# The issue's example pose: unstable under HELD_BASES (the cable tensions squeeze it).
+# The docs' example pose: unstable under HELD_BASES (the cable tensions squeeze it).
 SQUEEZED = (0.1, 0.0, 1.0, 0.0, 0.2, 0.0)
-# The issue's 2 %. What the run measures: zero crossings of the mode's coordinate over two
+# A frequency is held to 2 %. What the run measures: zero crossings of the mode's coordinate over two
 # periods, started at 1e-4 (largest scaled coordinate). Its own error is far smaller: symplectic
 # Euler at 200 steps a period of the fastest mode shifts omega by (omega dt)^2 / 24 < 5e-5, the
 # amplitude's nonlinear shift is O(1e-8), and the start, closed onto the loop by moving the
@@ -162,7 +162,7 @@ def test_a_held_base_grasp_oscillates_at_the_restricted_frequency(capsys):
 
 
 def test_a_squeezed_held_base_grasp_departs_at_its_rate(capsys):
-    # the issue's example command, verbatim
+    # the docs' example command, verbatim
     out = run_json(capsys, "stiffness", "--pose", "0.1", "0", "1.0", "0", "0.2", "0",
                    "--actuator-model", HELD_BASES, "--simulate", "2")  # fmt: skip
     assert out["stable"] is False and out["eigenvalues"][0] < 0

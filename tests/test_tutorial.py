@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 import umsgpack
+from nbmake import nb_run as nbmake_run  # the test extra's: without it this file fails
 
-nbmake_run = pytest.importorskip("nbmake.nb_run", reason="the notebook tests need nbmake")
+from .test_docs_site import REMOTE
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "examples" / "tutorial.ipynb"
 TIME_BUDGET = 120.0  # [s] the whole notebook, kernel start included
@@ -65,4 +66,6 @@ def test_the_executed_tutorial_holds_the_viewer_page_with_its_panel(executed):
     assert {"set_object", "set_transform", "set_animation", "set_control"} <= kinds
     control = next(command for command in commands if command["type"] == "set_control")
     assert "orientation slice" in control["callback"] and "pg-ok" in control["callback"]
-    assert "http://" not in page.replace("http://www.w3.org", "")  # no server, no network
+    # no server, no network: nothing loads from another host (the SVG namespace is a name)
+    assert not REMOTE.search(page)
+    assert not re.search(r"https?://(?!www\.w3\.org)", page)

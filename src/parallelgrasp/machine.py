@@ -9,8 +9,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["available_memory", "format_bytes"]
-
 
 def _meminfo_available() -> int | None:
     try:

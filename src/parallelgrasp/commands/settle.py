@@ -88,6 +88,11 @@ def settle_from_args(args: argparse.Namespace, hand):
         )  # fmt: skip
     except NoEquilibrium as e:
         raise InvalidInput("settle", str(e).removeprefix("settle: ")) from e
+    except InvalidInput as e:
+        if e.name != "inputs":
+            raise
+        given = next(f for f in ("inputs", "actuators", "efforts") if getattr(args, f) is not None)
+        raise InvalidInput(f"--{given}", e.detail) from e
     statics = settled.statics()
     stability = settled.stability()
     return settled, models, statics, stability

@@ -166,6 +166,12 @@ def surface_contacts(
     The points are the hand's contact points (the pad centres ``o_k``) moved one pad radius
     along the inward normal, ``c_k = o_k + r_k n_k``: where the pad touches (the contact points
     themselves without pads).
+
+    Args:
+        hand: the hand.
+        positions: ``(N, 3)`` object centres p, palm frame.
+        contacts: ``(N, n, 3)`` the hand's contact points at the poses (the pad centres o_k),
+            palm frame.
     """
     normals = surface_normals(hand, positions, contacts)
     points = np.asarray(contacts, dtype=float) + hand.pads[:, None] * normals
@@ -173,7 +179,14 @@ def surface_contacts(
 
 
 def rotated_normals(hand: HandModel, positions: object, contacts: object) -> np.ndarray:
-    """``(N, n, 3)`` ``R n~_k`` at every pose, whatever the normals (the general formula)."""
+    """``(N, n, 3)`` ``R n~_k`` at every pose, whatever the normals (the general formula).
+
+    Args:
+        hand: the hand (its normals ``n~_k`` in the object frame).
+        positions: ``(N, 3)`` object centres p, palm frame.
+        contacts: ``(N, n, 3)`` the hand's contact points at the poses, palm frame (R is
+            recovered from them, :func:`object_rotations`).
+    """
     rotations = object_rotations(hand, positions, contacts)
     normals = np.einsum("nij,kj->nki", rotations, hand.surface_normals)
     return normals / np.linalg.norm(normals, axis=2, keepdims=True)

@@ -44,6 +44,17 @@ class Load:
             wrench[:, 3:] += np.cross(positions, wrench[:, :3])
         return wrench
 
+    def about_centre(self, positions: np.ndarray) -> np.ndarray:
+        """``(N, 6)`` wrench with moments about the object centre, for positions ``(N, 3)``.
+
+        A palm reading's moment is about the palm origin: about the centre at p it is
+        ``M - p x F``.
+        """
+        wrench = np.broadcast_to(self.wrench, (len(positions), 6)).copy()
+        if self.point != "object":
+            wrench[:, 3:] -= np.cross(positions, wrench[:, :3])
+        return wrench
+
     def describe(self) -> str:
         """One line naming the load and where its moment is taken."""
         values = ", ".join(f"{v:g}" for v in self.wrench)

@@ -31,7 +31,7 @@ from scipy.spatial.transform import Rotation
 from ...kinematics import cross, inverse_kinematics, transforms_to_poses
 from ...model import HandModel
 from ...screws import finger_jacobians
-from ...statics import Actuation, Design, Load
+from ...statics import Actuation, Design, Load, spring_torques
 from ...stiffness import (
     ActuatorModel,
     LoopState,
@@ -103,9 +103,7 @@ class _Equations:
 
     def forces(self, loop: _Loop, efforts: np.ndarray) -> np.ndarray:
         """``(n, 3)`` each finger's force on the object, ``J_k^-T tau_k``."""
-        torques = self.actuation.coupling @ efforts - self.design.stiffness * (
-            loop.angles - self.design.rest_angles
-        )
+        torques = self.actuation.coupling @ efforts + spring_torques(self.design, loop.angles)
         return np.stack(
             [np.linalg.solve(loop.jacobians[k, :3, :3].T, torques[columns])
              for k, columns in enumerate(self.columns)]
@@ -116,9 +114,7 @@ class _Equations:
         forces = self.forces(loop, self.efforts(loop, held_efforts))
         arms = loop.contacts - position
         wrench = np.r_[forces.sum(axis=0), cross(arms, forces).sum(axis=0)]
-        f, m = self.load.wrench[:3], self.load.wrench[3:]
-        moment = m if self.load.point == "object" else m - cross(position, f)
-        wrench += np.r_[f, moment]
+        wrench += self.load.about_centre(position[None])[0]
         gaps = self.actuation.coupling[:, self.held].T @ loop.angles - self.inputs[self.held]
         return np.r_[wrench, gaps], forces
 

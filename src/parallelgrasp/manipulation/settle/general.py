@@ -34,9 +34,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ParallelGraspError
-from ...kinematics import contact_points, cross, fingertip_positions, kinematic_failures
+from ...kinematics import contact_points, fingertip_positions, kinematic_failures
 from ...model import HandModel
-from ...statics import Actuation, Design, Load
+from ...statics import Actuation, Design, Load, spring_torques
 from ...stiffness import ActuatorModel, is_stable, restricted_eigen
 from ..loop import ClosedLoop
 
@@ -119,13 +119,12 @@ class LoopEquilibrium:
     def generalised_force(self, q: np.ndarray, held_efforts: np.ndarray) -> np.ndarray:
         """``(u + 6,)`` Q: ``E^T tau`` on the coordinates, the load on the object (its axes)."""
         angles = self.joint_angles(q)
-        torques = self.actuation.coupling @ self.efforts(q, held_efforts) - (
-            self.design.stiffness * (angles - self.design.rest_angles)
+        torques = self.actuation.coupling @ self.efforts(q, held_efforts) + spring_torques(
+            self.design, angles
         )
         _, position, rotation = self.loop.split(q)
-        force, moment = self.load.wrench[:3], self.load.wrench[3:]
-        if self.load.point != "object":
-            moment = moment - cross(position, force)  # read about the palm: about the centre
+        wrench = self.load.about_centre(position[None])[0]
+        force, moment = wrench[:3], wrench[3:]
         return np.r_[self.matrix.T @ torques, rotation.T @ force, rotation.T @ moment]
 
     def loop_rows_of(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -48,10 +48,10 @@ def check_settle_hand(hand: HandModel, count: int, inputs: np.ndarray) -> None:
     """
     refuse_structure(hand, "settle")
     if inputs.shape != (count,):
-        raise InvalidInput("--inputs", f"expected {count} numbers (one an actuator), got "
+        raise InvalidInput("inputs", f"expected {count} numbers (one an actuator), got "
                            f"{inputs.size}")  # fmt: skip
     if not np.isfinite(inputs).all():
-        raise InvalidInput("--inputs", "contains NaN or infinite values")
+        raise InvalidInput("inputs", "contains NaN or infinite values")
 
 
 def settle(
