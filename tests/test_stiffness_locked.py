@@ -34,7 +34,7 @@ HELD_BASES = "position,force,position,force,position,force"  # base motors held,
 STABLE = (0.0, 0.0, 1.3, 0.0, 0.0, -0.15)
 # The docs' example pose: unstable under HELD_BASES (the cable tensions squeeze it).
 SQUEEZED = (0.1, 0.0, 1.0, 0.0, 0.2, 0.0)
-# A frequency is held to 2 %. What the run measures: zero crossings of the mode's coordinate over two
+# 2 % for a frequency. What the run measures: zero crossings of the mode's coordinate over two
 # periods, started at 1e-4 (largest scaled coordinate). Its own error is far smaller: symplectic
 # Euler at 200 steps a period of the fastest mode shifts omega by (omega dt)^2 / 24 < 5e-5, the
 # amplitude's nonlinear shift is O(1e-8), and the start, closed onto the loop by moving the
