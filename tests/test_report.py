@@ -6,7 +6,14 @@ import re
 import numpy as np
 import pytest
 
-from parallelgrasp import Load, hand_design, inverse_kinematics, make_slice, map_workspace
+from parallelgrasp import (
+    Load,
+    hand_design,
+    inverse_kinematics,
+    load_hand,
+    make_slice,
+    map_workspace,
+)
 from parallelgrasp.cli import main
 from parallelgrasp.kinematics import rotation_matrices
 from parallelgrasp.report import PAPER, PAPER_DESIGNS, collapse_rows
@@ -178,3 +185,22 @@ def test_the_literature_section_is_computed_and_reported(quick_run):
     assert row["kinematic_count_best_at"] == best
     assert row["kinematic_count_largest"] == max(counts)
     assert row["predicted"] == pytest.approx(row["object_diameter"] + literature["finger_length"])
+
+
+def test_the_pads_section_is_the_statics_command_with_and_without_pads(quick_run, capsys):
+    results = json.loads((quick_run / "results.json").read_text())
+    rows = {row["quantity"]: row for row in results["pads"]}
+    home = [str(v) for v in load_hand("allegro").home_pose]
+    assert main(["statics", "--model", "allegro", "--pose", *home, "--json"]) == 0
+    command = json.loads(capsys.readouterr().out)
+    # the report's real contacts are the statics command's answer at the home grasp
+    torque = rows["largest actuation torque (magnitude) [N m]"]
+    np.testing.assert_allclose(torque["real_contacts"],
+                               np.abs(command["actuation_torques"]).max(), rtol=1e-9)  # fmt: skip
+    np.testing.assert_allclose(rows["smallest normal force [N]"]["real_contacts"],
+                               min(command["normal_forces"]), rtol=1e-9)  # fmt: skip
+    for row in rows.values():  # the pads change the grasp, and the change is the one printed
+        assert row["pad_centres"] != row["real_contacts"]
+        expected = 100 * (row["real_contacts"] - row["pad_centres"]) / row["pad_centres"]
+        assert row["change_percent"] == pytest.approx(expected)
+    assert "Fingertip pads" in (quick_run / "report.md").read_text()

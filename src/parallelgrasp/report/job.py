@@ -33,6 +33,7 @@ from .common import (
     _markdown_table,
     collapse_rows,
 )
+from .pads import pads_section
 from .physics import physics_section
 from .robust import robust_section
 from .sections import (
@@ -182,9 +183,9 @@ def reproduce(
     return results
 
 
-# grasps 4, exploration runs, actuation 4, stability 2 + figure, soft contact 2 + figure,
+# grasps 4, exploration runs, actuation 4, stability 2 + figure, soft contact 2 + figure, pads 1,
 # Figs. 5-8, the synthesis sweeps and their heat map (the robustness section adds its own)
-STEPS = 18 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
+STEPS = 19 + len(EXPLORATION_RUNS) + len(SLICES) * len(SWEEPS) + 1
 SYNTHESIS_DATA = ".synthesis"  # the sweeps' stores, in the staging folder: not published
 
 
@@ -200,6 +201,7 @@ def _compute(
     soft = soft_contact_section(hand, actuation_grid, progress, staging)
     robust = robust_section(hand, quick, progress, staging)
     physics = physics_section(hand, actuation_grid, progress, staging)
+    pads = pads_section(progress)
     literature = literature_section(
         staging / SYNTHESIS_DATA,
         staging,
@@ -222,6 +224,7 @@ def _compute(
         "stability": stability["rows"],
         "robustness": robust["rows"],
         "physics": physics["rows"],
+        "pads": pads["rows"],
         "synthesis_literature": {
             "rows": literature["rows"],
             "plan": literature["plan"],
@@ -229,7 +232,8 @@ def _compute(
             "figure": literature["figure"],
         },
         "sections": [
-            exploration, comparison, stability, soft, robust, physics, _section(literature)
+            exploration, comparison, stability, soft, robust, physics, pads,
+            _section(literature),
         ],
     }
 
