@@ -5,7 +5,7 @@ problem (eq. 6 for the paper's hand), the engine Pinocchio's NCP with the finger
 object's inertia. At rest, the first step's sticking forces are the unique forces that keep
 every contact point still, which are the statics' where the contact forces are determinate;
 the solver's tolerance (1e-12 in force units) leaves them equal to about 1e-10 relative,
-hence the 1e-6 asked.
+hence the tests' bound of 1e-6.
 """
 
 import numpy as np
@@ -186,8 +186,43 @@ def test_a_solver_that_does_not_converge_is_said(monkeypatch):
     hand = paper_hand()
     ik, statics, design = statics_of(hand, *HOME)
     monkeypatch.setattr(physics_engine, "MAX_ITERATIONS", 1)
-    with pytest.raises(SolverFailure, match="did not converge at t = 0 .* try a smaller --dt"):
-        hold(hand, ik, statics, design, HOME[1])
+    with pytest.raises(SolverFailure, match=r"did not converge at t = 0 .* iterations\)$"):
+        hold(hand, ik, statics, design, HOME[1])  # no flag named: the caller words the advice
+
+
+def test_a_sample_whose_solver_does_not_converge_is_counted_not_raised(monkeypatch):
+    from parallelgrasp.commands.confirm import check_json, check_text
+
+    hand = paper_hand()
+    positions, rotations = random_reachable_poses(hand, 20, seed=21, spread=0.25)
+    ik, statics, design = statics_of(hand, positions, rotations)
+    feasible = np.flatnonzero(statics.feasible)[:2]
+    infeasible = np.flatnonzero(friction_only_infeasible(statics))[:1]
+    assert len(feasible) == 2 and len(infeasible) == 1
+    rows = np.r_[feasible, infeasible]
+    expected = np.array([True, True, False])
+    real, limit = physics_engine.ContactStepper.step, physics_engine.MAX_ITERATIONS
+    calls = []
+
+    def fails_at_the_first_row(self, *args):  # the first sample's solver stops at 1 iteration
+        calls.append(None)
+        self.settings.max_iterations = 1 if len(calls) == 1 else limit
+        return real(self, *args)
+
+    monkeypatch.setattr(physics_engine.ContactStepper, "step", fails_at_the_first_row)
+    check = confirm_first_steps(hand, statics, design, ik.joint_angles, rotations, rows,
+                                expected)  # fmt: skip
+    np.testing.assert_array_equal(check.converged, [False, True, True])
+    assert not check.agrees[0] and not check.disagrees[0]
+    assert check.agrees[1:].all()
+    out = check_json(check, np.arange(len(positions)), positions)
+    assert out["feasible"]["unconverged"] == 1 and out["feasible"]["agree"] == 1
+    assert out["friction_infeasible"]["unconverged"] == 0
+    assert out["disagreements"] == []
+    assert np.isfinite(out["max_force_difference"])
+    assert "1 of 2 feasible grasps stick (1 where the contact solver did not converge)" in (
+        check_text(out)
+    )
 
 
 def test_the_report_section_tables_both_slices_and_the_paper_designs(tmp_path):

@@ -79,6 +79,27 @@ def test_a_solver_that_does_not_converge_is_refused(capfd, monkeypatch):
     assert "did not converge" in err and "smaller --dt" in err
 
 
+def test_workspace_confirm_counts_a_solver_that_does_not_converge(capfd, monkeypatch):
+    monkeypatch.setattr(physics_engine, "MAX_ITERATIONS", 1)
+    status, out, err = run(capfd, "workspace", "orientation", "--resolution", "7",
+                           "--confirm", "3", "--json")  # fmt: skip
+    assert status == 0, err
+    check = json.loads(out)["confirm"]
+    assert check["feasible"]["sampled"] == 3
+    assert check["feasible"]["unconverged"] == 3  # a sticking first step takes many iterations
+    wrong = [d["expected"] for d in check["disagreements"]]
+    for key, expected in (("feasible", "stick"), ("friction_infeasible", "slip")):
+        counts = check[key]
+        assert counts["agree"] + counts["unconverged"] + wrong.count(expected) == (
+            counts["sampled"]
+        ), key
+    assert check["max_force_difference"] is None  # no feasible sample converged
+    status, out, err = run(capfd, "workspace", "orientation", "--resolution", "7",
+                           "--confirm", "3")  # fmt: skip
+    assert status == 0, err
+    assert "where the contact solver did not converge" in out and "--dt" not in out + err
+
+
 def test_a_very_short_step_still_sticks(capfd):
     # the gap left by rounding (1e-16) must not set the velocity scale of a 1e-9 step
     status, out, err = run(capfd, "simulate", *HOME, "--dt", "1e-9", "--duration", "1e-8",

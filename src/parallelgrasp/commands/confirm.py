@@ -49,17 +49,13 @@ def confirm_result(hand, result, count: int) -> FirstStepCheck:
 
 def check_json(check: FirstStepCheck, indices: np.ndarray, poses: np.ndarray) -> dict:
     """The JSON of a first-step check: both classes, the disagreements with their margins."""
-    wrong = np.flatnonzero(~check.agrees)
+    wrong = np.flatnonzero(check.disagrees)
     return {
         "threshold": AGREEMENT_THRESHOLD,
         "dt": check.dt,
         "feasible": check.agreement(True),
         "friction_infeasible": check.agreement(False),
-        "max_force_difference": (
-            float(np.max(check.force_differences[check.expected_stick]))
-            if check.expected_stick.any()
-            else None
-        ),
+        "max_force_difference": check.max_force_difference(),
         "mean_first_step_seconds": float(check.seconds.mean()) if len(check.seconds) else None,
         "disagreements": [
             {
@@ -82,10 +78,15 @@ def check_text(out: dict) -> str:
     )
     for key, label, verb in classes:
         c = out[key]
+        unconverged = (
+            f" ({c['unconverged']} where the contact solver did not converge)"
+            if c["unconverged"]
+            else ""
+        )
         lines.append(
-            f"engine, first step: {c['agree']} of {c['sampled']} {label} grasps {verb}; of "
-            f"those with |friction margin| > {out['threshold']:g}: {c['far_agree']} of "
-            f"{c['far_from_edge']}"
+            f"engine, first step: {c['agree']} of {c['sampled']} {label} grasps {verb}"
+            f"{unconverged}; of those with |friction margin| > {out['threshold']:g}: "
+            f"{c['far_agree']} of {c['far_from_edge']}"
         )
     for d in out["disagreements"]:
         pose = " ".join(f"{v:.4g}" for v in d["pose"])

@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from ..errors import InvalidInput, ParallelGraspError
+from ..errors import InvalidInput, ParallelGraspError, SolverFailure
 from ..physics import (
     CONTACT_AXES,
     HoldRun,
@@ -113,10 +113,14 @@ def hold_grasp(args: argparse.Namespace, hand, design, load, load_step: LoadStep
         )
     rotation = pose_from_args(args)[1][0]
     check_time_step(args.dt, fastest_rate(hand, statics, ik.joint_angles[0], rotation))
-    hold = simulate_hold(
-        hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
-        load_step=load_step,
-    )  # fmt: skip
+    try:
+        hold = simulate_hold(
+            hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
+            load_step=load_step,
+        )  # fmt: skip
+    except SolverFailure as e:  # the engine does not know the flags; the step is this one's
+        detail = f"{e.detail}; try a smaller --dt"
+        raise SolverFailure(e.solver, e.time, e.iterations, detail) from e
     return statics, hold
 
 

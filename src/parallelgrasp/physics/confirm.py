@@ -7,7 +7,8 @@ sticking solution is the statics' own forces (the unique ones where the problem 
 the engine should stick exactly at the first and slide at the second. Near the cone's edge
 the two answers may part by the solver's tolerance: the agreement is counted among grasps
 whose friction margin is farther than a threshold from 0, and every disagreement is listed
-with its margin.
+with its margin. A sample whose solver does not converge is counted as unconverged, neither
+agreeing nor disagreeing.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import SolverFailure
 from ..model import HandModel
 from ..statics import Design, StaticsResult, friction_margin
 from .hold import simulate_hold
@@ -68,6 +70,8 @@ class FirstStepCheck:
         seconds: ``(S,)`` wall time of each first step (the model's contacts built included).
         dt: the step.
         slip_speeds: ``(S,)`` the largest tangential contact speed after the first step.
+        converged: ``(S,)`` the NCP solver converged at the first step (else ``sticks`` is
+            False and the difference and speed are NaN).
     """
 
     rows: np.ndarray
@@ -78,11 +82,22 @@ class FirstStepCheck:
     seconds: np.ndarray
     dt: float
     slip_speeds: np.ndarray
+    converged: np.ndarray
 
     @property
     def agrees(self) -> np.ndarray:
-        """``(S,)`` feasible and sticks, or infeasible and slides."""
-        return self.sticks == self.expected_stick
+        """``(S,)`` converged, and feasible and sticks, or infeasible and slides."""
+        return self.converged & (self.sticks == self.expected_stick)
+
+    @property
+    def disagrees(self) -> np.ndarray:
+        """``(S,)`` converged, and feasible and slides, or infeasible and sticks."""
+        return self.converged & (self.sticks != self.expected_stick)
+
+    def max_force_difference(self) -> float | None:
+        """The largest first-step force difference over converged feasible samples."""
+        rows = self.expected_stick & self.converged
+        return float(self.force_differences[rows].max()) if rows.any() else None
 
     def far(self, threshold: float = AGREEMENT_THRESHOLD) -> np.ndarray:
         """``(S,)`` the friction margin is farther than ``threshold`` from 0."""
@@ -95,6 +110,7 @@ class FirstStepCheck:
         return {
             "sampled": int(own.sum()),
             "agree": int((own & self.agrees).sum()),
+            "unconverged": int((own & ~self.converged).sum()),
             "far_from_edge": int(far.sum()),
             "far_agree": int((far & self.agrees).sum()),
             "far_agreement": float((far & self.agrees).sum() / far.sum()) if far.any() else None,
@@ -122,24 +138,33 @@ def confirm_first_steps(
         rows: ``(S,)`` the rows to simulate.
         expected_stick: ``(S,)`` the statics' verdict of each (feasible).
         dt: the step.
+
+    Returns:
+        The check; a sample whose solver did not converge is marked so, not raised.
     """
     rows = np.asarray(rows, dtype=int)
     sticks = np.zeros(len(rows), dtype=bool)
     differences = np.full(len(rows), np.nan)
     seconds = np.zeros(len(rows))
-    speeds = np.zeros(len(rows))
+    speeds = np.full(len(rows), np.nan)
+    converged = np.ones(len(rows), dtype=bool)
     for i, row in enumerate(rows):
         start = time.perf_counter()
-        hold = simulate_hold(hand, statics, design, joint_angles[row], rotations[row], dt, dt,
-                             row=int(row))  # fmt: skip
-        seconds[i] = time.perf_counter() - start
+        try:
+            hold = simulate_hold(hand, statics, design, joint_angles[row], rotations[row], dt,
+                                 dt, row=int(row))  # fmt: skip
+        except SolverFailure:
+            converged[i] = False
+            continue
+        finally:
+            seconds[i] = time.perf_counter() - start
         sticks[i] = hold.sticks
         differences[i] = hold.first_step_difference()
         speeds[i] = hold.max_slip_speed
     margins = friction_margin(statics.contact_wrenches[rows], statics.contact_model,
                               statics.friction)  # fmt: skip
     return FirstStepCheck(rows, np.asarray(expected_stick, dtype=bool), sticks, margins,
-                          differences, seconds, float(dt), speeds)  # fmt: skip
+                          differences, seconds, float(dt), speeds, converged)  # fmt: skip
 
 
 def confirm_sampled(

@@ -28,7 +28,7 @@ from .contacts import FrictionalContacts
 GAP_STEPS = 10.0
 GAP_FLOOR = 1e-12  # [model length]: a smaller gap is rounding, not a drift to take back
 # the ADMM's tolerances, relative and absolute in force units: a first step reproduces an exact
-# static solution to about 1e-12 (the tolerance of the comparison asked is 1e-6). The absolute
+# static solution to about 1e-12 (the comparison with the statics holds them to 1e-6). The absolute
 # ones are this times the step's force scale (the bilateral solution's largest component, at
 # least 1): grasps squeezed to their torque limits (forces 100 times the load) do not reach
 # 1e-12 absolute in 5000 iterations, and reach 1e-12 of their own size in a few hundred
@@ -140,7 +140,7 @@ class ContactStepper:
                 time,
                 iterations,
                 f"at dt = {dt:g} (tolerance {SOLVER_TOLERANCE:g}, at most {MAX_ITERATIONS} "
-                "iterations); try a smaller --dt",
+                "iterations)",
             )
         mass = np.triu(data.M) + np.triu(data.M, 1).T  # crba fills the upper triangle
         velocity = v_free + np.linalg.solve(mass, jacobian.T @ (dt * forces))

@@ -324,7 +324,7 @@ def simulate_hold(
     Raises:
         InvalidInput: a contact model other than point contacts, a grasp without a statics
             solution, a bad dt or duration (:func:`step_count`).
-        SolverFailure: the NCP solver did not converge at a step (say which dt to try).
+        SolverFailure: the NCP solver did not converge at a step.
     """
     import pinocchio as pin
 

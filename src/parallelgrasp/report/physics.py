@@ -57,17 +57,13 @@ def physics_section(
 
 def _row(name: str, label: str, check: FirstStepCheck, indices, poses) -> dict:
     feasible, infeasible = check.agreement(True), check.agreement(False)
-    wrong = np.flatnonzero(~check.agrees)
+    wrong = np.flatnonzero(check.disagrees)
     return {
         "slice": name,
         "design": label,
         "feasible": feasible,
         "friction_infeasible": infeasible,
-        "max_force_difference": (
-            float(check.force_differences[check.expected_stick].max())
-            if check.expected_stick.any()
-            else None
-        ),
+        "max_force_difference": check.max_force_difference(),
         "disagreements": [
             {"pose": poses[indices[check.rows[i]]], "friction_margin": float(check.margins[i]),
              "expected": "stick" if check.expected_stick[i] else "slip"}  # fmt: skip
@@ -90,8 +86,8 @@ def _markdown(rows: list[dict]) -> str:
         "Every number here was computed in this run.",
         "",
         "| slice | design | feasible that stick | infeasible that slide | max rel. force diff. "
-        "| disagreements |",
-        "|---|---|---:|---:|---:|---|",
+        "| unconverged | disagreements |",
+        "|---|---|---:|---:|---:|---:|---|",
     ]
     for row in rows:
         diff = row["max_force_difference"]
@@ -102,7 +98,9 @@ def _markdown(rows: list[dict]) -> str:
         lines.append(
             f"| {row['slice']} | {row['design']} | {_share(row['feasible'])} | "
             f"{_share(row['friction_infeasible'])} | "
-            f"{'n/a' if diff is None else f'{diff:.1e}'} | {disagreements} |"
+            f"{'n/a' if diff is None else f'{diff:.1e}'} | "
+            f"{row['feasible']['unconverged'] + row['friction_infeasible']['unconverged']} | "
+            f"{disagreements} |"
         )
     return "\n".join(lines)
 
