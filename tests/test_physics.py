@@ -111,17 +111,25 @@ def test_a_grasp_infeasible_by_friction_alone_slides():
     hand = paper_hand()
     ik, statics, design, rotations, rows = friction_only_rows(hand)
     assert len(rows) >= 3
+    kinds = set()
     for row in rows:
         assert statics.cable_positive[row].all() and not statics.in_friction_cone[row].all()
         run = hold(hand, ik, statics, design, rotations, row, duration=0.02)
         assert run.first_slip is not None and not run.sticks
-        outside = np.flatnonzero(~statics.in_friction_cone[row])
-        # the first mover is a contact the statics put outside its cone, or its cone pushed
-        # the others there: at least a slid contact's force is on its cone's edge
-        assert run.first_slip.kind in ("slip", "separate")
-        assert abs(run.margins[-1, run.first_slip.contact]) < 1e-6 or run.first_slip.kind == (
-            "separate"
-        ), outside
+        slip = run.first_slip
+        k = slip.contact
+        force, velocity = run.contact_forces[-1, k], run.contact_velocities[-1, k]
+        scale = np.abs(run.contact_forces[-1]).max()
+        kinds.add(slip.kind)
+        # Coulomb's law as the NCP states it, solved to 1e-12 of the force scale: a separating
+        # contact carries no force; a sliding one's sits on its cone's edge, against the slip
+        if slip.kind == "separate":
+            assert velocity[2] > 0 and np.abs(force).max() < 1e-6 * scale, row
+        else:
+            assert slip.kind == "slip" and np.linalg.norm(velocity[:2]) > 0, row
+            assert abs(run.margins[-1, k]) < 1e-6, row
+            assert force[:2] @ velocity[:2] < 0, row
+    assert kinds == {"slip", "separate"}  # both laws are exercised by these grasps
 
 
 @pytest.mark.parametrize("factor", [0.8, 1.25, 1 - 1e-4, 1 + 1e-4])
@@ -240,5 +248,6 @@ def test_the_report_section_tables_both_slices_and_the_paper_designs(tmp_path):
     for row in section["rows"]:
         for key in ("feasible", "friction_infeasible"):
             counts = row[key]
+            assert counts["far_from_edge"] > 0, (row["slice"], key)
             assert counts["far_agree"] >= 0.99 * counts["far_from_edge"], (row["slice"], key)
     assert "| orientation | eq14 |" in section["markdown"]

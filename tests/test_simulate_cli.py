@@ -181,6 +181,38 @@ def test_bundled_home_grasps_stick_strictly_inside_their_cones_with_max_margin(c
         assert data["first_step_relative_difference"] < 1e-6  # the engine's forces = ours
     else:
         assert name == "g1"
+        assert_unfelt_difference(argv[:-1] + ["--objective", "max-margin"], data)
+
+
+def assert_unfelt_difference(argv, data):
+    """The engine's first-step forces differ from the statics' by forces nothing feels.
+
+    ``A [lambda; e] = b`` of the grasp problem at that grasp: its contact columns (``G`` on top,
+    ``J_h^T`` below) must map the difference to 0, to the 1e-6 the determinate grasps' forces
+    agree to (relative to the contact forces and the rows' scale).
+    """
+    from parallelgrasp.cli import build_parser
+    from parallelgrasp.commands.options import (
+        design_from_args,
+        hand_from_args,
+        load_from_args,
+        method_from_args,
+    )
+    from parallelgrasp.commands.statics import solve_grasp
+
+    args = build_parser().parse_args(argv)
+    hand = hand_from_args(args)
+    _, statics = solve_grasp(hand, design_from_args(hand, args), load_from_args(args, hand),
+                             method_from_args(hand, args), args)  # fmt: skip
+    matrix = statics.problem.equality_system()[0][0]
+    contact_columns = matrix[:, : matrix.shape[1] - statics.actuation.count]
+    statics_forces = np.array(data["statics_contact_forces"])  # (n, 3), (t1, t2, n)
+    np.testing.assert_allclose(statics_forces[:, [2, 0, 1]], statics.contact_wrenches[0],
+                               atol=1e-12)  # fmt: skip  # the same grasp and forces
+    difference = np.array(data["first_step_contact_forces"]) - statics_forces
+    felt = contact_columns @ difference[:, [2, 0, 1]].ravel()  # (n, t1, t2): the problem's order
+    scale = np.abs(contact_columns).max() * np.abs(statics_forces).max()
+    assert np.abs(felt).max() < 1e-6 * scale, felt
 
 
 def test_g1_home_grasp_leaves_its_cone_edges_with_max_margin(capfd):
