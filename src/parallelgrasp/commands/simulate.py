@@ -16,7 +16,7 @@ from ..physics import (
     simulate_hold,
     step_count,
 )
-from ..physics.hold import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
+from ..physics.run import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
 from ..statics import PointContact
 from ..stiffness import actuator_models, grasp_stability
 from .options import (

@@ -10,15 +10,8 @@ from .confirm import (
 )
 from .contacts import CONTACT_AXES, FrictionalContacts, contact_rotations, frictional_contacts
 from .engine import ContactStepper, Step
-from .hold import (
-    MAX_STEPS,
-    STATES,
-    FirstSlip,
-    HoldRun,
-    LoadStep,
-    simulate_hold,
-    step_count,
-)
+from .hold import simulate_hold
+from .run import MAX_STEPS, STATES, FirstSlip, HoldRun, LoadStep, step_count
 from .timescale import MAX_STEP_FRACTION, check_time_step, fastest_rate
 
 __all__ = [

@@ -104,44 +104,14 @@ class ContactStepper:
         v_free = v + dt * pin.aba(model, data, q, v, tau)
         pin.crba(model, data, q)
         pin.computeJointJacobians(model, data, q)
-        gaps = np.empty((contacts.count, 3))
-        frames = np.empty((contacts.count, 4, 4))
-        for k, (constraint, constraint_data) in enumerate(
-            zip(contacts.models, contacts.datas, strict=True)
-        ):
-            constraint.calc(model, data, constraint_data)
-            inner = constraint_data.extract()
-            gaps[k] = inner.c1Mc2.translation  # the object's point, in the fingertip's frame
-            frames[k] = inner.oMc1.homogeneous
+        gaps, frames = self._gaps_and_frames()
         self.cholesky.compute(model, data, contacts.models, contacts.datas, DELASSUS_DAMPING)
         delassus = self.cholesky.getDelassusOperatorCholeskyExpression().matrix()
         jacobian = pin.getConstraintsJacobian(model, data, contacts.models, contacts.datas)
         loop_gap = float(np.linalg.norm(gaps, axis=1).max())
         gaps = np.where(np.linalg.norm(gaps, axis=1, keepdims=True) > GAP_FLOOR, gaps, 0.0)
         drift = (jacobian @ v_free + gaps.ravel() / (GAP_STEPS * dt)) / dt
-        # the bilateral solution sets the forces' scale, and with it the absolute tolerances
-        scale = max(1.0, float(np.abs(np.linalg.solve(delassus, drift)).max()))
-        for name in ("absolute_feasibility_tol", "absolute_complementarity_tol"):
-            setattr(self.settings, name, SOLVER_TOLERANCE * scale)
-        self.result.clearConstraintImpulseGuess()
-        converged = self.solver.solve(
-            pin.DelassusOperatorDense(delassus),
-            drift,
-            contacts.models,
-            contacts.datas,
-            self.settings,
-            self.result,
-        )
-        forces = np.array(self.result.retrieveConstraintImpulses())
-        iterations = int(self.result.iterations)
-        if not (converged and self.result.converged) or not np.all(np.isfinite(forces)):
-            raise SolverFailure(
-                "Pinocchio's ADMM contact solver",
-                time,
-                iterations,
-                f"at dt = {dt:g} (tolerance {SOLVER_TOLERANCE:g}, at most {MAX_ITERATIONS} "
-                "iterations)",
-            )
+        forces, iterations = self._solve(time, delassus, drift)
         mass = np.triu(data.M) + np.triu(data.M, 1).T  # crba fills the upper triangle
         velocity = v_free + np.linalg.solve(mass, jacobian.T @ (dt * forces))
         sigma = delassus @ forces + drift  # /dt: back to a velocity below
@@ -155,6 +125,56 @@ class ContactStepper:
             undetermined=_null_dimension(jacobian),
             contact_frames=frames,
         )
+
+    def _gaps_and_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(n, 3)`` each object point in its fingertip's frame, ``(n, 4, 4)`` palm from it.
+
+        The kinematics of ``self.data`` must be those of the step's q.
+        """
+        contacts = self.contacts
+        gaps = np.empty((contacts.count, 3))
+        frames = np.empty((contacts.count, 4, 4))
+        for k, (constraint, constraint_data) in enumerate(
+            zip(contacts.models, contacts.datas, strict=True)
+        ):
+            constraint.calc(self.model, self.data, constraint_data)
+            inner = constraint_data.extract()
+            gaps[k] = inner.c1Mc2.translation  # the object's point, in the fingertip's frame
+            frames[k] = inner.oMc1.homogeneous
+        return gaps, frames
+
+    def _solve(self, time: float, delassus: np.ndarray, drift: np.ndarray):
+        """``(3n,)`` the NCP's contact forces and the solver's iterations.
+
+        Raises:
+            SolverFailure: the solver did not converge, or gave non-finite forces.
+        """
+        import pinocchio as pin
+
+        # the bilateral solution sets the forces' scale, and with it the absolute tolerances
+        scale = max(1.0, float(np.abs(np.linalg.solve(delassus, drift)).max()))
+        for name in ("absolute_feasibility_tol", "absolute_complementarity_tol"):
+            setattr(self.settings, name, SOLVER_TOLERANCE * scale)
+        self.result.clearConstraintImpulseGuess()
+        converged = self.solver.solve(
+            pin.DelassusOperatorDense(delassus),
+            drift,
+            self.contacts.models,
+            self.contacts.datas,
+            self.settings,
+            self.result,
+        )
+        forces = np.array(self.result.retrieveConstraintImpulses())
+        iterations = int(self.result.iterations)
+        if not (converged and self.result.converged) or not np.all(np.isfinite(forces)):
+            raise SolverFailure(
+                "Pinocchio's ADMM contact solver",
+                time,
+                iterations,
+                f"at dt = {self.dt:g} (tolerance {SOLVER_TOLERANCE:g}, at most "
+                f"{self.settings.max_iterations} iterations)",
+            )
+        return forces, iterations
 
 
 def _null_dimension(jacobian: np.ndarray) -> int:
