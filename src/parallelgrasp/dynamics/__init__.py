@@ -2,6 +2,7 @@
 
 from .chain import SimulatedChain, simulated_chain
 from .check import ModeCheck, check_modes, locked_joints
+from .forces import grasp_forces
 from .inertia import (
     ChainIndices,
     chain_indices,
@@ -25,6 +26,7 @@ __all__ = [
     "close_loop",
     "displaced_pose",
     "grasp_configuration",
+    "grasp_forces",
     "grasp_modes",
     "growth_rate",
     "locked_joints",

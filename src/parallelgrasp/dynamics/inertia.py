@@ -37,15 +37,20 @@ class ChainIndices:
     object_joint: int
 
 
-def chain_indices(hand: HandModel) -> ChainIndices:
+def chain_indices(hand: HandModel, three_joints: bool = True) -> ChainIndices:
     """The fingers' and the object's places in q and v, checked.
 
+    Args:
+        hand: the hand.
+        three_joints: require three joints a finger (the loop map's); False: any number.
+
     Raises:
-        ModelError: a finger without three one-DoF joints, or an object joint that is not a
-            free joint at the palm origin (its q would not be the object's pose).
+        ModelError: a finger without three joints (where required), a finger joint of other
+            than one DoF, or an object joint that is not a free joint at the palm origin (its q
+            would not be the object's pose).
     """
     model = hand.model
-    if any(count != 3 for count in hand.finger_joint_counts):
+    if three_joints and any(count != 3 for count in hand.finger_joint_counts):
         counts = "+".join(str(c) for c in hand.finger_joint_counts)
         raise ModelError(
             hand.source, f"fingers of {counts} joints: the loop map needs three joints a finger"

@@ -23,6 +23,7 @@ from ..errors import InvalidInput
 from ..model import HandModel
 from ..statics import PAPER_LOAD, Actuation, Design, Load, hand_actuation, hand_design
 from .chain import SimulatedChain, simulated_chain
+from .forces import grasp_forces
 from .inertia import chain_indices, grasp_configuration
 
 # The Baumgarte corrector drives a loop gap e as e'' + Kd e' + Kp e = 0, critically damped with
@@ -144,32 +145,22 @@ class _LoopDynamics:
             self.datas.append(constraint.createData())
         pin.initConstraintDynamics(self.model, self.data, self.models, self.datas)
         self.efforts = efforts
-        self.coupling = actuation.coupling
-        self.stiffness, self.rest_angles = design.stiffness, design.rest_angles
-        self.load = load
+        self.actuation, self.design, self.load = actuation, design, load
 
     def joint_torques(self, time: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """``(nv,)`` generalized forces: ``T e + c_tau`` on the fingers, the load on the object.
 
         A locked joint takes whatever torque lands on it: only the free joints' are applied.
         """
-        import pinocchio as pin
-
         chain = self.chain
         angles, rates = chain.joint_angles(q), chain.joint_rates(v)
         efforts = self.efforts
         if callable(efforts):
             efforts = np.asarray(efforts(time, angles, rates), dtype=float)
-            if efforts.shape != (self.coupling.shape[1],) or not np.all(np.isfinite(efforts)):
+            if efforts.shape != (self.actuation.count,) or not np.all(np.isfinite(efforts)):
                 raise InvalidInput("efforts", f"the law gave {efforts!r} at t = {time:g}")
-        tau = np.zeros(self.model.nv)
-        finger_torques = self.coupling @ efforts - self.stiffness * (angles - self.rest_angles)
-        tau[chain.finger_v] = finger_torques[chain.free]
-        placement = pin.XYZQUATToSE3(q[chain.object_q])  # palm from object
-        about_palm = self.load.about_palm(placement.translation[None])[0]
-        # the free joint's generalized force is the spatial force in the object's own frame
-        tau[chain.object_v] = placement.actInv(pin.Force(about_palm)).vector
-        return tau
+        return grasp_forces(self.model.nv, chain, q, angles, efforts, self.actuation, self.design,
+                            self.load, free=chain.free)  # fmt: skip
 
     def acceleration(self, time: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
         """``(nv,)`` the acceleration at (q, v), and the largest loop gap at q."""

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import grasp_configuration
+from ..dynamics import chain_indices, grasp_configuration, grasp_forces
 from ..errors import InvalidInput, ModelError
 from ..model import HandModel
 from ..statics import Design, Load, PointContact, StaticsResult
@@ -37,52 +37,18 @@ from .run import (
 )
 
 
-@dataclass(frozen=True)
-class _Indices:
-    """Where the finger joints and the object's free joint sit in Pinocchio's q and v."""
-
-    finger_v: np.ndarray
-    object_q: slice
-    object_v: slice
-
-
-def _indices(hand: HandModel) -> _Indices:
-    """The fingers' and the object's places, any number of one-DoF joints a finger.
-
-    Raises:
-        ModelError: position couplings (gears, mimic joints: the simulation would need them
-            as constraints), a finger joint of other than one DoF, or an object joint that is
-            not a free joint at the palm origin.
-    """
-    model = hand.model
-    if hand.couplings:
-        raise ModelError(hand.source, "position couplings (mimic joints): not simulated here")
-    ids = [model.getJointId(name) for name in hand.joint_names]
-    if any(model.nvs[i] != 1 for i in ids):
-        raise ModelError(hand.source, "a finger joint with other than one velocity")
-    joint = model.getJointId(hand.object_joint)
-    if model.nvs[joint] != 6 or not model.jointPlacements[joint].isIdentity():
-        raise ModelError(hand.source, f"object joint {hand.object_joint!r} is not a free joint")
-    q0, v0 = model.idx_qs[joint], model.idx_vs[joint]
-    return _Indices(
-        np.array([model.idx_vs[i] for i in ids]), slice(q0, q0 + 7), slice(v0, v0 + 6)
-    )
-
-
 class _GraspForces:
     """The generalized forces of the grasp: efforts, springs and the load on the object."""
 
     def __init__(self, hand, statics, row, design, load_step) -> None:
-        actuation = statics.actuation
-        efforts = np.asarray(statics.efforts[row], dtype=float)
-        if not np.all(np.isfinite(efforts)):
+        if hand.couplings:
+            raise ModelError(hand.source, "position couplings (mimic joints): not simulated here")
+        self.efforts = np.asarray(statics.efforts[row], dtype=float)
+        if not np.all(np.isfinite(self.efforts)):
             raise InvalidInput("grasp", "the statics have no solution here: no efforts to apply")
-        efforts = np.where(actuation.pull_only, np.maximum(efforts, 0.0), efforts)
-        self.indices = _indices(hand)
+        self.indices = chain_indices(hand, three_joints=False)
         self.q_indices = hand.q_indices
-        self.actuated = actuation.coupling @ efforts
-        self.stiffness = np.asarray(design.stiffness, dtype=float)
-        self.rest_angles = np.asarray(design.rest_angles, dtype=float)
+        self.actuation, self.design = statics.actuation, design
         self.load = statics.problem.load
         self.load_step = load_step
         stepped = None
@@ -91,20 +57,11 @@ class _GraspForces:
         self.stepped = stepped
 
     def __call__(self, time: float, q: np.ndarray, nv: int) -> np.ndarray:
-        import pinocchio as pin
-
-        indices = self.indices
-        tau = np.zeros(nv)
-        angles = q[self.q_indices]
-        tau[indices.finger_v] = self.actuated - self.stiffness * (angles - self.rest_angles)
         load = self.load
         if self.stepped is not None and time >= self.load_step.time - 1e-12:
             load = self.stepped
-        placement = pin.XYZQUATToSE3(q[indices.object_q])  # palm from object
-        about_palm = load.about_palm(placement.translation[None])[0]
-        # the free joint's generalized force is the spatial force in the object's own frame
-        tau[indices.object_v] = placement.actInv(pin.Force(about_palm)).vector
-        return tau
+        return grasp_forces(nv, self.indices, q, q[self.q_indices], self.efforts,
+                            self.actuation, self.design, load, cables_pull_only=True)  # fmt: skip
 
 
 def simulate_hold(
