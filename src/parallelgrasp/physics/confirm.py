@@ -27,19 +27,12 @@ AGREEMENT_THRESHOLD = 1e-6  # |friction margin| beyond which engine and statics 
 
 
 def friction_only_infeasible(statics: StaticsResult) -> np.ndarray:
-    """``(N,)`` infeasible by friction alone.
+    """``(N,)`` infeasible by friction alone (the statics' ``friction_blocks``).
 
     Solved, not singular, every cable pulling, within the torque limit, and some contact force
     outside its cone.
     """
-    solved = np.isfinite(statics.efforts).all(axis=1)
-    return (
-        solved
-        & ~statics.singular
-        & statics.cable_positive.all(axis=1)
-        & statics.within_limit
-        & ~statics.in_friction_cone.all(axis=1)
-    )
+    return statics.friction_blocks
 
 
 def sample_rows(mask: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:

@@ -31,6 +31,8 @@ class Feasibility:
         within_limit: ``(N,)`` every |actuation torque| <= its actuator's torque limit.
         feasible: ``(N,)`` solved, non-singular, all of the above.
         limit_blocks: ``(N,)`` feasible but for the torque limit.
+        friction_blocks: ``(N,)`` infeasible by friction alone: solved, every cable pulling,
+            within the torque limit, and some contact wrench outside its cone.
     """
 
     cable_positive: np.ndarray
@@ -38,6 +40,7 @@ class Feasibility:
     within_limit: np.ndarray
     feasible: np.ndarray
     limit_blocks: np.ndarray
+    friction_blocks: np.ndarray
 
 
 def assess(
@@ -60,8 +63,10 @@ def assess(
         & solved[:, None]
     )
     cones = in_cone(wrenches, problem.contact, problem.friction) & solved[:, None]
-    held = solved & cables.all(axis=1) & cones.all(axis=1)
-    return Feasibility(cables, cones, within & solved, held & within, held & ~within)
+    pulled = solved & cables.all(axis=1)
+    held = pulled & cones.all(axis=1)
+    slides = pulled & within & ~cones.all(axis=1)
+    return Feasibility(cables, cones, within & solved, held & within, held & ~within, slides)
 
 
 @dataclass(frozen=True)
@@ -82,7 +87,7 @@ class StaticsResult:
         normal_forces: ``(N, n)`` n_k . F_k.
         tangential_forces: ``(N, n)`` |F_k - (n_k . F_k) n_k|.
         cable_positive, in_friction_cone, within_limit: ``(N, n)``, ``(N, n)``, ``(N, a)``;
-            feasible, limit_blocks: ``(N,)``; see :class:`Feasibility`.
+            feasible, limit_blocks, friction_blocks: ``(N,)``; see :class:`Feasibility`.
         singular: ``(N,)`` the grasp is singular (:mod:`.singular`: cond_2 of the
             equilibrium equations above ``SINGULAR_CONDITION``), the same for every solver.
         det_ja: ``(N,)`` det(J_a^T) where J_a^T is square (the paper's hand), else NaN.
@@ -112,6 +117,7 @@ class StaticsResult:
     within_limit: np.ndarray
     feasible: np.ndarray
     limit_blocks: np.ndarray
+    friction_blocks: np.ndarray
     singular: np.ndarray
     det_ja: np.ndarray
     screws: np.ndarray | None
@@ -244,6 +250,7 @@ def assemble(
         within_limit=test.within_limit,
         feasible=test.feasible & ~singular,
         limit_blocks=(test.limit_blocks if limit_blocks is None else limit_blocks) & ~singular,
+        friction_blocks=test.friction_blocks & ~singular,
         singular=singular,
         det_ja=np.full(batch, np.nan) if det_ja is None else det_ja,
         screws=problem.screws,
