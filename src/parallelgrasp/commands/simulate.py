@@ -6,19 +6,19 @@ import argparse
 
 import numpy as np
 
-from ..errors import InvalidInput, ParallelGraspError, SolverFailure
+from ..errors import InvalidInput, SolverFailure
 from ..physics import (
     CONTACT_AXES,
     HoldRun,
     LoadStep,
     check_time_step,
     fastest_rate,
+    force_source_stability,
     simulate_hold,
     step_count,
 )
 from ..physics.run import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
 from ..statics import PointContact
-from ..stiffness import actuator_models, grasp_stability
 from .options import (
     add_model_arguments,
     add_objective_argument,
@@ -146,13 +146,8 @@ def run(args: argparse.Namespace) -> int:
 
 def stable_of(statics) -> bool | None:
     """The stiffness's stability with the actuators as force sources; None where it has none."""
-    try:
-        stability = grasp_stability(statics, actuator_models(None, statics.actuation))
-    except ParallelGraspError:  # a hand the stiffness does not treat (not three joints a finger)
-        return None
-    if not np.isfinite(stability.stiffness_matrix[0]).all():
-        return None
-    return bool(stability.stable[0])
+    stability = force_source_stability(statics)
+    return None if stability is None else bool(stability.stable[0])
 
 
 def verdict(hold: HoldRun, stable: bool | None) -> str:

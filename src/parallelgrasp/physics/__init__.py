@@ -12,7 +12,7 @@ from .contacts import CONTACT_AXES, FrictionalContacts, contact_rotations, frict
 from .engine import ContactStepper, Step
 from .hold import simulate_hold
 from .run import MAX_STEPS, STATES, FirstSlip, HoldRun, LoadStep, step_count
-from .timescale import MAX_STEP_FRACTION, check_time_step, fastest_rate
+from .timescale import MAX_STEP_FRACTION, check_time_step, fastest_rate, force_source_stability
 
 __all__ = [
     "AGREEMENT_THRESHOLD",
@@ -32,6 +32,7 @@ __all__ = [
     "confirm_sampled",
     "contact_rotations",
     "fastest_rate",
+    "force_source_stability",
     "friction_only_infeasible",
     "frictional_contacts",
     "sample_rows",

@@ -22,6 +22,29 @@ from ..stiffness import actuator_models, grasp_stability
 MAX_STEP_FRACTION = 0.2  # dt x the fastest rate: 20 steps a radian of the fastest oscillation
 
 
+def force_source_stability(statics: StaticsResult, row: int = 0):
+    """The stiffness of a grasp with its actuators as force sources, None where it has none.
+
+    The actuators hold their efforts, as in the simulation; None for a hand the stiffness does
+    not treat (not three joints a finger) or a grasp without a finite stiffness.
+
+    Args:
+        statics: the solved grasps.
+        row: the grasp's row of ``statics``.
+
+    Returns:
+        The :class:`~parallelgrasp.stiffness.GraspStability` of that one grasp, or None.
+    """
+    try:
+        stability = grasp_stability(statics.rows(np.array([row])),
+                                    actuator_models(None, statics.actuation))  # fmt: skip
+    except ParallelGraspError:
+        return None
+    if not np.isfinite(stability.stiffness_matrix[0]).all():
+        return None
+    return stability
+
+
 def fastest_rate(
     hand: HandModel, statics: StaticsResult, joint_angles: object, rotation: object, row: int = 0
 ) -> float | None:
@@ -36,15 +59,14 @@ def fastest_rate(
         rotation: ``(3, 3)`` the object's orientation, palm from object.
         row: the grasp's row of ``statics``.
     """
+    stability = force_source_stability(statics, row)
+    if stability is None:
+        return None
     try:
-        stability = grasp_stability(statics.rows(np.array([row])),
-                                    actuator_models(None, statics.actuation))  # fmt: skip
-        if not np.isfinite(stability.stiffness_matrix[0]).all():
-            return None
         position = statics.problem.positions[row]
         inertia = reflected_inertia(hand, joint_angles, position, rotation)
         modes = grasp_modes(stability, 0, inertia)
-    except ParallelGraspError:  # a hand the stiffness does not treat
+    except ParallelGraspError:  # a hand the loop's inertia does not treat
         return None
     rates = np.r_[modes.frequencies, modes.rates]
     rates = rates[np.isfinite(rates)]
