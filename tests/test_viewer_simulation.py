@@ -44,6 +44,24 @@ def test_the_page_plays_the_run_and_its_forces():
     assert np.ptp(frames.statics.normal_forces, axis=0).max() > 0.01  # the load step shows
 
 
+def test_the_panel_counts_a_force_on_its_cone_edge_inside_as_the_statics_do():
+    import dataclasses
+
+    from parallelgrasp.statics import PointContact, in_cone
+    from parallelgrasp.viewer.simulation import simulation_frames
+
+    hand = paper_hand()
+    ik, statics, design = statics_of(hand, *HOME)
+    run = hold(hand, ik, statics, design, HOME[1], duration=0.005)
+    # the same forces, each marked by the engine as held on its cone's edge (state 1)
+    edge = dataclasses.replace(run, states=np.ones_like(run.states))
+    sequence, labels = simulation_frames(hand, edge, statics)
+    expected = in_cone(run.contact_forces[..., [2, 0, 1]], PointContact(), run.friction)
+    assert expected.all()  # the home grasp's forces are inside their cones
+    np.testing.assert_array_equal(sequence.statics.in_friction_cone, expected)
+    assert "edge" in labels[0]  # the engine's state is said in the label
+
+
 def test_played_steps_keep_the_last():
     assert played_steps(5, 10).tolist() == [0, 1, 2, 3, 4]
     chosen = played_steps(1000, 7)

@@ -17,7 +17,7 @@ import numpy as np
 from ..kinematics import euler_angles
 from ..model import HandModel
 from ..physics import STATES, HoldRun
-from ..statics import StaticsResult
+from ..statics import PointContact, StaticsResult, in_cone
 from .sequence import GraspSequence
 
 
@@ -60,7 +60,9 @@ def simulation_frames(
         contact_normals=normals,
         normal_forces=normal,
         tangential_forces=tangential,
-        in_friction_cone=hold.states[steps] == 0,
+        # the statics' one cone test, so a force on the edge is inside as they count it; the
+        # engine's own state of each contact (stick, edge, slip, separate) is in the label
+        in_friction_cone=in_cone(local[..., [2, 0, 1]], PointContact(), hold.friction),
     )
     sequence = GraspSequence(
         np.hstack([positions, euler_angles(rotations)]),
