@@ -26,14 +26,14 @@ def grasp_forces(
         nv: the model's velocity dimension.
         places: where the finger velocities (``finger_v``) and the object's free joint
             (``object_q``, ``object_v``) sit in q and v.
-        q: the configuration (the object's pose at ``places.object_q``, palm frame).
+        q: ``(nq,)`` the configuration (the object's pose at ``places.object_q``, palm frame).
         joint_angles: ``(m,)`` every finger joint's angle theta [rad].
         efforts: ``(a,)`` the actuators' efforts e.
         actuation: the transmission T (``coupling``) and which actuators only pull.
         design: the springs K, delta.
         load: the load on the object.
-        free: the joints among the m whose torques are applied (``places.finger_v`` are
-            theirs): a locked joint takes whatever torque lands on it.
+        free: ``(m,)`` mask (or a slice) of the joints whose torques are applied (those of
+            ``places.finger_v``): a locked joint takes whatever torque lands on it.
         cables_pull_only: apply a pushing effort of a pull-only actuator as 0.
     """
     import pinocchio as pin
