@@ -251,3 +251,11 @@ def test_the_report_section_tables_both_slices_and_the_paper_designs(tmp_path):
             assert counts["far_from_edge"] > 0, (row["slice"], key)
             assert counts["far_agree"] >= 0.99 * counts["far_from_edge"], (row["slice"], key)
     assert "| orientation | eq14 |" in section["markdown"]
+    # the stated step and torque limit are the run's own
+    assert {row["dt"] for row in section["rows"]} == {1e-3}
+    assert "First step (dt = 0.001)" in section["markdown"]
+    limits = {row["torque_limit"] for row in section["rows"]}
+    assert len(limits) == 1
+    (limit,) = limits
+    stated = "no torque limit" if limit is None else f"within the torque limit {limit:g}"
+    assert stated in section["markdown"]

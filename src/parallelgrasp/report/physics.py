@@ -44,7 +44,8 @@ def physics_section(
                 check = confirm_sampled(hand, result.statics, design, result.grasps.joint_angles,
                                         result.grasps.rotations, CONFIRM_COUNT)  # fmt: skip
                 checks[(slice_name, label)] = check
-                rows.append(_row(slice_name, label, check, result.grasps.indices, s.poses))
+                row = _row(slice_name, label, check, result.grasps.indices, s.poses)
+                rows.append({**row, "torque_limit": result.statics.torque_limit})
 
         progress.step(f"physics engine, {name} slice: first steps of eqs. (14)-(16)", work)
     progress.step("physics figure", lambda: save_figure(physics_figure(checks), folder / FIGURE))
@@ -61,6 +62,7 @@ def _row(name: str, label: str, check: FirstStepCheck, indices, poses) -> dict:
     return {
         "slice": name,
         "design": label,
+        "dt": check.dt,
         "feasible": feasible,
         "friction_infeasible": infeasible,
         "max_force_difference": check.max_force_difference(),
@@ -77,11 +79,24 @@ def _share(counts: dict) -> str:
     return f"{counts['far_agree']} / {far}" if far else "none"
 
 
+def _values(rows: list[dict], key: str) -> str:
+    """The distinct values of ``key`` over the rows, as text ("none" for None)."""
+
+    def text(value: object) -> str:
+        if value is None:
+            return "none"
+        return f"{value:g}" if isinstance(value, float) else str(value)
+
+    return ", ".join(dict.fromkeys(text(row[key]) for row in rows))
+
+
 def _markdown(rows: list[dict]) -> str:
+    limits = _values(rows, "torque_limit")
+    within = "no torque limit" if limits == "none" else f"within the torque limit {limits}"
     lines = [
-        f"First step (dt = 1e-3) of up to {CONFIRM_COUNT} feasible grasps and {CONFIRM_COUNT} "
-        "infeasible by friction alone (cables pulling, no torque limit) a slice and design, "
-        "drawn with a fixed seed; agreement among those with |friction margin| > "
+        f"First step (dt = {_values(rows, 'dt')}) of up to {CONFIRM_COUNT} feasible grasps and "
+        f"{CONFIRM_COUNT} infeasible by friction alone (cables pulling, {within}) a slice and "
+        "design, drawn with a fixed seed; agreement among those with |friction margin| > "
         f"{AGREEMENT_THRESHOLD:g}. Load at the object centre, model joint limits, gravity off. "
         "Every number here was computed in this run.",
         "",
@@ -111,16 +126,26 @@ def physics_figure(checks: dict[tuple[str, str], FirstStepCheck]) -> Figure:
     figure = new_figure(len(names))
     for column, name in enumerate(names):
         ax = figure.add_subplot(1, len(names), column + 1)
-        for (slice_name, label), check in checks.items():
-            if slice_name != name:
-                continue
-            speeds = np.maximum(check.slip_speeds, 1e-18)
+        own = [(label, check) for (key, label), check in checks.items() if key == name]
+        for label, check in own:
+            speeds = np.maximum(check.slip_speeds, 1e-18)  # a stuck contact's 0 on the log axis
             ax.scatter(check.margins, speeds, s=10, label=label)
         ax.axvline(0.0, color="k", lw=0.8)
         ax.set_yscale("log")
         ax.set_xlabel("statics' friction margin (min over contacts)")
         ax.set_ylabel("largest slip speed after the first step")
-        ax.set_title(f"{name} slice: feasible grasps stick, the rest slide", fontsize=8)
+        ax.set_title(f"{name} slice: {_outcome([check for _, check in own])}", fontsize=8)
         ax.legend(fontsize=7)
     figure.tight_layout()
     return figure
+
+
+def _outcome(checks: list[FirstStepCheck]) -> str:
+    """"a / b feasible stick, c / d infeasible slide" summed over the checks."""
+
+    def counts(expected: bool) -> tuple[int, int]:
+        both = [check.agreement(expected) for check in checks]
+        return sum(c["agree"] for c in both), sum(c["sampled"] for c in both)
+
+    stick, slide = counts(True), counts(False)
+    return f"{stick[0]} / {stick[1]} feasible stick, {slide[0]} / {slide[1]} infeasible slide"
