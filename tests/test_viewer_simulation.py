@@ -86,4 +86,13 @@ def test_view_simulate_needs_a_pose(capfd):
     assert status == 2 and "--simulate: needs --pose" in err
 
 
+def test_view_run_options_without_simulate_are_refused(capfd):
+    for argv, flag in ((["--dt", "1e-4"], "--dt"), (["--duration", "0.5"], "--duration"),
+                       (["--load-step", "0", "0", "-1", "0", "0", "0", "0.01"], "--load-step")):
+        status = main(["view", "--resolution", "5", *argv, "--export", "x.html"])
+        out, err = capfd.readouterr()
+        assert status == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+        assert f"{flag}: applies to the simulated hold only: add --simulate" in err
+
+
 HOME_ARGS = ["--pose", "0", "0", "1.15", "0", "0", "0"]

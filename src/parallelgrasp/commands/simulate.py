@@ -56,17 +56,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def add_run_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--duration``, ``--dt`` and ``--load-step`` (``simulate``, ``view --simulate``)."""
+def add_run_arguments(parser: argparse.ArgumentParser, defaults: bool = True) -> None:
+    """``--duration``, ``--dt`` and ``--load-step`` (``simulate``, ``view --simulate``).
+
+    ``defaults`` False leaves them None when not given (so that a command where they are
+    optional can refuse them given alone; :func:`fill_run_defaults` sets them after).
+    """
     parser.add_argument(
         "--duration",
         type=finite_float,
-        default=DEFAULT_DURATION,
+        default=DEFAULT_DURATION if defaults else None,
         metavar="T",
         help=f"simulated time (default {DEFAULT_DURATION:g})",
     )
     parser.add_argument(
-        "--dt", type=finite_float, default=DEFAULT_DT, help=f"time step (default {DEFAULT_DT:g})"
+        "--dt",
+        type=finite_float,
+        default=DEFAULT_DT if defaults else None,
+        help=f"time step (default {DEFAULT_DT:g})",
     )
     parser.add_argument(
         "--load-step",
@@ -76,6 +83,20 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         help="from time AT on, add this wrench to the load (in the --load-point reading): the "
         "disturbance a held grasp must survive",
     )
+
+
+def given_run_options(args: argparse.Namespace) -> list[str]:
+    """The run options given on the command line (those left None by ``defaults`` False)."""
+    values = {"--duration": args.duration, "--dt": args.dt, "--load-step": args.load_step}
+    return [flag for flag, value in values.items() if value is not None]
+
+
+def fill_run_defaults(args: argparse.Namespace) -> None:
+    """Set the defaults of ``--duration`` and ``--dt`` where they were not given."""
+    if args.duration is None:
+        args.duration = DEFAULT_DURATION
+    if args.dt is None:
+        args.dt = DEFAULT_DT
 
 
 def load_step_from_args(args: argparse.Namespace) -> LoadStep | None:

@@ -30,7 +30,15 @@ from .options import (
     statics_options,
 )
 from .screws import solve_pose
-from .simulate import add_run_arguments, check_run_options, hold_grasp, hold_json, stable_of
+from .simulate import (
+    add_run_arguments,
+    check_run_options,
+    fill_run_defaults,
+    given_run_options,
+    hold_grasp,
+    hold_json,
+    stable_of,
+)
 from .workspace import stability_models
 
 # Samples per swept axis when --resolution is not given: the orientation slice at the
@@ -67,7 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="with --pose: hold that grasp in frictional contact (as the simulate command) and "
         "play the run in the page, its contact forces over time in the panel",
     )
-    add_run_arguments(parser)
+    add_run_arguments(parser, defaults=False)
     parser.add_argument(
         "--json",
         action="store_true",
@@ -169,9 +177,13 @@ def _check_outputs(args: argparse.Namespace) -> bool:
 def _check_simulate(args: argparse.Namespace):
     """``--simulate`` needs ``--pose``; its run options checked (the load step returned)."""
     if not args.simulate:
+        given = given_run_options(args)
+        if given:
+            raise InvalidInput(given[0], "applies to the simulated hold only: add --simulate")
         return None
     if args.pose is None:
         raise InvalidInput("--simulate", "needs --pose PX PY PZ YAW PITCH ROLL: the grasp to hold")
+    fill_run_defaults(args)
     return check_run_options(args)
 
 

@@ -92,7 +92,7 @@ class HoldRun:
             object feels (rigid contacts leave them to the solver: the first step's forces may
             then differ from the statics' by such a force, both in equilibrium); 0: determinate.
         friction: mu set on the contacts; ``frictions`` ``(n,)`` as Pinocchio holds them.
-        dt: step; ``duration`` asked; ``finger_names`` ``(n,)``.
+        dt: step; ``duration`` the run's intended length; ``finger_names`` ``(n,)``.
         first_slip: the first slip or separation, None when the run saw none.
     """
 
@@ -117,7 +117,7 @@ class HoldRun:
 
     @property
     def steps(self) -> int:
-        """Steps taken (fewer than asked when the run stopped at a slip)."""
+        """Steps taken (fewer than the duration holds when the run stopped at a slip)."""
         return len(self.times)
 
     @property
@@ -188,7 +188,7 @@ def step_count(duration: float, dt: float) -> int:
         estimate = steps * SECONDS_PER_STEP
         raise InvalidInput(
             "--duration",
-            f"{duration:g} at dt = {dt:g} is {steps} steps, more than the {MAX_STEPS} allowed; "
+            f"{duration:g} at dt = {dt:g} is {steps:.3g} steps, more than the {MAX_STEPS} allowed; "
             f"it would take about {estimate:.3g} s of computing (about "
             f"{1e3 * SECONDS_PER_STEP:.2g} ms a step); shorten the run or lengthen dt",
         )
