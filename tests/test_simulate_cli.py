@@ -58,7 +58,8 @@ def test_a_grasp_that_needs_more_friction_slides(capfd):
         (["--dt", "0"], "--dt: expected a positive finite step"),
         (["--dt", "-0.001"], "--dt: expected a positive finite step"),
         (["--duration", "0.01", "--dt", "0.1"], "longer than the duration"),
-        (["--duration", "1000"], r"1000000 steps, more than the 100000 allowed; it would take"),
+        (["--duration", "1000"], r"1e\+06 steps, more than the 100000 allowed; it would take"),
+        (["--dt", "1e-300"], r"is 1e\+299 steps, more than the 100000 allowed"),
         (["--load-step", "0", "0", "-1", "0", "0", "0", "0.5"], "never act"),
         (["--contact", "soft", "--torsional-friction", "0.01"], "point contacts only"),
         (["--load-box", "1", "1", "1", "0", "0", "0"], "holds one load"),
@@ -77,6 +78,27 @@ def test_a_solver_that_does_not_converge_is_refused(capfd, monkeypatch):
     status, out, err = run(capfd, "simulate", *HOME)
     assert status == 2 and len(err.strip().splitlines()) == 1
     assert "did not converge" in err and "smaller --dt" in err
+
+
+def test_workspace_confirm_counts_a_solver_that_does_not_converge(capfd, monkeypatch):
+    monkeypatch.setattr(physics_engine, "MAX_ITERATIONS", 1)
+    status, out, err = run(capfd, "workspace", "orientation", "--resolution", "7",
+                           "--confirm", "3", "--json")  # fmt: skip
+    assert status == 0, err
+    check = json.loads(out)["confirm"]
+    assert check["feasible"]["sampled"] == 3
+    assert check["feasible"]["unconverged"] == 3  # a sticking first step takes many iterations
+    wrong = [d["expected"] for d in check["disagreements"]]
+    for key, expected in (("feasible", "stick"), ("friction_infeasible", "slip")):
+        counts = check[key]
+        assert counts["agree"] + counts["unconverged"] + wrong.count(expected) == (
+            counts["sampled"]
+        ), key
+    assert check["max_force_difference"] is None  # no feasible sample converged
+    status, out, err = run(capfd, "workspace", "orientation", "--resolution", "7",
+                           "--confirm", "3")  # fmt: skip
+    assert status == 0, err
+    assert "where the contact solver did not converge" in out and "--dt" not in out + err
 
 
 def test_a_very_short_step_still_sticks(capfd):
@@ -160,6 +182,38 @@ def test_bundled_home_grasps_stick_strictly_inside_their_cones_with_max_margin(c
         assert data["first_step_relative_difference"] < 1e-6  # the engine's forces = ours
     else:
         assert name == "g1"
+        assert_unfelt_difference(argv[:-1] + ["--objective", "max-margin"], data)
+
+
+def assert_unfelt_difference(argv, data):
+    """The engine's first-step forces differ from the statics' by forces nothing feels.
+
+    ``A [lambda; e] = b`` of the grasp problem at that grasp: its contact columns (``G`` on top,
+    ``J_h^T`` below) must map the difference to 0, to the 1e-6 the determinate grasps' forces
+    agree to (relative to the contact forces and the rows' scale).
+    """
+    from parallelgrasp.cli import build_parser
+    from parallelgrasp.commands.options import (
+        design_from_args,
+        hand_from_args,
+        load_from_args,
+        method_from_args,
+    )
+    from parallelgrasp.commands.statics import solve_grasp
+
+    args = build_parser().parse_args(argv)
+    hand = hand_from_args(args)
+    _, statics = solve_grasp(hand, design_from_args(hand, args), load_from_args(args, hand),
+                             method_from_args(hand, args), args)  # fmt: skip
+    matrix = statics.problem.equality_system()[0][0]
+    contact_columns = matrix[:, : matrix.shape[1] - statics.actuation.count]
+    statics_forces = np.array(data["statics_contact_forces"])  # (n, 3), (t1, t2, n)
+    np.testing.assert_allclose(statics_forces[:, [2, 0, 1]], statics.contact_wrenches[0],
+                               atol=1e-12)  # fmt: skip  # the same grasp and forces
+    difference = np.array(data["first_step_contact_forces"]) - statics_forces
+    felt = contact_columns @ difference[:, [2, 0, 1]].ravel()  # (n, t1, t2): the problem's order
+    scale = np.abs(contact_columns).max() * np.abs(statics_forces).max()
+    assert np.abs(felt).max() < 1e-6 * scale, felt
 
 
 def test_g1_home_grasp_leaves_its_cone_edges_with_max_margin(capfd):

@@ -6,19 +6,19 @@ import argparse
 
 import numpy as np
 
-from ..errors import InvalidInput, ParallelGraspError
+from ..errors import InvalidInput, SolverFailure
 from ..physics import (
     CONTACT_AXES,
     HoldRun,
     LoadStep,
     check_time_step,
     fastest_rate,
+    force_source_stability,
     simulate_hold,
     step_count,
 )
-from ..physics.hold import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
+from ..physics.run import DRIFT_TOLERANCE, MARGIN_TOLERANCE, SPEED_TOLERANCE
 from ..statics import PointContact
-from ..stiffness import actuator_models, grasp_stability
 from .options import (
     add_model_arguments,
     add_objective_argument,
@@ -56,17 +56,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def add_run_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--duration``, ``--dt`` and ``--load-step`` (``simulate``, ``view --simulate``)."""
+def add_run_arguments(parser: argparse.ArgumentParser, defaults: bool = True) -> None:
+    """``--duration``, ``--dt`` and ``--load-step`` (``simulate``, ``view --simulate``).
+
+    ``defaults`` False leaves them None when not given (so that a command where they are
+    optional can refuse them given alone; :func:`fill_run_defaults` sets them after).
+    """
     parser.add_argument(
         "--duration",
         type=finite_float,
-        default=DEFAULT_DURATION,
+        default=DEFAULT_DURATION if defaults else None,
         metavar="T",
         help=f"simulated time (default {DEFAULT_DURATION:g})",
     )
     parser.add_argument(
-        "--dt", type=finite_float, default=DEFAULT_DT, help=f"time step (default {DEFAULT_DT:g})"
+        "--dt",
+        type=finite_float,
+        default=DEFAULT_DT if defaults else None,
+        help=f"time step (default {DEFAULT_DT:g})",
     )
     parser.add_argument(
         "--load-step",
@@ -76,6 +83,20 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         help="from time AT on, add this wrench to the load (in the --load-point reading): the "
         "disturbance a held grasp must survive",
     )
+
+
+def given_run_options(args: argparse.Namespace) -> list[str]:
+    """The run options given on the command line (those left None by ``defaults`` False)."""
+    values = {"--duration": args.duration, "--dt": args.dt, "--load-step": args.load_step}
+    return [flag for flag, value in values.items() if value is not None]
+
+
+def fill_run_defaults(args: argparse.Namespace) -> None:
+    """Set the defaults of ``--duration`` and ``--dt`` where they were not given."""
+    if args.duration is None:
+        args.duration = DEFAULT_DURATION
+    if args.dt is None:
+        args.dt = DEFAULT_DT
 
 
 def load_step_from_args(args: argparse.Namespace) -> LoadStep | None:
@@ -113,10 +134,14 @@ def hold_grasp(args: argparse.Namespace, hand, design, load, load_step: LoadStep
         )
     rotation = pose_from_args(args)[1][0]
     check_time_step(args.dt, fastest_rate(hand, statics, ik.joint_angles[0], rotation))
-    hold = simulate_hold(
-        hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
-        load_step=load_step,
-    )  # fmt: skip
+    try:
+        hold = simulate_hold(
+            hand, statics, design, ik.joint_angles[0], rotation, args.duration, args.dt,
+            load_step=load_step,
+        )  # fmt: skip
+    except SolverFailure as e:  # the engine does not know the flags; the step is this one's
+        detail = f"{e.detail}; try a smaller --dt"
+        raise SolverFailure(e.solver, e.time, e.iterations, detail) from e
     return statics, hold
 
 
@@ -142,13 +167,8 @@ def run(args: argparse.Namespace) -> int:
 
 def stable_of(statics) -> bool | None:
     """The stiffness's stability with the actuators as force sources; None where it has none."""
-    try:
-        stability = grasp_stability(statics, actuator_models(None, statics.actuation))
-    except ParallelGraspError:  # a hand the stiffness does not treat (not three joints a finger)
-        return None
-    if not np.isfinite(stability.stiffness_matrix[0]).all():
-        return None
-    return bool(stability.stable[0])
+    stability = force_source_stability(statics)
+    return None if stability is None else bool(stability.stable[0])
 
 
 def verdict(hold: HoldRun, stable: bool | None) -> str:

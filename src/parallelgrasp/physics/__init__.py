@@ -10,16 +10,9 @@ from .confirm import (
 )
 from .contacts import CONTACT_AXES, FrictionalContacts, contact_rotations, frictional_contacts
 from .engine import ContactStepper, Step
-from .hold import (
-    MAX_STEPS,
-    STATES,
-    FirstSlip,
-    HoldRun,
-    LoadStep,
-    simulate_hold,
-    step_count,
-)
-from .timescale import MAX_STEP_FRACTION, check_time_step, fastest_rate
+from .hold import simulate_hold
+from .run import MAX_STEPS, STATES, FirstSlip, HoldRun, LoadStep, step_count
+from .timescale import MAX_STEP_FRACTION, check_time_step, fastest_rate, force_source_stability
 
 __all__ = [
     "AGREEMENT_THRESHOLD",
@@ -39,6 +32,7 @@ __all__ = [
     "confirm_sampled",
     "contact_rotations",
     "fastest_rate",
+    "force_source_stability",
     "friction_only_infeasible",
     "frictional_contacts",
     "sample_rows",
