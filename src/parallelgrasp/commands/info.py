@@ -138,10 +138,9 @@ def _home_statics(hand, ik, position, jacobians, screws):
     )  # fmt: skip
 
 
-def info_json(hand) -> dict[str, object]:
-    """The JSON of ``info``: the hand, its home grasp and that grasp's statics (shared keys)."""
-    pose = home_pose(hand)
-    out: dict[str, object] = {
+def _model_json(hand) -> dict[str, object]:
+    """What ``info --json`` says of the model itself: joints, springs, contacts, actuators."""
+    return {
         "name": hand.name,
         "source": str(hand.source),
         "description": hand.description,
@@ -173,9 +172,13 @@ def info_json(hand) -> dict[str, object]:
              "offset": c.offset, "origin": c.origin}
             for c in hand.couplings
         ],
-        "home_pose": pose,
-        "reachable": False,
     }  # fmt: skip
+
+
+def info_json(hand) -> dict[str, object]:
+    """The JSON of ``info``: the hand, its home grasp and that grasp's statics (shared keys)."""
+    pose = home_pose(hand)
+    out: dict[str, object] = {**_model_json(hand), "home_pose": pose, "reachable": False}
     position = pose[None, :3]
     rotation = rotation_matrices(pose[3:4], pose[4:5], pose[5:6])
     try:

@@ -263,6 +263,38 @@ def _view_json(result, frames, **more) -> dict[str, object]:
     }
 
 
+def _write_outputs(viewer, args, result, frames, more: dict) -> None:
+    """Export or screenshot the page; its JSON or the text (stability, files written)."""
+    written = _write(viewer, args)
+    if args.json:
+        print_json(_view_json(result, frames, written=written, **more))
+        return
+    _print_stability(result)
+    for path in written:
+        print(f"wrote {path}")
+
+
+def _serve(viewer, args, result, frames, more: dict, pose: bool, simulated: bool) -> None:
+    """Serve the page on 127.0.0.1 until stopped; say where (JSON or text)."""
+    if args.json:
+        print_json(_view_json(result, frames, url=viewer.url, serving=True, **more))
+        sys.stdout.flush()
+        wait_for_stop()
+        return
+    busy = f" (port {args.port} was busy)" if viewer.server.port != args.port else ""
+    what = "the grasp at --pose" if pose else f"{frames.count} configurations to browse"
+    if simulated:
+        what = f"the simulated hold of the grasp at --pose ({frames.count} configurations)"
+    print(
+        f"{result.slice.name} slice ({result.feasible_percent:.2f} % of the reachable poses "
+        f"feasible): {what}"
+    )
+    _print_stability(result)
+    print(f"open {viewer.url}{busy}")
+    print("serving on 127.0.0.1 only; Ctrl-C stops", flush=True)
+    wait_for_stop()
+
+
 def run(args: argparse.Namespace) -> int:
     """Map the slice, then serve, export or screenshot the page."""
     from ..viewer import GraspViewer
@@ -303,30 +335,8 @@ def run(args: argparse.Namespace) -> int:
             frames = viewer.show_simulation(hold, statics)
             more["simulation"] = hold_json(hold, stable_of(statics))
         if not serve:
-            written = _write(viewer, args)
-            if args.json:
-                print_json(_view_json(result, frames, written=written, **more))
-            if not args.json:
-                _print_stability(result)
-            for path in [] if args.json else written:
-                print(f"wrote {path}")
+            _write_outputs(viewer, args, result, frames, more)
             return 0
-        if args.json:
-            print_json(_view_json(result, frames, url=viewer.url, serving=True, **more))
-            sys.stdout.flush()
-            wait_for_stop()
-            return 0
-        busy = f" (port {args.port} was busy)" if viewer.server.port != args.port else ""
-        what = "the grasp at --pose" if shown else f"{frames.count} configurations to browse"
-        if simulation is not None:
-            what = f"the simulated hold of the grasp at --pose ({frames.count} configurations)"
-        print(
-            f"{result.slice.name} slice ({result.feasible_percent:.2f} % of the reachable poses "
-            f"feasible): {what}"
-        )
-        _print_stability(result)
-        print(f"open {viewer.url}{busy}")
-        print("serving on 127.0.0.1 only; Ctrl-C stops", flush=True)
-        wait_for_stop()
+        _serve(viewer, args, result, frames, more, shown is not None, simulation is not None)
     print(f"stopped the viewer server (pid {viewer.server.pid})", file=sys.stderr)
     return 0

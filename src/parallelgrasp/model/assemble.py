@@ -13,7 +13,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
 
 import numpy as np
 
@@ -21,31 +20,20 @@ from ..errors import ModelError, UnreadableFile
 from ..files import read_text
 from .build import build_hand, build_pinocchio_model
 from .extension import HandDeclaration, Transmission, read_mimics, read_transmissions
+from .grasped_object import (
+    OBJECT_JOINT,
+    OBJECT_LINK,
+    PALM_LINK,
+    add_object,
+    contact_normals,
+    fixed_joint,
+)
 from .hand import Finger, HandModel, ik_box_problem
 from .packages import mesh_package_dirs
 from .sidecar import ObjectSpec, Part, Sidecar, read_sidecar
 from .xacro_source import generate_urdf
 
-PALM_LINK = "grasp_palm"
 MOUNT_LINK = "mount"
-OBJECT_LINK = "grasped_object"
-OBJECT_JOINT = "grasped_object_joint"
-OBJECT_RGBA = "0.30 0.75 0.40 0.9"
-
-
-def _fmt(values: Sequence[float]) -> str:
-    return " ".join(repr(float(v)) for v in values)
-
-
-def _origin(parent: ET.Element, xyz: Sequence[float], rpy: Sequence[float]) -> None:
-    ET.SubElement(parent, "origin", xyz=_fmt(xyz), rpy=_fmt(rpy))
-
-
-def _fixed_joint(robot: ET.Element, name: str, parent: str, child: str, xyz, rpy) -> None:
-    joint = ET.SubElement(robot, "joint", name=name, type="fixed")
-    ET.SubElement(joint, "parent", link=parent)
-    ET.SubElement(joint, "child", link=child)
-    _origin(joint, xyz, rpy)
 
 
 def _part_root(part: Part, source: str, key: str) -> ET.Element:
@@ -131,7 +119,7 @@ def assemble_hand_urdf(sidecar: Sidecar) -> ET.Element:
     if mounted:
         ET.SubElement(robot, "link", name=MOUNT_LINK)
         for part, root_link in zip(sidecar.parts, part_roots, strict=True):
-            _fixed_joint(
+            fixed_joint(
                 robot, f"{MOUNT_LINK}_to_{root_link}", MOUNT_LINK, root_link, part.xyz, part.rpy
             )
     names = [el.get("name") for el in robot if el.tag in ("link", "joint")]
@@ -178,80 +166,6 @@ def _frame_kind(model, name: str) -> str:
     return ""
 
 
-def _inertia(obj: ObjectSpec) -> np.ndarray:
-    """``(3, 3)`` inertia of the uniform solid about its centre, object axes [kg m^2]."""
-    m = obj.mass
-    if obj.mesh is not None:
-        return m / obj.mesh.volume * obj.mesh.unit_inertia
-    if obj.shape == "sphere":
-        value = 0.1 * m * obj.size[0] ** 2
-        return np.diag([value, value, value])
-    if obj.shape == "box":
-        a, b, c = obj.size
-        x, y, z = m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
-        return np.diag([x, y, z])
-    radius, length = 0.5 * obj.size[0], obj.size[1]
-    side = m * (3 * radius * radius + length * length) / 12
-    return np.diag([side, side, 0.5 * m * radius * radius])
-
-
-def contact_targets(sidecar: Sidecar) -> np.ndarray:
-    """``(n, 3)`` where each fingertip point sits, object frame.
-
-    That is the surface contact moved out of the object along the surface's normal by the
-    finger's pad radius: the pad's centre (the fingertip point) when the pad touches there.
-    """
-    points = np.array(sidecar.object.contacts, dtype=float)
-    radii = np.array([f.radius for f in sidecar.fingers])
-    return points - radii[:, None] * _normals(sidecar)
-
-
-def _normals(sidecar: Sidecar) -> np.ndarray:
-    """``(n, 3)`` unit inward normals at the contacts, object frame."""
-    return np.array(sidecar.object.normals, dtype=float).reshape(-1, 3)
-
-
-def _add_object(robot: ET.Element, sidecar: Sidecar) -> None:
-    obj = sidecar.object
-    joint = ET.SubElement(robot, "joint", name=OBJECT_JOINT, type="floating")
-    ET.SubElement(joint, "parent", link=PALM_LINK)
-    ET.SubElement(joint, "child", link=OBJECT_LINK)
-    link = ET.SubElement(robot, "link", name=OBJECT_LINK)
-    inertial = ET.SubElement(link, "inertial")
-    ET.SubElement(inertial, "mass", value=repr(obj.mass))
-    tensor = _inertia(obj)
-    ET.SubElement(
-        inertial, "inertia", ixx=repr(float(tensor[0, 0])), iyy=repr(float(tensor[1, 1])),
-        izz=repr(float(tensor[2, 2])), ixy=repr(float(tensor[0, 1])),
-        ixz=repr(float(tensor[0, 2])), iyz=repr(float(tensor[1, 2])),
-    )  # fmt: skip
-    visual = ET.SubElement(link, "visual")
-    # a mesh is drawn from its file, scaled, then moved so that its mass centre is the origin
-    shift = (0, 0, 0) if obj.mesh is None else tuple(-c for c in obj.mesh.centre)
-    _origin(visual, shift, (0, 0, 0))
-    geometry = ET.SubElement(visual, "geometry")
-    if obj.mesh is not None:
-        ET.SubElement(
-            geometry, "mesh", filename=str(obj.mesh.path.resolve()), scale=_fmt(obj.mesh.scale)
-        )
-    elif obj.shape == "box":
-        ET.SubElement(geometry, "box", size=_fmt(obj.size))
-    elif obj.shape == "sphere":
-        ET.SubElement(geometry, "sphere", radius=repr(0.5 * obj.size[0]))
-    else:
-        ET.SubElement(
-            geometry, "cylinder", radius=repr(0.5 * obj.size[0]), length=repr(obj.size[1])
-        )
-    material = ET.SubElement(visual, "material", name=f"{PALM_LINK}_object_material")
-    ET.SubElement(material, "color", rgba=OBJECT_RGBA)
-    for finger, target in zip(sidecar.fingers, contact_targets(sidecar), strict=True):
-        ET.SubElement(robot, "link", name=f"{finger.name}_contact")
-        _fixed_joint(
-            robot, f"{finger.name}_contact_joint", OBJECT_LINK, f"{finger.name}_contact",
-            target, (0, 0, 0),
-        )  # fmt: skip
-
-
 def grasp_urdf(sidecar: Sidecar) -> str:
     """The assembled URDF text: hand parts, palm root, object, contacts and fingertips."""
     import pinocchio as pin
@@ -266,7 +180,7 @@ def grasp_urdf(sidecar: Sidecar) -> str:
     if taken:
         raise ModelError(sidecar.source, f"the URDF already has links named {sorted(taken)}")
     ET.SubElement(robot, "link", name=PALM_LINK)
-    _fixed_joint(
+    fixed_joint(
         robot, f"{PALM_LINK}_to_{root_link}", PALM_LINK, root_link, palm.translation,
         pin.rpy.matrixToRpy(palm.rotation),
     )  # fmt: skip
@@ -279,11 +193,11 @@ def grasp_urdf(sidecar: Sidecar) -> str:
                 + kind
             )  # fmt: skip
         ET.SubElement(robot, "link", name=f"{finger.name}_fingertip")
-        _fixed_joint(
+        fixed_joint(
             robot, f"{finger.name}_fingertip_joint", finger.tip, f"{finger.name}_fingertip",
             finger.contact_offset, (0, 0, 0),
         )  # fmt: skip
-    _add_object(robot, sidecar)
+    add_object(robot, sidecar)
     ET.indent(robot)
     return ET.tostring(robot, encoding="unicode")
 
@@ -420,7 +334,7 @@ def load_sidecar(path) -> HandModel:
         torsional_friction=sidecar.torsional_friction,
         package_dirs=mesh_package_dirs(sidecar.package_dirs),
         description=sidecar.description,
-        contact_normals=_normals(sidecar),
+        contact_normals=contact_normals(sidecar),
         pad_radii=np.array([f.radius for f in sidecar.fingers], dtype=float),
         object_summary=_object_summary(sidecar.object),
     )

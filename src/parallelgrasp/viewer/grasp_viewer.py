@@ -36,6 +36,7 @@ from .sequence import (
     GraspSequence,
     browse_indices,
     central_frame,
+    path_frames,
     pose_frames,
     workspace_frames,
 )
@@ -256,20 +257,7 @@ class GraspViewer:
         Returns:
             The configurations played.
         """
-        rows = np.flatnonzero(path.statics_rows >= 0)
-        if rows.size == 0:
-            raise InvalidInput("path", "no step of the path has a grasp to show")
-        if path.joint_angles.shape[1] != self.hand.joint_count:
-            raise InvalidInput("path", "the path is of another hand")
-        frames = GraspSequence(
-            path.poses[rows],
-            path.positions[rows],
-            path.rotations[rows],
-            path.joint_angles[rows],
-            path.contact_points[rows],
-            path.statics.rows(path.statics_rows[rows]),
-            np.full(rows.size, -1),
-        )
+        frames, rows = path_frames(self.hand, path)
         first = int(np.clip(np.searchsorted(rows, int(start)), 0, rows.size - 1))
         self.design, self.load = path.conditions.design, path.conditions.load
         self._force_scale = tracks.force_scale(frames, self.layout.force_length)

@@ -164,3 +164,26 @@ def central_frame(result: WorkspaceResult, frames: GraspSequence) -> int:
     # a normalised distance is at most sqrt(d)/2 < 10: feasible ones always come first
     distance = np.where(frames.statics.feasible, distance, distance + 10.0)
     return int(np.argmin(distance))
+
+
+def path_frames(hand: HandModel, path) -> tuple[GraspSequence, np.ndarray]:
+    """The grasps of a manipulation path's steps that have one, and those steps ``(K,)``.
+
+    Raises:
+        InvalidInput: no step has a grasp, or the path is of another hand.
+    """
+    rows = np.flatnonzero(path.statics_rows >= 0)
+    if rows.size == 0:
+        raise InvalidInput("path", "no step of the path has a grasp to show")
+    if path.joint_angles.shape[1] != hand.joint_count:
+        raise InvalidInput("path", "the path is of another hand")
+    frames = GraspSequence(
+        path.poses[rows],
+        path.positions[rows],
+        path.rotations[rows],
+        path.joint_angles[rows],
+        path.contact_points[rows],
+        path.statics.rows(path.statics_rows[rows]),
+        np.full(rows.size, -1),
+    )
+    return frames, rows
