@@ -63,7 +63,8 @@ def actuation_jacobian(statics: StaticsResult) -> np.ndarray:
 
     ``T`` is the transmission the statics were solved with (the cables at the design's ratio,
     or a motor a joint); rows of a singular finger hold NaN. A grasp problem without a screw
-    Jacobian (a soft contact) has no J_a^T: NaN.
+    Jacobian (a soft contact) has no J_a^T: NaN. One matrix per grasp, one column an actuator;
+    the wrenches are in palm axes, moments about the palm origin (the paper's J^T).
     """
     transmission = statics.problem.transmission
     if statics.screws is None:
@@ -304,7 +305,8 @@ def roc_auc(scores: np.ndarray, labels: np.ndarray) -> float | None:
 
     The probability that a random True grasp scores above a random False one (ties count a
     half; the Mann-Whitney statistic). 0.5 is chance, 1 a perfect threshold, 0 a perfect
-    threshold the other way round. NaN scores are left out; None without both classes.
+    threshold the other way round. NaN scores are left out; None without both classes. The two
+    arrays are indexed alike (one entry a sample), ``labels`` boolean.
     """
     from scipy.stats import rankdata
 

@@ -91,7 +91,9 @@ def positively_spans(wrenches: np.ndarray) -> bool:
     """True when nonnegative combinations of the rows of ``wrenches (P, 6)`` reach every wrench.
 
     Equivalently the origin is strictly inside their hull: rank 6 and a combination with
-    every weight positive sums to zero (a linear program maximising the smallest weight).
+    every weight positive sums to zero (a linear program maximising the smallest weight). The
+    wrenches may be in any frame, moments about any point (the answer is the same: a change of
+    frame or of moment point is linear and invertible).
     """
     from scipy.optimize import linprog
 

@@ -25,7 +25,8 @@ class ChainIndices:
     """Where the fingers and the object sit in Pinocchio's vectors.
 
     Attributes:
-        finger_v: ``(m,)`` index of each finger joint in the velocity vector v.
+        finger_v: ``(m,)`` one a finger joint: its index into Pinocchio's velocity vector v
+            (the velocity space).
         object_q: the object's free joint in q (7 values: position, quaternion x y z w).
         object_v: the object's free joint in v (6 values: local linear, local angular).
         object_joint: the object's joint id.

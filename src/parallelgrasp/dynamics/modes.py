@@ -40,7 +40,8 @@ def grasp_modes(stability: GraspStability, row: int, inertia: np.ndarray) -> Gra
     Args:
         stability: the grasps' stiffness and free motions.
         row: which grasp.
-        inertia: ``(6, 6)`` M of that grasp in x = (dp, dphi) (:func:`.reflected_inertia`).
+        inertia: ``(6, 6)`` M of that grasp in x = (dp, dphi), palm frame
+            (:func:`.reflected_inertia`).
     """
     free = int(stability.free_dof[row])
     scale = np.r_[np.full(3, stability.length_scale), np.ones(3)]

@@ -28,12 +28,12 @@ def joint_reach(hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Reach of each finger joint, whether it is revolute, and each finger's folded length.
 
     Returns:
-        ``(n, s)`` (``s`` the most joints of a finger; a shorter finger's extra entries are 0
-        and not revolute) the chain length from each joint's origin to the fingertip (the distance
-        from a revolute joint's axis to the tip never exceeds it, so it bounds
-        |d tip / d theta_j|); ``(n, s)`` revolute joints; ``(n,)`` the longest segment minus
-        the others (at least 0), which the tip's distance from the first joint never falls
-        below.
+        ``(n, s)`` per finger and joint (``s`` the most joints of a finger; a shorter finger's
+        extra entries are 0 and not revolute) the chain length [model length] from each joint's
+        origin to the fingertip (the distance from a revolute joint's axis to the tip never
+        exceeds it, so it bounds |d tip / d theta_j|); ``(n, s)`` boolean, revolute joints;
+        ``(n,)`` per finger, the longest segment minus the others (at least 0), which the tip's
+        distance from the first joint never falls below.
     """
     import pinocchio as pin
 
@@ -58,12 +58,12 @@ class FingerRanks:
     """What each finger's joints can do at generic configurations (its design, not its pose).
 
     Attributes:
-        ranks: ``(n,)`` the largest rank of the fingertip's 3 x s linear Jacobian over
-            :data:`RANK_SAMPLES` random configurations, singular values below
+        ranks: ``(n,)`` one a finger: the largest rank of its fingertip's 3 x s linear
+            Jacobian over :data:`RANK_SAMPLES` random configurations, singular values below
             :data:`MODEL_PRECISION` times the largest counted as zero (a finger of three
             parallel joints has rank 2 everywhere).
-        reach: ``(n,)`` the chain's length from its first joint to the fingertip [model
-            length].
+        reach: ``(n,)`` one a finger: the chain's length from its first joint to the
+            fingertip [model length].
     """
 
     ranks: np.ndarray

@@ -227,7 +227,7 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a x b`` of broadcast ``(..., 3)`` arrays, as numpy's ``cross`` computes it.
 
     The same products and differences, without numpy's axis bookkeeping, which costs more than
-    the arithmetic on the small arrays of one grasp.
+    the arithmetic on the small arrays of one grasp. In any frame (the result in the same).
     """
     a, b = np.asarray(a), np.asarray(b)
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]

@@ -390,7 +390,11 @@ def evaluate_path(
 
 
 def feasible_poses(hand: HandModel, poses: np.ndarray, conditions: Conditions) -> np.ndarray:
-    """``(N,)`` which poses ``(N, 6)`` have a feasible grasp (batched IK and statics)."""
+    """``(N,)`` which poses ``(N, 6)`` have a feasible grasp (batched IK and statics).
+
+    The poses are ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad]; the result is a boolean
+    mask, one entry per pose.
+    """
     if not len(poses):
         return np.zeros(0, dtype=bool)
     positions, rotations = poses_to_transforms(poses)

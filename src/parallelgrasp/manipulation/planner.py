@@ -324,7 +324,8 @@ def map_graph(result: WorkspaceResult) -> tuple[np.ndarray, np.ndarray]:
     axis (the 8 neighbours of the orientation slice, the 26 of the position slice).
 
     Returns:
-        ``(V,)`` slice indices of the nodes and ``(E, 2)`` edges as node numbers.
+        ``(V,)`` indices into the slice (its grid order) of the nodes and ``(E, 2)`` edges as
+        node numbers (indices into the nodes).
     """
     shape = result.slice.grid_shape
     nodes = np.flatnonzero(result.feasible)

@@ -27,7 +27,7 @@ AGREEMENT_THRESHOLD = 1e-6  # |friction margin| beyond which engine and statics 
 
 
 def friction_only_infeasible(statics: StaticsResult) -> np.ndarray:
-    """``(N,)`` infeasible by friction alone (the statics' ``friction_blocks``).
+    """``(N,)`` boolean, per grasp: infeasible by friction alone (the statics' ``friction_blocks``).
 
     Solved, not singular, every cable pulling, within the torque limit, and some contact force
     outside its cone.
@@ -52,6 +52,9 @@ def sample_rows(mask: np.ndarray, count: int, rng: np.random.Generator) -> np.nd
 @dataclass(frozen=True)
 class FirstStepCheck:
     """The engine's first step at sampled grasps beside the statics' verdict.
+
+    The ``(S,)`` arrays hold one entry per grasp simulated; ``rows`` are their indices into the
+    statics' grasps.
 
     Attributes:
         rows: ``(S,)`` the statics rows simulated.

@@ -32,7 +32,8 @@ class LoadStep:
     """A change of load during the run: from ``time`` on, the load is the statics' plus this.
 
     Attributes:
-        wrench: ``(6,)`` force then moment, read as the statics' load is (its ``point``).
+        wrench: ``(6,)`` force then moment, palm axes, read as the statics' load is (its
+            ``point``).
         time: when it is applied [model time unit], >= 0.
     """
 

@@ -225,7 +225,11 @@ def contact_frames(positions: np.ndarray, contact_points: np.ndarray) -> np.ndar
 
 
 def normal_frames(normals: np.ndarray) -> np.ndarray:
-    """``(..., 3, 3)`` rows ``(n, t1, t2)`` from unit normals ``(..., 3)`` (see tangent_frames)."""
+    """``(..., 3, 3)`` rows ``(n, t1, t2)`` from unit normals ``(..., 3)`` (see tangent_frames).
+
+    The contact frame's axes, in whichever frame the normals are given (palm axes in
+    :func:`contact_frames`).
+    """
     first, second = tangent_frames(normals)
     return np.stack([normals, first, second], axis=-2)
 

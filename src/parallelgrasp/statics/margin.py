@@ -46,6 +46,9 @@ TOLERANCE = 1e-9  # relative; what the tests hold the margin to against bisectio
 class DisturbanceMargin:
     """Disturbance margins of N grasps, in the load's reading.
 
+    The ``(N,)`` arrays hold one value per grasp; the force and moment offsets are in palm
+    axes, the moment about the load's ``point``.
+
     Attributes:
         force: ``(N,)`` radius [force] of the largest ball of force offsets the grasp holds.
         moment: ``(N,)`` the same for moment offsets [force x length].

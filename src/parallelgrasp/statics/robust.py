@@ -37,8 +37,10 @@ class RobustFeasibility:
 
     Attributes:
         box: the half-widths.
-        offsets: ``(V, 6)`` the vertices' offsets from the nominal load, in its reading.
-        vertex_feasible: ``(N, V)`` the grasp holds the load at vertex v.
+        offsets: ``(V, 6)`` the vertices' offsets from the nominal load, in its reading (palm
+            axes, the moment about its ``point``).
+        vertex_feasible: ``(N, V)`` boolean, per grasp and vertex: the grasp holds the load
+            at vertex v.
         feasible: ``(N,)`` nominal feasible and every vertex feasible.
         nominal_feasible: ``(N,)`` feasible under the nominal load alone.
         method: ``"nominal"`` (a zero box), ``"square, affine in the load"`` or ``"conic

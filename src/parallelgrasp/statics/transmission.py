@@ -19,12 +19,12 @@ ACTUATIONS = ("cable", "full")
 
 
 def finger_joint_positions(hand: HandModel) -> np.ndarray:
-    """``(m,)`` position of each joint within its finger, 0 for a finger's first joint."""
+    """``(m,)`` one a joint: its position within its finger, 0 for a finger's first joint."""
     return np.concatenate([np.arange(len(f.joint_names)) for f in hand.fingers])
 
 
 def joint_fingers(hand: HandModel) -> np.ndarray:
-    """``(m,)`` the finger each joint belongs to."""
+    """``(m,)`` one a joint: the finger it belongs to (an index into the fingers)."""
     return np.concatenate([np.full(len(f.joint_names), k) for k, f in enumerate(hand.fingers)])
 
 
@@ -34,7 +34,7 @@ class Actuation:
 
     Attributes:
         name: ``"cable"`` (the model's transmissions) or ``"full"`` (one motor a joint).
-        coupling: ``(m, a)`` motor-to-joint matrix T.
+        coupling: ``(m, a)`` motor-to-joint matrix T, a row per joint, a column per actuator.
         pull_only: ``(a,)`` True for cables (effort >= 0).
         first_reduction: ``(a,)`` reduction of each actuator's first joint (its torque there
             is the reported actuation torque).
@@ -135,7 +135,7 @@ def check_torque_limit(torque_limit: object) -> TorqueLimit:
 
 
 def actuator_limits(torque_limit: TorqueLimit, count: int) -> np.ndarray | None:
-    """``(a,)`` the limit of each of ``count`` actuators, None for no limit.
+    """``(a,)`` the limits of ``count`` actuators, one an actuator; None for no limit.
 
     Raises:
         InvalidInput: a per-actuator limit of another length.

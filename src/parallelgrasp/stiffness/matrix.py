@@ -123,7 +123,7 @@ class LoopState:
 def screws_about_centre(state: LoopState) -> tuple[np.ndarray, np.ndarray]:
     """``P (N, 6, m)`` (moments about the object centre) and ``J_k^-T (N, n, 3, 3)``.
 
-    NaN where a finger's Jacobian is singular.
+    Both in palm axes; NaN where a finger's Jacobian is singular.
     """
     linear = state.jacobians[:, :, :3, :3]
     batch, n = linear.shape[:2]
@@ -178,9 +178,13 @@ def stiffness_matrix(
 
     Args:
         state: the grasps' loop state.
-        joints: ``(m, m)`` K_theta (:func:`joint_stiffness`).
+        joints: ``(m, m)`` K_theta in joint space [torque / rad] (:func:`joint_stiffness`).
         load: the load, in its reading.
-        screws: ``(N, 6, m)`` P where the caller has it (:func:`screws_about_centre`).
+        screws: ``(N, 6, m)`` P (palm axes, moments about the object centre) where the caller
+            has it (:func:`screws_about_centre`).
+
+    Returns:
+        ``(N, 6, 6)`` K, palm frame, x = (dp, dphi) (the module's convention).
     """
     if screws is None:
         screws = screws_about_centre(state)[0]

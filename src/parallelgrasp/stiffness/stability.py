@@ -126,8 +126,9 @@ def free_basis(
 def is_stable(eigenvalues: np.ndarray) -> np.ndarray:
     """``(N,)`` the one stability rule: every one of ``eigenvalues (N, f)`` positive (real part).
 
-    NaN entries (past a grasp's free motions) are not eigenvalues; a grasp with none (every
-    motion held: rigid) is stable.
+    One row per grasp (:attr:`GraspStability.eigenvalues`: in the scaled coordinates
+    ``(dp / L, dphi)``). NaN entries (past a grasp's free motions) are not eigenvalues; a grasp
+    with none (every motion held: rigid) is stable.
     """
     return (np.nan_to_num(np.asarray(eigenvalues, dtype=float), nan=np.inf) > 0).all(axis=1)
 

@@ -97,11 +97,11 @@ def browse_indices(
 
     Args:
         grid_shape: samples per swept axis of the slice.
-        kinematic: ``(N,)`` reachable poses.
+        kinematic: ``(N,)`` boolean, per pose of the slice (grid order): reachable.
         max_frames: the budget.
 
     Returns:
-        ``(F,)`` slice indices, ``F <= max_frames``.
+        ``(F,)`` indices into the slice, ``F <= max_frames``.
     """
     shape = np.array(grid_shape)
     coords = np.stack(np.unravel_index(np.arange(int(shape.prod())), grid_shape), axis=1)

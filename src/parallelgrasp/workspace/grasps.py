@@ -128,7 +128,8 @@ def grid_neighbours(grid_shape: Sequence[int], stride: int = WARM_STRIDE) -> np.
 
     Along the first axis one slab in ``stride`` is solved cold (-1); every other slab takes
     its neighbour toward the nearest such slab, so the IK runs in about ``stride / 2`` waves
-    of many poses rather than one wave a slab.
+    of many poses rather than one wave a slab. The result holds indices into the grid (C order),
+    one a sample.
     """
     shape = tuple(int(v) for v in grid_shape)
     slab = np.arange(shape[0])
@@ -154,7 +155,7 @@ def reachable_grasps(
 
     Args:
         hand: the hand.
-        poses: ``(N, 6)`` object poses.
+        poses: ``(N, 6)`` object poses ``[px, py, pz, yaw, pitch, roll]``, palm frame [rad].
         method: ``"closed_form"``, ``"pinocchio"`` or ``"auto"`` for the IK and the screws.
         joint_limits: see :func:`parallelgrasp.kinematics.inverse_kinematics`.
         grid_shape: the poses form this C-ordered grid: the numeric IK warm-starts each pose

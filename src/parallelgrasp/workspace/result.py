@@ -24,6 +24,9 @@ from .slices import WorkspaceSlice
 class WorkspaceResult:
     """Kinematic and feasible workspace of a slice.
 
+    The ``(N,)`` arrays hold one value per pose of the slice, in its grid order; the ``(S,)``
+    array holds indices into it.
+
     Attributes:
         slice: the pose grid.
         kinematic: ``(N,)`` the IK has a solution (kinematic workspace).

@@ -61,7 +61,7 @@ def _check_range(name: str, bounds: Sequence[float]) -> tuple[float, float]:
 
 
 def home_pose(hand: HandModel) -> np.ndarray:
-    """``(6,)`` the hand's home grasp ``PX PY PZ YAW PITCH ROLL``.
+    """``(6,)`` the hand's home grasp ``PX PY PZ YAW PITCH ROLL``, palm frame [rad].
 
     The paper's ``(0, 0, 1.15, 0, 0, 0)`` for a hand that declares none.
     """
@@ -101,7 +101,7 @@ def orientation_slice(
 
 
 def home_rotation(hand: HandModel) -> np.ndarray:
-    """``(3, 3)`` the home grasp's orientation R (the identity for the paper's hand)."""
+    """``(3, 3)`` the home grasp's orientation R, palm from object (identity: the paper's hand)."""
     pose = home_pose(hand)
     return rotation_matrices(pose[3:4], pose[4:5], pose[5:6])[0]
 

@@ -66,7 +66,7 @@ class LoopEquilibrium:
     Args:
         hand, actuation, design, load: the grasp's mechanics.
         models: one actuator model an actuator.
-        inputs: ``(a,)`` each actuator's input as its model says.
+        inputs: ``(a,)`` one an actuator: its input as its model says.
     """
 
     def __init__(

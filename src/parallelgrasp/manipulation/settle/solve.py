@@ -40,7 +40,7 @@ def check_settle_hand(hand: HandModel, count: int, inputs: np.ndarray) -> None:
     Args:
         hand: the hand.
         count: its actuators.
-        inputs: ``(a,)`` each actuator's input (effort, rest or held coordinate).
+        inputs: ``(a,)`` one an actuator: its input (effort, rest or held coordinate).
 
     Raises:
         InvalidInput: a structure (couplings that leave the grasp no mobility), or inputs of
