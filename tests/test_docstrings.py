@@ -3,7 +3,8 @@
 "Takes or returns arrays": a parameter, return value or field annotated with ``np.ndarray``,
 or an array-like parameter (annotated ``object``) of a name the toolkit gives arrays.
 Each such item's own entry in the Google docstring (``Args``, ``Returns``, ``Attributes``)
-gives its shape, ``(N, 6, m)``; the docstring says in which frame (or space) they are.
+gives its shape, ``(N, 6, m)``; the docstring says in which frame (or space) they are or,
+for arrays that are not geometric, what indexes them (per grasp, indices into a slice).
 """
 
 import dataclasses
@@ -28,8 +29,15 @@ ARRAY_NAMES = {
     "contact_points", "actuator_positions", "displacement", "efforts", "times", "signal",
     "fractions", "centres", "inputs", "neighbours", "start", "goal", "first", "second",
 }  # fmt: skip
+# a statement of frame or space (palm frame, palm axes, joint space [rad], the scaled
+# coordinates, [model length], finger-major), or, for arrays that are not geometric, of what
+# indexes them (per grasp, one a finger, indices into the slice, a boolean mask, grid order)
 FRAME = re.compile(
-    r"frame|palm|object|contact|joint|actuator|finger|grid|slice|wrench|axes|space|grasp", re.I
+    r"(?i:\bframes?\b|\bpalm\b|\baxes\b|\bspace\b|\bcoordinates\b|\[model length|finger-major"
+    r"|\bper (?:joint|finger|contact|actuator|grasp|pose)"
+    r"|\bone (?:a|an|per) (?:grasp|joint|finger|contact|actuator|pose)\b"
+    r"|\bindices into\b|\bmasks?\b|\bbool(?:ean)?\b|\bof the grid\b|\bgrid order\b)"
+    r"|\[(?:rad|m|N|Nm)\b"
 )
 
 
@@ -115,6 +123,26 @@ def entry(text, name):
 
 
 CASES = [(path, obj) for path, obj in documented_objects() if array_items(obj)]
+
+
+def test_the_frame_check_can_fail():
+    """A docstring that names no frame fails; naming one, or what indexes the array, passes."""
+    for text in (
+        "Returns: ``(N, 3)`` values.",
+        "``(N,)`` the joint torques of each grasp, for the object and its contacts.",
+        "``(n, s)`` each finger's slice.",
+        "``(N,)`` the samples x[n] of the signal.",
+    ):
+        assert not FRAME.search(text), text
+    for text in (
+        "Returns: ``(N, 3)`` values, palm frame.",
+        "``(m,)`` joint angles [rad].",
+        "``(N,)`` one value per grasp.",
+        "``(a,)`` the limits, one an actuator.",
+        "``(S,)`` indices into the slice.",
+        "``(N, 6)`` in the scaled coordinates ``(dp / L, dphi)``.",
+    ):
+        assert FRAME.search(text), text
 
 
 def test_the_enumeration_finds_the_array_api():
