@@ -20,6 +20,7 @@ from parallelgrasp.statics import (
     MaxMargin,
     MinForce,
     MinTorque,
+    Objective,
     SoftContact,
     objective,
     solve_problem,
@@ -70,6 +71,8 @@ def test_words_round_trip_and_unknown_words_are_refused():
 def test_a_problem_refuses_what_is_not_an_objective(paper):
     with pytest.raises(InvalidInput, match="expected an Objective"):
         _solve(paper, "max-margin")
+    with pytest.raises(InvalidInput, match="expected an Objective"):
+        _solve(paper, Objective())  # the base class optimises nothing
 
 
 def test_square_problems_give_one_answer_whatever_the_objective(paper):

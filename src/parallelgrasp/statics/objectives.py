@@ -234,12 +234,13 @@ def objective(name: str) -> Objective:
 
 
 def check_objective(value: object) -> Objective:
-    """``value`` itself when it is an objective.
+    """``value`` itself when it is a concrete objective (one with its word).
 
     Raises:
-        InvalidInput: anything else (a word is read by :func:`objective`).
+        InvalidInput: anything else, the bare base class among them (a word is read by
+            :func:`objective`).
     """
-    if not isinstance(value, Objective):
+    if not isinstance(value, Objective) or not value.describe():
         raise InvalidInput(
             "objective", f"expected an Objective (MinTorque(), MaxMargin(), MinForce()), got "
             f"{value!r}"

@@ -12,6 +12,7 @@ from ...kinematics import METHODS, resolve_method
 from ...model import HandModel
 from ...statics import (
     CONTACT_MODELS,
+    DEFAULT_OBJECTIVE,
     LOAD_POINTS,
     OBJECTIVES,
     Design,
@@ -83,7 +84,7 @@ def add_objective_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--objective",
         choices=OBJECTIVES,
-        default="min-torque",
+        default=DEFAULT_OBJECTIVE.describe(),
         help="where the equations leave freedom (full actuation, soft fingers, 4+ fingers): "
         "min-torque, the smallest largest |actuation torque| (default); max-margin, the "
         "largest smallest friction margin within the torque limits (needs one); min-force, "
