@@ -30,7 +30,8 @@ HANDS = ("trifinger", "allegro")
 # A small move from the home grasp whose straight path holds (a few mm, a few degrees).
 NEAR_HOME = np.array([0.004, -0.003, -0.005, 0.08, -0.06, 0.05])
 # Two feasible grasps of each hand near its home grasp whose straight path crosses the
-# kinematic boundary (found by sampling poses around the home grasp and pairing feasible ones):
+# kinematic boundary (found by sampling poses around the home grasp and pairing feasible ones;
+# the allegro's with its pads anchored at the start, as every motion takes them):
 # the planner has to search.
 BLOCKED = {
     "trifinger": (
@@ -39,7 +40,7 @@ BLOCKED = {
     ),
     "allegro": (
         [0.0048, -0.0073, 0.0861, -0.1943, 0.3043, 0.0053],
-        [0.0005, 0.0146, 0.0725, -0.1955, -0.2047, 0.4727],
+        [-0.0026, 0.0136, 0.0725, -0.2368, -0.0106, 0.6237],
     ),
 }
 # Edges are cut at the step bound; 1e-9 of it is edge_poses' rounding slack (as for the paper

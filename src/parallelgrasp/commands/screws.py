@@ -3,11 +3,20 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 import numpy as np
 
 from ..errors import InvalidInput, UnreachablePose
-from ..kinematics import finger_ranks, has_closed_form, inverse_kinematics, resolve_method
+from ..kinematics import (
+    contact_points,
+    finger_ranks,
+    fingertip_jacobians,
+    has_closed_form,
+    inverse_kinematics,
+    resolve_method,
+)
+from ..kinematics.pads import anchored_hand
 from ..model import HandModel
 from ..screws import coordinate_screws, finger_screws, screw_jacobian
 from .options import (
@@ -97,6 +106,11 @@ def run(args: argparse.Namespace) -> int:
     hand = hand_from_args(args)
     position, rotation = pose_from_args(args)
     ik = solve_pose(hand, position, rotation)
+    if np.any(hand.pads):  # the screws of the real contacts: the pads anchored at this grasp
+        hand = anchored_hand(hand, ik.joint_angles[0], position[0], rotation[0])
+        jacobians = fingertip_jacobians(hand, ik.joint_angles, angular=True, with_tips=False)[0]
+        ik = dataclasses.replace(ik, contact_points=contact_points(hand, position, rotation),
+                                 jacobians=jacobians)  # fmt: skip
     # A screw a joint exists in a three-joint finger (point contacts); the others' are null.
     if hand.uniform_joints == 3:
         pinocchio = screw_jacobian(hand, ik.joint_angles, "pinocchio")[0]

@@ -6,6 +6,8 @@ import argparse
 
 import numpy as np
 
+from ..kinematics import contact_points
+from ..kinematics.pads import anchored_hand
 from ..statics import (
     disturbance_margin,
     limit_text,
@@ -131,6 +133,27 @@ def solve_grasp(hand, design, load, method: str, args: argparse.Namespace):
         jacobians=jacobians, **statics_options(args, hand),
     )  # fmt: skip
     return ik, result
+
+
+def anchored_grasp(hand, design, load, method: str, args: argparse.Namespace):
+    """:func:`solve_grasp` for a motion from the grasp: the hand with its pads anchored there.
+
+    Without pads, the hand and the grasp as they are. With pads, each contact is made a
+    point fixed on both bodies at this grasp (:func:`parallelgrasp.kinematics.pads.
+    anchored_hand`) and the statics are solved again at the same joint angles: the same
+    forces, from a hand whose loop, stiffness and dynamics hold those points.
+    """
+    ik, result = solve_grasp(hand, design, load, method, args)
+    if not np.any(hand.pads):
+        return hand, ik, result
+    position, rotation = pose_from_args(args)
+    anchored = anchored_hand(hand, ik.joint_angles[0], position[0], rotation[0])
+    jacobians, screws = grasp_jacobians(anchored, ik.joint_angles, method)
+    result = solve_statics(
+        anchored, ik.joint_angles, screws, position, contact_points(anchored, position, rotation),
+        design, load, jacobians=jacobians, **statics_options(args, anchored),
+    )  # fmt: skip
+    return anchored, ik, result
 
 
 def _json_entry(hand, design, load, method: str, ik, result) -> dict:

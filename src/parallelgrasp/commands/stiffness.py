@@ -27,7 +27,7 @@ from .options import (
     print_json,
     shared_keys,
 )
-from .statics import solve_grasp
+from .statics import anchored_grasp
 
 MAX_SIMULATED = 1e3  # [s]: a longer --simulate is a typo, not a wish (steps are bounded too)
 AXES = ("dpx", "dpy", "dpz", "dphx", "dphy", "dphz")
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     method = method_from_args(hand, args)
     scale = length_scale_from_args(args)
     duration = _duration(args)
-    ik, statics = solve_grasp(hand, design, load, method, args)
+    hand, ik, statics = anchored_grasp(hand, design, load, method, args)
     models = actuator_models_from_args(args, statics.actuation)
     stability = grasp_stability(statics, models, scale)
     out = stability_json(stability, 0)

@@ -91,8 +91,13 @@ def actuator_coordinates(actuation: Actuation, joint_angles: object) -> np.ndarr
 
 
 def contact_radius(hand: HandModel) -> float:
-    """The largest distance of a contact point from the object's origin (object frame)."""
-    return float(np.linalg.norm(hand.contact_points, axis=1).max())
+    """The largest distance of a contact from the object's origin (object frame).
+
+    The contacts on the surface (:attr:`HandModel.surface_points`: where the pads touch),
+    which a pad anchored for a motion keeps: the same radius for the hand and its anchored
+    hand.
+    """
+    return float(np.linalg.norm(hand.surface_points, axis=1).max())
 
 
 def rotation_angles(first: np.ndarray, second: np.ndarray) -> np.ndarray:

@@ -22,6 +22,7 @@ from ..kinematics import (
     poses_to_transforms,
     transforms_to_poses,
 )
+from ..kinematics.pads import anchored_hand
 from ..model import HandModel
 from ..statics import StaticsResult
 from ..workspace import home_pose
@@ -75,10 +76,12 @@ class LoopSolution:
         return transforms_to_poses(self.position, self.rotation[None])[0]
 
 
-def near_configuration(
-    loop: ClosedLoop, hand: HandModel, near: object | None, conditions: Conditions
-) -> np.ndarray:
-    """Pinocchio's q of the grasp of pose ``near`` ``(6,)`` (the home grasp when ``None``).
+def near_grasp(
+    hand: HandModel, near: object | None, conditions: Conditions
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Joint angles ``(m,)``, position ``(3,)`` and rotation ``(3, 3)`` of pose ``near``'s grasp.
+
+    The home grasp when ``near`` is None; palm frame.
 
     Raises:
         UnreachablePose: the pose is outside the kinematic workspace.
@@ -93,7 +96,40 @@ def near_configuration(
         failing = [names[k] for k in np.flatnonzero(ik.finger_status[0])]
         where = "the home grasp" if near is None else "the --near pose"
         raise UnreachablePose(failing, f"{where}: " + "; ".join(ik.failures(0, names)))
-    return loop.configuration(ik.joint_angles[0], position[0], rotation[0])
+    return ik.joint_angles[0], position[0], rotation[0]
+
+
+def anchored_at(hand: HandModel, pose: object, conditions: Conditions) -> HandModel:
+    """The hand with its pads anchored at pose ``pose``'s grasp (itself without pads).
+
+    A motion from that grasp keeps each pad's contact a point fixed on both bodies
+    (:func:`.kinematics.pads.anchored_hand`). A start outside the kinematic workspace leaves
+    the hand as it is: the motion then reports that itself.
+    """
+    if not np.any(hand.pads):
+        return hand
+    try:
+        angles, position, rotation = near_grasp(hand, pose, conditions)
+    except UnreachablePose:
+        return hand
+    return anchored_hand(hand, angles, position, rotation)
+
+
+def start_loop(
+    hand: HandModel, actuation, near: object | None, conditions: Conditions
+) -> tuple[ClosedLoop, np.ndarray]:
+    """The closed loop from pose ``near``'s grasp (home by default) and Pinocchio's q there.
+
+    A hand with fingertip pads is anchored at that grasp (:func:`.kinematics.pads.anchored_hand`):
+    each pad's contact stays a point fixed on both bodies as the object moves (no rolling), and
+    ``loop.hand`` is that hand.
+
+    Raises:
+        UnreachablePose: the pose is outside the kinematic workspace.
+    """
+    angles, position, rotation = near_grasp(hand, near, conditions)
+    loop = ClosedLoop(anchored_hand(hand, angles, position, rotation), actuation)
+    return loop, loop.configuration(angles, position, rotation)
 
 
 def _continue(loop: ClosedLoop, q: np.ndarray, start: np.ndarray, targets: np.ndarray):
@@ -286,10 +322,9 @@ def forward(
             f"expected {actuation.count} coordinates ({', '.join(actuation.names)}), "
             f"got {values.size}",
         )
-    loop = ClosedLoop(hand, actuation)
-    start = near_configuration(loop, hand, near, conditions)
+    loop, start = start_loop(hand, actuation, near, conditions)
     solution = solve_loop(loop, values, start, rounding)
-    return forward_statics(hand, solution, conditions)
+    return forward_statics(loop.hand, solution, conditions)
 
 
 def forward_statics(

@@ -28,6 +28,7 @@ from .conditions import (
     refuse_structure,
 )
 from .evaluate import ManipulationPath, evaluate_path, feasible_poses
+from .forward import anchored_at
 from .search import densify, edge_checker, lazy_shortest_path, polyline_length, shortcut
 
 DEFAULT_STEPS = 100
@@ -75,6 +76,7 @@ def straight_path(
         steps: equal steps of the path.
     """
     start, goal = _ends(start, goal)
+    hand = anchored_at(hand, start, (conditions or Conditions()).for_hand(hand))
     bound = _bound(hand, start, goal, steps, None)
     poses = interpolate_poses(start, goal, np.linspace(0.0, 1.0, int(steps) + 1))
     return evaluate_path(hand, poses, conditions, planner="straight", step_bound=bound)
@@ -205,6 +207,7 @@ def plan_path(
         raise InvalidInput("samples", f"need an integer >= 1, got {samples}")
     conditions = (conditions or Conditions()).for_hand(hand)
     start, goal = _ends(start, goal)
+    hand = anchored_at(hand, start, conditions)  # pads: contacts fixed from the start's grasp
     bound = _bound(hand, start, goal, steps, max_step)
     fractions = np.linspace(0.0, 1.0, int(steps) + 1)
     if max_step is not None:  # the straight path in steps no longer than the bound
@@ -374,6 +377,7 @@ def plan_on_map(
     refuse_structure(hand, "manipulate")
     start, goal = _ends(start, goal)
     conditions = map_conditions(result).for_hand(hand)
+    hand = anchored_at(hand, start, conditions)  # the path evaluated with the pads anchored
     nodes, grid_edges = map_graph(result)
     if nodes.size == 0:
         raise InvalidInput("map", "the map has no feasible pose")

@@ -9,8 +9,8 @@ from ..kinematics import contact_points
 from ..model import HandModel
 from .conditions import Conditions, refuse_structure
 from .evaluate import NO_SOLUTION, ManipulationPath, assemble_path, limit_reasons
-from .forward import near_configuration, solve_loop
-from .loop import ClosedLoop, ForwardFailure
+from .forward import solve_loop, start_loop
+from .loop import ForwardFailure
 
 
 def play_actuators(
@@ -49,8 +49,8 @@ def play_actuators(
         )
     if not np.all(np.isfinite(targets)):
         raise InvalidInput("actuator path", "contains NaN or infinite values")
-    loop = ClosedLoop(hand, actuation)
-    q = near_configuration(loop, hand, near, conditions)
+    loop, q = start_loop(hand, actuation, near, conditions)
+    hand = loop.hand  # anchored where the fingertips have pads
     count, m = len(targets), hand.joint_count
     positions, rotations = np.full((count, 3), np.nan), np.full((count, 3, 3), np.nan)
     angles = np.full((count, m), np.nan)

@@ -17,6 +17,7 @@ import numpy as np
 
 from ...errors import InvalidInput
 from ...kinematics import inverse_kinematics, resolve_method, transforms_to_poses
+from ...kinematics.pads import anchored_hand
 from ...model import HandModel
 from ...statics import Actuation, Design, Load
 from ...stiffness import ActuatorModel, ForceSource
@@ -30,8 +31,16 @@ MAX_STAGES = 32  # continuation stages at most before "no equilibrium"
 
 
 def uses_fast_path(hand: HandModel) -> bool:
-    """The fingers follow the contacts uniquely: three joints a finger, no position couplings."""
-    return not hand.couplings and all(len(f.joint_names) == 3 for f in hand.fingers)
+    """The fingers follow the contacts uniquely: three joints a finger, no position couplings.
+
+    And no fingertip pads: a pad's contact is anchored on its fingertip at the start
+    (:func:`parallelgrasp.kinematics.pads.anchored_hand`), which the general path's loop holds.
+    """
+    return (
+        not hand.couplings
+        and not np.any(hand.pads)
+        and all(len(f.joint_names) == 3 for f in hand.fingers)
+    )
 
 
 def check_settle_hand(hand: HandModel, count: int, inputs: np.ndarray) -> None:
@@ -189,18 +198,22 @@ def settle_loop(
     Raises:
         NoEquilibrium: Newton found none from the start.
     """
-    equations = LoopEquilibrium(hand, actuation, design, load, models, inputs)
     point = None
-    if isinstance(start, Settled) and start.path == "loop" and np.array_equal(
-        start._equations.held, equations.held
-    ):
-        point = start._point
-        q = point.q
-    elif isinstance(start, Settled):
+    if isinstance(start, Settled) and start.path == "loop":
+        hand = start._equations.hand  # the pads anchored where the sweep began
+        equations = LoopEquilibrium(hand, actuation, design, load, models, inputs)
+        if np.array_equal(start._equations.held, equations.held):
+            point = start._point
         q = equations.loop.configuration(start.joint_angles, start.position, start.rotation)
     else:
-        angles = _start_angles(hand, start, method, joint_limits)
-        q = equations.loop.configuration(angles, *(np.asarray(v, dtype=float) for v in start))
+        if isinstance(start, Settled):
+            angles, position, rotation = start.joint_angles, start.position, start.rotation
+        else:
+            angles = _start_angles(hand, start, method, joint_limits)
+            position, rotation = (np.asarray(v, dtype=float) for v in start)
+        hand = anchored_hand(hand, angles, position, rotation)
+        equations = LoopEquilibrium(hand, actuation, design, load, models, inputs)
+        q = equations.loop.configuration(angles, position, rotation)
     point, residual, iterations = solve_equilibrium(
         equations, q, equations.length_scale, joint_limits, max_iterations, point
     )
