@@ -51,9 +51,9 @@ def _figures(statics) -> dict[str, float]:
 
 def pads_section(progress: Progress) -> dict[str, object]:
     """The Allegro's home grasp with the pad centres as contacts and with the real contacts."""
+    hand = load_hand(HAND)
 
     def work():
-        hand = load_hand(HAND)
         centred = _figures(_home_statics(dataclasses.replace(hand, pad_radii=None)))
         real = _figures(_home_statics(hand))
         return [
@@ -67,7 +67,6 @@ def pads_section(progress: Progress) -> dict[str, object]:
         ]
 
     rows = progress.step("fingertip pads: the Allegro's home grasp", work)
-    hand = load_hand(HAND)
     radii = ", ".join(f"{1e3 * r:g}" for r in sorted(set(hand.pads)))
     lines = [
         f"The Allegro's pads ({radii} mm), at its home grasp under its object's weight and its "

@@ -44,6 +44,15 @@ class Load:
             wrench[:, 3:] += np.cross(positions, wrench[:, :3])
         return wrench
 
+    @property
+    def has_potential(self) -> bool:
+        """A constant force at the object centre derives from a potential; a couple does not.
+
+        Nor does the palm-moment reading (its moment about the centre, ``M - p x F``, moves
+        with the object): then a grasp's stiffness has an antisymmetric part.
+        """
+        return self.point == "object" and not np.any(self.wrench[3:])
+
     def about_centre(self, positions: np.ndarray) -> np.ndarray:
         """``(N, 6)`` wrench with moments about the object centre, for positions ``(N, 3)``.
 

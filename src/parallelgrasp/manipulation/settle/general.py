@@ -34,7 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ParallelGraspError
-from ...kinematics import contact_points, fingertip_positions, kinematic_failures
+from ...kinematics import contact_points, kinematic_failures
+from ...kinematics.chains import LIMIT_SLACK
 from ...model import HandModel
 from ...statics import Actuation, Design, Load, spring_torques
 from ...stiffness import ActuatorModel, is_stable, restricted_eigen
@@ -94,6 +95,10 @@ class LoopEquilibrium:
         self._zero_targets = np.zeros(actuation.count)
         # L of the scaled coordinates: the largest distance from the centre to a contact
         self.length_scale = float(np.linalg.norm(hand.contact_points, axis=1).max())
+        self._assembly_box = (
+            np.concatenate([f.ik_lower for f in hand.fingers]).astype(float),
+            np.concatenate([f.ik_upper for f in hand.fingers]).astype(float),
+        )
 
     def stability(self, settled) -> LoopStability:
         """The restricted stiffness and stability of a settle solved here."""
@@ -132,17 +137,19 @@ class LoopEquilibrium:
         residual, jacobian = self.loop.evaluate(q, self._zero_targets)
         return residual[: self.loop_rows], jacobian[: self.loop_rows]
 
-    def balance(self, q: np.ndarray, state: LoopPoint) -> np.ndarray:
-        """``(u + 6,)`` ``Q + A^T lambda`` at q with the state's multipliers."""
-        _, constraint = self.loop_rows_of(q)
+    def balance(self, q: np.ndarray, state: LoopPoint, constraint: np.ndarray | None = None):
+        """``(u + 6,)`` ``Q + A^T lambda`` at q with the state's multipliers.
+
+        ``constraint``: A at q ``(3 n, u + 6)`` where the caller has it already.
+        """
+        if constraint is None:
+            _, constraint = self.loop_rows_of(q)
         return self.generalised_force(q, state.held_efforts) + constraint.T @ state.multipliers
 
     def residual(self, state: LoopPoint) -> np.ndarray:
         """``(size,)`` the balance, the loop gaps and the held coordinates' gaps."""
         gaps, constraint = self.loop_rows_of(state.q)
-        balance = self.generalised_force(state.q, state.held_efforts) + (
-            constraint.T @ state.multipliers
-        )
+        balance = self.balance(state.q, state, constraint)
         held = self.actuation.coupling[:, self.held].T @ self.joint_angles(state.q)
         return np.r_[balance, gaps, held - self.inputs[self.held]]
 
@@ -181,10 +188,8 @@ class LoopEquilibrium:
     def admissible(self, q: np.ndarray, joint_limits: bool) -> bool:
         """In the fingers' assembly-mode boxes (and limits), every fingertip above the palm."""
         angles = self.joint_angles(q)
-        lower = np.concatenate([f.ik_lower for f in self.hand.fingers])
-        upper = np.concatenate([f.ik_upper for f in self.hand.fingers])
-        slack = 1e-9
-        if np.any(angles < lower - slack) or np.any(angles > upper + slack):
+        lower, upper = self._assembly_box
+        if np.any(angles < lower - LIMIT_SLACK) or np.any(angles > upper + LIMIT_SLACK):
             return False
         _, position, rotation = self.loop.split(q)
         contacts = contact_points(self.hand, position[None], rotation[None])
@@ -199,10 +204,6 @@ class LoopEquilibrium:
         largest = values.max(initial=0.0)
         rank = int((values > RANK_TOLERANCE * max(largest, np.finfo(float).tiny)).sum())
         return vh[rank:].T
-
-    def tips(self, q: np.ndarray) -> np.ndarray:
-        """``(n, 3)`` the fingertips of q, palm frame."""
-        return fingertip_positions(self.hand, self.joint_angles(q)[None], "pinocchio")[0]
 
 
 @dataclass(frozen=True)
@@ -241,7 +242,7 @@ def loop_stability(
     count = equations.coordinate_count
     scale = np.r_[np.ones(count), np.full(3, length_scale), np.ones(3)]
     free = equations.free_motions(state)
-    symmetric = _has_potential(equations.load)
+    symmetric = equations.load.has_potential
     if not free.shape[1]:
         return LoopStability(0, np.zeros((6, 0)), np.zeros((0, 0)), np.zeros(0), symmetric, True)
     stiffness = -equations.balance_derivative(state, scale)
@@ -252,10 +253,11 @@ def loop_stability(
     displaced = palm @ free  # (6, f): scaled object displacement of each free motion
     orthonormal, triangle = np.linalg.qr(displaced)
     basis: np.ndarray | None = orthonormal
-    if np.abs(np.diag(triangle)).min() <= RANK_TOLERANCE * np.abs(triangle).max():
-        motions, basis = free * (1.0 / scale)[:, None], None
-        motions, _ = np.linalg.qr(motions)
-        motions = motions * (1.0 / scale)[:, None]
+    if free.shape[1] > 6 or np.abs(np.diag(triangle)).min() <= (
+        RANK_TOLERANCE * np.abs(triangle).max()
+    ):  # self-motions: orthonormal in (u, v / L, omega), back to the loop's coordinates
+        motions = scale[:, None] * np.linalg.qr(free / scale[:, None])[0]
+        basis = None
     else:
         motions = free @ np.linalg.inv(triangle)  # object displacement = orthonormal columns
     restricted = motions.T @ stiffness @ motions
@@ -263,11 +265,6 @@ def loop_stability(
     return LoopStability(
         free.shape[1], basis, restricted, values[0], symmetric, bool(is_stable(values)[0])
     )
-
-
-def _has_potential(load: Load) -> bool:
-    """A constant force at the object centre has a potential; a couple or a palm reading not."""
-    return load.point == "object" and not np.any(load.wrench[3:])
 
 
 def solve_equilibrium(
